@@ -1,0 +1,146 @@
+//! The Data view: drop or pick a measurement file, import it in a worker, show the report and the record.
+
+use leptos::prelude::*;
+use wasm_bindgen::JsCast;
+use wasm_bindgen_futures::{spawn_local, JsFuture};
+use web_sys::{DragEvent, File, HtmlInputElement};
+
+use super::{plot, Shared};
+use crate::io::{decode_text, ImportSettings, Record};
+use crate::jobs::{Job, JobOutput};
+
+#[component]
+pub fn DataView() -> impl IntoView {
+    let shared = expect_context::<Shared>();
+    let session = shared.session;
+    let (hover, set_hover) = signal(false);
+    let canvas = NodeRef::<leptos::html::Canvas>::new();
+
+    let on_drop = move |ev: DragEvent| {
+        ev.prevent_default();
+        set_hover.set(false);
+        if let Some(file) = ev.data_transfer().and_then(|dt| dt.files()).and_then(|f| f.get(0)) {
+            load(shared, file);
+        }
+    };
+    let on_pick = move |ev: leptos::ev::Event| {
+        let input: HtmlInputElement = ev.target().expect("change has a target").unchecked_into();
+        if let Some(file) = input.files().and_then(|f| f.get(0)) {
+            load(shared, file);
+        }
+        input.set_value("");
+    };
+
+    Effect::new(move |_| {
+        session.with(|s| {
+            if let (Some(record), Some(canvas)) = (s.record.as_ref(), canvas.get()) {
+                if let Err(e) = plot::draw_record(&canvas, record) {
+                    web_sys::console::error_1(&format!("plot: {e}").into());
+                }
+            }
+        })
+    });
+
+    view! {
+        <section class="view" data-testid="view-data">
+            <h2>"Data"</h2>
+            <div
+                class="dropzone"
+                class:hover=hover
+                data-testid="dropzone"
+                on:dragover=move |ev: DragEvent| {
+                    ev.prevent_default();
+                    set_hover.set(true);
+                }
+                on:dragleave=move |_| set_hover.set(false)
+                on:drop=on_drop
+            >
+                <p>"Drop a contact-wire height file here (CSV, TSV or text: chainage and height columns)"</p>
+                <label class="picker">
+                    "or choose a file "
+                    <input type="file" accept=".csv,.tsv,.txt,.dat,text/plain" data-testid="file-input" on:change=on_pick />
+                </label>
+            </div>
+            {move || session.with(|s| s.loading.clone()).map(|f| view! {
+                <p class="status" data-testid="import-status">{format!("Reading {f} in a worker…")}</p>
+            })}
+            {move || session.with(|s| s.error.clone()).map(|e| view! {
+                <p class="error" role="alert" data-testid="import-error">{e}</p>
+            })}
+            {move || session.with(|s| s.record.as_ref().map(report_view))}
+            <canvas
+                node_ref=canvas
+                width="1100"
+                height="340"
+                data-testid="record-plot"
+                class:hidden=move || session.with(|s| s.record.is_none())
+            ></canvas>
+        </section>
+    }
+}
+
+fn report_view(record: &Record) -> impl IntoView {
+    let r = &record.report;
+    let rows = vec![
+        ("File", r.file.clone()),
+        ("Rows read", r.rows.to_string()),
+        ("Samples", r.samples.to_string()),
+        ("Spacing", format!("{} m", r.dx_m)),
+        ("Length", format!("{:.2} m", r.length_m)),
+        ("First chainage", format!("{:.3} m", r.first_chainage_m)),
+        ("Nominal height removed", format!("{:.1} mm", record.nominal_height_m * 1e3)),
+        (
+            "Units",
+            format!("chainage {}, height {} ({:?})", r.chainage_unit.symbol(), r.height_unit.symbol(), r.height_kind)
+                .to_lowercase(),
+        ),
+    ];
+    let notes = r.detected.notes.clone();
+    let warnings = r.warnings.clone();
+    view! {
+        <div class="report" data-testid="import-report">
+            <table>
+                {rows
+                    .into_iter()
+                    .map(|(k, v)| {
+                        let id = format!("report-{}", k.to_lowercase().replace(' ', "-"));
+                        view! { <tr><th>{k}</th><td data-testid=id>{v}</td></tr> }
+                    })
+                    .collect_view()}
+            </table>
+            <details>
+                <summary>"How the file was read"</summary>
+                <ul>{notes.into_iter().map(|n| view! { <li>{n}</li> }).collect_view()}</ul>
+            </details>
+            <ul class="warnings" data-testid="import-warnings">
+                {warnings.into_iter().map(|w| view! { <li>{w}</li> }).collect_view()}
+            </ul>
+        </div>
+    }
+}
+
+/// Reads the file's bytes, checks they are text, and imports them in a worker. The session keeps the
+/// previous record until the import succeeds.
+fn load(shared: Shared, file: File) {
+    let name = file.name();
+    shared.session.update(|s| s.begin_load(&name));
+    spawn_local(async move {
+        let text = match JsFuture::from(file.array_buffer()).await {
+            Ok(buffer) => decode_text(&name, &js_sys::Uint8Array::new(&buffer).to_vec()).map_err(|e| e.to_string()),
+            Err(e) => Err(format!("{name}: the browser could not read the file: {e:?}")),
+        };
+        let text = match text {
+            Ok(text) => text,
+            Err(message) => return shared.session.update(|s| s.finish_load(Err(message))),
+        };
+        let job = Job::Import { file: name, text, settings: ImportSettings::default() };
+        let session = shared.session;
+        shared.pool.with_value(|pool| match pool {
+            Ok(pool) => pool.run(job, move |result| {
+                let result = result.map(|JobOutput::Import { record }| record);
+                session.update(|s| s.finish_load(result));
+            }),
+            Err(e) => session.update(|s| s.finish_load(Err(format!("no workers to import with: {e}")))),
+        });
+    });
+}

@@ -1,0 +1,91 @@
+//! The dashboard (wasm32 only): Leptos components over the engine. Domain state lives in
+//! [`crate::session::Session`]; effects only talk to the outside world (canvas, workers).
+
+mod data_view;
+mod plot;
+mod pool;
+pub mod worker;
+
+use leptos::prelude::*;
+
+use crate::session::Session;
+use crate::stage::{Availability, Stage};
+pub use pool::WorkerPool;
+
+/// Mounts the app on `<body>`.
+pub fn start() {
+    console_error_panic_hook::set_once();
+    leptos::mount::mount_to_body(App);
+}
+
+/// What the views share: the session and the worker pool.
+#[derive(Clone, Copy)]
+pub struct Shared {
+    pub session: RwSignal<Session>,
+    pub pool: StoredValue<Result<WorkerPool, String>, LocalStorage>,
+}
+
+#[component]
+pub fn App() -> impl IntoView {
+    let shared = Shared {
+        session: RwSignal::new(Session::default()),
+        pool: StoredValue::new_local(WorkerPool::with_hardware_concurrency()),
+    };
+    provide_context(shared);
+    let (stage, set_stage) = signal(Stage::Data);
+    let workers = shared.pool.with_value(|p| match p {
+        Ok(pool) => format!("{} workers", pool.size()),
+        Err(e) => format!("no workers: {e}"),
+    });
+    view! {
+        <header class="top">
+            <h1>"CWI Lab"</h1>
+            <p class="tagline">"Contact-wire irregularity and pantograph-catenary interaction, in your browser"</p>
+            <span class="workers" data-testid="worker-count">{workers}</span>
+        </header>
+        <nav class="stages" aria-label="Pipeline stages">
+            {Stage::ALL
+                .into_iter()
+                .map(|s| {
+                    let planned = matches!(s.availability(), Availability::Planned { .. });
+                    view! {
+                        <button
+                            data-testid=format!("nav-{}", s.slug())
+                            class:active=move || stage.get() == s
+                            class:planned=planned
+                            on:click=move |_| set_stage.set(s)
+                        >
+                            {s.title()}
+                        </button>
+                    }
+                })
+                .collect_view()}
+        </nav>
+        <main>
+            {move || {
+                let s = stage.get();
+                match s.availability() {
+                    Availability::Ready => view! { <data_view::DataView /> }.into_any(),
+                    Availability::Planned { what, issue } => view! { <PlannedView stage=s what=what issue=issue /> }.into_any(),
+                }
+            }}
+        </main>
+    }
+}
+
+/// A stage whose engine does not exist yet says so, and what it will do.
+#[component]
+fn PlannedView(stage: Stage, what: &'static str, issue: Option<u32>) -> impl IntoView {
+    let tracked = match issue {
+        Some(n) => format!("Being built under issue #{n}."),
+        None => "Not scheduled yet.".to_owned(),
+    };
+    view! {
+        <section class="view planned" data-testid=format!("view-{}", stage.slug())>
+            <h2>{stage.title()}</h2>
+            <p class="not-yet">"Not built yet: this view has no engine behind it, so it shows nothing."</p>
+            <p>{what}</p>
+            <p class="issue">{tracked}</p>
+        </section>
+    }
+}

@@ -1,0 +1,179 @@
+//! A pool of web workers that run engine jobs. Scheduling and retries are `jobs::JobQueue`'s; this file only
+//! spawns workers and moves messages.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
+
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+use web_sys::{Blob, BlobPropertyBag, ErrorEvent, MessageEvent, Url, Worker};
+
+use super::worker::READY;
+use crate::jobs::{Failure, Job, JobOutput, JobQueue, JobReply, JobRequest};
+
+type Done = Box<dyn FnOnce(Result<JobOutput, String>)>;
+
+/// How often a job is tried before its worker's crash is reported as the job's failure.
+const MAX_ATTEMPTS: u32 = 2;
+
+/// A handle to the pool; clones share it.
+#[derive(Clone)]
+pub struct WorkerPool {
+    inner: Rc<RefCell<Inner>>,
+}
+
+struct Inner {
+    workers: Vec<Option<Worker>>,
+    ready: Vec<bool>,
+    queue: JobQueue<String>,
+    done: HashMap<u64, Done>,
+    next_id: u64,
+    loader_url: String,
+}
+
+impl WorkerPool {
+    /// A pool of `navigator.hardwareConcurrency` workers (at least one).
+    pub fn with_hardware_concurrency() -> Result<Self, String> {
+        let cores = web_sys::window().map_or(1.0, |w| w.navigator().hardware_concurrency());
+        Self::new((cores as usize).clamp(1, 16))
+    }
+
+    pub fn new(size: usize) -> Result<Self, String> {
+        let loader_url = loader_url()?;
+        let pool = WorkerPool {
+            inner: Rc::new(RefCell::new(Inner {
+                workers: vec![None; size],
+                ready: vec![false; size],
+                queue: JobQueue::new(size, MAX_ATTEMPTS),
+                done: HashMap::new(),
+                next_id: 1,
+                loader_url,
+            })),
+        };
+        for w in 0..size {
+            pool.spawn(w)?;
+        }
+        Ok(pool)
+    }
+
+    pub fn size(&self) -> usize {
+        self.inner.borrow().workers.len()
+    }
+
+    /// Runs `job` on the next free worker; `done` gets its result on the main thread.
+    pub fn run(&self, job: Job, done: impl FnOnce(Result<JobOutput, String>) + 'static) {
+        let id = {
+            let mut inner = self.inner.borrow_mut();
+            let id = inner.next_id;
+            inner.next_id += 1;
+            id
+        };
+        match serde_json::to_string(&JobRequest { id, job }) {
+            Ok(payload) => {
+                let mut inner = self.inner.borrow_mut();
+                inner.queue.submit(id, payload);
+                inner.done.insert(id, Box::new(done));
+            }
+            Err(e) => return done(Err(format!("could not encode the job: {e}"))),
+        }
+        self.dispatch();
+    }
+
+    fn spawn(&self, w: usize) -> Result<(), String> {
+        let url = self.inner.borrow().loader_url.clone();
+        let worker = Worker::new(&url).map_err(|e| format!("cannot start a web worker: {e:?}"))?;
+        let pool = self.clone();
+        let on_message = Closure::<dyn Fn(MessageEvent)>::new(move |event: MessageEvent| {
+            if let Some(text) = event.data().as_string() {
+                pool.on_message(w, &text);
+            }
+        });
+        let pool = self.clone();
+        let on_error = Closure::<dyn Fn(ErrorEvent)>::new(move |event: ErrorEvent| {
+            event.prevent_default();
+            pool.on_crash(w, event.message());
+        });
+        worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+        worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+        on_message.forget();
+        on_error.forget();
+        let mut inner = self.inner.borrow_mut();
+        inner.workers[w] = Some(worker);
+        inner.ready[w] = false;
+        Ok(())
+    }
+
+    fn on_message(&self, w: usize, text: &str) {
+        if text == READY {
+            self.inner.borrow_mut().ready[w] = true;
+        } else {
+            let reply: Result<JobReply, _> = serde_json::from_str(text);
+            let done = {
+                let mut inner = self.inner.borrow_mut();
+                match &reply {
+                    Ok(r) if inner.queue.complete(w, r.id) => inner.done.remove(&r.id),
+                    _ => None,
+                }
+            };
+            match (reply, done) {
+                (Ok(r), Some(done)) => done(r.result),
+                (Err(e), _) => web_sys::console::error_1(&format!("worker {w} sent an unreadable reply: {e}").into()),
+                _ => {}
+            }
+        }
+        self.dispatch();
+    }
+
+    fn on_crash(&self, w: usize, message: String) {
+        web_sys::console::warn_1(&format!("worker {w} crashed: {message}").into());
+        let failure = {
+            let mut inner = self.inner.borrow_mut();
+            if let Some(worker) = inner.workers[w].take() {
+                worker.terminate();
+            }
+            inner.queue.fail(w)
+        };
+        if let Failure::GaveUp { id, attempts } = failure {
+            let done = self.inner.borrow_mut().done.remove(&id);
+            if let Some(done) = done {
+                done(Err(format!("the worker crashed on this job {attempts} times ({message})")));
+            }
+        }
+        if let Err(e) = self.spawn(w) {
+            web_sys::console::error_1(&e.into());
+        }
+    }
+
+    fn dispatch(&self) {
+        let mut inner = self.inner.borrow_mut();
+        for w in 0..inner.workers.len() {
+            if !inner.ready[w] {
+                continue;
+            }
+            if let Some((_, payload)) = inner.queue.assign(w) {
+                if let Some(worker) = &inner.workers[w] {
+                    if let Err(e) = worker.post_message(&JsValue::from_str(&payload)) {
+                        web_sys::console::error_1(&format!("cannot post to worker {w}: {e:?}").into());
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A tiny script that loads the worker's wasm-bindgen glue (built by Trunk as `worker.js` next to the page).
+fn loader_url() -> Result<String, String> {
+    let document = web_sys::window().and_then(|w| w.document()).ok_or("no document")?;
+    let base = document.base_uri().ok().flatten().ok_or("no base URI")?;
+    let resolve = |name: &str| {
+        Url::new_with_base(name, &base).map(|u| u.href()).map_err(|e| format!("bad worker URL {name}: {e:?}"))
+    };
+    let (glue, wasm) = (resolve("worker.js")?, resolve("worker_bg.wasm")?);
+    let script = format!("importScripts({glue:?}); wasm_bindgen({wasm:?});");
+    let parts = js_sys::Array::of1(&JsValue::from_str(&script));
+    let options = BlobPropertyBag::new();
+    options.set_type("text/javascript");
+    let blob = Blob::new_with_str_sequence_and_options(&parts, &options).map_err(|e| format!("{e:?}"))?;
+    Url::create_object_url_with_blob(&blob).map_err(|e| format!("{e:?}"))
+}

@@ -1,0 +1,27 @@
+//! Inside a web worker: answer each job message with `jobs::handle_message`.
+
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+use web_sys::{DedicatedWorkerGlobalScope, MessageEvent};
+
+use crate::jobs;
+
+/// The message a worker posts once it can take jobs (messages sent before that would be lost).
+pub const READY: &str = "ready";
+
+pub fn start() {
+    console_error_panic_hook::set_once();
+    let scope: DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
+    let reply_scope = scope.clone();
+    let on_message = Closure::<dyn Fn(MessageEvent)>::new(move |event: MessageEvent| {
+        let reply = match event.data().as_string() {
+            Some(request) => jobs::handle_message(&request),
+            None => jobs::handle_message("not a job"),
+        };
+        // A failed post means the page is gone; there is nobody left to tell.
+        let _ = reply_scope.post_message(&JsValue::from_str(&reply));
+    });
+    scope.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+    on_message.forget();
+    let _ = scope.post_message(&JsValue::from_str(READY));
+}

@@ -1,0 +1,219 @@
+//! `cwi`: the CWI Lab engine on the command line. Every subcommand prints a human summary, or with `--json`
+//! one JSON object; errors go to stderr with a non-zero exit code.
+
+#[cfg(not(target_arch = "wasm32"))]
+mod cli {
+    use std::path::PathBuf;
+    use std::process::ExitCode;
+
+    use clap::{Args, Parser, Subcommand, ValueEnum};
+    use cwi_lab::io::{self, ColumnKind, Delimiter, ImportSettings, LengthUnit, NominalHeight, Record};
+
+    #[derive(Parser)]
+    #[command(
+        name = "cwi",
+        version,
+        about = "Contact-wire irregularity stochastics and pantograph-catenary interaction"
+    )]
+    struct Cli {
+        #[command(subcommand)]
+        command: Command,
+    }
+
+    #[derive(Subcommand)]
+    enum Command {
+        /// Import a measurement file and report what was detected: columns, units, spacing, length, gaps.
+        Inspect {
+            file: PathBuf,
+            #[command(flatten)]
+            import: ImportArgs,
+            /// Print one JSON object instead of the summary.
+            #[arg(long)]
+            json: bool,
+        },
+    }
+
+    /// Overrides for every guess the importer makes.
+    #[derive(Args)]
+    struct ImportArgs {
+        #[arg(long, value_enum)]
+        delimiter: Option<DelimiterArg>,
+        /// The first data line is a header (default: detected).
+        #[arg(long, conflicts_with = "no_header")]
+        header: bool,
+        /// The first data line is data.
+        #[arg(long)]
+        no_header: bool,
+        /// 1-based column of the chainage.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        chainage_column: Option<u32>,
+        /// 1-based column of the height or irregularity.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        height_column: Option<u32>,
+        #[arg(long, value_enum)]
+        chainage_unit: Option<UnitArg>,
+        #[arg(long, value_enum)]
+        height_unit: Option<UnitArg>,
+        /// What the vertical column holds.
+        #[arg(long, value_enum)]
+        kind: Option<KindArg>,
+        /// Read `5301,25` as 5301.25 (default: detected).
+        #[arg(long)]
+        decimal_comma: bool,
+        /// Nominal height to remove, m (default: the median height).
+        #[arg(long)]
+        nominal_height_m: Option<f64>,
+        /// Output sampling interval, m (default: the median chainage step).
+        #[arg(long)]
+        dx_m: Option<f64>,
+        /// Longest gap filled by interpolation, m.
+        #[arg(long, default_value_t = ImportSettings::default().max_gap_m)]
+        max_gap_m: f64,
+    }
+
+    #[derive(Clone, Copy, ValueEnum)]
+    enum DelimiterArg {
+        Comma,
+        Semicolon,
+        Tab,
+        Whitespace,
+    }
+
+    #[derive(Clone, Copy, ValueEnum)]
+    enum UnitArg {
+        Mm,
+        M,
+        Km,
+    }
+
+    #[derive(Clone, Copy, ValueEnum)]
+    enum KindArg {
+        Height,
+        Irregularity,
+    }
+
+    impl ImportArgs {
+        fn settings(&self) -> ImportSettings {
+            let unit = |u: UnitArg| match u {
+                UnitArg::Mm => LengthUnit::Mm,
+                UnitArg::M => LengthUnit::M,
+                UnitArg::Km => LengthUnit::Km,
+            };
+            ImportSettings {
+                delimiter: self.delimiter.map(|d| match d {
+                    DelimiterArg::Comma => Delimiter::Comma,
+                    DelimiterArg::Semicolon => Delimiter::Semicolon,
+                    DelimiterArg::Tab => Delimiter::Tab,
+                    DelimiterArg::Whitespace => Delimiter::Whitespace,
+                }),
+                has_header: if self.header {
+                    Some(true)
+                } else if self.no_header {
+                    Some(false)
+                } else {
+                    None
+                },
+                chainage_column: self.chainage_column.map(|c| c as usize - 1),
+                height_column: self.height_column.map(|c| c as usize - 1),
+                chainage_unit: self.chainage_unit.map(unit),
+                height_unit: self.height_unit.map(unit),
+                height_kind: self.kind.map(|k| match k {
+                    KindArg::Height => ColumnKind::Height,
+                    KindArg::Irregularity => ColumnKind::Irregularity,
+                }),
+                decimal_comma: self.decimal_comma.then_some(true),
+                nominal_height: self.nominal_height_m.map_or(NominalHeight::Median, NominalHeight::Given),
+                dx_m: self.dx_m,
+                max_gap_m: self.max_gap_m,
+            }
+        }
+    }
+
+    pub fn main() -> ExitCode {
+        let cli = Cli::parse();
+        let result = match cli.command {
+            Command::Inspect { file, import, json } => inspect(&file, &import.settings(), json),
+        };
+        match result {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(message) => {
+                eprintln!("error: {message}");
+                ExitCode::FAILURE
+            }
+        }
+    }
+
+    fn inspect(file: &std::path::Path, settings: &ImportSettings, json: bool) -> Result<(), String> {
+        let record = io::import_file(file, settings).map_err(|e| e.to_string())?;
+        if json {
+            println!("{}", inspect_json(&record));
+        } else {
+            print!("{}", inspect_summary(&record));
+        }
+        Ok(())
+    }
+
+    fn inspect_json(record: &Record) -> serde_json::Value {
+        let r = &record.report;
+        let (lo, hi) = min_max(&record.cwi_m);
+        serde_json::json!({
+            "file": r.file,
+            "rows": r.rows,
+            "samples": r.samples,
+            "dx_m": r.dx_m,
+            "length_m": r.length_m,
+            "first_chainage_m": r.first_chainage_m,
+            "nominal_height_m": record.nominal_height_m,
+            "cwi_min_m": lo,
+            "cwi_max_m": hi,
+            "units": { "chainage": r.chainage_unit, "height": r.height_unit, "kind": r.height_kind },
+            "delimiter": r.detected.delimiter,
+            "decimal_comma": r.detected.decimal_comma,
+            "header": r.detected.header,
+            "columns": { "chainage": r.detected.chainage_column + 1, "height": r.detected.height_column + 1 },
+            "reversed": r.reversed,
+            "duplicates": r.duplicates,
+            "missing_values": r.missing_values,
+            "gaps": r.gaps,
+            "resampled": r.resampled,
+            "notes": r.detected.notes,
+            "warnings": r.warnings,
+        })
+    }
+
+    fn inspect_summary(record: &Record) -> String {
+        let r = &record.report;
+        let (lo, hi) = min_max(&record.cwi_m);
+        let mut s = format!(
+            "{}: {} rows -> {} samples every {} m over {:.2} m (from chainage {:.3} m)\n",
+            r.file, r.rows, r.samples, r.dx_m, r.length_m, r.first_chainage_m
+        );
+        s += &format!(
+            "nominal height {:.4} m removed; CWI from {:.1} to {:.1} mm\n",
+            record.nominal_height_m,
+            lo * 1e3,
+            hi * 1e3
+        );
+        for note in &r.detected.notes {
+            s += &format!("  {note}\n");
+        }
+        for w in &r.warnings {
+            s += &format!("warning: {w}\n");
+        }
+        s
+    }
+
+    fn min_max(v: &[f64]) -> (f64, f64) {
+        v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)))
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn main() -> std::process::ExitCode {
+    cli::main()
+}
+
+#[cfg(target_arch = "wasm32")]
+fn main() {
+    // The CLI is native only; the browser entry is the `app` binary.
+}

@@ -1,0 +1,54 @@
+//! Measurement import: text exported by inspection cars and spreadsheets in, a [`Record`] out.
+//!
+//! [`import_text`] detects the delimiter, header, columns and units (every guess can be overridden through
+//! [`ImportSettings`]), parses the numbers with the `csv` crate, orients the chainage, folds duplicate
+//! chainages, fills short gaps, puts the samples on a uniform grid, removes the nominal height and reports
+//! everything it did in [`ImportReport`]. Bad input yields an [`ImportError`] that names the file, line,
+//! column and value; nothing panics.
+
+mod detect;
+mod error;
+mod grid;
+mod record;
+mod settings;
+mod table;
+
+pub use detect::{Delimiter, Detected};
+pub use error::ImportError;
+pub use grid::Gap;
+pub use record::{ImportReport, Record};
+pub use settings::{ColumnKind, ImportSettings, LengthUnit, NominalHeight};
+
+/// Parses a measurement file's text into a uniform-grid [`Record`] of CWI in m.
+///
+/// `file` names the source in reports and errors (a path or a dropped file's name).
+pub fn import_text(file: &str, text: &str, settings: &ImportSettings) -> Result<Record, ImportError> {
+    let mut detected = detect::detect(file, text, settings)?;
+    let table = table::read_columns(file, text, &detected)?;
+    let (chainage_unit, height_unit, kind) = detect::resolve_units(&mut detected, &table);
+    let gridded = grid::to_uniform_grid(file, &table, (chainage_unit, height_unit), settings)?;
+    Ok(record::finish(file, &detected, &table, gridded, kind, settings))
+}
+
+/// Reads a file from disk and imports it (native only: the browser hands over text).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn import_file(path: &std::path::Path, settings: &ImportSettings) -> Result<Record, ImportError> {
+    let file = path.display().to_string();
+    let bytes =
+        std::fs::read(path).map_err(|e| ImportError::Unreadable { file: file.clone(), reason: e.to_string() })?;
+    let text = decode_text(&file, &bytes)?;
+    import_text(&file, &text, settings)
+}
+
+/// Decodes file bytes as UTF-8 (a leading byte-order mark is dropped), naming the line of the first bad byte.
+pub fn decode_text(file: &str, bytes: &[u8]) -> Result<String, ImportError> {
+    let bytes = bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(bytes);
+    match std::str::from_utf8(bytes) {
+        Ok(text) => Ok(text.to_owned()),
+        Err(e) => {
+            let at = e.valid_up_to();
+            let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+            Err(ImportError::NotText { file: file.to_owned(), line, byte_offset: at })
+        }
+    }
+}

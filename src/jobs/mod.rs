@@ -1,0 +1,105 @@
+//! Jobs that the dashboard runs in web workers: a typed request in, a typed reply out, as JSON text.
+//!
+//! The worker binary only moves messages; [`handle_message`] does the work, so what a worker computes is
+//! tested natively like any other engine function.
+
+mod queue;
+
+pub use queue::{Failure, JobQueue};
+
+use serde::{Deserialize, Serialize};
+
+use crate::io::{self, ImportSettings, Record};
+
+/// One unit of work.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Job {
+    /// Import a measurement file's text.
+    Import { file: String, text: String, settings: ImportSettings },
+}
+
+/// What a job produced.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum JobOutput {
+    Import { record: Record },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobRequest {
+    pub id: u64,
+    pub job: Job,
+}
+
+/// A worker's answer. `result` is `Err` with a message a user can act on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobReply {
+    pub id: u64,
+    pub result: Result<JobOutput, String>,
+}
+
+/// Runs one job.
+pub fn run(job: Job) -> Result<JobOutput, String> {
+    match job {
+        Job::Import { file, text, settings } => io::import_text(&file, &text, &settings)
+            .map(|record| JobOutput::Import { record })
+            .map_err(|e| e.to_string()),
+    }
+}
+
+/// The worker's whole job: a JSON [`JobRequest`] in, a JSON [`JobReply`] out. Never panics on bad input.
+pub fn handle_message(message: &str) -> String {
+    let reply = match serde_json::from_str::<JobRequest>(message) {
+        Ok(request) => JobReply { id: request.id, result: run(request.job) },
+        Err(e) => JobReply { id: request_id(message), result: Err(format!("worker got a malformed request: {e}")) },
+    };
+    serde_json::to_string(&reply).unwrap_or_else(|e| {
+        format!(r#"{{"id":{},"result":{{"Err":"worker could not encode its reply: {e}"}}}}"#, reply.id)
+    })
+}
+
+/// Best-effort id of a request that did not parse, so the pool can still match the reply.
+fn request_id(message: &str) -> u64 {
+    serde_json::from_str::<serde_json::Value>(message)
+        .ok()
+        .and_then(|v| v.get("id").and_then(serde_json::Value::as_u64))
+        .unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn request(text: &str) -> String {
+        let job = Job::Import { file: "t.csv".into(), text: text.into(), settings: ImportSettings::default() };
+        serde_json::to_string(&JobRequest { id: 7, job }).unwrap()
+    }
+
+    #[test]
+    fn an_import_request_gets_the_record_back() {
+        let text = "chainage_m,height_mm\n0,5300\n0.25,5301\n0.5,5302\n0.75,5301\n1.0,5300\n";
+        let reply: JobReply = serde_json::from_str(&handle_message(&request(text))).unwrap();
+        assert_eq!(reply.id, 7);
+        let Ok(JobOutput::Import { record }) = reply.result else { panic!("{:?}", reply.result) };
+        assert_eq!(record.report.rows, 5);
+        assert_eq!(record.dx_m, 0.25);
+        assert!((record.cwi_m[2] - 0.001).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_bad_file_gets_the_typed_error_message() {
+        let reply: JobReply = serde_json::from_str(&handle_message(&request("x,z\n0,1\n0.25,abc\n"))).unwrap();
+        let err = reply.result.unwrap_err();
+        assert!(err.contains("line 3") && err.contains("'abc'"), "{err}");
+    }
+
+    #[test]
+    fn garbage_gets_an_error_reply_not_a_panic() {
+        let reply: JobReply = serde_json::from_str(&handle_message("{\"id\": 3, \"job\": 5}")).unwrap();
+        assert_eq!(reply.id, 3);
+        assert!(reply.result.is_err());
+        let reply: JobReply = serde_json::from_str(&handle_message("\u{0}\u{1}")).unwrap();
+        assert!(reply.result.unwrap_err().contains("malformed"));
+    }
+}

@@ -1,0 +1,109 @@
+//! The pipeline's stages as the product presents them, and which of them have an engine yet.
+//! The dashboard draws its navigation from this list, so a view never pretends to more than exists.
+
+/// One stage of the pipeline, in data-flow order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Stage {
+    Data,
+    Eemd,
+    Envelope,
+    Psd,
+    Samples,
+    Catenary,
+    Dynamics,
+    Campaign,
+    Residual,
+}
+
+/// Whether a stage's engine exists.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Availability {
+    Ready,
+    /// Not built yet: what it will do, and the issue that builds it (`None`: not filed yet).
+    Planned {
+        what: &'static str,
+        issue: Option<u32>,
+    },
+}
+
+impl Stage {
+    pub const ALL: [Stage; 9] = [
+        Stage::Data,
+        Stage::Eemd,
+        Stage::Envelope,
+        Stage::Psd,
+        Stage::Samples,
+        Stage::Catenary,
+        Stage::Dynamics,
+        Stage::Campaign,
+        Stage::Residual,
+    ];
+
+    pub fn title(self) -> &'static str {
+        match self {
+            Stage::Data => "Data",
+            Stage::Eemd => "EEMD",
+            Stage::Envelope => "Envelope",
+            Stage::Psd => "PSD & fit",
+            Stage::Samples => "Samples",
+            Stage::Catenary => "Catenary",
+            Stage::Dynamics => "Dynamics",
+            Stage::Campaign => "Campaign",
+            Stage::Residual => "Residual loop",
+        }
+    }
+
+    /// Stable identifier for URLs and test hooks.
+    pub fn slug(self) -> &'static str {
+        match self {
+            Stage::Data => "data",
+            Stage::Eemd => "eemd",
+            Stage::Envelope => "envelope",
+            Stage::Psd => "psd",
+            Stage::Samples => "samples",
+            Stage::Catenary => "catenary",
+            Stage::Dynamics => "dynamics",
+            Stage::Campaign => "campaign",
+            Stage::Residual => "residual",
+        }
+    }
+
+    pub fn availability(self) -> Availability {
+        use Availability::Planned;
+        match self {
+            Stage::Data => Availability::Ready,
+            Stage::Eemd => Planned {
+                what: "EEMD of the record (trials split over the workers), the IMFs with their mean wavelength and energy, the choice of IMFs to keep, and overlap removal.",
+                issue: Some(3),
+            },
+            Stage::Envelope => Planned {
+                what: "The upper envelope (CUE) of the cleaned record with a peak-separation window in metres, and the dropper points it finds.",
+                issue: Some(3),
+            },
+            Stage::Psd => Planned {
+                what: "Yule-Walker and Welch PSD of the CUE and the band-wise power-law fit a / f^b with the paper's Table 1 statistics, refitted live as band edges move.",
+                issue: Some(4),
+            },
+            Stage::Samples => Planned {
+                what: "Random irregularity histories generated from the fitted PSD (or the paper's Table 1), with their PSD against the target.",
+                issue: Some(4),
+            },
+            Stage::Catenary => Planned {
+                what: "The catenary design (EN 50318, benchmark 2015, Chinese 350 km/h presets) shape-found by TCUD with the irregularity at the dropper points.",
+                issue: Some(5),
+            },
+            Stage::Dynamics => Planned {
+                what: "Pantograph-catenary contact force at a chosen speed, validated against the EN 50318 reference ranges.",
+                issue: Some(6),
+            },
+            Stage::Campaign => Planned {
+                what: "Hundreds of irregular samples per speed in the workers; boxplots and PDFs of the contact-force statistics against the ideal catenary and the EN 50367 limits.",
+                issue: None,
+            },
+            Stage::Residual => Planned {
+                what: "The residual between model and measurement, traced to the effect the model lacks, with the error before and after adding it.",
+                issue: None,
+            },
+        }
+    }
+}
