@@ -6,7 +6,7 @@ use wasm_bindgen_futures::{spawn_local, JsFuture};
 use web_sys::{DragEvent, File, HtmlInputElement};
 
 use super::{plot, Shared};
-use crate::io::{decode_text, ImportSettings, Record};
+use crate::io::{decode_text, ColumnKind, ImportSettings, Record};
 use crate::jobs::{Job, JobOutput};
 
 #[component]
@@ -91,8 +91,15 @@ fn report_view(record: &Record) -> impl IntoView {
         ("Nominal height removed", format!("{:.1} mm", record.nominal_height_m * 1e3)),
         (
             "Units",
-            format!("chainage {}, height {} ({:?})", r.chainage_unit.symbol(), r.height_unit.symbol(), r.height_kind)
-                .to_lowercase(),
+            format!(
+                "chainage {}, height {} ({})",
+                r.chainage_unit.symbol(),
+                r.height_unit.symbol(),
+                match r.height_kind {
+                    ColumnKind::Height => "absolute height",
+                    ColumnKind::Irregularity => "irregularity",
+                }
+            ),
         ),
     ];
     let notes = r.detected.notes.clone();

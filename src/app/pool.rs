@@ -77,6 +77,9 @@ impl WorkerPool {
             }
             Err(e) => return done(Err(format!("could not encode the job: {e}"))),
         }
+        if self.inner.borrow().workers.iter().all(Option::is_none) {
+            return self.finish(id, Err("no web worker could start; see the browser console".to_owned()));
+        }
         self.dispatch();
     }
 
@@ -125,23 +128,37 @@ impl WorkerPool {
         self.dispatch();
     }
 
+    /// A worker that dies during a job is replaced and its job retried; one that dies before it was ready
+    /// could not load, so it is not restarted (that would loop), and when none is left every job fails.
     fn on_crash(&self, w: usize, message: String) {
         web_sys::console::warn_1(&format!("worker {w} crashed: {message}").into());
-        let failure = {
+        let (failure, was_ready) = {
             let mut inner = self.inner.borrow_mut();
             if let Some(worker) = inner.workers[w].take() {
                 worker.terminate();
             }
-            inner.queue.fail(w)
+            (inner.queue.fail(w), inner.ready[w])
         };
         if let Failure::GaveUp { id, attempts } = failure {
-            let done = self.inner.borrow_mut().done.remove(&id);
-            if let Some(done) = done {
-                done(Err(format!("the worker crashed on this job {attempts} times ({message})")));
+            self.finish(id, Err(format!("the worker crashed on this job {attempts} times ({message})")));
+        }
+        if was_ready {
+            if let Err(e) = self.spawn(w) {
+                web_sys::console::error_1(&e.into());
+            }
+        } else if self.inner.borrow().workers.iter().all(Option::is_none) {
+            let ids = self.inner.borrow_mut().queue.cancel_pending();
+            for id in ids {
+                self.finish(id, Err(format!("no web worker could start ({message})")));
             }
         }
-        if let Err(e) = self.spawn(w) {
-            web_sys::console::error_1(&e.into());
+        self.dispatch();
+    }
+
+    fn finish(&self, id: u64, result: Result<JobOutput, String>) {
+        let done = self.inner.borrow_mut().done.remove(&id);
+        if let Some(done) = done {
+            done(result);
         }
     }
 

@@ -1,0 +1,92 @@
+// Page object for the dashboard: what a person does and sees, by data-testid.
+import { readFile } from 'node:fs/promises';
+import { basename, join } from 'node:path';
+import { screenshots } from '../lib/paths.mjs';
+
+export class Dashboard {
+  constructor(page, url) {
+    this.page = page;
+    this.url = url;
+    this.consoleErrors = [];
+    page.on('console', (m) => m.type() === 'error' && this.consoleErrors.push(m.text()));
+    page.on('pageerror', (e) => this.consoleErrors.push(String(e)));
+  }
+
+  testid(id) {
+    return this.page.getByTestId(id);
+  }
+
+  async open() {
+    await this.page.goto(this.url);
+    await this.testid('dropzone').waitFor();
+    await this.page.waitForFunction(() => /\d+ workers/.test(document.querySelector('[data-testid=worker-count]')?.textContent ?? ''));
+  }
+
+  /** Drops a file on the drop zone as a browser does: a drop event carrying a DataTransfer. */
+  async dropFile(path, name = basename(path)) {
+    return this.dropText(await readFile(path, 'latin1'), name);
+  }
+
+  async dropText(text, name) {
+    const transfer = await this.page.evaluateHandle(([text, name]) => {
+      const dt = new DataTransfer();
+      const bytes = Uint8Array.from(text, (c) => c.charCodeAt(0));
+      dt.items.add(new File([bytes], name, { type: 'text/plain' }));
+      return dt;
+    }, [text, name]);
+    await this.testid('dropzone').dispatchEvent('dragover', { dataTransfer: transfer });
+    await this.testid('dropzone').dispatchEvent('drop', { dataTransfer: transfer });
+  }
+
+  async pickFile(path) {
+    await this.testid('file-input').setInputFiles(path);
+  }
+
+  async waitForReport(file) {
+    await this.page.waitForFunction(
+      (f) => document.querySelector('[data-testid=report-file]')?.textContent === f,
+      file,
+      { timeout: 30000 },
+    );
+  }
+
+  async reportValue(key) {
+    return (await this.testid(`report-${key}`).textContent()).trim();
+  }
+
+  async waitForError() {
+    await this.testid('import-error').waitFor({ timeout: 30000 });
+    return (await this.testid('import-error').textContent()).trim();
+  }
+
+  async waitForErrorText(pattern) {
+    await this.page.waitForFunction(
+      (src) => new RegExp(src).test(document.querySelector('[data-testid=import-error]')?.textContent ?? ''),
+      pattern.source,
+      { timeout: 30000 },
+    );
+    return (await this.testid('import-error').textContent()).trim();
+  }
+
+  /** Share of canvas pixels that are not white, and of those that are the data's blue. */
+  async plotInk() {
+    return this.testid('record-plot').evaluate((canvas) => {
+      const { data } = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height);
+      let ink = 0;
+      let blue = 0;
+      for (let i = 0; i < data.length; i += 4) {
+        const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
+        if (r < 250 || g < 250 || b < 250) ink++;
+        if (b > 150 && r < 100 && g < 100) blue++;
+      }
+      const n = data.length / 4;
+      return { ink: ink / n, blue: blue / n };
+    });
+  }
+
+  async screenshot(name) {
+    const path = join(screenshots, `${name}.png`);
+    await this.page.screenshot({ path, fullPage: true });
+    return path;
+  }
+}
