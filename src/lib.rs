@@ -24,6 +24,7 @@ pub mod io;
 pub mod jobs;
 pub mod plotdata;
 pub mod session;
+pub mod signal;
 pub mod stage;
 
 #[cfg(target_arch = "wasm32")]

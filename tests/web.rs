@@ -31,3 +31,11 @@ fn import_in_wasm_matches_the_native_numbers() {
     assert!((r.dx_m - 0.25).abs() < 1e-12);
     assert!((r.nominal_height_m - 5.30005).abs() < 1e-12);
 }
+
+#[wasm_bindgen_test]
+fn noise_is_bit_identical_to_native() {
+    // The same golden bits as the native test in src/signal/noise.rs.
+    let mut a = vec![0.0; 1001];
+    cwi_lab::signal::noise::standard_normal_into(1, 3, &mut a);
+    assert_eq!([a[0].to_bits(), a[1000].to_bits()], [13825834534175403803, 4607174251438192575]);
+}

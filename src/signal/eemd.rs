@@ -1,0 +1,177 @@
+//! Ensemble EMD (Wu and Huang 2009): the mean of the EMDs of many copies of the signal with white noise added.
+//!
+//! Trials are grouped in fixed blocks of [`BLOCK`]; each block's sum is computed independently (by a thread, or
+//! by a web worker) and the blocks are added in block order, so the result is bit-identical for any number of
+//! threads or workers. Trial `t`'s noise is `noise::standard_normal_into(seed, t)`.
+
+use std::sync::atomic::AtomicBool;
+
+use serde::{Deserialize, Serialize};
+
+use super::emd::{emd_into, Decomposition, EmdSettings, EmdWorkspace};
+use super::noise::standard_normal_into;
+use super::parallel::for_each_block_in_order;
+
+/// Trials per block: the unit of parallel work and of the fixed summation order.
+pub const BLOCK: usize = 4;
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct EemdSettings {
+    pub emd: EmdSettings,
+    /// Ensemble size.
+    pub trials: usize,
+    /// Standard deviation of the added noise relative to the signal's (sample) standard deviation.
+    pub noise: f64,
+    pub seed: u64,
+}
+
+impl Default for EemdSettings {
+    /// Wu and Huang's recommendation, as libeemd: 100 trials, noise 0.2 std, 10 fixed siftings.
+    fn default() -> Self {
+        EemdSettings { emd: EmdSettings::default(), trials: 100, noise: 0.2, seed: 0 }
+    }
+}
+
+/// Progress reporting and cancellation for long runs.
+#[derive(Default, Clone, Copy)]
+pub struct RunControl<'a> {
+    /// Called with (trials done, trials in all) after each block.
+    pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Set to stop between blocks.
+    pub cancel: Option<&'a AtomicBool>,
+    /// Threads (native only); 0 uses every core.
+    pub threads: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EemdError {
+    #[error("cancelled after {done} of {total} trials")]
+    Cancelled { done: usize, total: usize },
+    #[error("a signal of {n} samples is too short to decompose; at least 4 are needed")]
+    TooShort { n: usize },
+    #[error("sample {index} is {value}: the signal must be finite")]
+    NonFinite { index: usize, value: f64 },
+    #[error("{what} is {value}; expected {expected}")]
+    BadSetting { what: &'static str, value: String, expected: &'static str },
+}
+
+/// Number of blocks for `trials` trials.
+pub fn blocks(trials: usize) -> usize {
+    trials.div_ceil(BLOCK)
+}
+
+/// Checks the signal and settings once, before any work.
+pub fn check(signal: &[f64], settings: &EemdSettings) -> Result<(), EemdError> {
+    if signal.len() < 4 {
+        return Err(EemdError::TooShort { n: signal.len() });
+    }
+    if let Some((index, &value)) = signal.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(EemdError::NonFinite { index, value });
+    }
+    if settings.trials == 0 {
+        return Err(EemdError::BadSetting { what: "trials", value: "0".into(), expected: "at least 1" });
+    }
+    if !(settings.noise.is_finite() && settings.noise >= 0.0) {
+        return Err(EemdError::BadSetting {
+            what: "noise",
+            value: settings.noise.to_string(),
+            expected: "a non-negative multiple of the signal's standard deviation",
+        });
+    }
+    Ok(())
+}
+
+/// Sample standard deviation (n - 1), as libeemd scales its noise.
+pub fn sample_std(signal: &[f64]) -> f64 {
+    let n = signal.len() as f64;
+    let mean = signal.iter().sum::<f64>() / n;
+    (signal.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt()
+}
+
+/// The sum over the trials of block `block` of their decompositions: `rows` vectors of `signal.len()`.
+pub fn block_sum(signal: &[f64], settings: &EemdSettings, block: usize) -> Vec<Vec<f64>> {
+    let n = signal.len();
+    let rows = settings.emd.rows(n);
+    let amplitude = settings.noise * sample_std(signal);
+    let mut sum = vec![vec![0.0; n]; rows];
+    let mut trial_rows = vec![vec![0.0; n]; rows];
+    let mut noisy = vec![0.0; n];
+    let mut ws = EmdWorkspace::default();
+    let first = block * BLOCK;
+    for trial in first..(first + BLOCK).min(settings.trials) {
+        if amplitude > 0.0 {
+            standard_normal_into(settings.seed, trial as u64, &mut noisy);
+            for (v, s) in noisy.iter_mut().zip(signal) {
+                *v = s + amplitude * *v;
+            }
+        } else {
+            noisy.copy_from_slice(signal);
+        }
+        emd_into(&noisy, &settings.emd, &mut trial_rows, &mut ws);
+        for (acc, row) in sum.iter_mut().zip(&trial_rows) {
+            for (a, v) in acc.iter_mut().zip(row) {
+                *a += v;
+            }
+        }
+    }
+    sum
+}
+
+/// Adds block sums in block order and divides by the trials: the ensemble mean.
+pub struct Accumulator {
+    total: Vec<Vec<f64>>,
+    next_block: usize,
+}
+
+impl Accumulator {
+    pub fn new(rows: usize, n: usize) -> Self {
+        Accumulator { total: vec![vec![0.0; n]; rows], next_block: 0 }
+    }
+
+    /// Adds the sum of block `block`, which must be the next one in order.
+    pub fn add(&mut self, block: usize, sum: &[Vec<f64>]) {
+        assert_eq!(block, self.next_block, "blocks must be added in order");
+        for (acc, row) in self.total.iter_mut().zip(sum) {
+            for (a, v) in acc.iter_mut().zip(row) {
+                *a += v;
+            }
+        }
+        self.next_block += 1;
+    }
+
+    pub fn blocks_added(&self) -> usize {
+        self.next_block
+    }
+
+    pub fn finish(mut self, trials: usize) -> Decomposition {
+        let scale = 1.0 / trials as f64;
+        for row in &mut self.total {
+            for v in row.iter_mut() {
+                *v *= scale;
+            }
+        }
+        let residue = self.total.pop().expect("at least one row");
+        Decomposition { imfs: self.total, residue }
+    }
+}
+
+/// EEMD of `signal`. Bit-identical for any `control.threads`.
+pub fn eemd(signal: &[f64], settings: &EemdSettings, control: &RunControl) -> Result<Decomposition, EemdError> {
+    check(signal, settings)?;
+    let total_blocks = blocks(settings.trials);
+    let mut acc = Accumulator::new(settings.emd.rows(signal.len()), signal.len());
+    for_each_block_in_order(
+        total_blocks,
+        control,
+        |b| block_sum(signal, settings, b),
+        |b, sum| {
+            acc.add(b, &sum);
+            if let Some(progress) = control.progress {
+                progress(((b + 1) * BLOCK).min(settings.trials), settings.trials);
+            }
+        },
+    )
+    .map_err(|done| EemdError::Cancelled { done: done * BLOCK, total: settings.trials })?;
+    Ok(acc.finish(settings.trials))
+}

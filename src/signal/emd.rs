@@ -1,0 +1,206 @@
+//! Empirical mode decomposition (Huang et al. 1998) by sifting with cubic-spline envelopes.
+//!
+//! A decomposition always has `modes` rows (default `floor(log2 n)`, as libeemd): `modes - 1` IMFs and the
+//! residue, so that decompositions of different noisy copies of a signal line up row by row in an ensemble.
+//! When the residue runs out of extrema early, the remaining IMFs are zero.
+
+use serde::{Deserialize, Serialize};
+
+use super::extrema::{find_extrema_into, knots_into, zero_crossings, EndRule};
+use super::spline::{spline_into, SplineWorkspace};
+
+/// When to stop sifting one IMF.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "rule")]
+pub enum SiftStop {
+    /// Exactly this many siftings (Wu and Huang recommend 10).
+    Fixed { siftings: u32 },
+    /// Stop once the numbers of extrema and zero crossings differ by at most one and have stayed the same for
+    /// `s` consecutive siftings (Huang et al. 2003), or after `max` siftings.
+    SNumber { s: u32, max: u32 },
+    /// Cauchy-type: stop when `sum (h_prev - h)^2 / sum h_prev^2 < threshold` (Huang 1998's SD), or after `max`.
+    Cauchy { threshold: f64, max: u32 },
+}
+
+impl Default for SiftStop {
+    fn default() -> Self {
+        SiftStop::Fixed { siftings: 10 }
+    }
+}
+
+impl SiftStop {
+    /// The S-number rule with the usual S = 4 and a cap of 50 siftings.
+    pub const S_NUMBER: SiftStop = SiftStop::SNumber { s: 4, max: 50 };
+    /// Huang's SD criterion with the usual threshold 0.2, capped at 1000 siftings.
+    pub const CAUCHY: SiftStop = SiftStop::Cauchy { threshold: 0.2, max: 1000 };
+}
+
+/// EMD settings; the default is libeemd's: fixed 10 siftings, extrapolated ends, `floor(log2 n)` rows.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct EmdSettings {
+    pub stop: SiftStop,
+    pub ends: EndRule,
+    /// Rows of the decomposition (IMFs plus the residue); `None` is `floor(log2 n)`.
+    pub modes: Option<usize>,
+}
+
+impl EmdSettings {
+    /// Rows for a signal of `n` samples.
+    pub fn rows(&self, n: usize) -> usize {
+        self.modes.unwrap_or_else(|| default_rows(n)).max(1)
+    }
+}
+
+/// `floor(log2 n)`, at least 1.
+pub fn default_rows(n: usize) -> usize {
+    (usize::BITS - 1 - n.max(2).leading_zeros()) as usize
+}
+
+/// IMFs (fastest first) and the residue; `imfs.len() + 1` rows in all.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Decomposition {
+    pub imfs: Vec<Vec<f64>>,
+    pub residue: Vec<f64>,
+}
+
+impl Decomposition {
+    /// Sum of the IMFs in `keep` (0-based) and, if `with_residue`, the residue.
+    pub fn reconstruct(&self, keep: impl IntoIterator<Item = usize>, with_residue: bool) -> Vec<f64> {
+        let mut out = if with_residue { self.residue.clone() } else { vec![0.0; self.residue.len()] };
+        for k in keep {
+            for (o, v) in out.iter_mut().zip(&self.imfs[k]) {
+                *o += v;
+            }
+        }
+        out
+    }
+}
+
+/// Scratch space for sifting; reuse it across calls (an EEMD trial needs no allocation after the first).
+#[derive(Debug, Default, Clone)]
+pub struct EmdWorkspace {
+    maxima: Vec<usize>,
+    minima: Vec<usize>,
+    kx: Vec<f64>,
+    ky: Vec<f64>,
+    upper: Vec<f64>,
+    lower: Vec<f64>,
+    previous: Vec<f64>,
+    spline: SplineWorkspace,
+}
+
+/// Decomposes `signal` into `settings.rows(n)` rows.
+pub fn emd(signal: &[f64], settings: &EmdSettings) -> Decomposition {
+    let rows = settings.rows(signal.len());
+    let mut out = vec![vec![0.0; signal.len()]; rows];
+    emd_into(signal, settings, &mut out, &mut EmdWorkspace::default());
+    let residue = out.pop().expect("at least one row");
+    Decomposition { imfs: out, residue }
+}
+
+/// Non-allocating form: `out` holds the rows (IMFs, then the residue last), each `signal.len()` long.
+pub fn emd_into(signal: &[f64], settings: &EmdSettings, out: &mut [Vec<f64>], ws: &mut EmdWorkspace) {
+    let rows = out.len();
+    let (imfs, residue) = out.split_at_mut(rows - 1);
+    let residue = &mut residue[0];
+    residue.copy_from_slice(signal);
+    let mut exhausted = false;
+    for imf in imfs.iter_mut() {
+        if exhausted {
+            imf.fill(0.0);
+            continue;
+        }
+        imf.copy_from_slice(residue);
+        if sift(imf, settings, ws) {
+            for (r, v) in residue.iter_mut().zip(imf.iter()) {
+                *r -= v;
+            }
+        } else {
+            // Too few extrema: what is left is the trend.
+            imf.fill(0.0);
+            exhausted = true;
+        }
+    }
+}
+
+/// Sifts `h` in place into an IMF. Returns `false` (leaving `h` unchanged) when `h` has too few extrema to
+/// sift, i.e. it is a trend.
+pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> bool {
+    let n = h.len();
+    ws.upper.resize(n, 0.0);
+    ws.lower.resize(n, 0.0);
+    find_extrema_into(h, &mut ws.maxima, &mut ws.minima);
+    if !has_envelopes(&ws.maxima, &ws.minima) {
+        return false;
+    }
+    let (max_siftings, track_counts) = match settings.stop {
+        SiftStop::Fixed { siftings } => (siftings.max(1), false),
+        SiftStop::SNumber { max, .. } => (max.max(1), true),
+        SiftStop::Cauchy { max, .. } => (max.max(1), false),
+    };
+    let mut stable = 0u32;
+    let mut previous_counts = (usize::MAX, usize::MAX);
+    for iteration in 1..=max_siftings {
+        if !has_envelopes(&ws.maxima, &ws.minima) {
+            break;
+        }
+        knots_into(h, &ws.maxima, &ws.minima, true, settings.ends, &mut ws.kx, &mut ws.ky);
+        spline_into(&ws.kx, &ws.ky, &mut ws.upper, &mut ws.spline);
+        knots_into(h, &ws.maxima, &ws.minima, false, settings.ends, &mut ws.kx, &mut ws.ky);
+        spline_into(&ws.kx, &ws.ky, &mut ws.lower, &mut ws.spline);
+        if let SiftStop::Cauchy { .. } = settings.stop {
+            ws.previous.clear();
+            ws.previous.extend_from_slice(h);
+        }
+        for ((v, u), l) in h.iter_mut().zip(&ws.upper).zip(&ws.lower) {
+            *v -= 0.5 * (u + l);
+        }
+        if iteration == max_siftings {
+            break;
+        }
+        find_extrema_into(h, &mut ws.maxima, &mut ws.minima);
+        match settings.stop {
+            SiftStop::Fixed { .. } => {}
+            SiftStop::SNumber { s, .. } => {
+                debug_assert!(track_counts);
+                let counts = (ws.maxima.len() + ws.minima.len(), zero_crossings(h));
+                let proto_imf = counts.0.abs_diff(counts.1) <= 1;
+                stable = if proto_imf && counts == previous_counts { stable + 1 } else { 0 };
+                previous_counts = counts;
+                if stable >= s {
+                    break;
+                }
+            }
+            SiftStop::Cauchy { threshold, .. } => {
+                let (num, den) = ws
+                    .previous
+                    .iter()
+                    .zip(h.iter())
+                    .fold((0.0, 0.0), |(a, b), (p, v)| (a + (p - v) * (p - v), b + p * p));
+                if den == 0.0 || num / den < threshold {
+                    break;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Envelopes need a maximum and a minimum, and three extrema in all.
+fn has_envelopes(maxima: &[usize], minima: &[usize]) -> bool {
+    !maxima.is_empty() && !minima.is_empty() && maxima.len() + minima.len() >= 3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_floor_log2_n() {
+        assert_eq!(default_rows(16000), 13);
+        assert_eq!(default_rows(16384), 14);
+        assert_eq!(default_rows(20000), 14);
+        assert_eq!(default_rows(2), 1);
+    }
+}

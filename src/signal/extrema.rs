@@ -1,0 +1,251 @@
+//! Local extrema (plateaus counted once, at their centre), zero crossings, and the end conditions that turn
+//! extrema into envelope knots.
+
+use serde::{Deserialize, Serialize};
+
+/// How the envelopes are continued past the first and last extremum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EndRule {
+    /// Wu and Huang (2009), as libeemd: the end sample is a knot whose value is the linear extrapolation of the
+    /// two nearest extrema, or the end sample's own value where that lies outside the extrapolation.
+    #[default]
+    Extrapolate,
+    /// Rilling et al. (2003), as PyEMD: the two nearest extrema on each side are mirrored about the end
+    /// extremum or the end sample.
+    Mirror,
+}
+
+/// Indices of the local maxima and minima of `s`, endpoints excluded; a run of equal values that is an
+/// extremum counts once, at its centre (rounded down).
+pub fn find_extrema_into(s: &[f64], maxima: &mut Vec<usize>, minima: &mut Vec<usize>) {
+    maxima.clear();
+    minima.clear();
+    let mut direction = 0i8;
+    let mut run_start = 0usize;
+    for i in 1..s.len() {
+        let (a, b) = (s[i - 1], s[i]);
+        if b > a {
+            if direction < 0 {
+                minima.push((run_start + i - 1) / 2);
+            }
+            direction = 1;
+            run_start = i;
+        } else if b < a {
+            if direction > 0 {
+                maxima.push((run_start + i - 1) / 2);
+            }
+            direction = -1;
+            run_start = i;
+        }
+    }
+}
+
+/// Sign changes of `s` (zeros are skipped, so `+ 0 -` counts once).
+pub fn zero_crossings(s: &[f64]) -> usize {
+    let mut last = 0i8;
+    let mut count = 0;
+    for &v in s {
+        let sign = if v > 0.0 {
+            1
+        } else if v < 0.0 {
+            -1
+        } else {
+            continue;
+        };
+        count += usize::from(last != 0 && sign != last);
+        last = sign;
+    }
+    count
+}
+
+/// Envelope knots (positions in samples, values) for the maxima (`upper = true`) or minima of `s`.
+/// Needs at least one maximum and one minimum.
+pub fn knots_into(
+    s: &[f64],
+    maxima: &[usize],
+    minima: &[usize],
+    upper: bool,
+    rule: EndRule,
+    kx: &mut Vec<f64>,
+    ky: &mut Vec<f64>,
+) {
+    kx.clear();
+    ky.clear();
+    match rule {
+        EndRule::Extrapolate => extrapolated_knots(s, if upper { maxima } else { minima }, upper, kx, ky),
+        EndRule::Mirror => mirrored_knots(s, maxima, minima, upper, kx, ky),
+    }
+}
+
+fn extrapolated_knots(s: &[f64], ext: &[usize], upper: bool, kx: &mut Vec<f64>, ky: &mut Vec<f64>) {
+    let n = s.len();
+    let last = (n - 1) as f64;
+    // The extrapolation wins where it lies beyond the end sample (above it for maxima, below for minima).
+    let pick = |end_value: f64, extrapolated: f64| {
+        if (upper && extrapolated > end_value) || (!upper && extrapolated < end_value) {
+            extrapolated
+        } else {
+            end_value
+        }
+    };
+    let line = |i: usize, j: usize, at: f64| {
+        let (xi, xj) = (i as f64, j as f64);
+        s[i] + (s[j] - s[i]) * (at - xi) / (xj - xi)
+    };
+    let m = ext.len();
+    let left = if m >= 2 { pick(s[0], line(ext[0], ext[1], 0.0)) } else { s[0] };
+    let right = if m >= 2 { pick(s[n - 1], line(ext[m - 2], ext[m - 1], last)) } else { s[n - 1] };
+    kx.push(0.0);
+    ky.push(left);
+    for &i in ext {
+        kx.push(i as f64);
+        ky.push(s[i]);
+    }
+    kx.push(last);
+    ky.push(right);
+}
+
+/// Rilling's mirror with two symmetric extrema on each side.
+fn mirrored_knots(s: &[f64], imax: &[usize], imin: &[usize], upper: bool, kx: &mut Vec<f64>, ky: &mut Vec<f64>) {
+    const NB: usize = 2;
+    let n = s.len();
+    let (nmax, nmin) = (imax.len(), imin.len());
+    let rev = |v: &[usize]| v.iter().rev().copied().collect::<Vec<usize>>();
+    let take = |v: &[usize], a: usize, b: usize| v[a.min(v.len())..b.min(v.len()).max(a.min(v.len()))].to_vec();
+
+    // Left side: which extrema are mirrored, and about which sample.
+    let (mut lmax, mut lmin, mut lsym);
+    if imax[0] < imin[0] {
+        if s[0] > s[imin[0]] {
+            (lmax, lmin, lsym) = (rev(&take(imax, 1, NB + 1)), rev(&take(imin, 0, NB)), imax[0]);
+        } else {
+            let mut m = rev(&take(imin, 0, NB - 1));
+            m.push(0);
+            (lmax, lmin, lsym) = (rev(&take(imax, 0, NB)), m, 0);
+        }
+    } else if s[0] < s[imax[0]] {
+        (lmax, lmin, lsym) = (rev(&take(imax, 0, NB)), rev(&take(imin, 1, NB + 1)), imin[0]);
+    } else {
+        let mut m = rev(&take(imax, 0, NB - 1));
+        m.push(0);
+        (lmax, lmin, lsym) = (m, rev(&take(imin, 0, NB)), 0);
+    }
+    // Right side.
+    let (mut rmax, mut rmin, mut rsym);
+    if imax[nmax - 1] < imin[nmin - 1] {
+        if s[n - 1] < s[imax[nmax - 1]] {
+            (rmax, rmin, rsym) = (
+                rev(&take(imax, nmax.saturating_sub(NB), nmax)),
+                rev(&take(imin, nmin.saturating_sub(NB + 1), nmin - 1)),
+                imin[nmin - 1],
+            );
+        } else {
+            let mut m = take(imax, (nmax + 1).saturating_sub(NB), nmax);
+            m.push(n - 1);
+            (rmax, rmin, rsym) = (rev(&m), rev(&take(imin, nmin.saturating_sub(NB), nmin)), n - 1);
+        }
+    } else if s[n - 1] > s[imin[nmin - 1]] {
+        (rmax, rmin, rsym) = (
+            rev(&take(imax, nmax.saturating_sub(NB + 1), nmax - 1)),
+            rev(&take(imin, nmin.saturating_sub(NB), nmin)),
+            imax[nmax - 1],
+        );
+    } else {
+        let mut m = take(imin, (nmin + 1).saturating_sub(NB), nmin);
+        m.push(n - 1);
+        (rmax, rmin, rsym) = (rev(&take(imax, nmax.saturating_sub(NB), nmax)), rev(&m), n - 1);
+    }
+    for (v, all) in [(&mut lmax, imax), (&mut lmin, imin), (&mut rmax, imax), (&mut rmin, imin)] {
+        if v.is_empty() {
+            *v = all.to_vec();
+        }
+    }
+    let mirror = |about: usize, v: &[usize]| v.iter().map(|&i| 2.0 * about as f64 - i as f64).collect::<Vec<f64>>();
+    // If the mirrored points do not reach past the ends, mirror about the end sample instead.
+    if mirror(lsym, &lmin)[0] > 0.0 || mirror(lsym, &lmax)[0] > 0.0 {
+        if lsym == imax[0] {
+            lmax = rev(&take(imax, 0, NB));
+        } else {
+            lmin = rev(&take(imin, 0, NB));
+        }
+        lsym = 0;
+    }
+    let last = (n - 1) as f64;
+    if *mirror(rsym, &rmin).last().unwrap() < last || *mirror(rsym, &rmax).last().unwrap() < last {
+        if rsym == imax[nmax - 1] {
+            rmax = rev(&take(imax, nmax.saturating_sub(NB), nmax));
+        } else {
+            rmin = rev(&take(imin, nmin.saturating_sub(NB), nmin));
+        }
+        rsym = n - 1;
+    }
+    let (left, inner, right) = if upper { (&lmax, imax, &rmax) } else { (&lmin, imin, &rmin) };
+    let points = mirror(lsym, left)
+        .into_iter()
+        .zip(left.iter().map(|&i| s[i]))
+        .chain(inner.iter().map(|&i| (i as f64, s[i])))
+        .chain(mirror(rsym, right).into_iter().zip(right.iter().map(|&i| s[i])));
+    for (x, y) in points {
+        // Keep the knots strictly increasing (a mirrored end sample can coincide with its neighbour).
+        if kx.last().is_none_or(|&l| x > l) {
+            kx.push(x);
+            ky.push(y);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn extrema(s: &[f64]) -> (Vec<usize>, Vec<usize>) {
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        find_extrema_into(s, &mut a, &mut b);
+        (a, b)
+    }
+
+    #[test]
+    fn plateaus_count_once_at_their_centre() {
+        assert_eq!(extrema(&[0.0, 1.0, 0.0, -1.0, 0.0]), (vec![1], vec![3]));
+        assert_eq!(extrema(&[0.0, 2.0, 2.0, 2.0, 0.0, 0.0, 1.0]), (vec![2], vec![4]));
+        assert_eq!(extrema(&[0.0, 1.0, 1.0, 2.0, 3.0]), (vec![], vec![]), "a shelf on a rise is no extremum");
+        assert_eq!(extrema(&[1.0, 1.0, 0.0, 1.0, 1.0]), (vec![], vec![2]), "end plateaus are not extrema");
+        assert_eq!(extrema(&[]), (vec![], vec![]));
+    }
+
+    #[test]
+    fn zero_crossings_skip_zeros() {
+        assert_eq!(zero_crossings(&[1.0, -1.0, 1.0]), 2);
+        assert_eq!(zero_crossings(&[1.0, 0.0, 0.0, -1.0, 0.0, -2.0]), 1);
+        assert_eq!(zero_crossings(&[0.0, 0.0]), 0);
+    }
+
+    #[test]
+    fn extrapolated_ends_follow_the_two_nearest_extrema() {
+        // Maxima at 2 (value 3) and 6 (value 5): the line reaches 2 at sample 0, above s[0] = 0.
+        let s = [0.0, 1.0, 3.0, 1.0, 2.0, 4.0, 5.0, 4.0, 4.5];
+        let (max, min) = extrema(&s);
+        assert_eq!((max.clone(), min.clone()), (vec![2, 6], vec![3, 7]));
+        let (mut kx, mut ky) = (Vec::new(), Vec::new());
+        knots_into(&s, &max, &min, true, EndRule::Extrapolate, &mut kx, &mut ky);
+        assert_eq!(kx, vec![0.0, 2.0, 6.0, 8.0]);
+        assert_eq!(ky, vec![2.0, 3.0, 5.0, 6.0]);
+        // Minima 1 at 3 and 4 at 7: the line gives -1.25 at 0 (below s[0]) and 4.75 at 8, above s[8] = 4.5.
+        knots_into(&s, &max, &min, false, EndRule::Extrapolate, &mut kx, &mut ky);
+        assert_eq!(ky, vec![-1.25, 1.0, 4.0, 4.5]);
+    }
+
+    #[test]
+    fn mirrored_knots_reach_past_both_ends_and_increase() {
+        let s: Vec<f64> = (0..200).map(|i| (i as f64 * 0.21).sin() + 0.3 * (i as f64 * 0.05).cos()).collect();
+        let (max, min) = extrema(&s);
+        for upper in [true, false] {
+            let (mut kx, mut ky) = (Vec::new(), Vec::new());
+            knots_into(&s, &max, &min, upper, EndRule::Mirror, &mut kx, &mut ky);
+            assert!(kx[0] <= 0.0 && *kx.last().unwrap() >= 199.0, "{kx:?}");
+            assert!(kx.windows(2).all(|w| w[1] > w[0]));
+            assert_eq!(kx.len(), ky.len());
+        }
+    }
+}

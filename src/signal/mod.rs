@@ -1,0 +1,13 @@
+//! Signal processing on uniformly sampled records: spline envelopes, EMD, EEMD and CEEMDAN, IMF selection,
+//! overlap removal and the upper envelope.
+
+pub mod ceemdan;
+pub mod eemd;
+pub mod emd;
+pub mod envelope;
+pub mod extrema;
+pub mod imf;
+pub mod noise;
+pub mod overlap;
+mod parallel;
+pub mod spline;
