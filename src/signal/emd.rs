@@ -6,8 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::extrema::{find_extrema_into, knots_into, zero_crossings, EndRule};
-use super::spline::{spline_into, SplineWorkspace};
+use super::extrema::{knots_into, zero_crossings, EndRule, Extrema};
+use super::spline::SplineWorkspace;
 
 /// When to stop sifting one IMF.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -15,8 +15,8 @@ use super::spline::{spline_into, SplineWorkspace};
 pub enum SiftStop {
     /// Exactly this many siftings (Wu and Huang recommend 10).
     Fixed { siftings: u32 },
-    /// Stop once the numbers of extrema and zero crossings differ by at most one and have stayed the same for
-    /// `s` consecutive siftings (Huang et al. 2003), or after `max` siftings.
+    /// Stop once the numbers of extrema and zero crossings differ by at most one and have been stable (changed
+    /// by at most one in all, as libeemd counts) for `s` consecutive siftings (Huang et al. 2003), or after `max`.
     SNumber { s: u32, max: u32 },
     /// Cauchy-type: stop when `sum (h_prev - h)^2 / sum h_prev^2 < threshold` (Huang 1998's SD), or after `max`.
     Cauchy { threshold: f64, max: u32 },
@@ -80,14 +80,13 @@ impl Decomposition {
 /// Scratch space for sifting; reuse it across calls (an EEMD trial needs no allocation after the first).
 #[derive(Debug, Default, Clone)]
 pub struct EmdWorkspace {
-    maxima: Vec<usize>,
-    minima: Vec<usize>,
-    kx: Vec<f64>,
-    ky: Vec<f64>,
+    extrema: Extrema,
+    upper_knots: (Vec<f64>, Vec<f64>),
+    lower_knots: (Vec<f64>, Vec<f64>),
     upper: Vec<f64>,
-    lower: Vec<f64>,
     previous: Vec<f64>,
-    spline: SplineWorkspace,
+    upper_spline: SplineWorkspace,
+    lower_spline: SplineWorkspace,
 }
 
 /// Decomposes `signal` into `settings.rows(n)` rows.
@@ -129,46 +128,53 @@ pub fn emd_into(signal: &[f64], settings: &EmdSettings, out: &mut [Vec<f64>], ws
 pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> bool {
     let n = h.len();
     ws.upper.resize(n, 0.0);
-    ws.lower.resize(n, 0.0);
-    find_extrema_into(h, &mut ws.maxima, &mut ws.minima);
-    if !has_envelopes(&ws.maxima, &ws.minima) {
+    ws.extrema.scan(h);
+    if !has_envelopes(ws.extrema.maxima(), ws.extrema.minima()) {
         return false;
     }
-    let (max_siftings, track_counts) = match settings.stop {
-        SiftStop::Fixed { siftings } => (siftings.max(1), false),
-        SiftStop::SNumber { max, .. } => (max.max(1), true),
-        SiftStop::Cauchy { max, .. } => (max.max(1), false),
-    };
+    let max_siftings = match settings.stop {
+        SiftStop::Fixed { siftings } => siftings,
+        SiftStop::SNumber { max, .. } | SiftStop::Cauchy { max, .. } => max,
+    }
+    .max(1);
     let mut stable = 0u32;
-    let mut previous_counts = (usize::MAX, usize::MAX);
+    // As libeemd: the counts before the first sifting are the first to compare with.
+    let mut previous_counts = match settings.stop {
+        SiftStop::SNumber { .. } => Some((ws.extrema.maxima().len(), ws.extrema.minima().len(), zero_crossings(h))),
+        _ => None,
+    };
     for iteration in 1..=max_siftings {
-        if !has_envelopes(&ws.maxima, &ws.minima) {
+        let (maxima, minima) = (ws.extrema.maxima(), ws.extrema.minima());
+        if !has_envelopes(maxima, minima) {
             break;
         }
-        knots_into(h, &ws.maxima, &ws.minima, true, settings.ends, &mut ws.kx, &mut ws.ky);
-        spline_into(&ws.kx, &ws.ky, &mut ws.upper, &mut ws.spline);
-        knots_into(h, &ws.maxima, &ws.minima, false, settings.ends, &mut ws.kx, &mut ws.ky);
-        spline_into(&ws.kx, &ws.ky, &mut ws.lower, &mut ws.spline);
+        let (ux, uy) = &mut ws.upper_knots;
+        knots_into(h, maxima, minima, true, settings.ends, ux, uy);
+        let (lx, ly) = &mut ws.lower_knots;
+        knots_into(h, maxima, minima, false, settings.ends, lx, ly);
         if let SiftStop::Cauchy { .. } = settings.stop {
             ws.previous.clear();
             ws.previous.extend_from_slice(h);
         }
-        for ((v, u), l) in h.iter_mut().zip(&ws.upper).zip(&ws.lower) {
-            *v -= 0.5 * (u + l);
-        }
+        let (upper, lower) = SplineWorkspace::fit_pair(&mut ws.upper_spline, &mut ws.lower_spline, (ux, uy), (lx, ly));
+        let upper_values = &mut ws.upper;
+        upper.for_each_sample(n, |t, u| upper_values[t] = u);
+        // Evaluate the lower envelope and subtract the mean envelope in one pass.
+        lower.for_each_sample(n, |t, l| h[t] -= 0.5 * (upper_values[t] + l));
         if iteration == max_siftings {
             break;
         }
-        find_extrema_into(h, &mut ws.maxima, &mut ws.minima);
+        ws.extrema.scan(h);
         match settings.stop {
             SiftStop::Fixed { .. } => {}
             SiftStop::SNumber { s, .. } => {
-                debug_assert!(track_counts);
-                let counts = (ws.maxima.len() + ws.minima.len(), zero_crossings(h));
-                let proto_imf = counts.0.abs_diff(counts.1) <= 1;
-                stable = if proto_imf && counts == previous_counts { stable + 1 } else { 0 };
-                previous_counts = counts;
-                if stable >= s {
+                let counts = (ws.extrema.maxima().len(), ws.extrema.minima().len(), zero_crossings(h));
+                let change = previous_counts.map_or(usize::MAX, |p: (usize, usize, usize)| {
+                    p.0.abs_diff(counts.0) + p.1.abs_diff(counts.1) + p.2.abs_diff(counts.2)
+                });
+                stable = if change <= 1 { stable + 1 } else { 0 };
+                previous_counts = Some(counts);
+                if stable >= s && (counts.0 + counts.1).abs_diff(counts.2) <= 1 {
                     break;
                 }
             }

@@ -19,24 +19,52 @@ pub enum EndRule {
 /// Indices of the local maxima and minima of `s`, endpoints excluded; a run of equal values that is an
 /// extremum counts once, at its centre (rounded down).
 pub fn find_extrema_into(s: &[f64], maxima: &mut Vec<usize>, minima: &mut Vec<usize>) {
+    let mut buffer = Extrema::default();
+    buffer.scan(s);
     maxima.clear();
+    maxima.extend_from_slice(buffer.maxima());
     minima.clear();
-    let mut direction = 0i8;
-    let mut run_start = 0usize;
-    for i in 1..s.len() {
-        let (a, b) = (s[i - 1], s[i]);
-        if b > a {
-            if direction < 0 {
-                minima.push((run_start + i - 1) / 2);
+    minima.extend_from_slice(buffer.minima());
+}
+
+/// Extrema of one signal, in buffers that keep their size between calls (the sifting hot path).
+#[derive(Debug, Default, Clone)]
+pub struct Extrema {
+    max: Vec<usize>,
+    min: Vec<usize>,
+}
+
+impl Extrema {
+    pub fn maxima(&self) -> &[usize] {
+        &self.max
+    }
+
+    pub fn minima(&self) -> &[usize] {
+        &self.min
+    }
+
+    /// Finds the extrema of `s`. (A branch-free form, writing candidates unconditionally, measured slower
+    /// in EEMD: see docs/perf.md.)
+    pub fn scan(&mut self, s: &[f64]) {
+        self.max.clear();
+        self.min.clear();
+        let mut direction = 0i8;
+        let mut run_start = 0usize;
+        for i in 1..s.len() {
+            let (a, b) = (s[i - 1], s[i]);
+            if b > a {
+                if direction < 0 {
+                    self.min.push((run_start + i - 1) / 2);
+                }
+                direction = 1;
+                run_start = i;
+            } else if b < a {
+                if direction > 0 {
+                    self.max.push((run_start + i - 1) / 2);
+                }
+                direction = -1;
+                run_start = i;
             }
-            direction = 1;
-            run_start = i;
-        } else if b < a {
-            if direction > 0 {
-                maxima.push((run_start + i - 1) / 2);
-            }
-            direction = -1;
-            run_start = i;
         }
     }
 }
@@ -46,15 +74,9 @@ pub fn zero_crossings(s: &[f64]) -> usize {
     let mut last = 0i8;
     let mut count = 0;
     for &v in s {
-        let sign = if v > 0.0 {
-            1
-        } else if v < 0.0 {
-            -1
-        } else {
-            continue;
-        };
-        count += usize::from(last != 0 && sign != last);
-        last = sign;
+        let sign = (v > 0.0) as i8 - (v < 0.0) as i8;
+        count += usize::from((last != 0) & (sign != 0) & (sign != last));
+        last = if sign != 0 { sign } else { last };
     }
     count
 }

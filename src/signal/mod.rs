@@ -2,6 +2,7 @@
 //! overlap removal and the upper envelope.
 
 pub mod ceemdan;
+pub mod clean;
 pub mod eemd;
 pub mod emd;
 pub mod envelope;

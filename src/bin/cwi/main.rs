@@ -2,12 +2,19 @@
 //! one JSON object; errors go to stderr with a non-zero exit code.
 
 #[cfg(not(target_arch = "wasm32"))]
-mod cli {
+mod bench;
+#[cfg(not(target_arch = "wasm32"))]
+mod clean;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub mod cli {
     use std::path::PathBuf;
     use std::process::ExitCode;
 
     use clap::{Args, Parser, Subcommand, ValueEnum};
     use cwi_lab::io::{self, ColumnKind, Delimiter, ImportSettings, LengthUnit, NominalHeight, Record};
+
+    use super::{bench, clean};
 
     #[derive(Parser)]
     #[command(
@@ -31,11 +38,44 @@ mod cli {
             #[arg(long)]
             json: bool,
         },
+        /// Decompose a measurement's CWI by EMD, EEMD or CEEMDAN; report each IMF and optionally write them.
+        Eemd {
+            file: PathBuf,
+            #[command(flatten)]
+            import: ImportArgs,
+            #[command(flatten)]
+            decomposition: clean::DecompositionArgs,
+            /// Write the IMFs and the residue as CSV (chainage_m, imf_1, ..., residue) to this file.
+            #[arg(long)]
+            out: Option<PathBuf>,
+            #[arg(long)]
+            json: bool,
+        },
+        /// Clean a measurement (decomposition, IMF selection, overlap removal) and extract its upper envelope.
+        Envelope {
+            file: PathBuf,
+            #[command(flatten)]
+            import: ImportArgs,
+            #[command(flatten)]
+            decomposition: clean::DecompositionArgs,
+            #[command(flatten)]
+            selection: clean::SelectionArgs,
+            /// Write chainage_m, cleaned_m, cue_m (overlaps cut out) as CSV to this file.
+            #[arg(long)]
+            out: Option<PathBuf>,
+            #[arg(long)]
+            json: bool,
+        },
+        /// Benchmarks of the engine (see docs/perf.md).
+        Bench {
+            #[command(subcommand)]
+            what: bench::BenchCommand,
+        },
     }
 
     /// Overrides for every guess the importer makes.
     #[derive(Args)]
-    struct ImportArgs {
+    pub struct ImportArgs {
         #[arg(long, value_enum)]
         delimiter: Option<DelimiterArg>,
         /// The first data line is a header (default: detected).
@@ -93,7 +133,7 @@ mod cli {
     }
 
     impl ImportArgs {
-        fn settings(&self) -> ImportSettings {
+        pub fn settings(&self) -> ImportSettings {
             let unit = |u: UnitArg| match u {
                 UnitArg::Mm => LengthUnit::Mm,
                 UnitArg::M => LengthUnit::M,
@@ -133,6 +173,13 @@ mod cli {
         let cli = Cli::parse();
         let result = match cli.command {
             Command::Inspect { file, import, json } => inspect(&file, &import.settings(), json),
+            Command::Eemd { file, import, decomposition, out, json } => {
+                clean::run_eemd(&file, &import.settings(), &decomposition, out.as_deref(), json)
+            }
+            Command::Envelope { file, import, decomposition, selection, out, json } => {
+                clean::run_envelope(&file, &import.settings(), &decomposition, &selection, out.as_deref(), json)
+            }
+            Command::Bench { what } => bench::run(what),
         };
         match result {
             Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,96 @@
+//! `cwi bench`: wall-clock benchmarks of engine stages on reproducible inputs, for docs/perf.md.
+//! Each run reports the median and the fastest of `--repeat` runs.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Subcommand;
+use cwi_lab::signal::eemd::{eemd, EemdSettings, RunControl};
+use cwi_lab::signal::emd::EmdSettings;
+use cwi_lab::signal::noise::standard_normal_into;
+
+use super::clean::parse_stop;
+
+#[derive(Subcommand)]
+pub enum BenchCommand {
+    /// EEMD of a CWI-like signal (or `--input`, one value per line).
+    Eemd {
+        #[arg(long, default_value_t = 20_000)]
+        samples: usize,
+        #[arg(long, default_value_t = 100)]
+        trials: usize,
+        #[arg(long, default_value = "fixed:10", value_parser = parse_stop)]
+        stop: cwi_lab::signal::emd::SiftStop,
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+        /// Read the signal from this file (one number per line) instead of synthesising it.
+        #[arg(long)]
+        input: Option<PathBuf>,
+        /// Write the synthesised signal here (one number per line), e.g. to feed a reference tool.
+        #[arg(long)]
+        write_signal: Option<PathBuf>,
+    },
+}
+
+pub fn run(what: BenchCommand) -> Result<(), String> {
+    match what {
+        BenchCommand::Eemd { samples, trials, stop, threads, repeat, input, write_signal } => {
+            let signal = match input {
+                Some(path) => read_column(&path)?,
+                None => cwi_like(samples),
+            };
+            if let Some(path) = write_signal {
+                let text: String = signal.iter().map(|v| format!("{v:.17e}\n")).collect();
+                std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            }
+            let settings =
+                EemdSettings { emd: EmdSettings { stop, ..EmdSettings::default() }, trials, ..EemdSettings::default() };
+            let control = RunControl { threads, ..RunControl::default() };
+            let mut times = Vec::new();
+            let mut check = 0.0;
+            for _ in 0..repeat.max(1) {
+                let start = Instant::now();
+                let d = eemd(&signal, &settings, &control).map_err(|e| e.to_string())?;
+                times.push(start.elapsed().as_secs_f64());
+                check = d.imfs[0].iter().map(|v| v * v).sum::<f64>();
+            }
+            times.sort_by(f64::total_cmp);
+            println!(
+                "eemd: {} samples, {trials} trials, {stop:?}, {threads} thread(s): median {:.3} s, best {:.3} s over {} runs (IMF 1 energy {check:.6e})",
+                signal.len(),
+                times[times.len() / 2],
+                times[0],
+                times.len()
+            );
+            Ok(())
+        }
+    }
+}
+
+/// A reproducible stand-in for a measured record, 0.25 m sampling: contact-wire sag between droppers every
+/// 8.25 m, a long-wave irregularity, 1 mm sensor noise and a few spikes.
+fn cwi_like(n: usize) -> Vec<f64> {
+    let mut noise = vec![0.0; n];
+    standard_normal_into(2020, 0, &mut noise);
+    (0..n)
+        .map(|i| {
+            let x = i as f64 * 0.25;
+            let u = (x / 8.25).fract();
+            let spike = if i % 997 == 500 { 0.2 } else { 0.0 };
+            -0.08 * u * (1.0 - u) + 0.008 * (x / 130.0).sin() + 0.003 * (x / 37.0).cos() + 0.001 * noise[i] + spike
+        })
+        .collect()
+}
+
+fn read_column(path: &PathBuf) -> Result<Vec<f64>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| {
+            l.trim().parse().map_err(|_| format!("{}: line {}: '{l}' is not a number", path.display(), i + 1))
+        })
+        .collect()
+}

@@ -1,0 +1,108 @@
+//! The first half of the paper's section III as one stage: decompose the measured CWI, keep the IMFs that
+//! describe the wire, cut out the overlaps and take the upper envelope (the dropper points).
+
+use serde::{Deserialize, Serialize};
+
+use super::ceemdan::ceemdan;
+use super::eemd::{eemd, EemdError, EemdSettings, RunControl};
+use super::emd::{emd, Decomposition};
+use super::envelope::{upper_envelope, EnvelopeError, EnvelopeSettings, UpperEnvelope};
+use super::imf::{imf_stats, ImfSelection, ImfStats};
+use super::overlap::{clean_segments, find_overlaps, without_overlaps, Overlap, OverlapSettings};
+use crate::io::Record;
+
+/// Which decomposition cleans the record.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    Emd,
+    /// The paper's choice.
+    #[default]
+    Eemd,
+    Ceemdan,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct CleanSettings {
+    pub method: Method,
+    /// Ensemble settings (for EMD only `emd` is used).
+    pub eemd: EemdSettings,
+    pub selection: ImfSelection,
+    pub overlaps: OverlapSettings,
+    pub envelope: EnvelopeSettings,
+}
+
+/// Everything the stage produced, for the views and the next stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cleaned {
+    pub decomposition: Decomposition,
+    pub stats: Vec<ImfStats>,
+    /// 1-based IMFs summed (with the residue) into `cleaned_m`.
+    pub kept: Vec<usize>,
+    /// Reconstruction from the kept IMFs and the residue, on the record's grid, m.
+    pub cleaned_m: Vec<f64>,
+    pub overlaps: Vec<Overlap>,
+    /// Sample ranges between overlaps.
+    pub segments: Vec<(usize, usize)>,
+    /// `cleaned_m` with the overlaps cut out and the segments joined, m.
+    pub without_overlaps_m: Vec<f64>,
+    /// Upper envelope of `without_overlaps_m` (its own grid: indices into that signal).
+    pub envelope: UpperEnvelope,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CleanError {
+    #[error("decomposition: {0}")]
+    Decomposition(#[from] EemdError),
+    #[error("upper envelope: {0}")]
+    Envelope(#[from] EnvelopeError),
+    #[error("the IMF selection keeps nothing of {imfs} IMFs: {rule}")]
+    NothingKept { imfs: usize, rule: String },
+}
+
+/// Decomposes the record's CWI.
+pub fn decompose(signal: &[f64], settings: &CleanSettings, control: &RunControl) -> Result<Decomposition, EemdError> {
+    match settings.method {
+        Method::Emd => {
+            super::eemd::check(signal, &EemdSettings { trials: 1, ..settings.eemd })?;
+            Ok(emd(signal, &settings.eemd.emd))
+        }
+        Method::Eemd => eemd(signal, &settings.eemd, control),
+        Method::Ceemdan => ceemdan(signal, &settings.eemd, control),
+    }
+}
+
+/// The stage after the decomposition: selection, overlaps, envelope. Cheap, so views can rerun it live.
+pub fn from_decomposition(
+    record: &Record,
+    decomposition: Decomposition,
+    settings: &CleanSettings,
+) -> Result<Cleaned, CleanError> {
+    let stats = imf_stats(&decomposition, record.dx_m);
+    let kept0 = settings.selection.kept(&stats);
+    if kept0.is_empty() && decomposition.residue.iter().all(|&v| v == 0.0) {
+        return Err(CleanError::NothingKept { imfs: stats.len(), rule: format!("{:?}", settings.selection) });
+    }
+    let cleaned_m = decomposition.reconstruct(kept0.iter().copied(), true);
+    let overlaps = find_overlaps(record.x0_m, record.dx_m, &cleaned_m, &settings.overlaps);
+    let segments = clean_segments(cleaned_m.len(), &overlaps);
+    let without_overlaps_m = without_overlaps(&cleaned_m, &overlaps);
+    let envelope = upper_envelope(&without_overlaps_m, record.dx_m, &settings.envelope)?;
+    Ok(Cleaned {
+        kept: kept0.iter().map(|k| k + 1).collect(),
+        decomposition,
+        stats,
+        cleaned_m,
+        overlaps,
+        segments,
+        without_overlaps_m,
+        envelope,
+    })
+}
+
+/// The whole stage.
+pub fn clean(record: &Record, settings: &CleanSettings, control: &RunControl) -> Result<Cleaned, CleanError> {
+    let decomposition = decompose(&record.cwi_m, settings, control)?;
+    from_decomposition(record, decomposition, settings)
+}
