@@ -6,9 +6,12 @@ use serde::{Deserialize, Serialize};
 use super::ceemdan::ceemdan;
 use super::eemd::{eemd, EemdError, EemdSettings, RunControl};
 use super::emd::{emd, Decomposition};
-use super::envelope::{upper_envelope, EnvelopeError, EnvelopeSettings, UpperEnvelope};
+use super::envelope::{
+    span_from_peaks, typical_spacing, upper_envelope, EnvelopeError, EnvelopeSettings, UpperEnvelope, SPAN_RANGE_M,
+};
 use super::imf::{imf_stats, ImfSelection, ImfStats};
 use super::overlap::{clean_segments, find_overlaps, without_overlaps, Overlap, OverlapSettings};
+use super::spikes::{despike, SpikeSettings};
 use crate::io::Record;
 
 /// Which decomposition cleans the record.
@@ -22,9 +25,13 @@ pub enum Method {
     Ceemdan,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct CleanSettings {
+    /// Replace spikes by a short running median before decomposing (`None`: decompose the raw record, as
+    /// the paper did). On by default: EEMD spreads a 300 mm spike over IMFs up to 10 m wavelength, where it
+    /// would make a false dropper point (docs/validation.md, IMF selection).
+    pub despike: Option<SpikeSettings>,
     pub method: Method,
     /// Ensemble settings (for EMD only `emd` is used).
     pub eemd: EemdSettings,
@@ -36,6 +43,8 @@ pub struct CleanSettings {
 /// Everything the stage produced, for the views and the next stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cleaned {
+    /// Samples replaced as spikes before the decomposition.
+    pub spikes: Vec<usize>,
     pub decomposition: Decomposition,
     pub stats: Vec<ImfStats>,
     /// 1-based IMFs summed (with the residue) into `cleaned_m`.
@@ -47,8 +56,11 @@ pub struct Cleaned {
     pub segments: Vec<(usize, usize)>,
     /// `cleaned_m` with the overlaps cut out and the segments joined, m.
     pub without_overlaps_m: Vec<f64>,
-    /// Upper envelope of `without_overlaps_m` (its own grid: indices into that signal).
+    /// Upper envelope of `without_overlaps_m` (its own grid: indices into that signal). Its `span_m` is
+    /// estimated from the peaks' true chainages, so the cut-out overlaps do not shift the pattern.
     pub envelope: UpperEnvelope,
+    /// Chainage of each envelope peak (dropper-point estimate), m.
+    pub peaks_m: Vec<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -76,6 +88,7 @@ pub fn decompose(signal: &[f64], settings: &CleanSettings, control: &RunControl)
 /// The stage after the decomposition: selection, overlaps, envelope. Cheap, so views can rerun it live.
 pub fn from_decomposition(
     record: &Record,
+    spikes: Vec<usize>,
     decomposition: Decomposition,
     settings: &CleanSettings,
 ) -> Result<Cleaned, CleanError> {
@@ -88,8 +101,13 @@ pub fn from_decomposition(
     let overlaps = find_overlaps(record.x0_m, record.dx_m, &cleaned_m, &settings.overlaps);
     let segments = clean_segments(cleaned_m.len(), &overlaps);
     let without_overlaps_m = without_overlaps(&cleaned_m, &overlaps);
-    let envelope = upper_envelope(&without_overlaps_m, record.dx_m, &settings.envelope)?;
+    let mut envelope = upper_envelope(&without_overlaps_m, record.dx_m, &settings.envelope)?;
+    let peaks_m: Vec<f64> = envelope.peaks.iter().map(|&p| record.x_m(spliced_to_record(&segments, p))).collect();
+    envelope.dropper_interval_m = typical_spacing(&peaks_m);
+    envelope.span_m = span_from_peaks(&peaks_m, SPAN_RANGE_M);
     Ok(Cleaned {
+        spikes,
+        peaks_m,
         kept: kept0.iter().map(|k| k + 1).collect(),
         decomposition,
         stats,
@@ -101,8 +119,41 @@ pub fn from_decomposition(
     })
 }
 
+/// Index in the record of sample `p` of the spliced (overlap-free) signal.
+pub fn spliced_to_record(segments: &[(usize, usize)], mut p: usize) -> usize {
+    for &(a, b) in segments {
+        if p < b - a {
+            return a + p;
+        }
+        p -= b - a;
+    }
+    segments.last().map_or(p, |s| s.1)
+}
+
 /// The whole stage.
 pub fn clean(record: &Record, settings: &CleanSettings, control: &RunControl) -> Result<Cleaned, CleanError> {
-    let decomposition = decompose(&record.cwi_m, settings, control)?;
-    from_decomposition(record, decomposition, settings)
+    let (signal, spikes) = prepare(record, settings);
+    let decomposition = decompose(&signal, settings, control)?;
+    from_decomposition(record, spikes, decomposition, settings)
+}
+
+/// The signal that is decomposed: the record's CWI, despiked if the settings ask for it, and the spikes.
+pub fn prepare(record: &Record, settings: &CleanSettings) -> (Vec<f64>, Vec<usize>) {
+    match &settings.despike {
+        Some(spike_settings) => despike(&record.cwi_m, record.dx_m, spike_settings),
+        None => (record.cwi_m.clone(), Vec::new()),
+    }
+}
+
+impl Default for CleanSettings {
+    fn default() -> Self {
+        CleanSettings {
+            despike: Some(SpikeSettings::default()),
+            method: Method::default(),
+            eemd: EemdSettings::default(),
+            selection: ImfSelection::default(),
+            overlaps: OverlapSettings::default(),
+            envelope: EnvelopeSettings::default(),
+        }
+    }
 }

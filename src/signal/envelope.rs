@@ -27,9 +27,10 @@ pub struct UpperEnvelope {
     pub cue_m: Vec<f64>,
     /// Sample indices of the peaks (dropper-point estimates), increasing.
     pub peaks: Vec<usize>,
-    /// Median distance between neighbouring peaks, m.
+    /// Mean distance between neighbouring peaks, over the spacings within 25 % of their median (so a missed
+    /// or an extra dropper does not bias it), m.
     pub dropper_interval_m: f64,
-    /// Lag of the largest autocorrelation of the CUE between 20 and 120 m: the span length, if one shows.
+    /// Period of the pattern of peak positions between 30 and 80 m (see [`span_from_peaks`]), if one shows.
     pub span_m: Option<f64>,
 }
 
@@ -58,10 +59,9 @@ pub fn upper_envelope(signal: &[f64], dx_m: f64, settings: &EnvelopeSettings) ->
     let x: Vec<f64> = peaks.iter().map(|&p| p as f64).collect();
     let y: Vec<f64> = peaks.iter().map(|&p| signal[p]).collect();
     let cue_m = spline(&x, &y, signal.len());
-    let mut spacing: Vec<f64> = peaks.windows(2).map(|w| (w[1] - w[0]) as f64 * dx_m).collect();
-    let mid = spacing.len() / 2;
-    let dropper_interval_m = *spacing.select_nth_unstable_by(mid, f64::total_cmp).1;
-    let span_m = dominant_lag(&cue_m, dx_m, 20.0, 120.0);
+    let peaks_m: Vec<f64> = peaks.iter().map(|&p| p as f64 * dx_m).collect();
+    let dropper_interval_m = typical_spacing(&peaks_m);
+    let span_m = span_from_peaks(&peaks_m, SPAN_RANGE_M);
     Ok(UpperEnvelope { cue_m, peaks, dropper_interval_m, span_m })
 }
 
@@ -90,20 +90,60 @@ pub fn separated_peaks(signal: &[f64], window: f64) -> Vec<usize> {
     kept
 }
 
-/// Lag (m) in `[lo_m, hi_m]` of the largest autocorrelation of `s` (mean removed); `None` when the record is
-/// too short or the autocorrelation has no positive peak there.
-fn dominant_lag(s: &[f64], dx_m: f64, lo_m: f64, hi_m: f64) -> Option<f64> {
-    let n = s.len();
-    let (lo, hi) = ((lo_m / dx_m).round() as usize, (hi_m / dx_m).round() as usize);
-    if n < 3 * hi.max(1) {
+/// Spans searched for, m: every catenary span in service lies between these.
+pub const SPAN_RANGE_M: (f64, f64) = (30.0, 80.0);
+
+/// Mean spacing of `positions_m` over the spacings within 25 % of the median spacing.
+pub fn typical_spacing(positions_m: &[f64]) -> f64 {
+    let mut spacing: Vec<f64> = positions_m.windows(2).map(|w| w[1] - w[0]).collect();
+    if spacing.is_empty() {
+        return f64::NAN;
+    }
+    let mid = spacing.len() / 2;
+    let median = *spacing.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let near: Vec<f64> = spacing.iter().copied().filter(|s| (s - median).abs() <= 0.25 * median).collect();
+    near.iter().sum::<f64>() / near.len() as f64
+}
+
+/// The span as the period of the dropper pattern: the period L in `range_m` whose harmonics 1..12 carry the
+/// most power in the point process of the peak positions, `sum_h |sum_p exp(2 pi i h p / L)|^2`. Droppers
+/// repeat at the dropper interval, but the registration point breaks that rhythm once per span, which
+/// puts power into every harmonic of 1/span. Searched on a 0.5 m grid, refined to 0.01 m. `None` when the
+/// best period is not at least three times the median power (no pattern) or there are too few peaks.
+pub fn span_from_peaks(positions_m: &[f64], range_m: (f64, f64)) -> Option<f64> {
+    const HARMONICS: usize = 12;
+    let (lo, hi) = range_m;
+    if positions_m.len() < 8 || positions_m.last()? - positions_m.first()? < 3.0 * hi {
         return None;
     }
-    let mean = s.iter().sum::<f64>() / n as f64;
-    let c: Vec<f64> = s.iter().map(|v| v - mean).collect();
-    let r = |lag: usize| c[..n - lag].iter().zip(&c[lag..]).map(|(a, b)| a * b).sum::<f64>();
-    let r0 = r(0);
-    let (best, value) = (lo..=hi).map(|lag| (lag, r(lag))).max_by(|a, b| a.1.total_cmp(&b.1))?;
-    (value > 0.0 && r0 > 0.0).then_some(best as f64 * dx_m)
+    let power = |period: f64| {
+        (1..=HARMONICS)
+            .map(|h| {
+                let w = 2.0 * std::f64::consts::PI * h as f64 / period;
+                let (s, c) = positions_m.iter().fold((0.0, 0.0), |(s, c), &p| {
+                    let (sp, cp) = libm::sincos(w * p);
+                    (s + sp, c + cp)
+                });
+                s * s + c * c
+            })
+            .sum::<f64>()
+    };
+    let grid = |from: f64, to: f64, step: f64| {
+        let steps = ((to - from) / step).round() as usize;
+        (0..=steps).map(move |i| from + i as f64 * step)
+    };
+    let coarse: Vec<(f64, f64)> = grid(lo, hi, 0.5).map(|l| (l, power(l))).collect();
+    let mut powers: Vec<f64> = coarse.iter().map(|c| c.1).collect();
+    let mid = powers.len() / 2;
+    let median = *powers.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let &(best, best_power) = coarse.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
+    if best_power < 3.0 * median {
+        return None;
+    }
+    let (refined, _) = grid((best - 0.5).max(lo), (best + 0.5).min(hi), 0.01)
+        .map(|l| (l, power(l)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    Some(refined)
 }
 
 #[cfg(test)]
@@ -132,7 +172,7 @@ mod tests {
             })
             .collect();
         let env = upper_envelope(&s, dx, &EnvelopeSettings::default()).unwrap();
-        assert!((env.dropper_interval_m - 8.25).abs() <= 0.25, "{}", env.dropper_interval_m);
+        assert!((env.dropper_interval_m - 8.25).abs() <= 0.13, "{}", env.dropper_interval_m);
         let expected = (8000.0 * dx / 8.25) as usize;
         assert!(env.peaks.len().abs_diff(expected) <= 2, "{} peaks", env.peaks.len());
         for &p in &env.peaks {
@@ -141,5 +181,44 @@ mod tests {
         // Between droppers the envelope stays near the dropper heights, not the sag.
         let max_gap = s.iter().zip(&env.cue_m).map(|(a, b)| b - a).fold(0.0_f64, f64::max);
         assert!(max_gap > 0.025 && max_gap < 0.035, "{max_gap}");
+    }
+}
+
+#[cfg(test)]
+mod span_tests {
+    use super::*;
+
+    #[test]
+    fn the_span_is_the_period_of_the_dropper_pattern() {
+        // 50 m spans: droppers at 4.375 + 8.25 k (k = 0..5) and the registration point at the support, with
+        // the position scatter (+-0.5 m) that noise gives measured peaks.
+        let mut positions = Vec::new();
+        let mut jitter = 0.37_f64;
+        for span in 0..40 {
+            for k in 0..6 {
+                jitter = (jitter * 7919.0 + 0.113).fract();
+                positions.push(50.0 * span as f64 + 4.375 + 8.25 * k as f64 + (jitter - 0.5));
+            }
+            positions.push(50.0 * span as f64 + 50.0);
+        }
+        let span = span_from_peaks(&positions, SPAN_RANGE_M).unwrap();
+        assert!((span - 50.0).abs() < 0.05, "{span}");
+        let interval = typical_spacing(&positions);
+        assert!((interval - 8.25).abs() < 0.2, "{interval}");
+        // A strictly regular comb repeats at every multiple of its spacing: any of them is a fair answer.
+        let comb: Vec<f64> = (0..300).map(|i| 8.25 * i as f64).collect();
+        let period = span_from_peaks(&comb, SPAN_RANGE_M).unwrap();
+        assert!(((period / 8.25).round() * 8.25 - period).abs() < 0.02, "{period}");
+        // Positions without a rhythm have no span.
+        let mut x = 0.0;
+        let mut u = 0.5_f64;
+        let random: Vec<f64> = (0..300)
+            .map(|_| {
+                u = (u * 9301.0 + 0.4927).fract();
+                x += 2.0 + 14.0 * u;
+                x
+            })
+            .collect();
+        assert_eq!(span_from_peaks(&random, SPAN_RANGE_M), None);
     }
 }

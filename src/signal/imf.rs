@@ -64,8 +64,10 @@ impl Default for ImfSelection {
     }
 }
 
-/// Default shortest kept wavelength: see `docs/validation.md` (IMF selection) for how it was chosen.
-pub const DEFAULT_MIN_WAVELENGTH_M: f64 = 3.0;
+/// Default shortest kept wavelength, m: about half the nominal dropper interval (8.25 m), the shortest
+/// wavelength that still shapes the wire between two dropper points; shorter IMFs hold sensor noise and
+/// spikes. See `docs/validation.md` (IMF selection) for the measurements behind it.
+pub const DEFAULT_MIN_WAVELENGTH_M: f64 = 4.0;
 
 impl ImfSelection {
     /// 0-based indices of the IMFs kept.

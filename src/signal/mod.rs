@@ -11,4 +11,6 @@ pub mod imf;
 pub mod noise;
 pub mod overlap;
 mod parallel;
+pub mod spikes;
 pub mod spline;
+pub mod survey;

@@ -44,6 +44,9 @@ fn first_sample_at_or_after(x: f64) -> usize {
     if x <= 0.0 {
         return 0;
     }
+    if x >= usize::MAX as f64 {
+        return usize::MAX;
+    }
     let t = x as usize;
     t + usize::from((t as f64) < x)
 }

@@ -53,6 +53,9 @@ pub struct SelectionArgs {
     /// Rise above the running median that marks an overlap, m.
     #[arg(long, default_value_t = OverlapSettings::default().min_rise_m)]
     overlap_rise_m: f64,
+    /// Decompose the raw record, spikes and all (the paper's way), instead of despiking it first.
+    #[arg(long)]
+    no_despike: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -110,6 +113,9 @@ impl SelectionArgs {
         };
         settings.envelope.window_m = self.window_m;
         settings.overlaps.min_rise_m = self.overlap_rise_m;
+        if self.no_despike {
+            settings.despike = None;
+        }
     }
 }
 
@@ -203,12 +209,13 @@ pub fn run_envelope(
         }
         std::fs::write(path, w).map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    let peaks_m: Vec<f64> = c.envelope.peaks.iter().map(|&p| chainage_of_spliced(&record, &c.segments, p)).collect();
+    let peaks_m = &c.peaks_m;
     if json {
         println!(
             "{}",
             serde_json::json!({
                 "file": record.report.file,
+                "spikes": c.spikes.len(),
                 "kept_imfs": c.kept,
                 "imfs": c.stats,
                 "overlaps": c.overlaps,
@@ -223,7 +230,12 @@ pub fn run_envelope(
             })
         );
     } else {
-        println!("{}: kept IMFs {:?} (and the residue)", record.report.file, c.kept);
+        println!(
+            "{}: {} spike(s) replaced; kept IMFs {:?} (and the residue)",
+            record.report.file,
+            c.spikes.len(),
+            c.kept
+        );
         for o in &c.overlaps {
             println!(
                 "overlap {:.1}-{:.1} m, rising {:.0} mm at {:.1} m: cut out",
@@ -242,17 +254,6 @@ pub fn run_envelope(
         );
     }
     Ok(())
-}
-
-/// Chainage of sample `p` of the spliced (overlap-free) signal.
-fn chainage_of_spliced(record: &Record, segments: &[(usize, usize)], mut p: usize) -> f64 {
-    for &(a, b) in segments {
-        if p < b - a {
-            return record.x_m(a + p);
-        }
-        p -= b - a;
-    }
-    f64::NAN
 }
 
 fn stats_table(stats: &[ImfStats]) -> String {

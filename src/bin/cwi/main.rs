@@ -14,6 +14,10 @@ pub mod cli {
     use clap::{Args, Parser, Subcommand, ValueEnum};
     use cwi_lab::io::{self, ColumnKind, Delimiter, ImportSettings, LengthUnit, NominalHeight, Record};
 
+    use cwi_lab::signal::overlap::OverlapSettings;
+    use cwi_lab::signal::spikes::SpikeSettings;
+    use cwi_lab::signal::survey::{survey, Survey};
+
     use super::{bench, clean};
 
     #[derive(Parser)]
@@ -192,15 +196,16 @@ pub mod cli {
 
     fn inspect(file: &std::path::Path, settings: &ImportSettings, json: bool) -> Result<(), String> {
         let record = io::import_file(file, settings).map_err(|e| e.to_string())?;
+        let survey = survey(&record, &SpikeSettings::default(), &OverlapSettings::default());
         if json {
-            println!("{}", inspect_json(&record));
+            println!("{}", inspect_json(&record, &survey));
         } else {
-            print!("{}", inspect_summary(&record));
+            print!("{}", inspect_summary(&record, &survey));
         }
         Ok(())
     }
 
-    fn inspect_json(record: &Record) -> serde_json::Value {
+    fn inspect_json(record: &Record, survey: &Survey) -> serde_json::Value {
         let r = &record.report;
         let (lo, hi) = min_max(&record.cwi_m);
         serde_json::json!({
@@ -223,12 +228,15 @@ pub mod cli {
             "missing_values": r.missing_values,
             "gaps": r.gaps,
             "resampled": r.resampled,
+            "spikes": survey.spikes.len(),
+            "spikes_m": survey.spikes.iter().map(|s| s.chainage_m).collect::<Vec<_>>(),
+            "overlaps_m": survey.overlaps.iter().map(|o| [o.start_m, o.end_m]).collect::<Vec<_>>(),
             "notes": r.detected.notes,
             "warnings": r.warnings,
         })
     }
 
-    fn inspect_summary(record: &Record) -> String {
+    fn inspect_summary(record: &Record, survey: &Survey) -> String {
         let r = &record.report;
         let (lo, hi) = min_max(&record.cwi_m);
         let mut s = format!(
@@ -246,6 +254,15 @@ pub mod cli {
         }
         for w in &r.warnings {
             s += &format!("warning: {w}\n");
+        }
+        s += &format!(
+            "{} spike(s) over {} mm from a {} m running median\n",
+            survey.spikes.len(),
+            SpikeSettings::default().min_jump_m * 1e3,
+            SpikeSettings::default().window_m
+        );
+        for o in &survey.overlaps {
+            s += &format!("overlap {:.1}-{:.1} m, rising {:.0} mm\n", o.start_m, o.end_m, o.rise_m * 1e3);
         }
         s
     }

@@ -1,0 +1,86 @@
+//! The `cwi` command line as a user runs it: human summaries, `--json` objects, exit codes.
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::process::Command;
+
+fn cwi(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cwi")).args(args).output().expect("cwi runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let (ok, stdout, stderr) = cwi(args);
+    assert!(ok, "cwi {args:?} failed: {stderr}");
+    serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("not one JSON object ({e}): {stdout}"))
+}
+
+#[test]
+fn inspect_json_has_the_fields_the_issue_names() {
+    let v = json(&["inspect", "../shared/data/line_a.csv", "--json"]);
+    for key in ["rows", "dx_m", "length_m", "units", "gaps", "spikes", "overlaps_m", "warnings"] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert_eq!(v["rows"], 16000);
+    assert_eq!(v["dx_m"], 0.25);
+    // The sample file's README: overlaps at 1400 m and 2800 m, spikes at about 0.2 % of 16 000 samples.
+    let overlaps = v["overlaps_m"].as_array().unwrap();
+    assert_eq!(overlaps.len(), 2);
+    for (o, at) in overlaps.iter().zip([1400.0, 2800.0]) {
+        let (a, b) = (o[0].as_f64().unwrap(), o[1].as_f64().unwrap());
+        assert!(a < at && at < b + 10.0 && b - a < 100.0, "{a}-{b} for {at}");
+    }
+    let spikes = v["spikes"].as_u64().unwrap();
+    assert!((16..=64).contains(&spikes), "{spikes} spikes");
+}
+
+#[test]
+fn a_malformed_file_exits_non_zero_with_the_typed_message() {
+    let path = std::env::temp_dir().join("cwi-cli-bad.csv");
+    std::fs::write(&path, "x,z\n0,5300\n0.25,5301\n0.5,oops\n0.75,5300\n").unwrap();
+    let (ok, stdout, stderr) = cwi(&["inspect", path.to_str().unwrap(), "--json"]);
+    assert!(!ok);
+    assert!(stdout.is_empty());
+    assert!(stderr.contains("line 4, column 2: 'oops' is not a number"), "{stderr}");
+    let (ok, _, stderr) = cwi(&["inspect", "/no/such/file.csv"]);
+    assert!(!ok && stderr.contains("cannot read the file"), "{stderr}");
+}
+
+#[test]
+fn envelope_finds_the_dropper_pattern_of_the_sample_line() {
+    let v = json(&["envelope", "../shared/data/line_a.csv", "--trials", "20", "--json"]);
+    let interval = v["dropper_interval_m"].as_f64().unwrap();
+    let span = v["span_m"].as_f64().unwrap();
+    // Made with 8.25 m dropper spacing and 50 m spans (shared/data/README.md).
+    assert!((interval - 8.25).abs() < 0.25, "{interval}");
+    assert!((span - 50.0).abs() < 0.5, "{span}");
+    assert_eq!(v["overlaps_m"].as_array().unwrap().len(), 2);
+    assert!(v["kept_imfs"].as_array().unwrap().iter().all(|k| k.as_u64().unwrap() >= 4));
+}
+
+#[test]
+fn eemd_writes_the_same_imfs_for_any_thread_count() {
+    let dir = std::env::temp_dir();
+    let (a, b) = (dir.join("cwi-imfs-1.csv"), dir.join("cwi-imfs-2.csv"));
+    for (threads, out) in [("1", &a), ("2", &b)] {
+        let v = json(&[
+            "eemd",
+            "../shared/data/line_b.tsv",
+            "--trials",
+            "8",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(v["rows"], 13);
+    }
+    let (ta, tb) = (std::fs::read_to_string(&a).unwrap(), std::fs::read_to_string(&b).unwrap());
+    assert!(ta == tb, "IMFs differ between 1 and 2 threads");
+    assert!(ta.starts_with("chainage_m,imf_1,imf_2,"));
+    assert_eq!(ta.lines().count(), 12001);
+}
