@@ -161,9 +161,13 @@ pub(crate) fn resolve_units(detected: &mut Detected, table: &Table) -> (LengthUn
             u
         }
     };
-    let values: Vec<f64> = table.height.iter().flatten().copied().collect();
-    let median = median(&values).abs();
-    let max_abs = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    // Magnitudes are needed only for what the header and settings left open.
+    let (median, max_abs) = if detected.height_kind.is_some() && detected.height_unit.is_some() {
+        (f64::NAN, f64::NAN)
+    } else {
+        let values: Vec<f64> = table.height.iter().copied().filter(|z| !z.is_nan()).collect();
+        (median(&values).abs(), values.iter().fold(0.0_f64, |m, v| m.max(v.abs())))
+    };
     let kind = match detected.height_kind {
         Some(k) => k,
         // Contact wires hang 4.8-6.5 m above rail (4-7 m with margin); anything else is a deviation from nominal.

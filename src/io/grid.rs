@@ -40,12 +40,16 @@ const GAP_FACTOR: f64 = 1.5;
 /// Fewest samples a record may have.
 pub(crate) const MIN_ROWS: usize = 4;
 
+/// Puts the table on a uniform grid; the regular case takes the table's heights over (no copy).
 pub(crate) fn to_uniform_grid(
     file: &str,
-    table: &Table,
+    table: &mut Table,
     units: (LengthUnit, LengthUnit),
     settings: &ImportSettings,
 ) -> Result<Gridded, ImportError> {
+    if let Some(gridded) = regular(table, units, settings) {
+        return Ok(gridded);
+    }
     let (xu, zu) = (units.0.to_m(), units.1.to_m());
     let n = table.chainage.len();
     let reversed = n > 1 && table.chainage[n - 1] < table.chainage[0];
@@ -60,13 +64,13 @@ pub(crate) fn to_uniform_grid(
     let mut missing_values = 0;
     for i in order {
         let x = table.chainage[i] * xu;
-        let z = table.height[i].map(|z| z * zu);
+        let z = table.height_at(i).map(|z| z * zu);
         missing_values += usize::from(z.is_none());
         if let Some(&last) = xs.last() {
             if x < last {
                 return Err(ImportError::NotMonotonic {
                     file: file.to_owned(),
-                    line: table.line[i],
+                    line: table.line_at(i),
                     value: table.chainage[i],
                     previous: last / xu,
                 });
@@ -83,7 +87,7 @@ pub(crate) fn to_uniform_grid(
         }
         xs.push(x);
         zs.push(z);
-        lines.push(table.line[i]);
+        lines.push(table.line_at(i));
         counts.push(u32::from(z.is_some()));
     }
     for (z, &c) in zs.iter_mut().zip(&counts) {
@@ -166,6 +170,56 @@ pub(crate) fn to_uniform_grid(
         gaps,
         step_spread,
         resampled: !on_grid,
+    })
+}
+
+/// The common case in one pass: every height present, chainage strictly monotonic with equal steps (to
+/// printing precision). `None` sends the table down the general path.
+fn regular(table: &mut Table, units: (LengthUnit, LengthUnit), settings: &ImportSettings) -> Option<Gridded> {
+    let n = table.chainage.len();
+    if settings.dx_m.is_some() || n < MIN_ROWS {
+        return None;
+    }
+    let c = &table.chainage;
+    let first = c[1] - c[0];
+    if first == 0.0 || !first.is_finite() {
+        return None;
+    }
+    let (mut lo, mut hi) = (first, first);
+    for w in c.windows(2) {
+        let step = w[1] - w[0];
+        lo = lo.min(step);
+        hi = hi.max(step);
+    }
+    // Same sign throughout, and no step more than the tolerance from the others.
+    if lo * hi <= 0.0 || (hi - lo).abs() > UNIFORM_TOLERANCE * first.abs() {
+        return None;
+    }
+    let (xu, zu) = (units.0.to_m(), units.1.to_m());
+    let reversed = first < 0.0;
+    if table.height.iter().any(|z| z.is_nan()) {
+        return None;
+    }
+    let mut z_m = std::mem::take(&mut table.height);
+    for z in z_m.iter_mut() {
+        *z *= zu;
+    }
+    if reversed {
+        z_m.reverse();
+    }
+    let (x_first, x_last) = if reversed { (c[n - 1], c[0]) } else { (c[0], c[n - 1]) };
+    let dx = (x_last - x_first) * xu / (n - 1) as f64;
+    let step_spread = (hi.abs() * xu - dx).abs().max((lo.abs() * xu - dx).abs()) / dx;
+    Some(Gridded {
+        x0_m: x_first * xu,
+        dx_m: dx,
+        z_m,
+        reversed,
+        duplicates: 0,
+        missing_values: 0,
+        gaps: Vec::new(),
+        step_spread,
+        resampled: false,
     })
 }
 

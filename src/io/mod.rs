@@ -24,9 +24,9 @@ pub use settings::{ColumnKind, ImportSettings, LengthUnit, NominalHeight};
 /// `file` names the source in reports and errors (a path or a dropped file's name).
 pub fn import_text(file: &str, text: &str, settings: &ImportSettings) -> Result<Record, ImportError> {
     let mut detected = detect::detect(file, text, settings)?;
-    let table = table::read_columns(file, text, &detected)?;
+    let mut table = table::read_columns(file, text, &detected)?;
     let (chainage_unit, height_unit, kind) = detect::resolve_units(&mut detected, &table);
-    let gridded = grid::to_uniform_grid(file, &table, (chainage_unit, height_unit), settings)?;
+    let gridded = grid::to_uniform_grid(file, &mut table, (chainage_unit, height_unit), settings)?;
     Ok(record::finish(file, &detected, &table, gridded, kind, settings))
 }
 

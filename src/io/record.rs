@@ -77,7 +77,10 @@ pub(crate) fn finish(
         (ColumnKind::Height, NominalHeight::Given(h)) => h,
         (ColumnKind::Height, NominalHeight::Median) => median(&gridded.z_m),
     };
-    let cwi_m: Vec<f64> = gridded.z_m.iter().map(|z| z - nominal_height_m).collect();
+    let mut cwi_m = gridded.z_m;
+    for z in cwi_m.iter_mut() {
+        *z -= nominal_height_m;
+    }
     let mut warnings = Vec::new();
     if gridded.reversed {
         warnings.push("chainage decreases along the file: the record was reversed".to_owned());

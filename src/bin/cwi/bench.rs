@@ -13,6 +13,18 @@ use super::clean::parse_stop;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
+    /// Import of a measurement file (detection, parsing, validation, gridding), or of a synthesised one.
+    Import {
+        /// File to import; without it a 1 000 000-row two-column file is synthesised.
+        file: Option<PathBuf>,
+        #[arg(long, default_value_t = 1_000_000)]
+        rows: usize,
+        #[arg(long, default_value_t = 5)]
+        repeat: usize,
+        /// Write the synthesised file here, e.g. to feed a reference tool.
+        #[arg(long)]
+        write_file: Option<PathBuf>,
+    },
     /// EEMD of a CWI-like signal (or `--input`, one value per line).
     Eemd {
         #[arg(long, default_value_t = 20_000)]
@@ -36,6 +48,37 @@ pub enum BenchCommand {
 
 pub fn run(what: BenchCommand) -> Result<(), String> {
     match what {
+        BenchCommand::Import { file, rows, repeat, write_file } => {
+            let (name, text) = match file {
+                Some(path) => {
+                    let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+                    let name = path.display().to_string();
+                    (name.clone(), cwi_lab::io::decode_text(&name, &bytes).map_err(|e| e.to_string())?)
+                }
+                None => ("synthetic.csv".to_owned(), synthetic_csv(rows)),
+            };
+            if let Some(path) = write_file {
+                std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
+            }
+            let mut times = Vec::new();
+            let mut samples = 0;
+            for _ in 0..repeat.max(1) {
+                let start = Instant::now();
+                let record = cwi_lab::io::import_text(&name, &text, &cwi_lab::io::ImportSettings::default())
+                    .map_err(|e| e.to_string())?;
+                times.push(start.elapsed().as_secs_f64());
+                samples = record.cwi_m.len();
+            }
+            times.sort_by(f64::total_cmp);
+            println!(
+                "import: {name}, {:.1} MB, {samples} samples: median {:.1} ms, best {:.1} ms over {} runs",
+                text.len() as f64 / 1e6,
+                1e3 * times[times.len() / 2],
+                1e3 * times[0],
+                times.len()
+            );
+            Ok(())
+        }
         BenchCommand::Eemd { samples, trials, stop, threads, repeat, input, write_signal } => {
             let signal = match input {
                 Some(path) => read_column(&path)?,
@@ -67,6 +110,17 @@ pub fn run(what: BenchCommand) -> Result<(), String> {
             Ok(())
         }
     }
+}
+
+/// A two-column file as an inspection car writes it: chainage in m (5 decimals), height in mm (2 decimals).
+fn synthetic_csv(rows: usize) -> String {
+    let signal = cwi_like(rows);
+    let mut text = String::with_capacity(rows * 18 + 32);
+    text.push_str("chainage_m,height_mm\n");
+    for (i, v) in signal.iter().enumerate() {
+        text.push_str(&format!("{:.5},{:.2}\n", i as f64 * 0.25, 5300.0 + 1e3 * v));
+    }
+    text
 }
 
 /// A reproducible stand-in for a measured record, 0.25 m sampling: contact-wire sag between droppers every
