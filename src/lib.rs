@@ -26,6 +26,7 @@ pub mod plotdata;
 pub mod session;
 pub mod signal;
 pub mod stage;
+pub mod workload;
 
 #[cfg(target_arch = "wasm32")]
 pub mod app;

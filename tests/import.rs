@@ -148,6 +148,28 @@ fn malformed_files_name_file_line_column_and_value() {
     expect_error("x,z\n1,5300\n1,5301\n1,5302\n1,5303\n", &["all chainage values are equal"]);
     expect_error(&(rows(10, |x, z| format!("{x},{z}")) + "30,5300\n30.25,5301\n"), &["line 11", "gap of 27.750 m"]);
     expect_error("x,z\n0,\n0.25,\n0.5,\n0.75,5300\n", &["1 usable"]);
+    expect_error("x,z\n0,5300\n", &["1 usable", "at least 4"]);
+    expect_error("x,z\n0,5300\nNaN,5301\n0.5,5302\n0.75,5300\n", &["line 3", "column 1", "every row needs one"]);
+    expect_error("x,z\n0,5300\n0.25,-inf\n0.5,5302\n0.75,5300\n", &["line 3", "'-inf'", "not finite"]);
+    expect_error("x,z\n0,5300\n0.25,1e999\n0.5,5302\n0.75,5300\n", &["line 3", "'1e999'", "not finite"]);
+    expect_error("x\tz\n0\t5300\n0.25\t5301\n0.5\n0.75\t5300\n", &["line 4", "1 column", "delimiter tab"]);
+    expect_error("3,5300\n2.75,5301\n2.5,5302\n2.6,5300\n2.25,5300\n", &["line 4", "goes back"]);
+    expect_error(
+        "chainage_km,height_mm\n0.000,5300\n0.00025,5301\n0.0005,5302\n0.0105,5303\n",
+        &["line 5", "gap of 10.000 m"],
+    );
+    expect_error("x;z\n0,0;5300\n0,25;53,0,1\n0,5;5302\n0,75;5300\n", &["line 3", "'53,0,1'"]);
+}
+
+#[test]
+fn contradictory_settings_are_refused() {
+    let text = "x,z\n0,1\n1,2\n2,3\n3,4\n";
+    let same = ImportSettings { chainage_column: Some(1), height_column: Some(1), ..Default::default() };
+    let e = import_text("s.csv", text, &same).unwrap_err().to_string();
+    assert!(e.contains("chainage and height both column 2"), "{e}");
+    let negative_gap = ImportSettings { max_gap_m: -1.0, ..Default::default() };
+    let e = import_text("s.csv", text, &negative_gap).unwrap_err().to_string();
+    assert!(e.contains("longest gap to interpolate -1"), "{e}");
 }
 
 #[test]

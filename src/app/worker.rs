@@ -14,10 +14,11 @@ pub fn start() {
     let scope: DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
     let reply_scope = scope.clone();
     let on_message = Closure::<dyn Fn(MessageEvent)>::new(move |event: MessageEvent| {
-        let reply = match event.data().as_string() {
-            Some(request) => jobs::handle_message(&request),
-            None => jobs::handle_message("not a job"),
-        };
+        let request = event.data().as_string().unwrap_or_else(|| "not a job".to_owned());
+        let clock = js_sys::Reflect::get(&js_sys::global(), &"performance".into())
+            .ok()
+            .and_then(|p| p.dyn_into::<web_sys::Performance>().ok());
+        let reply = jobs::handle_message_timed(&request, || clock.as_ref().map(|p| p.now()));
         // A failed post means the page is gone; there is nobody left to tell.
         let _ = reply_scope.post_message(&JsValue::from_str(&reply));
     });

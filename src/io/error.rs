@@ -13,7 +13,7 @@ pub enum ImportError {
     TooFewColumns { file: String, line: usize, found: usize, expected: usize, delimiter: String },
     #[error("{file}: line {line}, column {column}: '{value}' is not a number; expected {expected}")]
     NotANumber { file: String, line: usize, column: usize, value: String, expected: String },
-    #[error("{file}: line {line}, column {column}: value {value} is not finite; expected {expected}")]
+    #[error("{file}: line {line}, column {column}: '{value}' is not finite; expected {expected}")]
     NotFinite { file: String, line: usize, column: usize, value: String, expected: String },
     #[error("{file}: column {column} was asked for but lines have only {available} column(s)")]
     NoSuchColumn { file: String, column: usize, available: usize },
@@ -21,7 +21,7 @@ pub enum ImportError {
     NoSuchColumnName { file: String, name: String, available: String },
     #[error("{file}: only {rows} usable row(s); at least {min} are needed")]
     TooFewRows { file: String, rows: usize, min: usize },
-    #[error("{file}: line {line}: chainage {value} m goes back after {previous} m; expected chainage that only increases or only decreases")]
+    #[error("{file}: line {line}: chainage {value} goes back after {previous} on the line before; expected chainage that only increases or only decreases")]
     NotMonotonic { file: String, line: usize, value: f64, previous: f64 },
     #[error("{file}: all chainage values are equal ({value} m); expected a record along the line")]
     ZeroLength { file: String, value: f64 },

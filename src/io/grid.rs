@@ -47,6 +47,7 @@ pub(crate) fn to_uniform_grid(
     units: (LengthUnit, LengthUnit),
     settings: &ImportSettings,
 ) -> Result<Gridded, ImportError> {
+    check_settings(file, settings)?;
     if let Some(gridded) = regular(table, units, settings) {
         return Ok(gridded);
     }
@@ -55,6 +56,18 @@ pub(crate) fn to_uniform_grid(
     let reversed = n > 1 && table.chainage[n - 1] < table.chainage[0];
     let order: Box<dyn Iterator<Item = usize>> = if reversed { Box::new((0..n).rev()) } else { Box::new(0..n) };
 
+    // In file order, so the error names the row that turns back.
+    let direction = if reversed { -1.0 } else { 1.0 };
+    for i in 1..n {
+        if (table.chainage[i] - table.chainage[i - 1]) * direction < 0.0 {
+            return Err(ImportError::NotMonotonic {
+                file: file.to_owned(),
+                line: table.line_at(i),
+                value: table.chainage[i],
+                previous: table.chainage[i - 1],
+            });
+        }
+    }
     // Increasing chainage in m; equal chainages folded into one sample (their mean height).
     let mut xs: Vec<f64> = Vec::with_capacity(n);
     let mut zs: Vec<Option<f64>> = Vec::with_capacity(n);
@@ -67,14 +80,6 @@ pub(crate) fn to_uniform_grid(
         let z = table.height_at(i).map(|z| z * zu);
         missing_values += usize::from(z.is_none());
         if let Some(&last) = xs.last() {
-            if x < last {
-                return Err(ImportError::NotMonotonic {
-                    file: file.to_owned(),
-                    line: table.line_at(i),
-                    value: table.chainage[i],
-                    previous: last / xu,
-                });
-            }
             if x == last {
                 duplicates += 1;
                 let k = zs.len() - 1;
@@ -108,27 +113,7 @@ pub(crate) fn to_uniform_grid(
         return Err(ImportError::ZeroLength { file: file.to_owned(), value: first });
     }
     let steps: Vec<f64> = xs.windows(2).map(|w| w[1] - w[0]).collect();
-    let dx = match settings.dx_m {
-        Some(dx) if dx.is_finite() && dx > 0.0 => dx,
-        Some(dx) => {
-            return Err(ImportError::BadSetting {
-                file: file.to_owned(),
-                what: "sampling interval".to_owned(),
-                value: dx.to_string(),
-                expected: "a positive number of metres".to_owned(),
-            })
-        }
-        None => median(&steps),
-    };
-    if !settings.max_gap_m.is_finite() || settings.max_gap_m < 0.0 {
-        return Err(ImportError::BadSetting {
-            file: file.to_owned(),
-            what: "longest gap to interpolate".to_owned(),
-            value: settings.max_gap_m.to_string(),
-            expected: "zero or a positive number of metres".to_owned(),
-        });
-    }
-
+    let dx = settings.dx_m.unwrap_or_else(|| median(&steps));
     // Gaps between consecutive valid samples: missing heights, or chainage jumps.
     let mut gaps = Vec::new();
     for w in valid.windows(2) {
@@ -171,6 +156,28 @@ pub(crate) fn to_uniform_grid(
         step_spread,
         resampled: !on_grid,
     })
+}
+
+fn check_settings(file: &str, settings: &ImportSettings) -> Result<(), ImportError> {
+    if let Some(dx) = settings.dx_m {
+        if !(dx.is_finite() && dx > 0.0) {
+            return Err(ImportError::BadSetting {
+                file: file.to_owned(),
+                what: "sampling interval".to_owned(),
+                value: dx.to_string(),
+                expected: "a positive number of metres".to_owned(),
+            });
+        }
+    }
+    if !settings.max_gap_m.is_finite() || settings.max_gap_m < 0.0 {
+        return Err(ImportError::BadSetting {
+            file: file.to_owned(),
+            what: "longest gap to interpolate".to_owned(),
+            value: settings.max_gap_m.to_string(),
+            expected: "zero or a positive number of metres".to_owned(),
+        });
+    }
+    Ok(())
 }
 
 /// The common case in one pass: every height present, chainage strictly monotonic with equal steps (to

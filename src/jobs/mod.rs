@@ -10,6 +10,9 @@ pub use queue::{Failure, JobQueue};
 use serde::{Deserialize, Serialize};
 
 use crate::io::{self, ImportSettings, Record};
+use crate::signal::eemd::{eemd, EemdSettings, RunControl};
+use crate::signal::emd::{EmdSettings, SiftStop};
+use crate::workload;
 
 /// One unit of work.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -17,13 +20,23 @@ use crate::io::{self, ImportSettings, Record};
 pub enum Job {
     /// Import a measurement file's text.
     Import { file: String, text: String, settings: ImportSettings },
+    /// EEMD of the benchmark workload (`workload::cwi_like`), the same work as `cwi bench eemd`.
+    BenchEemd { samples: usize, trials: usize, stop: SiftStop },
 }
 
 /// What a job produced.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum JobOutput {
-    Import { record: Record },
+    Import {
+        record: Box<Record>,
+    },
+    /// Energy of IMF 1, to check that the same work was done as natively.
+    BenchEemd {
+        samples: usize,
+        trials: usize,
+        imf1_energy: f64,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -37,22 +50,47 @@ pub struct JobRequest {
 pub struct JobReply {
     pub id: u64,
     pub result: Result<JobOutput, String>,
+    /// Time the worker spent on the job (not on messages), ms, when it has a clock.
+    #[serde(default)]
+    pub elapsed_ms: Option<f64>,
 }
 
 /// Runs one job.
 pub fn run(job: Job) -> Result<JobOutput, String> {
     match job {
         Job::Import { file, text, settings } => io::import_text(&file, &text, &settings)
-            .map(|record| JobOutput::Import { record })
+            .map(|record| JobOutput::Import { record: Box::new(record) })
             .map_err(|e| e.to_string()),
+        Job::BenchEemd { samples, trials, stop } => {
+            let signal = workload::cwi_like(samples);
+            let settings =
+                EemdSettings { emd: EmdSettings { stop, ..EmdSettings::default() }, trials, ..EemdSettings::default() };
+            eemd(&signal, &settings, &RunControl::default())
+                .map(|d| JobOutput::BenchEemd { samples, trials, imf1_energy: d.imfs[0].iter().map(|v| v * v).sum() })
+                .map_err(|e| e.to_string())
+        }
     }
 }
 
 /// The worker's whole job: a JSON [`JobRequest`] in, a JSON [`JobReply`] out. Never panics on bad input.
 pub fn handle_message(message: &str) -> String {
+    handle_message_timed(message, || None)
+}
+
+/// [`handle_message`] with a clock (ms) to time the job itself.
+pub fn handle_message_timed(message: &str, now_ms: impl Fn() -> Option<f64>) -> String {
     let reply = match serde_json::from_str::<JobRequest>(message) {
-        Ok(request) => JobReply { id: request.id, result: run(request.job) },
-        Err(e) => JobReply { id: request_id(message), result: Err(format!("worker got a malformed request: {e}")) },
+        Ok(request) => {
+            let start = now_ms();
+            let result = run(request.job);
+            let elapsed_ms = start.zip(now_ms()).map(|(a, b)| b - a);
+            JobReply { id: request.id, result, elapsed_ms }
+        }
+        Err(e) => JobReply {
+            id: request_id(message),
+            result: Err(format!("worker got a malformed request: {e}")),
+            elapsed_ms: None,
+        },
     };
     serde_json::to_string(&reply).unwrap_or_else(|e| {
         format!(r#"{{"id":{},"result":{{"Err":"worker could not encode its reply: {e}"}}}}"#, reply.id)
@@ -92,6 +130,24 @@ mod tests {
         let reply: JobReply = serde_json::from_str(&handle_message(&request("x,z\n0,1\n0.25,abc\n"))).unwrap();
         let err = reply.result.unwrap_err();
         assert!(err.contains("line 3") && err.contains("'abc'"), "{err}");
+    }
+
+    #[test]
+    fn the_benchmark_job_does_the_cli_benchmark_work_and_is_timed() {
+        let job = Job::BenchEemd { samples: 500, trials: 4, stop: SiftStop::default() };
+        let msg = serde_json::to_string(&JobRequest { id: 1, job }).unwrap();
+        let ticks = std::cell::Cell::new(10.0);
+        let clock = || {
+            ticks.set(ticks.get() + 5.0);
+            Some(ticks.get())
+        };
+        let reply: JobReply = serde_json::from_str(&handle_message_timed(&msg, clock)).unwrap();
+        assert_eq!(reply.elapsed_ms, Some(5.0));
+        let Ok(JobOutput::BenchEemd { imf1_energy, .. }) = reply.result else { panic!() };
+        let signal = workload::cwi_like(500);
+        let settings = EemdSettings { trials: 4, ..EemdSettings::default() };
+        let d = eemd(&signal, &settings, &RunControl::default()).unwrap();
+        assert_eq!(imf1_energy, d.imfs[0].iter().map(|v| v * v).sum::<f64>());
     }
 
     #[test]

@@ -7,7 +7,7 @@ use std::time::Instant;
 use clap::Subcommand;
 use cwi_lab::signal::eemd::{eemd, EemdSettings, RunControl};
 use cwi_lab::signal::emd::EmdSettings;
-use cwi_lab::signal::noise::standard_normal_into;
+use cwi_lab::workload::cwi_like;
 
 use super::clean::parse_stop;
 
@@ -121,21 +121,6 @@ fn synthetic_csv(rows: usize) -> String {
         text.push_str(&format!("{:.5},{:.2}\n", i as f64 * 0.25, 5300.0 + 1e3 * v));
     }
     text
-}
-
-/// A reproducible stand-in for a measured record, 0.25 m sampling: contact-wire sag between droppers every
-/// 8.25 m, a long-wave irregularity, 1 mm sensor noise and a few spikes.
-fn cwi_like(n: usize) -> Vec<f64> {
-    let mut noise = vec![0.0; n];
-    standard_normal_into(2020, 0, &mut noise);
-    (0..n)
-        .map(|i| {
-            let x = i as f64 * 0.25;
-            let u = (x / 8.25).fract();
-            let spike = if i % 997 == 500 { 0.2 } else { 0.0 };
-            -0.08 * u * (1.0 - u) + 0.008 * (x / 130.0).sin() + 0.003 * (x / 37.0).cos() + 0.001 * noise[i] + spike
-        })
-        .collect()
 }
 
 fn read_column(path: &PathBuf) -> Result<Vec<f64>, String> {

@@ -1,0 +1,52 @@
+// Browser benchmark: EEMD of the benchmark workload in a web worker of Debian's headless Chromium, beside the
+// same work natively (`cwi bench eemd`, one thread).
+//
+//   make build-web && cargo build --release && node tests/e2e/bench/eemd-wasm.mjs [samples] [trials] [stop]
+//
+// The worker times the job itself (performance.now around the engine call), so message passing is excluded.
+import { execFileSync } from 'node:child_process';
+import { existsSync } from 'node:fs';
+import { join } from 'node:path';
+import { launch } from '../lib/browser.mjs';
+import { serve } from '../lib/server.mjs';
+import { dist, repo } from '../lib/paths.mjs';
+
+const [samples = 20000, trials = 100, stop = 'fixed:10'] = process.argv.slice(2);
+const rule = stop.startsWith('fixed')
+  ? { rule: 'fixed', siftings: Number(stop.split(':')[1]) }
+  : { rule: 's_number', s: Number(stop.split(':')[1]), max: Number(stop.split(':')[2]) };
+const ROUNDS = 3;
+
+const server = await serve(dist);
+const browser = await launch();
+const page = await browser.newPage();
+await page.goto(server.url);
+const runs = await page.evaluate(async ({ samples, trials, rule, rounds }) => {
+  const base = document.baseURI;
+  const loader = `importScripts(${JSON.stringify(new URL('worker.js', base).href)}); wasm_bindgen(${JSON.stringify(new URL('worker_bg.wasm', base).href)});`;
+  const worker = new Worker(URL.createObjectURL(new Blob([loader], { type: 'text/javascript' })));
+  const next = () => new Promise((ok) => { worker.onmessage = (e) => ok(e.data); });
+  if ((await next()) !== 'ready') throw new Error('worker did not start');
+  const out = [];
+  for (let i = 0; i < rounds; i++) {
+    worker.postMessage(JSON.stringify({ id: i + 1, job: { kind: 'bench_eemd', samples, trials, stop: rule } }));
+    const reply = JSON.parse(await next());
+    if (!reply.result.Ok) throw new Error(JSON.stringify(reply.result));
+    out.push({ ms: reply.elapsed_ms, energy: reply.result.Ok.imf1_energy });
+  }
+  worker.terminate();
+  return out;
+}, { samples: Number(samples), trials: Number(trials), rule, rounds: ROUNDS });
+await browser.close();
+await server.close();
+
+const ms = runs.map((r) => r.ms).sort((a, b) => a - b);
+const wasm = ms[Math.floor(ms.length / 2)] / 1e3;
+console.log(`wasm (Chromium worker): ${samples} samples, ${trials} trials, ${stop}: median ${wasm.toFixed(3)} s over ${ROUNDS} (IMF 1 energy ${runs[0].energy.toExponential(6)})`);
+const cwi = join(repo, 'target/release/cwi');
+if (existsSync(cwi)) {
+  const out = execFileSync(cwi, ['bench', 'eemd', '--samples', String(samples), '--trials', String(trials), '--stop', stop, '--threads', '1', '--repeat', String(ROUNDS)]).toString();
+  const native = Number(out.match(/median ([0-9.]+) s/)[1]);
+  console.log(out.trim());
+  console.log(`wasm / native = ${(wasm / native).toFixed(2)}`);
+}
