@@ -223,6 +223,9 @@ fn number(
     example: &str,
 ) -> Result<Option<f64>, ImportError> {
     if !decimal_comma {
+        if let Some(v) = plain_decimal(field) {
+            return Ok(Some(v));
+        }
         if let Ok(v) = fast_float2::parse::<f64, _>(field) {
             if v.is_finite() {
                 return Ok(Some(v));
@@ -230,6 +233,39 @@ fn number(
         }
     }
     number_slow(file, line, column, field, decimal_comma, what, example)
+}
+
+/// Exact powers of ten representable in f64.
+const POW10: [f64; 16] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15];
+
+/// `[-]digits[.digits]` with at most 15 digits in all, as measurement files write numbers: the mantissa and
+/// the power of ten are both exact in f64, so one division is correctly rounded and equals what `str::parse`
+/// gives (Clinger's fast path). Anything else returns `None` for the general parser.
+#[inline(always)]
+fn plain_decimal(field: &[u8]) -> Option<f64> {
+    let (negative, digits) = match field.first()? {
+        b'-' => (true, &field[1..]),
+        b'+' => (false, &field[1..]),
+        _ => (false, field),
+    };
+    let mut mantissa = 0u64;
+    let mut count = 0usize;
+    let mut fraction: Option<usize> = None;
+    for (i, &b) in digits.iter().enumerate() {
+        match b {
+            b'0'..=b'9' => {
+                mantissa = mantissa * 10 + u64::from(b - b'0');
+                count += 1;
+            }
+            b'.' if fraction.is_none() => fraction = Some(digits.len() - i - 1),
+            _ => return None,
+        }
+    }
+    if count == 0 || count > 15 {
+        return None;
+    }
+    let value = mantissa as f64 / POW10[fraction.unwrap_or(0)];
+    Some(if negative { -value } else { value })
 }
 
 #[cold]
@@ -270,5 +306,34 @@ fn unquote(field: &[u8]) -> &[u8] {
     match field {
         [b'"', inner @ .., b'"'] => inner.trim_ascii(),
         _ => field,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::plain_decimal;
+
+    #[test]
+    fn the_fast_path_equals_the_standard_parser_bit_for_bit() {
+        let mut x = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let digits = (x % 15 + 1) as usize;
+            let point = (x >> 8) as usize % (digits + 1);
+            let mut s: String = (0..digits).map(|k| char::from(b'0' + ((x >> (k * 4 % 60)) % 10) as u8)).collect();
+            if point < digits {
+                s.insert(point, '.');
+            }
+            if x & 1 == 1 {
+                s.insert(0, '-');
+            }
+            let expected: f64 = s.parse().unwrap();
+            assert_eq!(plain_decimal(s.as_bytes()).map(f64::to_bits), Some(expected.to_bits()), "{s}");
+        }
+        for s in ["", "-", ".", "1.2.3", "1e5", "12a", "1234567890123456", " 1"] {
+            assert_eq!(plain_decimal(s.as_bytes()), None, "{s}");
+        }
     }
 }
