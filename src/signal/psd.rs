@@ -1,0 +1,218 @@
+//! Power spectral density of an irregularity signal: Yule-Walker AR (the paper's choice, MATLAB `pyulear`
+//! convention), Welch and the periodogram beside it.
+//!
+//! Units: the signal in m sampled every `dx_m`; spatial frequency in 1/m; one-sided PSD in m^2/(1/m), whose
+//! integral over 0..1/(2 dx) is the signal's variance. DC and Nyquist are not doubled.
+
+use realfft::RealFftPlanner;
+use serde::{Deserialize, Serialize};
+
+/// Frequencies at which a PSD is given.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "grid")]
+pub enum FrequencyGrid {
+    /// `k / (nfft dx)` for `k = 0..=nfft/2`; `nfft: None` is MATLAB's `max(256, 2^nextpow2(n))`.
+    Fft { nfft: Option<usize> },
+    /// `count` frequencies evenly spaced from `from` to `to` (1/m).
+    Linear { from: f64, to: f64, count: usize },
+    /// `count` frequencies evenly spaced in log from `from` to `to` (1/m).
+    Log { from: f64, to: f64, count: usize },
+}
+
+impl Default for FrequencyGrid {
+    fn default() -> Self {
+        FrequencyGrid::Fft { nfft: None }
+    }
+}
+
+impl FrequencyGrid {
+    /// The frequencies (1/m) for a signal of `n` samples every `dx_m`.
+    pub fn frequencies(&self, n: usize, dx_m: f64) -> Vec<f64> {
+        match *self {
+            FrequencyGrid::Fft { nfft } => {
+                let nfft = nfft.unwrap_or_else(|| n.next_power_of_two().max(256));
+                (0..=nfft / 2).map(|k| k as f64 / (nfft as f64 * dx_m)).collect()
+            }
+            FrequencyGrid::Linear { from, to, count } => {
+                (0..count).map(|k| from + (to - from) * k as f64 / (count.max(2) - 1) as f64).collect()
+            }
+            FrequencyGrid::Log { from, to, count } => {
+                let (a, b) = (from.ln(), to.ln());
+                (0..count).map(|k| (a + (b - a) * k as f64 / (count.max(2) - 1) as f64).exp()).collect()
+            }
+        }
+    }
+}
+
+/// A one-sided PSD.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Spectrum {
+    /// Spatial frequency, 1/m.
+    pub f: Vec<f64>,
+    /// PSD, m^2/(1/m).
+    pub psd: Vec<f64>,
+}
+
+/// An AR model fitted by Yule-Walker: `x_t = sum_k phi_k x_{t-k} + e_t`, `var(e) = sigma2`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArModel {
+    pub phi: Vec<f64>,
+    /// Innovation variance, m^2.
+    pub sigma2: f64,
+    /// Sampling interval, m.
+    pub dx_m: f64,
+}
+
+/// Order suggestions from the Levinson-Durbin prediction errors up to the maximum order tried.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrderCriteria {
+    pub aic: usize,
+    pub fpe: usize,
+    pub mdl: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PsdError {
+    #[error("AR order {order} needs more than {order} samples; the signal has {n}")]
+    OrderTooHigh { order: usize, n: usize },
+    #[error("the signal is constant: its autocorrelation is zero and it has no spectrum")]
+    Constant,
+    #[error("segment length {segment} is invalid for {n} samples; expected 2..={n}")]
+    BadSegment { segment: usize, n: usize },
+}
+
+/// Biased autocovariance `r_k = (1/n) sum_t x_t x_{t+k}` of the mean-removed signal, `k = 0..=max_lag`.
+pub fn autocovariance(x: &[f64], max_lag: usize) -> Vec<f64> {
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let c: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    (0..=max_lag.min(n.saturating_sub(1)))
+        .map(|k| c[..n - k].iter().zip(&c[k..]).map(|(a, b)| a * b).sum::<f64>() / n as f64)
+        .collect()
+}
+
+/// Levinson-Durbin on autocovariances `r`: the AR coefficients of order `r.len() - 1` and the prediction
+/// error variance of every order `0..=p`.
+pub fn levinson(r: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let p = r.len() - 1;
+    let mut phi = vec![0.0; p];
+    let mut previous = vec![0.0; p];
+    let mut errors = Vec::with_capacity(p + 1);
+    let mut e = r[0];
+    errors.push(e);
+    for m in 0..p {
+        let acc: f64 = (0..m).map(|j| phi[j] * r[m - j]).sum();
+        let k = (r[m + 1] - acc) / e;
+        previous[..m].copy_from_slice(&phi[..m]);
+        for j in 0..m {
+            phi[j] = previous[j] - k * previous[m - 1 - j];
+        }
+        phi[m] = k;
+        e *= 1.0 - k * k;
+        errors.push(e);
+    }
+    (phi, errors)
+}
+
+/// Yule-Walker AR model of order `order` (biased autocovariance, mean removed; statsmodels `method="mle"`),
+/// and the AIC, FPE and MDL order suggestions up to `order`.
+pub fn yule_walker(x: &[f64], dx_m: f64, order: usize) -> Result<(ArModel, OrderCriteria), PsdError> {
+    let n = x.len();
+    if order >= n {
+        return Err(PsdError::OrderTooHigh { order, n });
+    }
+    let r = autocovariance(x, order);
+    if r[0] <= 0.0 {
+        return Err(PsdError::Constant);
+    }
+    let (phi, errors) = levinson(&r);
+    let nf = n as f64;
+    let argmin = |score: &dyn Fn(usize, f64) -> f64| {
+        (0..errors.len()).min_by(|&a, &b| score(a, errors[a]).total_cmp(&score(b, errors[b]))).unwrap_or(0)
+    };
+    let criteria = OrderCriteria {
+        aic: argmin(&|p, e| nf * e.ln() + 2.0 * p as f64),
+        fpe: argmin(&|p, e| e * (nf + p as f64 + 1.0) / (nf - p as f64 - 1.0)),
+        mdl: argmin(&|p, e| nf * e.ln() + p as f64 * nf.ln()),
+    };
+    Ok((ArModel { phi, sigma2: errors[order], dx_m }, criteria))
+}
+
+impl ArModel {
+    /// One-sided PSD at `f` (1/m): `2 sigma2 dx / |1 - sum phi_k exp(-i 2 pi f k dx)|^2`, not doubled at DC
+    /// and Nyquist (MATLAB `pyulear`).
+    pub fn psd_at(&self, f: f64) -> f64 {
+        let w = 2.0 * std::f64::consts::PI * f * self.dx_m;
+        let (mut re, mut im) = (1.0, 0.0);
+        for (k, p) in self.phi.iter().enumerate() {
+            let (s, c) = libm::sincos(w * (k + 1) as f64);
+            re -= p * c;
+            im += p * s;
+        }
+        let nyquist = 0.5 / self.dx_m;
+        let sides = if f == 0.0 || (f - nyquist).abs() <= 1e-12 * nyquist { 1.0 } else { 2.0 };
+        sides * self.sigma2 * self.dx_m / (re * re + im * im)
+    }
+
+    pub fn spectrum(&self, f: &[f64]) -> Spectrum {
+        Spectrum { f: f.to_vec(), psd: f.iter().map(|&f| self.psd_at(f)).collect() }
+    }
+}
+
+/// Welch's PSD: periodic Hann segments of `segment` samples, 50 % overlap, each segment's mean removed,
+/// averaged (scipy `welch(x, fs, window="hann", nperseg=segment, noverlap=segment // 2)`).
+pub fn welch(x: &[f64], dx_m: f64, segment: usize) -> Result<Spectrum, PsdError> {
+    let n = x.len();
+    if segment < 2 || segment > n {
+        return Err(PsdError::BadSegment { segment, n });
+    }
+    let window: Vec<f64> =
+        (0..segment).map(|i| 0.5 - 0.5 * libm::cos(2.0 * std::f64::consts::PI * i as f64 / segment as f64)).collect();
+    let step = segment - segment / 2;
+    let starts: Vec<usize> = (0..).map(|k| k * step).take_while(|s| s + segment <= n).collect();
+    let mut acc = vec![0.0; segment / 2 + 1];
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(segment);
+    let mut input = fft.make_input_vec();
+    let mut output = fft.make_output_vec();
+    for &s in &starts {
+        let seg = &x[s..s + segment];
+        let mean = seg.iter().sum::<f64>() / segment as f64;
+        for ((o, v), w) in input.iter_mut().zip(seg).zip(&window) {
+            *o = (v - mean) * w;
+        }
+        fft.process(&mut input, &mut output).expect("buffer sizes from the plan");
+        for (a, c) in acc.iter_mut().zip(&output) {
+            *a += c.norm_sqr();
+        }
+    }
+    let fs = 1.0 / dx_m;
+    let scale = 1.0 / (fs * window.iter().map(|w| w * w).sum::<f64>() * starts.len() as f64);
+    Ok(one_sided(acc, scale, segment, dx_m))
+}
+
+/// The periodogram (rectangular window, mean removed; scipy `periodogram(x, fs)`).
+pub fn periodogram(x: &[f64], dx_m: f64) -> Result<Spectrum, PsdError> {
+    let n = x.len();
+    if n < 2 {
+        return Err(PsdError::BadSegment { segment: n, n });
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(n);
+    let mut input: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let mut output = fft.make_output_vec();
+    fft.process(&mut input, &mut output).expect("buffer sizes from the plan");
+    let power: Vec<f64> = output.iter().map(|c| c.norm_sqr()).collect();
+    Ok(one_sided(power, dx_m / n as f64, n, dx_m))
+}
+
+/// Scales two-sided bin powers to a one-sided density (DC and, for even lengths, Nyquist not doubled).
+fn one_sided(mut power: Vec<f64>, scale: f64, n: usize, dx_m: f64) -> Spectrum {
+    let last = power.len() - 1;
+    for (k, p) in power.iter_mut().enumerate() {
+        let doubled = k != 0 && !(n % 2 == 0 && k == last);
+        *p *= if doubled { 2.0 * scale } else { scale };
+    }
+    Spectrum { f: (0..power.len()).map(|k| k as f64 / (n as f64 * dx_m)).collect(), psd: power }
+}
