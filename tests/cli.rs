@@ -84,3 +84,32 @@ fn eemd_writes_the_same_imfs_for_any_thread_count() {
     assert!(ta.starts_with("chainage_m,imf_1,imf_2,"));
     assert_eq!(ta.lines().count(), 12001);
 }
+
+#[test]
+fn generate_writes_histories_that_inspect_reads_back() {
+    let dir = std::env::temp_dir().join("cwi-generate-test");
+    let _ = std::fs::remove_dir_all(&dir);
+    let v = json(&[
+        "generate",
+        "--psd",
+        "song2020",
+        "--length",
+        "500",
+        "--count",
+        "2",
+        "--seed",
+        "9",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(v["files"].as_array().unwrap().len(), 2);
+    let rms = v["rms_m"].as_f64().unwrap();
+    let back = json(&["inspect", dir.join("sample_1.csv").to_str().unwrap(), "--json"]);
+    assert_eq!(back["rows"], 2000);
+    assert_eq!(back["units"]["kind"], "irregularity");
+    let (lo, hi) = (back["cwi_min_m"].as_f64().unwrap(), back["cwi_max_m"].as_f64().unwrap());
+    assert!(hi > 0.0 && lo < 0.0 && hi - lo < 12.0 * rms, "{lo} {hi} {rms}");
+    let (ok, _, stderr) = cwi(&["generate", "--psd", "nope.json", "--out", dir.to_str().unwrap()]);
+    assert!(!ok && stderr.contains("nope.json: not a preset"), "{stderr}");
+}

@@ -211,7 +211,7 @@ pub fn periodogram(x: &[f64], dx_m: f64) -> Result<Spectrum, PsdError> {
 fn one_sided(mut power: Vec<f64>, scale: f64, n: usize, dx_m: f64) -> Spectrum {
     let last = power.len() - 1;
     for (k, p) in power.iter_mut().enumerate() {
-        let doubled = k != 0 && !(n % 2 == 0 && k == last);
+        let doubled = k != 0 && !(n.is_multiple_of(2) && k == last);
         *p *= if doubled { 2.0 * scale } else { scale };
     }
     Spectrum { f: (0..power.len()).map(|k| k as f64 / (n as f64 * dx_m)).collect(), psd: power }

@@ -13,6 +13,15 @@ use super::clean::parse_stop;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
+    /// One random-phase history from the paper's Table 1 PSD.
+    Synth {
+        #[arg(long, default_value_t = 2000.0)]
+        length: f64,
+        #[arg(long, default_value_t = 0.25)]
+        dx: f64,
+        #[arg(long, default_value_t = 200)]
+        repeat: usize,
+    },
     /// Import of a measurement file (detection, parsing, validation, gridding), or of a synthesised one.
     Import {
         /// File to import; without it a 1 000 000-row two-column file is synthesised.
@@ -48,6 +57,26 @@ pub enum BenchCommand {
 
 pub fn run(what: BenchCommand) -> Result<(), String> {
     match what {
+        BenchCommand::Synth { length, dx, repeat } => {
+            let psd = cwi_lab::signal::powerlaw::PowerLawPsd::song2020();
+            let settings = cwi_lab::signal::synth::SynthSettings { length_m: length, dx_m: dx, ..Default::default() };
+            let mut times = Vec::new();
+            for i in 0..repeat.max(1) {
+                let start = Instant::now();
+                let x =
+                    cwi_lab::signal::synth::history(|f| psd.at(f), &settings, i as u64).map_err(|e| e.to_string())?;
+                times.push(start.elapsed().as_secs_f64());
+                std::hint::black_box(x);
+            }
+            times.sort_by(f64::total_cmp);
+            println!(
+                "synth: {length} m every {dx} m: median {:.3} ms, best {:.3} ms over {} histories",
+                1e3 * times[times.len() / 2],
+                1e3 * times[0],
+                times.len()
+            );
+            Ok(())
+        }
         BenchCommand::Import { file, rows, repeat, write_file } => {
             let (name, text) = match file {
                 Some(path) => {

@@ -15,8 +15,10 @@ pub mod cli {
     use cwi_lab::io::{self, ColumnKind, Delimiter, ImportSettings, LengthUnit, NominalHeight, Record};
 
     use cwi_lab::signal::overlap::OverlapSettings;
+    use cwi_lab::signal::powerlaw::PowerLawPsd;
     use cwi_lab::signal::spikes::SpikeSettings;
     use cwi_lab::signal::survey::{survey, Survey};
+    use cwi_lab::signal::synth::{expected_variance, history, SynthSettings};
 
     use super::{bench, clean};
 
@@ -67,6 +69,36 @@ pub mod cli {
             /// Write chainage_m, cleaned_m, cue_m (overlaps cut out) as CSV to this file.
             #[arg(long)]
             out: Option<PathBuf>,
+            #[arg(long)]
+            json: bool,
+        },
+        /// Random irregularity histories with a given PSD (random-phase inverse FFT), one CSV per sample.
+        Generate {
+            /// `song2020` (the paper's Table 1) or a JSON file with `bands: [{f_lo, f_hi, a, b}, ...]`.
+            #[arg(long, default_value = "song2020")]
+            psd: String,
+            /// History length, m.
+            #[arg(long, default_value_t = 2000.0)]
+            length: f64,
+            /// Sampling interval, m.
+            #[arg(long, default_value_t = 0.25)]
+            dx: f64,
+            /// Shortest and longest wavelength, m.
+            #[arg(long, default_value_t = 2.0)]
+            min_wavelength: f64,
+            #[arg(long, default_value_t = 2000.0)]
+            max_wavelength: f64,
+            /// Rayleigh-distributed amplitudes instead of exact ones.
+            #[arg(long)]
+            rayleigh: bool,
+            #[arg(long, default_value_t = 0)]
+            seed: u64,
+            /// Samples; sample i is (seed, i) and is the same on every machine.
+            #[arg(long, default_value_t = 1)]
+            count: u64,
+            /// Directory for sample_<i>.csv (chainage_m, cwi_m); created if missing.
+            #[arg(long)]
+            out: PathBuf,
             #[arg(long)]
             json: bool,
         },
@@ -184,6 +216,17 @@ pub mod cli {
                 clean::run_envelope(&file, &import.settings(), &decomposition, &selection, out.as_deref(), json)
             }
             Command::Bench { what } => bench::run(what),
+            Command::Generate { psd, length, dx, min_wavelength, max_wavelength, rayleigh, seed, count, out, json } => {
+                let settings = SynthSettings {
+                    length_m: length,
+                    dx_m: dx,
+                    wavelength_min_m: min_wavelength,
+                    wavelength_max_m: max_wavelength,
+                    rayleigh,
+                    seed,
+                };
+                generate(&psd, &settings, count, &out, json)
+            }
         };
         match result {
             Ok(()) => ExitCode::SUCCESS,
@@ -265,6 +308,55 @@ pub mod cli {
             s += &format!("overlap {:.1}-{:.1} m, rising {:.0} mm\n", o.start_m, o.end_m, o.rise_m * 1e3);
         }
         s
+    }
+
+    /// A PSD by preset name or from a JSON file with `bands` (what `cwi psd --json` writes).
+    pub fn load_psd(spec: &str) -> Result<PowerLawPsd, String> {
+        if let Some(p) = PowerLawPsd::preset(spec) {
+            return Ok(p);
+        }
+        let text = std::fs::read_to_string(spec)
+            .map_err(|e| format!("{spec}: not a preset (song2020) and not a readable file: {e}"))?;
+        serde_json::from_str::<PowerLawPsd>(&text)
+            .map_err(|e| format!("{spec}: expected a JSON object with bands [{{f_lo, f_hi, a, b}}, ...]: {e}"))
+    }
+
+    fn generate(
+        spec: &str,
+        settings: &SynthSettings,
+        count: u64,
+        out: &std::path::Path,
+        json: bool,
+    ) -> Result<(), String> {
+        let psd = load_psd(spec)?;
+        std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+        let expected = expected_variance(|f| psd.at(f), settings).map_err(|e| e.to_string())?;
+        let mut files = Vec::new();
+        for i in 0..count {
+            let x = history(|f| psd.at(f), settings, i).map_err(|e| e.to_string())?;
+            let mut text = String::from("chainage_m,cwi_m\n");
+            for (k, v) in x.iter().enumerate() {
+                text += &format!("{},{v:.9e}\n", k as f64 * settings.dx_m);
+            }
+            let path = out.join(format!("sample_{i}.csv"));
+            std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            files.push(path.display().to_string());
+        }
+        if json {
+            println!(
+                "{}",
+                serde_json::json!({"psd": psd, "settings": settings, "rms_m": expected.sqrt(), "files": files})
+            );
+        } else {
+            println!(
+                "{count} history(ies) of {} m every {} m, RMS {:.2} mm from the PSD, in {}",
+                settings.length_m,
+                settings.dx_m,
+                expected.sqrt() * 1e3,
+                out.display()
+            );
+        }
+        Ok(())
     }
 
     fn min_max(v: &[f64]) -> (f64, f64) {
