@@ -1,0 +1,239 @@
+//! Band-wise power-law fit `S(f) = a / f^b` of a PSD, with the goodness-of-fit statistics and 95 % bounds
+//! that MATLAB's `fit` reports (dfe = n - m, adj R2 = 1 - SSE (n-1) / (SST dfe), RMSE = sqrt(SSE / dfe)).
+//!
+//! Two scales. `LogLog` (default): linear least squares of `ln S = ln a - b ln f`; statistics in that space.
+//! `Linear` (the paper's): nonlinear least squares of `S - a f^-b`, Levenberg-Marquardt started from the
+//! log-log fit; statistics on the linear scale. A linear-scale fit is dominated by the few largest PSD values,
+//! which is why it is not the default (see tests/fit.rs).
+
+use serde::{Deserialize, Serialize};
+
+use super::powerlaw::{PowerLawBand, PowerLawPsd};
+use super::psd::Spectrum;
+use super::stats::student_t_quantile;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FitScale {
+    #[default]
+    LogLog,
+    Linear,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FitSettings {
+    /// Band edges, 1/m, increasing: band 0 is `f <= e0`, then `e0 < f < e1`, ..., the last `f >= e_last`.
+    pub edges: Vec<f64>,
+    pub scale: FitScale,
+    /// Frequencies used, 1/m (inclusive); `None` uses every f > 0 of the spectrum.
+    pub f_range: Option<(f64, f64)>,
+}
+
+impl Default for FitSettings {
+    /// The paper's bands (edges 0.04 and 0.08 1/m), log-log scale.
+    fn default() -> Self {
+        FitSettings { edges: vec![0.04, 0.08], scale: FitScale::LogLog, f_range: None }
+    }
+}
+
+/// One band's fit, with MATLAB's names for the statistics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BandFit {
+    pub f_lo: f64,
+    pub f_hi: f64,
+    pub a: f64,
+    pub b: f64,
+    /// 95 % confidence bounds (lower, upper). On the log-log scale those of `a` come from `ln a`'s.
+    pub a_bounds: (f64, f64),
+    pub b_bounds: (f64, f64),
+    pub sse: f64,
+    pub rsquare: f64,
+    pub adjrsquare: f64,
+    pub rmse: f64,
+    pub dfe: usize,
+    /// PSD values in the band.
+    pub n: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitError {
+    #[error("band {band} ({f_lo} to {f_hi} 1/m) holds {n} PSD value(s); a two-parameter fit needs at least 3")]
+    TooFewPoints { band: usize, f_lo: f64, f_hi: f64, n: usize },
+    #[error("band edges must increase and be positive; got {edges:?}")]
+    BadEdges { edges: Vec<f64> },
+    #[error("PSD value {value} at {f} 1/m is not positive; a power law cannot fit it on the log scale")]
+    NotPositive { f: f64, value: f64 },
+}
+
+/// Which band `f` belongs to.
+fn band_of(f: f64, edges: &[f64]) -> usize {
+    match edges.iter().position(|&e| f <= e) {
+        None => edges.len(),
+        Some(0) => 0,
+        Some(j) if f == edges[j] => j + 1,
+        Some(j) => j,
+    }
+}
+
+/// Fits every band of `spectrum`.
+pub fn fit_bands(spectrum: &Spectrum, settings: &FitSettings) -> Result<Vec<BandFit>, FitError> {
+    let edges = &settings.edges;
+    if edges.iter().any(|e| !(e.is_finite() && *e > 0.0)) || edges.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(FitError::BadEdges { edges: edges.clone() });
+    }
+    let (lo, hi) = settings.f_range.unwrap_or((f64::MIN_POSITIVE, f64::INFINITY));
+    let mut bands: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); edges.len() + 1];
+    for (&f, &s) in spectrum.f.iter().zip(&spectrum.psd) {
+        if f > 0.0 && f >= lo && f <= hi {
+            let band = &mut bands[band_of(f, edges)];
+            band.0.push(f);
+            band.1.push(s);
+        }
+    }
+    bands
+        .iter()
+        .enumerate()
+        .map(|(k, (f, s))| {
+            let f_lo = if k == 0 { f.first().copied().unwrap_or(0.0) } else { edges[k - 1] };
+            let f_hi = if k == edges.len() { f.last().copied().unwrap_or(f64::INFINITY) } else { edges[k] };
+            if f.len() < 3 {
+                return Err(FitError::TooFewPoints { band: k, f_lo, f_hi, n: f.len() });
+            }
+            if let Some((&f, &value)) = f.iter().zip(s).find(|(_, v)| v.is_nan() || **v <= 0.0) {
+                return Err(FitError::NotPositive { f, value });
+            }
+            let fit = match settings.scale {
+                FitScale::LogLog => log_log(f, s),
+                FitScale::Linear => linear(f, s),
+            };
+            Ok(BandFit { f_lo, f_hi, ..fit })
+        })
+        .collect()
+}
+
+/// The fitted bands as a PSD (for generating histories).
+pub fn as_psd(fits: &[BandFit]) -> PowerLawPsd {
+    PowerLawPsd { bands: fits.iter().map(|b| PowerLawBand { f_lo: b.f_lo, f_hi: b.f_hi, a: b.a, b: b.b }).collect() }
+}
+
+/// Statistics shared by both scales: residuals `r`, observations `y`, `m = 2` parameters.
+fn goodness(y: &[f64], residual_ss: f64) -> (f64, f64, f64, f64, usize) {
+    let n = y.len();
+    let mean = y.iter().sum::<f64>() / n as f64;
+    let sst = y.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>();
+    let dfe = n - 2;
+    let rsquare = 1.0 - residual_ss / sst;
+    let adjrsquare = 1.0 - residual_ss * (n - 1) as f64 / (sst * dfe as f64);
+    let rmse = (residual_ss / dfe as f64).sqrt();
+    (residual_ss, rsquare, adjrsquare, rmse, dfe)
+}
+
+fn log_log(f: &[f64], s: &[f64]) -> BandFit {
+    let x: Vec<f64> = f.iter().map(|v| v.ln()).collect();
+    let y: Vec<f64> = s.iter().map(|v| v.ln()).collect();
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxx: f64 = x.iter().map(|v| (v - mx) * (v - mx)).sum();
+    let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let sse: f64 = x.iter().zip(&y).map(|(a, b)| (b - intercept - slope * a).powi(2)).sum();
+    let (sse, rsquare, adjrsquare, rmse, dfe) = goodness(&y, sse);
+    let t = student_t_quantile(0.975, dfe as f64);
+    let s2 = sse / dfe as f64;
+    let se_slope = (s2 / sxx).sqrt();
+    let se_intercept = (s2 * (1.0 / n + mx * mx / sxx)).sqrt();
+    let b = -slope;
+    BandFit {
+        f_lo: 0.0,
+        f_hi: 0.0,
+        a: intercept.exp(),
+        b,
+        a_bounds: ((intercept - t * se_intercept).exp(), (intercept + t * se_intercept).exp()),
+        b_bounds: (b - t * se_slope, b + t * se_slope),
+        sse,
+        rsquare,
+        adjrsquare,
+        rmse,
+        dfe,
+        n: f.len(),
+    }
+}
+
+/// Levenberg-Marquardt on `(ln a, b)` (well scaled whatever a's magnitude), from the log-log fit; the
+/// covariance is then formed in `(a, b)` at the optimum, as MATLAB and scipy report it.
+fn linear(f: &[f64], s: &[f64]) -> BandFit {
+    let start = log_log(f, s);
+    let ln_f: Vec<f64> = f.iter().map(|v| v.ln()).collect();
+    let model = |la: f64, b: f64, i: usize| (la - b * ln_f[i]).exp();
+    let cost = |la: f64, b: f64| (0..f.len()).map(|i| (s[i] - model(la, b, i)).powi(2)).sum::<f64>();
+    let (mut la, mut b) = (start.a.ln(), start.b);
+    let mut lambda = 1e-3;
+    let mut current = cost(la, b);
+    for _ in 0..500 {
+        // J in (ln a, b): d model / d ln a = model, d model / d b = -model ln f.
+        let (mut jtj, mut jtr) = ([[0.0; 2]; 2], [0.0; 2]);
+        for i in 0..f.len() {
+            let m = model(la, b, i);
+            let j = [m, -m * ln_f[i]];
+            let r = s[i] - m;
+            for p in 0..2 {
+                jtr[p] += j[p] * r;
+                for q in 0..2 {
+                    jtj[p][q] += j[p] * j[q];
+                }
+            }
+        }
+        let (a11, a12, a22) = (jtj[0][0] * (1.0 + lambda), jtj[0][1], jtj[1][1] * (1.0 + lambda));
+        let det = a11 * a22 - a12 * a12;
+        let step = [(a22 * jtr[0] - a12 * jtr[1]) / det, (a11 * jtr[1] - a12 * jtr[0]) / det];
+        let trial = cost(la + step[0], b + step[1]);
+        if trial < current {
+            la += step[0];
+            b += step[1];
+            let converged = (current - trial) <= 1e-15 * current && step[0].abs().max(step[1].abs()) < 1e-12;
+            current = trial;
+            lambda = (lambda * 0.3).max(1e-12);
+            if converged {
+                break;
+            }
+        } else {
+            lambda *= 10.0;
+            if lambda > 1e12 {
+                break;
+            }
+        }
+    }
+    let a = la.exp();
+    let (sse, rsquare, adjrsquare, rmse, dfe) = goodness(s, current);
+    // Covariance in (a, b): s2 (J'J)^-1 with d/da = f^-b, d/db = -a f^-b ln f.
+    let mut jtj = [[0.0; 2]; 2];
+    for &lf in &ln_f {
+        let g = (-b * lf).exp();
+        let j = [g, -a * g * lf];
+        for p in 0..2 {
+            for q in 0..2 {
+                jtj[p][q] += j[p] * j[q];
+            }
+        }
+    }
+    let det = jtj[0][0] * jtj[1][1] - jtj[0][1] * jtj[0][1];
+    let s2 = sse / dfe as f64;
+    let (var_a, var_b) = (s2 * jtj[1][1] / det, s2 * jtj[0][0] / det);
+    let t = student_t_quantile(0.975, dfe as f64);
+    BandFit {
+        f_lo: 0.0,
+        f_hi: 0.0,
+        a,
+        b,
+        a_bounds: (a - t * var_a.sqrt(), a + t * var_a.sqrt()),
+        b_bounds: (b - t * var_b.sqrt(), b + t * var_b.sqrt()),
+        sse,
+        rsquare,
+        adjrsquare,
+        rmse,
+        dfe,
+        n: f.len(),
+    }
+}
