@@ -113,3 +113,24 @@ fn generate_writes_histories_that_inspect_reads_back() {
     let (ok, _, stderr) = cwi(&["generate", "--psd", "nope.json", "--out", dir.to_str().unwrap()]);
     assert!(!ok && stderr.contains("nope.json: not a preset"), "{stderr}");
 }
+
+#[test]
+fn psd_json_has_matlab_names_and_feeds_generate() {
+    let dir = std::env::temp_dir().join("cwi-psd-test");
+    let _ = std::fs::remove_dir_all(&dir);
+    json(&["generate", "--length", "4000", "--seed", "4", "--out", dir.to_str().unwrap(), "--json"]);
+    let sample = dir.join("sample_0.csv");
+    let v = json(&["psd", sample.to_str().unwrap(), "--raw", "--order", "60", "--json"]);
+    let bands = v["bands"].as_array().unwrap();
+    assert_eq!(bands.len(), 3);
+    for key in ["f_lo", "f_hi", "a", "b", "a_bounds", "b_bounds", "sse", "rsquare", "adjrsquare", "rmse", "dfe"] {
+        assert!(bands[0].get(key).is_some(), "missing {key}");
+    }
+    assert!(v["spectrum"]["f"].as_array().unwrap().len() > 100);
+    let fit = dir.join("fit.json");
+    std::fs::write(&fit, v.to_string()).unwrap();
+    let g = json(&["generate", "--psd", fit.to_str().unwrap(), "--out", dir.join("again").to_str().unwrap(), "--json"]);
+    assert!(g["rms_m"].as_f64().unwrap() > 0.0);
+    let (ok, _, stderr) = cwi(&["psd", sample.to_str().unwrap(), "--raw", "--bands", "0.08,0.04"]);
+    assert!(!ok && stderr.contains("band edges must increase"), "{stderr}");
+}

@@ -5,6 +5,8 @@
 mod bench;
 #[cfg(not(target_arch = "wasm32"))]
 mod clean;
+#[cfg(not(target_arch = "wasm32"))]
+mod psd;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli {
@@ -20,7 +22,7 @@ pub mod cli {
     use cwi_lab::signal::survey::{survey, Survey};
     use cwi_lab::signal::synth::{expected_variance, history, SynthSettings};
 
-    use super::{bench, clean};
+    use super::{bench, clean, psd};
 
     #[derive(Parser)]
     #[command(
@@ -71,6 +73,14 @@ pub mod cli {
             out: Option<PathBuf>,
             #[arg(long)]
             json: bool,
+        },
+        /// PSD (Yule-Walker; Welch beside it) and band-wise power-law fit with MATLAB's statistics.
+        Psd {
+            file: PathBuf,
+            #[command(flatten)]
+            import: ImportArgs,
+            #[command(flatten)]
+            psd: psd::PsdArgs,
         },
         /// Random irregularity histories with a given PSD (random-phase inverse FFT), one CSV per sample.
         Generate {
@@ -216,6 +226,7 @@ pub mod cli {
                 clean::run_envelope(&file, &import.settings(), &decomposition, &selection, out.as_deref(), json)
             }
             Command::Bench { what } => bench::run(what),
+            Command::Psd { file, import, psd } => psd::run(&file, &import.settings(), &psd),
             Command::Generate { psd, length, dx, min_wavelength, max_wavelength, rayleigh, seed, count, out, json } => {
                 let settings = SynthSettings {
                     length_m: length,

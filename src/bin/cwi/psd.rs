@@ -1,0 +1,103 @@
+//! `cwi psd`: the spectrum of a measurement's upper envelope (or of a signal as it is) and its band fit.
+
+use std::path::Path;
+
+use clap::{Args, ValueEnum};
+use cwi_lab::io::{self, ImportSettings};
+use cwi_lab::signal::clean::{clean, CleanSettings};
+use cwi_lab::signal::eemd::RunControl;
+use cwi_lab::signal::fit::{fit_bands, FitScale, FitSettings};
+use cwi_lab::signal::psd::{welch, yule_walker, FrequencyGrid};
+
+#[derive(Args)]
+pub struct PsdArgs {
+    /// Use the file's signal as it is (a generated history, a ready CUE) instead of cleaning it first.
+    #[arg(long)]
+    raw: bool,
+    /// Band edges, 1/m, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.04,0.08")]
+    bands: Vec<f64>,
+    /// Yule-Walker AR order.
+    #[arg(long, default_value_t = 100)]
+    order: usize,
+    #[arg(long, value_enum, default_value_t = ScaleArg::Loglog)]
+    scale: ScaleArg,
+    /// Welch segment length, samples (Hann, 50 % overlap).
+    #[arg(long, default_value_t = 1024)]
+    welch_segment: usize,
+    /// Lowest and highest frequency fitted, 1/m, as LO,HI.
+    #[arg(long, value_delimiter = ',')]
+    fit_range: Option<Vec<f64>>,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ScaleArg {
+    Loglog,
+    Linear,
+}
+
+pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), String> {
+    let record = io::import_file(file, import).map_err(|e| e.to_string())?;
+    let signal = if args.raw {
+        record.cwi_m.clone()
+    } else {
+        clean(&record, &CleanSettings::default(), &RunControl::default()).map_err(|e| e.to_string())?.envelope.cue_m
+    };
+    let dx = record.dx_m;
+    let f_range = match args.fit_range.as_deref() {
+        None => None,
+        Some([lo, hi]) if lo < hi => Some((*lo, *hi)),
+        Some(other) => return Err(format!("--fit-range {other:?}: expected LO,HI with LO < HI (1/m)")),
+    };
+    let (model, criteria) = yule_walker(&signal, dx, args.order).map_err(|e| e.to_string())?;
+    let spectrum = model.spectrum(&FrequencyGrid::default().frequencies(signal.len(), dx));
+    let welch = welch(&signal, dx, args.welch_segment.min(signal.len())).map_err(|e| e.to_string())?;
+    let settings = FitSettings {
+        edges: args.bands.clone(),
+        scale: match args.scale {
+            ScaleArg::Loglog => FitScale::LogLog,
+            ScaleArg::Linear => FitScale::Linear,
+        },
+        f_range,
+    };
+    let fits = fit_bands(&spectrum, &settings).map_err(|e| e.to_string())?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "file": record.report.file,
+                "signal": if args.raw { "as read" } else { "upper envelope (CUE) of the cleaned record" },
+                "samples": signal.len(),
+                "dx_m": dx,
+                "order": args.order,
+                "order_suggestions": criteria,
+                "scale": settings.scale,
+                "bands": fits,
+                "spectrum": { "f": spectrum.f, "yule_walker": spectrum.psd },
+                "welch": { "segment": args.welch_segment, "f": welch.f, "psd": welch.psd },
+            })
+        );
+    } else {
+        println!(
+            "{}: Yule-Walker order {} PSD of {} ({} samples every {dx} m); AIC, FPE, MDL suggest orders {}, {}, {}",
+            record.report.file,
+            args.order,
+            if args.raw { "the signal" } else { "the upper envelope" },
+            signal.len(),
+            criteria.aic,
+            criteria.fpe,
+            criteria.mdl
+        );
+        println!("  band (1/m)           a            b     a 95 % bounds            b 95 % bounds      SSE        R2      adj R2   RMSE       dfe");
+        for b in &fits {
+            println!(
+                "  {:>8.4}-{:<8.4} {:>11.4e} {:>6.3}  [{:.3e}, {:.3e}]  [{:.3}, {:.3}]  {:>9.3e}  {:.4}  {:.4}  {:.3e}  {}",
+                b.f_lo, b.f_hi, b.a, b.b, b.a_bounds.0, b.a_bounds.1, b.b_bounds.0, b.b_bounds.1, b.sse, b.rsquare,
+                b.adjrsquare, b.rmse, b.dfe
+            );
+        }
+    }
+    Ok(())
+}
