@@ -21,3 +21,22 @@ pub fn cwi_like(n: usize) -> Vec<f64> {
         })
         .collect()
 }
+
+/// A history of `samples` samples (0.25 m) drawn from the paper's Table 1 PSD, sample 0 of seed 0.
+pub fn table1_history(samples: usize) -> Vec<f64> {
+    let table1 = crate::signal::powerlaw::PowerLawPsd::song2020();
+    let settings = crate::signal::synth::SynthSettings { length_m: samples as f64 * 0.25, ..Default::default() };
+    crate::signal::synth::history(|f| table1.at(f), &settings, 0).expect("valid default settings")
+}
+
+/// What a band-edge change recomputes: Yule-Walker PSD of `order` on MATLAB's grid, Welch (1024) and the
+/// default three-band fit. Returns the first band's exponent (a check that the same work was done).
+pub fn psd_and_fit(x: &[f64], order: usize) -> Result<f64, String> {
+    use crate::signal::{fit, psd};
+    let (model, _) = psd::yule_walker(x, 0.25, order).map_err(|e| e.to_string())?;
+    let spectrum = model.spectrum_on(&psd::FrequencyGrid::default(), x.len());
+    let welch = psd::welch(x, 0.25, 1024.min(x.len())).map_err(|e| e.to_string())?;
+    std::hint::black_box(welch);
+    let fits = fit::fit_bands(&spectrum, &fit::FitSettings::default()).map_err(|e| e.to_string())?;
+    Ok(fits[0].b)
+}

@@ -58,7 +58,7 @@ fn both_fitting_scales_match_scipy() {
 /// Yule-Walker (order 100) PSD of a history on MATLAB's default grid.
 fn yw_spectrum(x: &[f64], dx: f64) -> Spectrum {
     let (model, _) = yule_walker(x, dx, 100).unwrap();
-    model.spectrum(&FrequencyGrid::default().frequencies(x.len(), dx))
+    model.spectrum_on(&FrequencyGrid::default(), x.len())
 }
 
 #[test]

@@ -100,3 +100,15 @@ fn yule_walker_recovers_the_exact_spectrum_of_an_ar2_process() {
     assert_eq!((criteria.mdl, c10.mdl), (2, 2), "{c10:?} {criteria:?}");
     assert!(c10.aic >= 2 && c10.fpe >= 2, "{c10:?}");
 }
+
+#[test]
+fn the_fft_grid_evaluation_equals_the_direct_sum() {
+    let fx = Fixture::load();
+    let x = fx.floats("signal");
+    let (model, _) = yule_walker(&x, 0.25, 100).unwrap();
+    let grid = cwi_lab::signal::psd::FrequencyGrid::default();
+    let fast = model.spectrum_on(&grid, x.len());
+    let direct = model.spectrum(&grid.frequencies(x.len(), 0.25));
+    assert_eq!(fast.f, direct.f);
+    assert_relative(&fast.psd, &direct.psd, 1e-9, 1e-8, "FFT-grid AR PSD");
+}

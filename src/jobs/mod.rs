@@ -22,6 +22,8 @@ pub enum Job {
     Import { file: String, text: String, settings: ImportSettings },
     /// EEMD of the benchmark workload (`workload::cwi_like`), the same work as `cwi bench eemd`.
     BenchEemd { samples: usize, trials: usize, stop: SiftStop },
+    /// `workload::psd_and_fit` on `workload::table1_history`, `repeat` times: the same work as `cwi bench psd`.
+    BenchPsd { samples: usize, order: usize, repeat: usize },
 }
 
 /// What a job produced.
@@ -36,6 +38,10 @@ pub enum JobOutput {
         samples: usize,
         trials: usize,
         imf1_energy: f64,
+    },
+    /// The first band's exponent, as a check.
+    BenchPsd {
+        band1_b: f64,
     },
 }
 
@@ -61,6 +67,14 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
         Job::Import { file, text, settings } => io::import_text(&file, &text, &settings)
             .map(|record| JobOutput::Import { record: Box::new(record) })
             .map_err(|e| e.to_string()),
+        Job::BenchPsd { samples, order, repeat } => {
+            let x = workload::table1_history(samples);
+            let mut b = f64::NAN;
+            for _ in 0..repeat.max(1) {
+                b = workload::psd_and_fit(&x, order)?;
+            }
+            Ok(JobOutput::BenchPsd { band1_b: b })
+        }
         Job::BenchEemd { samples, trials, stop } => {
             let signal = workload::cwi_like(samples);
             let settings =

@@ -86,9 +86,31 @@ pub fn autocovariance(x: &[f64], max_lag: usize) -> Vec<f64> {
     let n = x.len();
     let mean = x.iter().sum::<f64>() / n as f64;
     let c: Vec<f64> = x.iter().map(|v| v - mean).collect();
-    (0..=max_lag.min(n.saturating_sub(1)))
-        .map(|k| c[..n - k].iter().zip(&c[k..]).map(|(a, b)| a * b).sum::<f64>() / n as f64)
-        .collect()
+    (0..=max_lag.min(n.saturating_sub(1))).map(|k| dot(&c[..n - k], &c[k..]) / n as f64).collect()
+}
+
+/// Dot product with eight running sums (the compiler vectorises it; a single running sum is one long chain
+/// of dependent additions). The order of additions is fixed, so results are the same on every platform.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for i in 0..8 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
+thread_local! {
+    /// FFT plans (and their twiddle factors) are reused across calls on this thread.
+    static PLANNER: std::cell::RefCell<RealFftPlanner<f64>> = std::cell::RefCell::new(RealFftPlanner::new());
+}
+
+fn forward_plan(n: usize) -> std::sync::Arc<dyn realfft::RealToComplex<f64>> {
+    PLANNER.with(|p| p.borrow_mut().plan_fft_forward(n))
 }
 
 /// Levinson-Durbin on autocovariances `r`: the AR coefficients of order `r.len() - 1` and the prediction
@@ -157,6 +179,36 @@ impl ArModel {
     pub fn spectrum(&self, f: &[f64]) -> Spectrum {
         Spectrum { f: f.to_vec(), psd: f.iter().map(|&f| self.psd_at(f)).collect() }
     }
+
+    /// The PSD on a grid: on an FFT grid `|A(f_k)|^2` comes from one real FFT of the zero-padded polynomial
+    /// `[1, -phi_1, ..., -phi_p]` (O(nfft log nfft) instead of O(nfft p) sines); other grids evaluate directly.
+    pub fn spectrum_on(&self, grid: &FrequencyGrid, n: usize) -> Spectrum {
+        let FrequencyGrid::Fft { nfft } = *grid else {
+            return self.spectrum(&grid.frequencies(n, self.dx_m));
+        };
+        let nfft = nfft.unwrap_or_else(|| n.next_power_of_two().max(256));
+        if nfft <= self.phi.len() {
+            return self.spectrum(&grid.frequencies(n, self.dx_m));
+        }
+        let fft = forward_plan(nfft);
+        let mut input = fft.make_input_vec();
+        input[0] = 1.0;
+        for (slot, p) in input[1..].iter_mut().zip(&self.phi) {
+            *slot = -p;
+        }
+        let mut output = fft.make_output_vec();
+        fft.process(&mut input, &mut output).expect("buffer sizes from the plan");
+        let last = output.len() - 1;
+        let psd = output
+            .iter()
+            .enumerate()
+            .map(|(k, a)| {
+                let sides = if k == 0 || (k == last && nfft.is_multiple_of(2)) { 1.0 } else { 2.0 };
+                sides * self.sigma2 * self.dx_m / a.norm_sqr()
+            })
+            .collect();
+        Spectrum { f: grid.frequencies(n, self.dx_m), psd }
+    }
 }
 
 /// Welch's PSD: periodic Hann segments of `segment` samples, 50 % overlap, each segment's mean removed,
@@ -171,8 +223,7 @@ pub fn welch(x: &[f64], dx_m: f64, segment: usize) -> Result<Spectrum, PsdError>
     let step = segment - segment / 2;
     let starts: Vec<usize> = (0..).map(|k| k * step).take_while(|s| s + segment <= n).collect();
     let mut acc = vec![0.0; segment / 2 + 1];
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(segment);
+    let fft = forward_plan(segment);
     let mut input = fft.make_input_vec();
     let mut output = fft.make_output_vec();
     for &s in &starts {
@@ -198,8 +249,7 @@ pub fn periodogram(x: &[f64], dx_m: f64) -> Result<Spectrum, PsdError> {
         return Err(PsdError::BadSegment { segment: n, n });
     }
     let mean = x.iter().sum::<f64>() / n as f64;
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(n);
+    let fft = forward_plan(n);
     let mut input: Vec<f64> = x.iter().map(|v| v - mean).collect();
     let mut output = fft.make_output_vec();
     fft.process(&mut input, &mut output).expect("buffer sizes from the plan");

@@ -69,10 +69,53 @@ pub fn student_t_cdf(t: f64, nu: f64) -> f64 {
     }
 }
 
-/// The `p` quantile of Student's t with `nu` degrees of freedom (0 < p < 1), by bisection then Newton.
+/// Student's t density.
+fn student_t_pdf(t: f64, nu: f64) -> f64 {
+    libm::exp(
+        ln_gamma(0.5 * (nu + 1.0))
+            - ln_gamma(0.5 * nu)
+            - 0.5 * libm::log(nu * std::f64::consts::PI)
+            - 0.5 * (nu + 1.0) * libm::log(1.0 + t * t / nu),
+    )
+}
+
+thread_local! {
+    /// Recent quantiles: a live refit asks for the same few (p, nu) again and again.
+    static RECENT: std::cell::RefCell<Vec<((u64, u64), f64)>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The `p` quantile of Student's t with `nu` degrees of freedom (0 < p < 1), remembered per thread.
 pub fn student_t_quantile(p: f64, nu: f64) -> f64 {
+    let key = (p.to_bits(), nu.to_bits());
+    if let Some(q) = RECENT.with(|r| r.borrow().iter().find(|(k, _)| *k == key).map(|(_, q)| *q)) {
+        return q;
+    }
+    let q = compute_quantile(p, nu);
+    RECENT.with(|r| {
+        let mut r = r.borrow_mut();
+        if r.len() >= 32 {
+            r.remove(0);
+        }
+        r.push((key, q));
+    });
+    q
+}
+
+/// Newton from t = 2 (nu >= 3), falling back to bisection if Newton does not settle.
+fn compute_quantile(p: f64, nu: f64) -> f64 {
     if p == 0.5 {
         return 0.0;
+    }
+    // Start: the bisection result for small nu is safest; for nu >= 3 Newton from 2 converges in a few steps.
+    if nu >= 3.0 {
+        let mut t = if p > 0.5 { 2.0 } else { -2.0 };
+        for _ in 0..50 {
+            let step = (student_t_cdf(t, nu) - p) / student_t_pdf(t, nu);
+            t -= step;
+            if step.abs() < 1e-15 * t.abs().max(1.0) {
+                return t;
+            }
+        }
     }
     let (mut lo, mut hi) = (-1e3, 1e3);
     for _ in 0..200 {

@@ -13,6 +13,19 @@ use super::clean::parse_stop;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
+    /// Yule-Walker PSD (order 100, MATLAB's default grid), Welch (1024) and the three-band log-log fit of a
+    /// 20 000-sample history drawn from Table 1: what moving a band edge in the dashboard recomputes.
+    Psd {
+        #[arg(long, default_value_t = 20_000)]
+        samples: usize,
+        #[arg(long, default_value_t = 100)]
+        order: usize,
+        #[arg(long, default_value_t = 50)]
+        repeat: usize,
+        /// Write the signal here (one number per line) for the reference script.
+        #[arg(long)]
+        write_signal: Option<PathBuf>,
+    },
     /// One random-phase history from the paper's Table 1 PSD.
     Synth {
         #[arg(long, default_value_t = 2000.0)]
@@ -57,6 +70,28 @@ pub enum BenchCommand {
 
 pub fn run(what: BenchCommand) -> Result<(), String> {
     match what {
+        BenchCommand::Psd { samples, order, repeat, write_signal } => {
+            let x = cwi_lab::workload::table1_history(samples);
+            if let Some(path) = write_signal {
+                let text: String = x.iter().map(|v| format!("{v:.17e}\n")).collect();
+                std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            }
+            let mut times = Vec::new();
+            let mut b = 0.0;
+            for _ in 0..repeat.max(1) {
+                let start = Instant::now();
+                b = cwi_lab::workload::psd_and_fit(&x, order).map_err(|e| e.to_string())?;
+                times.push(start.elapsed().as_secs_f64());
+            }
+            times.sort_by(f64::total_cmp);
+            println!(
+                "psd: {samples} samples, Yule-Walker {order} + Welch 1024 + 3 band fits: median {:.3} ms, best {:.3} ms over {} runs (band 1 b {b:.4})",
+                1e3 * times[times.len() / 2],
+                1e3 * times[0],
+                times.len()
+            );
+            Ok(())
+        }
         BenchCommand::Synth { length, dx, repeat } => {
             let psd = cwi_lab::signal::powerlaw::PowerLawPsd::song2020();
             let settings = cwi_lab::signal::synth::SynthSettings { length_m: length, dx_m: dx, ..Default::default() };

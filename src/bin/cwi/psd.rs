@@ -52,7 +52,7 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
         Some(other) => return Err(format!("--fit-range {other:?}: expected LO,HI with LO < HI (1/m)")),
     };
     let (model, criteria) = yule_walker(&signal, dx, args.order).map_err(|e| e.to_string())?;
-    let spectrum = model.spectrum(&FrequencyGrid::default().frequencies(signal.len(), dx));
+    let spectrum = model.spectrum_on(&FrequencyGrid::default(), signal.len());
     let welch = welch(&signal, dx, args.welch_segment.min(signal.len())).map_err(|e| e.to_string())?;
     let settings = FitSettings {
         edges: args.bands.clone(),

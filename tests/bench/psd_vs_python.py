@@ -1,0 +1,57 @@
+#!/usr/bin/env python3
+"""Side-by-side PSD benchmark: statsmodels Yule-Walker (order 100) + its PSD on MATLAB's grid, scipy Welch (1024)
+and three log-log band fits, against `cwi bench psd` on the same 20 000-sample history.
+
+    cargo build --release && python3 tests/bench/psd_vs_python.py
+
+Not run by CI (it needs statsmodels and scipy); the figures go to docs/perf.md.
+"""
+import os
+import re
+import statistics
+import subprocess
+import tempfile
+import time
+
+import numpy as np
+from scipy.signal import welch
+from scipy.stats import linregress
+from statsmodels.regression.linear_model import yule_walker
+
+CWI = os.path.join(os.path.dirname(__file__), "..", "..", "target", "release", "cwi")
+DX = 0.25
+
+
+def python_side(x):
+    rho, sigma = yule_walker(x, order=100, method="mle")
+    nfft = max(256, 1 << (len(x) - 1).bit_length())
+    a = np.fft.rfft(np.concatenate(([1.0], -rho)), nfft)
+    f = np.arange(nfft // 2 + 1) / (nfft * DX)
+    psd = 2 * sigma**2 * DX / np.abs(a) ** 2
+    psd[0] /= 2
+    psd[-1] /= 2
+    welch(x, fs=1 / DX, window="hann", nperseg=1024)
+    for sel in [(f > 0) & (f <= 0.04), (f > 0.04) & (f < 0.08), f >= 0.08]:
+        linregress(np.log(f[sel]), np.log(psd[sel]))
+
+
+def main():
+    path = os.path.join(tempfile.gettempdir(), "cwi-psd-20000.txt")
+    subprocess.run([CWI, "bench", "psd", "--repeat", "1", "--write-signal", path], check=True, capture_output=True)
+    x = np.loadtxt(path)
+    ours, theirs = [], []
+    for _ in range(5):
+        out = subprocess.run([CWI, "bench", "psd", "--repeat", "50"], check=True, capture_output=True, text=True).stdout
+        ours.append(float(re.search(r"median ([0-9.]+) ms", out).group(1)))
+        runs = []
+        for _ in range(50):
+            t = time.perf_counter()
+            python_side(x)
+            runs.append(1e3 * (time.perf_counter() - t))
+        theirs.append(statistics.median(runs))
+    o, p = statistics.median(ours), statistics.median(theirs)
+    print(f"cwi psd: median {o:.2f} ms; statsmodels + scipy: median {p:.2f} ms; ratio {p / o:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
