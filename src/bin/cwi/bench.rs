@@ -72,43 +72,29 @@ pub fn run(what: BenchCommand) -> Result<(), String> {
     match what {
         BenchCommand::Psd { samples, order, repeat, write_signal } => {
             let x = cwi_lab::workload::table1_history(samples);
-            if let Some(path) = write_signal {
-                let text: String = x.iter().map(|v| format!("{v:.17e}\n")).collect();
-                std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-            }
-            let mut times = Vec::new();
-            let mut b = 0.0;
-            for _ in 0..repeat.max(1) {
-                let start = Instant::now();
-                b = cwi_lab::workload::psd_and_fit(&x, order).map_err(|e| e.to_string())?;
-                times.push(start.elapsed().as_secs_f64());
-            }
-            times.sort_by(f64::total_cmp);
+            write_column(write_signal.as_ref(), &x)?;
+            let t = timed(repeat, |_| cwi_lab::workload::psd_and_fit(&x, order))?;
             println!(
-                "psd: {samples} samples, Yule-Walker {order} + Welch 1024 + 3 band fits: median {:.3} ms, best {:.3} ms over {} runs (band 1 b {b:.4})",
-                1e3 * times[times.len() / 2],
-                1e3 * times[0],
-                times.len()
+                "psd: {samples} samples, Yule-Walker {order} + Welch 1024 + 3 band fits: median {:.3} ms, best {:.3} ms over {} runs (band 1 b {:.4})",
+                1e3 * t.median_s,
+                1e3 * t.best_s,
+                t.runs,
+                t.last
             );
             Ok(())
         }
         BenchCommand::Synth { length, dx, repeat } => {
             let psd = cwi_lab::signal::powerlaw::PowerLawPsd::song2020();
             let settings = cwi_lab::signal::synth::SynthSettings { length_m: length, dx_m: dx, ..Default::default() };
-            let mut times = Vec::new();
-            for i in 0..repeat.max(1) {
-                let start = Instant::now();
-                let x =
-                    cwi_lab::signal::synth::history(|f| psd.at(f), &settings, i as u64).map_err(|e| e.to_string())?;
-                times.push(start.elapsed().as_secs_f64());
-                std::hint::black_box(x);
-            }
-            times.sort_by(f64::total_cmp);
+            let t = timed(repeat, |i| {
+                cwi_lab::signal::synth::history(|f| psd.at(f), &settings, i as u64).map_err(|e| e.to_string())
+            })?;
+            std::hint::black_box(&t.last);
             println!(
                 "synth: {length} m every {dx} m: median {:.3} ms, best {:.3} ms over {} histories",
-                1e3 * times[times.len() / 2],
-                1e3 * times[0],
-                times.len()
+                1e3 * t.median_s,
+                1e3 * t.best_s,
+                t.runs
             );
             Ok(())
         }
@@ -124,22 +110,18 @@ pub fn run(what: BenchCommand) -> Result<(), String> {
             if let Some(path) = write_file {
                 std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
             }
-            let mut times = Vec::new();
-            let mut samples = 0;
-            for _ in 0..repeat.max(1) {
-                let start = Instant::now();
-                let record = cwi_lab::io::import_text(&name, &text, &cwi_lab::io::ImportSettings::default())
-                    .map_err(|e| e.to_string())?;
-                times.push(start.elapsed().as_secs_f64());
-                samples = record.cwi_m.len();
-            }
-            times.sort_by(f64::total_cmp);
+            let t = timed(repeat, |_| {
+                cwi_lab::io::import_text(&name, &text, &cwi_lab::io::ImportSettings::default())
+                    .map(|r| r.cwi_m.len())
+                    .map_err(|e| e.to_string())
+            })?;
             println!(
-                "import: {name}, {:.1} MB, {samples} samples: median {:.1} ms, best {:.1} ms over {} runs",
+                "import: {name}, {:.1} MB, {} samples: median {:.1} ms, best {:.1} ms over {} runs",
                 text.len() as f64 / 1e6,
-                1e3 * times[times.len() / 2],
-                1e3 * times[0],
-                times.len()
+                t.last,
+                1e3 * t.median_s,
+                1e3 * t.best_s,
+                t.runs
             );
             Ok(())
         }
@@ -148,32 +130,55 @@ pub fn run(what: BenchCommand) -> Result<(), String> {
                 Some(path) => read_column(&path)?,
                 None => cwi_like(samples),
             };
-            if let Some(path) = write_signal {
-                let text: String = signal.iter().map(|v| format!("{v:.17e}\n")).collect();
-                std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-            }
+            write_column(write_signal.as_ref(), &signal)?;
             let settings =
                 EemdSettings { emd: EmdSettings { stop, ..EmdSettings::default() }, trials, ..EemdSettings::default() };
             let control = RunControl { threads, ..RunControl::default() };
-            let mut times = Vec::new();
-            let mut check = 0.0;
-            for _ in 0..repeat.max(1) {
-                let start = Instant::now();
-                let d = eemd(&signal, &settings, &control).map_err(|e| e.to_string())?;
-                times.push(start.elapsed().as_secs_f64());
-                check = d.imfs[0].iter().map(|v| v * v).sum::<f64>();
-            }
-            times.sort_by(f64::total_cmp);
+            let t = timed(repeat, |_| {
+                eemd(&signal, &settings, &control)
+                    .map(|d| d.imfs[0].iter().map(|v| v * v).sum::<f64>())
+                    .map_err(|e| e.to_string())
+            })?;
             println!(
-                "eemd: {} samples, {trials} trials, {stop:?}, {threads} thread(s): median {:.3} s, best {:.3} s over {} runs (IMF 1 energy {check:.6e})",
+                "eemd: {} samples, {trials} trials, {stop:?}, {threads} thread(s): median {:.3} s, best {:.3} s over {} runs (IMF 1 energy {:.6e})",
                 signal.len(),
-                times[times.len() / 2],
-                times[0],
-                times.len()
+                t.median_s,
+                t.best_s,
+                t.runs,
+                t.last
             );
             Ok(())
         }
     }
+}
+
+/// Wall-clock times of repeated runs, and the last run's result (printed as a check of the work done).
+struct Timed<T> {
+    median_s: f64,
+    best_s: f64,
+    runs: usize,
+    last: T,
+}
+
+/// Runs `work(i)` for `i in 0..repeat` (at least once).
+fn timed<T>(repeat: usize, mut work: impl FnMut(usize) -> Result<T, String>) -> Result<Timed<T>, String> {
+    let runs = repeat.max(1);
+    let mut times = Vec::with_capacity(runs);
+    let mut last = None;
+    for i in 0..runs {
+        let start = Instant::now();
+        last = Some(work(i)?);
+        times.push(start.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(Timed { median_s: times[runs / 2], best_s: times[0], runs, last: last.expect("at least one run") })
+}
+
+/// Writes one number per line (full precision) if a path is given, e.g. to feed a reference tool.
+fn write_column(path: Option<&PathBuf>, values: &[f64]) -> Result<(), String> {
+    let Some(path) = path else { return Ok(()) };
+    let text: String = values.iter().map(|v| format!("{v:.17e}\n")).collect();
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// A two-column file as an inspection car writes it: chainage in m (5 decimals), height in mm (2 decimals).

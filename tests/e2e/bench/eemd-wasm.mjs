@@ -8,6 +8,7 @@ import { execFileSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { launch } from '../lib/browser.mjs';
+import { runJobsInWorker } from '../lib/worker.mjs';
 import { serve } from '../lib/server.mjs';
 import { dist, repo } from '../lib/paths.mjs';
 
@@ -21,22 +22,9 @@ const server = await serve(dist);
 const browser = await launch();
 const page = await browser.newPage();
 await page.goto(server.url);
-const runs = await page.evaluate(async ({ samples, trials, rule, rounds }) => {
-  const base = document.baseURI;
-  const loader = `importScripts(${JSON.stringify(new URL('worker.js', base).href)}); wasm_bindgen(${JSON.stringify(new URL('worker_bg.wasm', base).href)});`;
-  const worker = new Worker(URL.createObjectURL(new Blob([loader], { type: 'text/javascript' })));
-  const next = () => new Promise((ok) => { worker.onmessage = (e) => ok(e.data); });
-  if ((await next()) !== 'ready') throw new Error('worker did not start');
-  const out = [];
-  for (let i = 0; i < rounds; i++) {
-    worker.postMessage(JSON.stringify({ id: i + 1, job: { kind: 'bench_eemd', samples, trials, stop: rule } }));
-    const reply = JSON.parse(await next());
-    if (!reply.result.Ok) throw new Error(JSON.stringify(reply.result));
-    out.push({ ms: reply.elapsed_ms, energy: reply.result.Ok.imf1_energy });
-  }
-  worker.terminate();
-  return out;
-}, { samples: Number(samples), trials: Number(trials), rule, rounds: ROUNDS });
+const runs = (await runJobsInWorker(page, Array.from({ length: ROUNDS }, () => ({ kind: 'bench_eemd', samples: Number(samples), trials: Number(trials), stop: rule })))).map(
+  (r) => ({ ms: r.elapsed_ms, energy: r.result.Ok.imf1_energy }),
+);
 await browser.close();
 await server.close();
 

@@ -6,6 +6,7 @@ import { execFileSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { launch } from '../lib/browser.mjs';
+import { runJobsInWorker } from '../lib/worker.mjs';
 import { serve } from '../lib/server.mjs';
 import { dist, repo } from '../lib/paths.mjs';
 
@@ -14,22 +15,9 @@ const server = await serve(dist);
 const browser = await launch();
 const page = await browser.newPage();
 await page.goto(server.url);
-const runs = await page.evaluate(async (repeat) => {
-  const base = document.baseURI;
-  const loader = `importScripts(${JSON.stringify(new URL('worker.js', base).href)}); wasm_bindgen(${JSON.stringify(new URL('worker_bg.wasm', base).href)});`;
-  const worker = new Worker(URL.createObjectURL(new Blob([loader], { type: 'text/javascript' })));
-  const next = () => new Promise((ok) => { worker.onmessage = (e) => ok(e.data); });
-  if ((await next()) !== 'ready') throw new Error('worker did not start');
-  const out = [];
-  for (let i = 0; i < 5; i++) {
-    worker.postMessage(JSON.stringify({ id: i + 1, job: { kind: 'bench_psd', samples: 20000, order: 100, repeat } }));
-    const reply = JSON.parse(await next());
-    if (!reply.result.Ok) throw new Error(JSON.stringify(reply.result));
-    out.push({ ms: reply.elapsed_ms / repeat, b: reply.result.Ok.band1_b });
-  }
-  worker.terminate();
-  return out;
-}, REPEAT);
+const runs = (await runJobsInWorker(page, Array.from({ length: 5 }, () => ({ kind: 'bench_psd', samples: 20000, order: 100, repeat: REPEAT })))).map(
+  (r) => ({ ms: r.elapsed_ms / REPEAT, b: r.result.Ok.band1_b }),
+);
 await browser.close();
 await server.close();
 const ms = runs.map((r) => r.ms).sort((a, b) => a - b);
