@@ -108,3 +108,43 @@ fn round_trip_recovers_the_band_exponents() {
     assert!(within[0] >= 95, "band 1: {within:?}");
     assert!(within[1] >= 90, "band 2 fell below its measured 93: {within:?}");
 }
+
+#[test]
+fn continuous_bands_meet_at_their_edges_and_recover_an_exact_continuous_law() {
+    // An exactly continuous three-band law: the continuous fit must return it to rounding.
+    let bands = [(1e-6, 1.5), (0.0, 7.0), (0.0, 5.5)];
+    let (e1, e2) = (0.04_f64, 0.08_f64);
+    let a1 = bands[0].0;
+    let a2 = a1 * e1.powf(-bands[0].1) / e1.powf(-bands[1].1);
+    let a3 = a2 * e2.powf(-bands[1].1) / e2.powf(-bands[2].1);
+    let law = |f: f64| {
+        if f <= e1 {
+            a1 * f.powf(-1.5)
+        } else if f < e2 {
+            a2 * f.powf(-7.0)
+        } else {
+            a3 * f.powf(-5.5)
+        }
+    };
+    let f: Vec<f64> = (1..2000).map(|k| k as f64 * 1e-4).collect();
+    let exact = Spectrum { psd: f.iter().map(|&f| law(f)).collect(), f: f.clone() };
+    let settings = FitSettings { continuous: true, ..Default::default() };
+    let fits = fit_bands(&exact, &settings).unwrap();
+    for (fit, (want_a, want_b)) in fits.iter().zip([(a1, 1.5), (a2, 7.0), (a3, 5.5)]) {
+        assert!((fit.b - want_b).abs() < 1e-9 && (fit.a / want_a - 1.0).abs() < 1e-8, "{fit:?}");
+    }
+    // On a noisy estimate the bands still meet exactly, which separate fits do not.
+    let fx = fixture();
+    let noisy = Spectrum { f: floats(&fx["f"]), psd: floats(&fx["psd"]) };
+    let meet = |fits: &[BandFit]| {
+        fits.windows(2)
+            .map(|w| (w[0].a * w[0].f_hi.powf(-w[0].b)) / (w[1].a * w[1].f_lo.powf(-w[1].b)) - 1.0)
+            .fold(0.0_f64, |m, v| m.max(v.abs()))
+    };
+    let joined = fit_bands(&noisy, &settings).unwrap();
+    let separate = fit_bands(&noisy, &FitSettings::default()).unwrap();
+    assert!(meet(&joined) < 1e-12, "{}", meet(&joined));
+    assert!(meet(&separate) > 1e-3, "{}", meet(&separate));
+    let e = fit_bands(&noisy, &FitSettings { scale: FitScale::Linear, ..settings }).unwrap_err();
+    assert!(e.to_string().contains("log-log space only"));
+}

@@ -28,12 +28,15 @@ pub struct FitSettings {
     pub scale: FitScale,
     /// Frequencies used, 1/m (inclusive); `None` uses every f > 0 of the spectrum.
     pub f_range: Option<(f64, f64)>,
+    /// Make neighbouring bands meet at their edges: one continuous piecewise-linear fit in log-log space
+    /// (log-log scale only). Per-band statistics are then those of the joint fit restricted to the band.
+    pub continuous: bool,
 }
 
 impl Default for FitSettings {
     /// The paper's bands (edges 0.04 and 0.08 1/m), log-log scale.
     fn default() -> Self {
-        FitSettings { edges: vec![0.04, 0.08], scale: FitScale::LogLog, f_range: None }
+        FitSettings { edges: vec![0.04, 0.08], scale: FitScale::LogLog, f_range: None, continuous: false }
     }
 }
 
@@ -64,6 +67,8 @@ pub enum FitError {
     BadEdges { edges: Vec<f64> },
     #[error("PSD value {value} at {f} 1/m is not positive; a power law cannot fit it on the log scale")]
     NotPositive { f: f64, value: f64 },
+    #[error("continuous bands are fitted in log-log space only; choose the log-log scale")]
+    ContinuousNeedsLogLog,
 }
 
 /// Which band `f` belongs to.
@@ -91,25 +96,144 @@ pub fn fit_bands(spectrum: &Spectrum, settings: &FitSettings) -> Result<Vec<Band
             band.1.push(s);
         }
     }
-    bands
+    let limits = |k: usize, f: &[f64]| {
+        let f_lo = if k == 0 { f.first().copied().unwrap_or(0.0) } else { edges[k - 1] };
+        let f_hi = if k == edges.len() { f.last().copied().unwrap_or(f64::INFINITY) } else { edges[k] };
+        (f_lo, f_hi)
+    };
+    for (k, (f, s)) in bands.iter().enumerate() {
+        let (f_lo, f_hi) = limits(k, f);
+        if f.len() < 3 {
+            return Err(FitError::TooFewPoints { band: k, f_lo, f_hi, n: f.len() });
+        }
+        if let Some((&f, &value)) = f.iter().zip(s).find(|(_, v)| v.is_nan() || **v <= 0.0) {
+            return Err(FitError::NotPositive { f, value });
+        }
+    }
+    if settings.continuous {
+        if settings.scale != FitScale::LogLog {
+            return Err(FitError::ContinuousNeedsLogLog);
+        }
+        let fits = continuous_log_log(&bands, edges);
+        return Ok(fits
+            .into_iter()
+            .enumerate()
+            .map(|(k, fit)| {
+                let (f_lo, f_hi) = limits(k, &bands[k].0);
+                BandFit { f_lo, f_hi, ..fit }
+            })
+            .collect());
+    }
+    Ok(bands
         .iter()
         .enumerate()
         .map(|(k, (f, s))| {
-            let f_lo = if k == 0 { f.first().copied().unwrap_or(0.0) } else { edges[k - 1] };
-            let f_hi = if k == edges.len() { f.last().copied().unwrap_or(f64::INFINITY) } else { edges[k] };
-            if f.len() < 3 {
-                return Err(FitError::TooFewPoints { band: k, f_lo, f_hi, n: f.len() });
-            }
-            if let Some((&f, &value)) = f.iter().zip(s).find(|(_, v)| v.is_nan() || **v <= 0.0) {
-                return Err(FitError::NotPositive { f, value });
-            }
+            let (f_lo, f_hi) = limits(k, f);
             let fit = match settings.scale {
                 FitScale::LogLog => log_log(f, s),
                 FitScale::Linear => linear(f, s),
             };
-            Ok(BandFit { f_lo, f_hi, ..fit })
+            BandFit { f_lo, f_hi, ..fit }
+        })
+        .collect())
+}
+
+/// One continuous piecewise-linear fit of `ln S` against `ln f` with hinges at the edges:
+/// `y = c + s0 x + sum_j d_j max(0, x - ln e_j)`. Band k then has slope `s0 + d_1 + ... + d_k` and intercept
+/// `c - sum_{j<=k} d_j ln e_j`; their bounds come from the joint covariance.
+fn continuous_log_log(bands: &[(Vec<f64>, Vec<f64>)], edges: &[f64]) -> Vec<BandFit> {
+    let hinges: Vec<f64> = edges.iter().map(|e| e.ln()).collect();
+    let p = hinges.len() + 2;
+    let row = |x: f64| {
+        let mut r = vec![1.0, x];
+        r.extend(hinges.iter().map(|h| (x - h).max(0.0)));
+        r
+    };
+    let mut xtx = vec![vec![0.0; p]; p];
+    let mut xty = vec![0.0; p];
+    let mut total = 0;
+    for (f, s) in bands {
+        for (fi, si) in f.iter().zip(s) {
+            let (r, y) = (row(fi.ln()), si.ln());
+            for i in 0..p {
+                xty[i] += r[i] * y;
+                for j in 0..p {
+                    xtx[i][j] += r[i] * r[j];
+                }
+            }
+            total += 1;
+        }
+    }
+    let inverse = invert(xtx);
+    let theta: Vec<f64> = (0..p).map(|i| (0..p).map(|j| inverse[i][j] * xty[j]).sum()).collect();
+    let predict = |x: f64| row(x).iter().zip(&theta).map(|(r, t)| r * t).sum::<f64>();
+    let sse_total: f64 =
+        bands.iter().flat_map(|(f, s)| f.iter().zip(s).map(|(fi, si)| (si.ln() - predict(fi.ln())).powi(2))).sum();
+    let dfe_total = total - p;
+    let s2 = sse_total / dfe_total as f64;
+    let t = student_t_quantile(0.975, dfe_total as f64);
+    let variance =
+        |g: &[f64]| (0..p).map(|i| (0..p).map(|j| g[i] * inverse[i][j] * g[j]).sum::<f64>()).sum::<f64>() * s2;
+    bands
+        .iter()
+        .enumerate()
+        .map(|(k, (f, s))| {
+            let mut g_slope = vec![0.0; p];
+            let mut g_intercept = vec![0.0; p];
+            g_slope[1] = 1.0;
+            g_intercept[0] = 1.0;
+            for j in 0..k {
+                g_slope[2 + j] = 1.0;
+                g_intercept[2 + j] = -hinges[j];
+            }
+            let slope: f64 = g_slope.iter().zip(&theta).map(|(g, t)| g * t).sum();
+            let intercept: f64 = g_intercept.iter().zip(&theta).map(|(g, t)| g * t).sum();
+            let (se_slope, se_intercept) = (variance(&g_slope).sqrt(), variance(&g_intercept).sqrt());
+            let y: Vec<f64> = s.iter().map(|v| v.ln()).collect();
+            let sse: f64 = f.iter().zip(&y).map(|(fi, yi)| (yi - predict(fi.ln())).powi(2)).sum();
+            let (sse, rsquare, adjrsquare, rmse, dfe) = goodness(&y, sse);
+            BandFit {
+                f_lo: 0.0,
+                f_hi: 0.0,
+                a: intercept.exp(),
+                b: -slope,
+                a_bounds: ((intercept - t * se_intercept).exp(), (intercept + t * se_intercept).exp()),
+                b_bounds: (-slope - t * se_slope, -slope + t * se_slope),
+                sse,
+                rsquare,
+                adjrsquare,
+                rmse,
+                dfe,
+                n: f.len(),
+            }
         })
         .collect()
+}
+
+/// Gauss-Jordan inverse with partial pivoting of a small symmetric positive definite matrix.
+fn invert(mut a: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+    let n = a.len();
+    let mut inv: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| f64::from(u8::from(i == j))).collect()).collect();
+    for c in 0..n {
+        let pivot = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs())).unwrap_or(c);
+        a.swap(c, pivot);
+        inv.swap(c, pivot);
+        let d = a[c][c];
+        for j in 0..n {
+            a[c][j] /= d;
+            inv[c][j] /= d;
+        }
+        for r in 0..n {
+            if r != c {
+                let factor = a[r][c];
+                for j in 0..n {
+                    a[r][j] -= factor * a[c][j];
+                    inv[r][j] -= factor * inv[c][j];
+                }
+            }
+        }
+    }
+    inv
 }
 
 /// The fitted bands as a PSD (for generating histories).

@@ -28,6 +28,9 @@ pub struct PsdArgs {
     /// Lowest and highest frequency fitted, 1/m, as LO,HI.
     #[arg(long, value_delimiter = ',')]
     fit_range: Option<Vec<f64>>,
+    /// Make the fitted bands meet at the edges (one continuous fit in log-log space).
+    #[arg(long)]
+    continuous: bool,
     #[arg(long)]
     json: bool,
 }
@@ -61,6 +64,7 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
             ScaleArg::Linear => FitScale::Linear,
         },
         f_range,
+        continuous: args.continuous,
     };
     let fits = fit_bands(&spectrum, &settings).map_err(|e| e.to_string())?;
     if args.json {
