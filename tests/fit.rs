@@ -148,3 +148,26 @@ fn continuous_bands_meet_at_their_edges_and_recover_an_exact_continuous_law() {
     let e = fit_bands(&noisy, &FitSettings { scale: FitScale::Linear, ..settings }).unwrap_err();
     assert!(e.to_string().contains("log-log space only"));
 }
+
+#[test]
+fn prewhitening_recovers_the_steep_third_band() {
+    // First-difference prewhitening before Yule-Walker: band 3's exponent (5.84) comes back within 5 % on
+    // average where the plain estimate gives about 2.3, and band 2 stays within 5 %; band 1 drifts up by
+    // about 4 % (the difference removes power at the lowest frequencies). Measured over 20 seeds.
+    let psd = PowerLawPsd::song2020();
+    let settings = SynthSettings { length_m: 20_000.0, ..Default::default() };
+    let fit = FitSettings { f_range: Some((1.0 / 2000.0, 2.0)), ..Default::default() };
+    let mut sums = [0.0; 3];
+    for seed in 0..20 {
+        let x = history(|f| psd.at(f), &SynthSettings { seed, ..settings }, 0).unwrap();
+        let (model, _) = cwi_lab::signal::psd::yule_walker_prewhitened(&x, 0.25, 100, 1.0).unwrap();
+        let fits = fit_bands(&model.spectrum_on(&FrequencyGrid::default(), x.len()), &fit).unwrap();
+        for (s, f) in sums.iter_mut().zip(&fits) {
+            *s += f.b / 20.0;
+        }
+    }
+    println!("prewhitened mean b per band: {sums:?} (true 1.54, 7.358, 5.84)");
+    for (mean, band) in sums.iter().zip(&psd.bands) {
+        assert!((mean / band.b - 1.0).abs() < 0.05, "{mean} vs {}", band.b);
+    }
+}

@@ -83,7 +83,7 @@ fn yule_walker_recovers_the_exact_spectrum_of_an_ar2_process() {
         x[t] = a1 * x[t - 1] + a2 * x[t - 2] + s2.sqrt() * e[t];
     }
     let (model, criteria) = yule_walker(&x[500..], dx, 2).unwrap();
-    let exact = ArModel { phi: vec![a1, a2], sigma2: s2, dx_m: dx };
+    let exact = ArModel { phi: vec![a1, a2], sigma2: s2, dx_m: dx, prewhiten: 0.0 };
     // Sampling error of the estimates is about 1/sqrt(n) = 0.16 %: allow 2 % on the spectrum.
     for f in [0.01, 0.1, 0.25, 0.3, 0.5, 1.0, 1.9] {
         let (ours, truth) = (model.psd_at(f), exact.psd_at(f));

@@ -61,6 +61,10 @@ pub struct ArModel {
     pub sigma2: f64,
     /// Sampling interval, m.
     pub dx_m: f64,
+    /// Prewhitening coefficient `rho` the model was fitted after (`y_t = x_t - rho x_{t-1}`; 0: none). The
+    /// PSD divides the model's spectrum by `|1 - rho exp(-i w)|^2` to return to the signal's.
+    #[serde(default)]
+    pub prewhiten: f64,
 }
 
 /// Order suggestions from the Levinson-Durbin prediction errors up to the maximum order tried.
@@ -157,7 +161,26 @@ pub fn yule_walker(x: &[f64], dx_m: f64, order: usize) -> Result<(ArModel, Order
         fpe: argmin(&|p, e| e * (nf + p as f64 + 1.0) / (nf - p as f64 - 1.0)),
         mdl: argmin(&|p, e| nf * e.ln() + p as f64 * nf.ln()),
     };
-    Ok((ArModel { phi, sigma2: errors[order], dx_m }, criteria))
+    Ok((ArModel { phi, sigma2: errors[order], dx_m, prewhiten: 0.0 }, criteria))
+}
+
+/// Yule-Walker after prewhitening with `y_t = x_t - rho x_{t-1}` (0 < rho <= 1; 1 is the first difference).
+/// A PSD that falls by many decades (Table 1's third band: eight) exceeds the dynamic range of a plain
+/// Yule-Walker estimate, whose biased autocorrelation leaks the steep low frequencies into the high ones;
+/// prewhitening flattens the spectrum first and [`ArModel::psd_at`] divides the filter back out. It trades
+/// accuracy at the lowest frequencies for the highest (docs/validation.md, band fit).
+pub fn yule_walker_prewhitened(
+    x: &[f64],
+    dx_m: f64,
+    order: usize,
+    rho: f64,
+) -> Result<(ArModel, OrderCriteria), PsdError> {
+    if rho == 0.0 {
+        return yule_walker(x, dx_m, order);
+    }
+    let y: Vec<f64> = x.windows(2).map(|w| w[1] - rho * w[0]).collect();
+    let (model, criteria) = yule_walker(&y, dx_m, order)?;
+    Ok((ArModel { prewhiten: rho, ..model }, criteria))
 }
 
 impl ArModel {
@@ -173,7 +196,16 @@ impl ArModel {
         }
         let nyquist = 0.5 / self.dx_m;
         let sides = if f == 0.0 || (f - nyquist).abs() <= 1e-12 * nyquist { 1.0 } else { 2.0 };
-        sides * self.sigma2 * self.dx_m / (re * re + im * im)
+        sides * self.sigma2 * self.dx_m / (re * re + im * im) / self.prewhitening_gain(f)
+    }
+
+    /// `|1 - rho exp(-i 2 pi f dx)|^2`, 1 without prewhitening.
+    fn prewhitening_gain(&self, f: f64) -> f64 {
+        let rho = self.prewhiten;
+        if rho == 0.0 {
+            return 1.0;
+        }
+        1.0 - 2.0 * rho * libm::cos(2.0 * std::f64::consts::PI * f * self.dx_m) + rho * rho
     }
 
     pub fn spectrum(&self, f: &[f64]) -> Spectrum {
@@ -204,7 +236,8 @@ impl ArModel {
             .enumerate()
             .map(|(k, a)| {
                 let sides = if k == 0 || (k == last && nfft.is_multiple_of(2)) { 1.0 } else { 2.0 };
-                sides * self.sigma2 * self.dx_m / a.norm_sqr()
+                let f = k as f64 / (nfft as f64 * self.dx_m);
+                sides * self.sigma2 * self.dx_m / a.norm_sqr() / self.prewhitening_gain(f)
             })
             .collect();
         Spectrum { f: grid.frequencies(n, self.dx_m), psd }

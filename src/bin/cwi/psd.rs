@@ -7,7 +7,7 @@ use cwi_lab::io::{self, ImportSettings};
 use cwi_lab::signal::clean::{clean, CleanSettings};
 use cwi_lab::signal::eemd::RunControl;
 use cwi_lab::signal::fit::{fit_bands, FitScale, FitSettings};
-use cwi_lab::signal::psd::{welch, yule_walker, FrequencyGrid};
+use cwi_lab::signal::psd::{welch, yule_walker_prewhitened, FrequencyGrid};
 
 #[derive(Args)]
 pub struct PsdArgs {
@@ -28,6 +28,10 @@ pub struct PsdArgs {
     /// Lowest and highest frequency fitted, 1/m, as LO,HI.
     #[arg(long, value_delimiter = ',')]
     fit_range: Option<Vec<f64>>,
+    /// Prewhiten with y_t = x_t - RHO x_(t-1) before Yule-Walker (1: first difference; 0: none). Recovers
+    /// steep high-frequency bands at some cost to the lowest one (docs/validation.md).
+    #[arg(long, default_value_t = 0.0)]
+    prewhiten: f64,
     /// Make the fitted bands meet at the edges (one continuous fit in log-log space).
     #[arg(long)]
     continuous: bool,
@@ -54,7 +58,14 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
         Some([lo, hi]) if lo < hi => Some((*lo, *hi)),
         Some(other) => return Err(format!("--fit-range {other:?}: expected LO,HI with LO < HI (1/m)")),
     };
-    let (model, criteria) = yule_walker(&signal, dx, args.order).map_err(|e| e.to_string())?;
+    if !(0.0..=1.0).contains(&args.prewhiten) {
+        return Err(format!(
+            "--prewhiten {}: expected a coefficient from 0 (none) to 1 (first difference)",
+            args.prewhiten
+        ));
+    }
+    let (model, criteria) =
+        yule_walker_prewhitened(&signal, dx, args.order, args.prewhiten).map_err(|e| e.to_string())?;
     let spectrum = model.spectrum_on(&FrequencyGrid::default(), signal.len());
     let welch = welch(&signal, dx, args.welch_segment.min(signal.len())).map_err(|e| e.to_string())?;
     let settings = FitSettings {
@@ -76,6 +87,7 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
                 "samples": signal.len(),
                 "dx_m": dx,
                 "order": args.order,
+                "prewhiten": args.prewhiten,
                 "order_suggestions": criteria,
                 "scale": settings.scale,
                 "bands": fits,
