@@ -3,7 +3,7 @@
 
 use cwi_lab::signal::powerlaw::PowerLawPsd;
 use cwi_lab::signal::psd::welch;
-use cwi_lab::signal::synth::{expected_variance, history, SynthSettings};
+use cwi_lab::signal::synth::{at_points, expected_variance, history, SynthSettings};
 
 #[test]
 fn a_history_has_exactly_the_variance_of_its_spectrum() {
@@ -68,4 +68,29 @@ fn the_mean_welch_psd_of_200_histories_is_the_target_in_every_band() {
             assert!((ratio - 1.0).abs() < 0.05, "band {band:?}: {ratio}");
         }
     }
+}
+
+#[test]
+fn dropper_points_are_read_off_a_history_by_interpolation() {
+    let psd = PowerLawPsd::song2020();
+    let s = SynthSettings { length_m: 500.0, ..Default::default() };
+    let x = history(|f| psd.at(f), &s, 0).unwrap();
+    // The paper's layout: registration at each support, droppers at 4.375 + 8.25 k m in 50 m spans.
+    let points: Vec<f64> = (0..9)
+        .flat_map(|span| {
+            let start = 50.0 * span as f64;
+            std::iter::once(start).chain((0..6).map(move |k| start + 4.375 + 8.25 * k as f64))
+        })
+        .collect();
+    let z = at_points(&x, s.dx_m, &points).unwrap();
+    for (p, v) in points.iter().zip(&z) {
+        let i = (p / s.dx_m).floor() as usize;
+        let (lo, hi) = (x[i].min(x[i + 1]), x[i].max(x[i + 1]));
+        assert!(*v >= lo - 1e-15 && *v <= hi + 1e-15, "between its samples at {p} m");
+        if (p / s.dx_m).fract() == 0.0 {
+            assert_eq!(*v, x[i], "on a sample it is the sample");
+        }
+    }
+    let e = at_points(&x, s.dx_m, &[10.0, 600.0]).unwrap_err().to_string();
+    assert!(e.contains("point chainage is 600"), "{e}");
 }

@@ -94,6 +94,29 @@ pub fn expected_variance(g: impl Fn(f64) -> f64, settings: &SynthSettings) -> Re
         .sum())
 }
 
+/// The irregularity at given chainages (dropper and registration points of a catenary layout, m from the
+/// history's first sample), by linear interpolation between samples (the paper's Fig. 11). Points outside the
+/// history are an error naming the first one.
+pub fn at_points(history: &[f64], dx_m: f64, points_m: &[f64]) -> Result<Vec<f64>, SynthError> {
+    let last = (history.len().saturating_sub(1)) as f64 * dx_m;
+    points_m
+        .iter()
+        .map(|&x| {
+            if !(x.is_finite() && (0.0..=last).contains(&x)) || history.len() < 2 {
+                return Err(SynthError::BadSetting {
+                    what: "point chainage",
+                    value: x,
+                    expected: "a chainage within the history (0 to its length)",
+                });
+            }
+            let t = x / dx_m;
+            let i = (t.floor() as usize).min(history.len() - 2);
+            let u = t - i as f64;
+            Ok(history[i] + u * (history[i + 1] - history[i]))
+        })
+        .collect()
+}
+
 fn samples(s: &SynthSettings) -> Result<usize, SynthError> {
     let positive = |what, value: f64| {
         if value.is_finite() && value > 0.0 {
