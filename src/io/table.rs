@@ -175,16 +175,22 @@ fn read_chunk(
                 delimiter: detected.delimiter.name().to_owned(),
             });
         };
-        let x = number(file, line, xc, xf, detected.decimal_comma, "a chainage", "1234.25")?.ok_or_else(|| {
-            ImportError::NotANumber {
-                file: file.to_owned(),
-                line,
-                column: xc + 1,
-                value: String::from_utf8_lossy(xf).into_owned(),
-                expected: "a chainage (every row needs one)".to_owned(),
-            }
+        let at = |column: usize, what: &'static str, example: &'static str| FieldContext {
+            file,
+            line,
+            column,
+            decimal_comma: detected.decimal_comma,
+            what,
+            example,
+        };
+        let x = number(xf, &at(xc, "a chainage", "1234.25"))?.ok_or_else(|| ImportError::NotANumber {
+            file: file.to_owned(),
+            line,
+            column: xc + 1,
+            value: String::from_utf8_lossy(xf).into_owned(),
+            expected: "a chainage (every row needs one)".to_owned(),
         })?;
-        let z = number(file, line, zc, zf, detected.decimal_comma, "a height", "5301.25")?;
+        let z = number(zf, &at(zc, "a height", "5301.25"))?;
         table.line.push(line as u32);
         table.chainage.push(x);
         table.height.push(z.unwrap_or(f64::NAN));
@@ -210,19 +216,22 @@ fn parse(field: &[u8], decimal_comma: bool) -> Option<f64> {
     fast_float2::parse(field).ok()
 }
 
+/// Where a field sits and what it should hold: all an error message needs.
+struct FieldContext<'a> {
+    file: &'a str,
+    line: usize,
+    /// 0-based.
+    column: usize,
+    decimal_comma: bool,
+    what: &'static str,
+    example: &'static str,
+}
+
 /// A field as a number: `Ok(None)` when it is a missing-value marker, an error when it is anything else.
 /// The plain decimal is tried inline; everything else (decimal comma, quotes, markers, errors) is cold.
 #[inline(always)]
-fn number(
-    file: &str,
-    line: usize,
-    column: usize,
-    field: &[u8],
-    decimal_comma: bool,
-    what: &str,
-    example: &str,
-) -> Result<Option<f64>, ImportError> {
-    if !decimal_comma {
+fn number(field: &[u8], at: &FieldContext) -> Result<Option<f64>, ImportError> {
+    if !at.decimal_comma {
         if let Some(v) = plain_decimal(field) {
             return Ok(Some(v));
         }
@@ -232,7 +241,7 @@ fn number(
             }
         }
     }
-    number_slow(file, line, column, field, decimal_comma, what, example)
+    number_slow(field, at)
 }
 
 /// Exact powers of ten representable in f64.
@@ -270,16 +279,8 @@ fn plain_decimal(field: &[u8]) -> Option<f64> {
 
 #[cold]
 #[inline(never)]
-fn number_slow(
-    file: &str,
-    line: usize,
-    column: usize,
-    field: &[u8],
-    decimal_comma: bool,
-    what: &str,
-    example: &str,
-) -> Result<Option<f64>, ImportError> {
-    let parsed = parse(unquote(field), decimal_comma);
+fn number_slow(field: &[u8], at: &FieldContext) -> Result<Option<f64>, ImportError> {
+    let parsed = parse(unquote(field), at.decimal_comma);
     if let Some(v) = parsed {
         if v.is_finite() {
             return Ok(Some(v));
@@ -289,12 +290,13 @@ fn number_slow(
     if is_missing(&text) {
         return Ok(None);
     }
-    let expected = if decimal_comma {
+    let (what, example) = (at.what, at.example);
+    let expected = if at.decimal_comma {
         format!("{what} such as {}", example.replace('.', ","))
     } else {
         format!("{what} such as {example}")
     };
-    let (file, value) = (file.to_owned(), text.into_owned());
+    let (file, line, column, value) = (at.file.to_owned(), at.line, at.column, text.into_owned());
     Err(match parsed {
         Some(_) => ImportError::NotFinite { file, line, column: column + 1, value, expected },
         None => ImportError::NotANumber { file, line, column: column + 1, value, expected },

@@ -36,10 +36,6 @@ impl<P: Clone> JobQueue<P> {
         JobQueue { pending: VecDeque::new(), running: vec![None; workers], max_attempts: max_attempts.max(1) }
     }
 
-    pub fn workers(&self) -> usize {
-        self.running.len()
-    }
-
     pub fn submit(&mut self, id: u64, payload: P) {
         self.pending.push_back(Entry { id, payload, attempts: 0 });
     }

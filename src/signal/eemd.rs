@@ -140,10 +140,6 @@ impl Accumulator {
         self.next_block += 1;
     }
 
-    pub fn blocks_added(&self) -> usize {
-        self.next_block
-    }
-
     pub fn finish(mut self, trials: usize) -> Decomposition {
         let scale = 1.0 / trials as f64;
         for row in &mut self.total {

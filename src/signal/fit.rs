@@ -8,7 +8,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::powerlaw::{PowerLawBand, PowerLawPsd};
 use super::psd::Spectrum;
 use super::stats::student_t_quantile;
 
@@ -191,21 +190,7 @@ fn continuous_log_log(bands: &[(Vec<f64>, Vec<f64>)], edges: &[f64]) -> Vec<Band
             let (se_slope, se_intercept) = (variance(&g_slope).sqrt(), variance(&g_intercept).sqrt());
             let y: Vec<f64> = s.iter().map(|v| v.ln()).collect();
             let sse: f64 = f.iter().zip(&y).map(|(fi, yi)| (yi - predict(fi.ln())).powi(2)).sum();
-            let (sse, rsquare, adjrsquare, rmse, dfe) = goodness(&y, sse);
-            BandFit {
-                f_lo: 0.0,
-                f_hi: 0.0,
-                a: intercept.exp(),
-                b: -slope,
-                a_bounds: ((intercept - t * se_intercept).exp(), (intercept + t * se_intercept).exp()),
-                b_bounds: (-slope - t * se_slope, -slope + t * se_slope),
-                sse,
-                rsquare,
-                adjrsquare,
-                rmse,
-                dfe,
-                n: f.len(),
-            }
+            with_statistics(&y, sse, power_law_from_line(intercept, slope, se_intercept, se_slope, t))
         })
         .collect()
 }
@@ -236,21 +221,47 @@ fn invert(mut a: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
     inv
 }
 
-/// The fitted bands as a PSD (for generating histories).
-pub fn as_psd(fits: &[BandFit]) -> PowerLawPsd {
-    PowerLawPsd { bands: fits.iter().map(|b| PowerLawBand { f_lo: b.f_lo, f_hi: b.f_hi, a: b.a, b: b.b }).collect() }
+/// Coefficients and their 95 % bounds, before the goodness-of-fit statistics are added.
+struct Coefficients {
+    a: f64,
+    b: f64,
+    a_bounds: (f64, f64),
+    b_bounds: (f64, f64),
 }
 
-/// Statistics shared by both scales: residuals `r`, observations `y`, `m = 2` parameters.
-fn goodness(y: &[f64], residual_ss: f64) -> (f64, f64, f64, f64, usize) {
+/// `a = exp(intercept)`, `b = -slope` of a line in log-log space; `a`'s bounds are those of the intercept,
+/// exponentiated.
+fn power_law_from_line(intercept: f64, slope: f64, se_intercept: f64, se_slope: f64, t: f64) -> Coefficients {
+    let b = -slope;
+    Coefficients {
+        a: intercept.exp(),
+        b,
+        a_bounds: ((intercept - t * se_intercept).exp(), (intercept + t * se_intercept).exp()),
+        b_bounds: (b - t * se_slope, b + t * se_slope),
+    }
+}
+
+/// The band's fit with MATLAB's statistics for two parameters: `y` the observations in the fitted space,
+/// `sse` their residual sum of squares. The band's edges are filled in by the caller.
+fn with_statistics(y: &[f64], sse: f64, c: Coefficients) -> BandFit {
     let n = y.len();
     let mean = y.iter().sum::<f64>() / n as f64;
     let sst = y.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>();
     let dfe = n - 2;
-    let rsquare = 1.0 - residual_ss / sst;
-    let adjrsquare = 1.0 - residual_ss * (n - 1) as f64 / (sst * dfe as f64);
-    let rmse = (residual_ss / dfe as f64).sqrt();
-    (residual_ss, rsquare, adjrsquare, rmse, dfe)
+    BandFit {
+        f_lo: 0.0,
+        f_hi: 0.0,
+        a: c.a,
+        b: c.b,
+        a_bounds: c.a_bounds,
+        b_bounds: c.b_bounds,
+        sse,
+        rsquare: 1.0 - sse / sst,
+        adjrsquare: 1.0 - sse * (n - 1) as f64 / (sst * dfe as f64),
+        rmse: (sse / dfe as f64).sqrt(),
+        dfe,
+        n,
+    }
 }
 
 fn log_log(f: &[f64], s: &[f64]) -> BandFit {
@@ -263,26 +274,12 @@ fn log_log(f: &[f64], s: &[f64]) -> BandFit {
     let slope = sxy / sxx;
     let intercept = my - slope * mx;
     let sse: f64 = x.iter().zip(&y).map(|(a, b)| (b - intercept - slope * a).powi(2)).sum();
-    let (sse, rsquare, adjrsquare, rmse, dfe) = goodness(&y, sse);
+    let dfe = x.len() - 2;
     let t = student_t_quantile(0.975, dfe as f64);
     let s2 = sse / dfe as f64;
     let se_slope = (s2 / sxx).sqrt();
     let se_intercept = (s2 * (1.0 / n + mx * mx / sxx)).sqrt();
-    let b = -slope;
-    BandFit {
-        f_lo: 0.0,
-        f_hi: 0.0,
-        a: intercept.exp(),
-        b,
-        a_bounds: ((intercept - t * se_intercept).exp(), (intercept + t * se_intercept).exp()),
-        b_bounds: (b - t * se_slope, b + t * se_slope),
-        sse,
-        rsquare,
-        adjrsquare,
-        rmse,
-        dfe,
-        n: f.len(),
-    }
+    with_statistics(&y, sse, power_law_from_line(intercept, slope, se_intercept, se_slope, t))
 }
 
 /// Levenberg-Marquardt on `(ln a, b)` (well scaled whatever a's magnitude), from the log-log fit; the
@@ -330,7 +327,7 @@ fn linear(f: &[f64], s: &[f64]) -> BandFit {
         }
     }
     let a = la.exp();
-    let (sse, rsquare, adjrsquare, rmse, dfe) = goodness(s, current);
+    let (sse, dfe) = (current, f.len() - 2);
     // Covariance in (a, b): s2 (J'J)^-1 with d/da = f^-b, d/db = -a f^-b ln f.
     let mut jtj = [[0.0; 2]; 2];
     for &lf in &ln_f {
@@ -346,18 +343,6 @@ fn linear(f: &[f64], s: &[f64]) -> BandFit {
     let s2 = sse / dfe as f64;
     let (var_a, var_b) = (s2 * jtj[1][1] / det, s2 * jtj[0][0] / det);
     let t = student_t_quantile(0.975, dfe as f64);
-    BandFit {
-        f_lo: 0.0,
-        f_hi: 0.0,
-        a,
-        b,
-        a_bounds: (a - t * var_a.sqrt(), a + t * var_a.sqrt()),
-        b_bounds: (b - t * var_b.sqrt(), b + t * var_b.sqrt()),
-        sse,
-        rsquare,
-        adjrsquare,
-        rmse,
-        dfe,
-        n: f.len(),
-    }
+    let bounds = |v: f64, var: f64| (v - t * var.sqrt(), v + t * var.sqrt());
+    with_statistics(s, sse, Coefficients { a, b, a_bounds: bounds(a, var_a), b_bounds: bounds(b, var_b) })
 }

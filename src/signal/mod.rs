@@ -9,6 +9,7 @@ pub mod envelope;
 pub mod extrema;
 pub mod fit;
 pub mod imf;
+pub mod median;
 pub mod noise;
 pub mod overlap;
 mod parallel;

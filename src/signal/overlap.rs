@@ -4,6 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::median::{half_window, running_median};
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct OverlapSettings {
@@ -51,7 +53,9 @@ pub fn find_overlaps(x0_m: f64, dx_m: f64, signal: &[f64], settings: &OverlapSet
     if n == 0 {
         return Vec::new();
     }
-    let baseline = running_median(signal, dx_m, settings.baseline_window_m);
+    // Exact every tenth of the window: the baseline only has to follow wavelengths far longer than that.
+    let half = half_window(settings.baseline_window_m, dx_m);
+    let baseline = running_median(signal, half, half / 5);
     let rise: Vec<f64> = signal.iter().zip(&baseline).map(|(s, b)| s - b).collect();
     let samples = |m: f64| (m / dx_m).round().max(0.0) as usize;
     let (min_len, margin) = (samples(settings.min_length_m).max(1), samples(settings.margin_m));
@@ -126,39 +130,6 @@ pub fn without_overlaps(signal: &[f64], overlaps: &[Overlap]) -> Vec<f64> {
     clean_segments(signal.len(), overlaps).into_iter().flat_map(|(a, b)| signal[a..b].iter().copied()).collect()
 }
 
-/// Running median over `window_m`, evaluated every tenth of the window and interpolated linearly between.
-pub fn running_median(signal: &[f64], dx_m: f64, window_m: f64) -> Vec<f64> {
-    let n = signal.len();
-    let half = ((0.5 * window_m / dx_m).round() as usize).max(1);
-    let step = (half / 5).max(1);
-    let mut centres: Vec<usize> = (0..n).step_by(step).collect();
-    if centres.last() != Some(&(n - 1)) {
-        centres.push(n - 1);
-    }
-    let mut buffer = Vec::with_capacity(2 * half + 1);
-    let medians: Vec<f64> = centres
-        .iter()
-        .map(|&c| {
-            buffer.clear();
-            buffer.extend_from_slice(&signal[c.saturating_sub(half)..(c + half + 1).min(n)]);
-            let mid = buffer.len() / 2;
-            *buffer.select_nth_unstable_by(mid, f64::total_cmp).1
-        })
-        .collect();
-    let mut out = vec![0.0; n];
-    for w in 0..centres.len().saturating_sub(1) {
-        let (a, b) = (centres[w], centres[w + 1]);
-        for (i, o) in out.iter_mut().enumerate().take(b + 1).skip(a) {
-            let t = (i - a) as f64 / (b - a) as f64;
-            *o = medians[w] + t * (medians[w + 1] - medians[w]);
-        }
-    }
-    if centres.len() == 1 {
-        out.fill(medians[0]);
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -186,15 +157,5 @@ mod tests {
         let segments = clean_segments(s.len(), &o);
         assert_eq!(segments, vec![(0, o[0].start), (o[0].end, 8000)]);
         assert_eq!(without_overlaps(&s, &o).len(), 8000 - (o[0].end - o[0].start));
-    }
-
-    #[test]
-    fn running_median_ignores_a_short_excursion() {
-        let mut s = vec![1.0; 2000];
-        for v in &mut s[900..1000] {
-            *v = 5.0;
-        }
-        let m = running_median(&s, 0.25, 300.0);
-        assert!(m.iter().all(|&v| v == 1.0));
     }
 }

@@ -49,13 +49,6 @@ impl PowerLawPsd {
             .find(|(i, band)| f >= band.f_lo && (f < band.f_hi || (*i == last && f <= band.f_hi)))
             .map_or(0.0, |(_, band)| band.a * f.powf(-band.b))
     }
-
-    /// Lowest and highest frequency covered.
-    pub fn range(&self) -> (f64, f64) {
-        let lo = self.bands.iter().map(|b| b.f_lo).fold(f64::INFINITY, f64::min);
-        let hi = self.bands.iter().map(|b| b.f_hi).fold(f64::NEG_INFINITY, f64::max);
-        (lo, hi)
-    }
 }
 
 #[cfg(test)]

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::median::{half_window, running_median};
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SpikeSettings {
@@ -21,18 +23,8 @@ impl Default for SpikeSettings {
 
 /// Sample indices of spikes in `signal`, and the running median they were measured against.
 pub fn find_spikes(signal: &[f64], dx_m: f64, settings: &SpikeSettings) -> (Vec<usize>, Vec<f64>) {
-    let half = ((0.5 * settings.window_m / dx_m).round() as usize).max(1);
-    let n = signal.len();
-    let mut window = Vec::with_capacity(2 * half + 1);
-    let median: Vec<f64> = (0..n)
-        .map(|i| {
-            window.clear();
-            window.extend_from_slice(&signal[i.saturating_sub(half)..(i + half + 1).min(n)]);
-            let mid = window.len() / 2;
-            *window.select_nth_unstable_by(mid, f64::total_cmp).1
-        })
-        .collect();
-    let spikes = (0..n).filter(|&i| (signal[i] - median[i]).abs() > settings.min_jump_m).collect();
+    let median = running_median(signal, half_window(settings.window_m, dx_m), 1);
+    let spikes = (0..signal.len()).filter(|&i| (signal[i] - median[i]).abs() > settings.min_jump_m).collect();
     (spikes, median)
 }
 
