@@ -20,8 +20,10 @@
 //! Stages land one by one; [`stage::Stage`] lists all of them with what exists today.
 //! The web app (`src/app`, wasm32 only) and the CLI (`src/bin/cwi.rs`) are thin shells over these functions.
 
+pub mod catenary;
 pub mod io;
 pub mod jobs;
+pub mod linalg;
 pub mod plotdata;
 pub mod session;
 pub mod signal;
