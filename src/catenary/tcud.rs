@@ -485,3 +485,57 @@ fn finish(p: &Problem, s: State, ev: Evaluation, info: TcudInfo) -> Result<Shape
         info,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small catenary with every feature (pre-sag, dropper and clamp masses, EA droppers), coarsely meshed.
+    fn small() -> CatenaryDesign {
+        let mut d = CatenaryDesign::preset("benchmark2015").unwrap();
+        d.spans = vec![55.0, 55.0, 55.0];
+        d.element_length = 2.0;
+        d
+    }
+
+    #[test]
+    fn the_jacobian_is_the_derivative_of_the_residual() {
+        let d = small();
+        let layout = Layout::new(&d);
+        let mut irr = Irregularity::none(&layout);
+        irr.droppers.iter_mut().enumerate().for_each(|(i, z)| *z = 0.01 * (i as f64 * 0.9).sin());
+        let t = targets(&d, &layout, &irr).unwrap();
+        let p = Problem {
+            design: &d,
+            layout: &layout,
+            numbering: Numbering::new(&layout),
+            cables: [
+                Cable { w: d.contact_wire.weight_per_length(), ea: d.contact_wire.ea },
+                Cable { w: d.messenger.weight_per_length(), ea: d.messenger.ea },
+            ],
+            truss: Truss { axial: d.dropper.axial },
+            tension: [d.contact_wire.tension, d.messenger.tension],
+        };
+        // Away from equilibrium (the first iterate), where every term of the tangent matters.
+        let s = initial_state(&p, &t);
+        let ev = p.evaluate(&s).unwrap();
+        let jac = p.jacobian(&s, &ev);
+        let n = p.numbering.n;
+        for c in 0..n {
+            let mut e = vec![0.0; n];
+            // 1e-5 m: central differences then err by about (1e-5 / 2 m)^2 relative (curvature) plus rounding of
+            // 1e-16 * 2e4 N / 1e-5 m = 2e-7 N/m; so 1e-6 relative with a floor of 1e-3 N/m is sharp.
+            e[c] = 1e-5;
+            let plus = p.evaluate(&p.apply(&s, &e, 1.0, &ev)).unwrap();
+            let minus = p.evaluate(&p.apply(&s, &e, -1.0, &ev)).unwrap();
+            for r in 0..n {
+                let fd = (plus.residual[r] - minus.residual[r]) / 2e-5;
+                let ours = jac.get(r, c);
+                assert!(
+                    (fd - ours).abs() <= 1e-6 * ours.abs() + 1e-3,
+                    "d residual {r} / d unknown {c}: {ours} vs finite difference {fd}"
+                );
+            }
+        }
+    }
+}
