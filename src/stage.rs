@@ -89,8 +89,8 @@ impl Stage {
                 issue: Some(4),
             },
             Stage::Catenary => Planned {
-                what: "The catenary design (EN 50318, benchmark 2015, Chinese 350 km/h presets) shape-found by TCUD with the irregularity at the dropper points.",
-                issue: Some(5),
+                what: "The catenary design (EN 50318, benchmark 2015, Chinese 350 km/h presets) shape-found by TCUD with the irregularity at the dropper points. The engine exists (`cwi shape` on the command line); its view does not.",
+                issue: None,
             },
             Stage::Dynamics => Planned {
                 what: "Pantograph-catenary contact force at a chosen speed, validated against the EN 50318 reference ranges.",

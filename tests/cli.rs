@@ -134,3 +134,38 @@ fn psd_json_has_matlab_names_and_feeds_generate() {
     let (ok, _, stderr) = cwi(&["psd", sample.to_str().unwrap(), "--raw", "--bands", "0.08,0.04"]);
     assert!(!ok && stderr.contains("band edges must increase"), "{stderr}");
 }
+
+#[test]
+fn shape_holds_a_generated_history_at_the_droppers_and_refuses_one_too_short() {
+    let ideal = json(&["shape", "--catenary", "china350", "--json"]);
+    assert_eq!(ideal["droppers"].as_array().unwrap().len(), 72);
+    assert!(ideal["residual_n"].as_f64().unwrap() < 1e-6 && ideal["iterations"].as_u64().unwrap() >= 1);
+
+    let dir = std::env::temp_dir().join("cwi-shape-test");
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    json(&["generate", "--length", "800", "--seed", "2", "--out", d, "--json"]);
+    let file = dir.join("sample_0.csv");
+    let profile = dir.join("profile.csv");
+    let v = json(&["shape", "--irregularity", file.to_str().unwrap(), "--out", profile.to_str().unwrap(), "--json"]);
+    assert!(v["residual_n"].as_f64().unwrap() < 1e-6);
+    // The written profile has the contact wire at 5.3 m plus the file's irregularity at every dropper.
+    let text = std::fs::read_to_string(&profile).unwrap();
+    let rows: Vec<Vec<f64>> =
+        text.lines().skip(1).map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
+    for (dropper, cwi) in
+        v["droppers"].as_array().unwrap().iter().zip(v["irregularity"]["droppers"].as_array().unwrap())
+    {
+        let x = dropper["x_m"].as_f64().unwrap();
+        let row = rows.iter().find(|r| (r[0] - x).abs() < 1e-9).expect("a station at every dropper");
+        assert!((row[1] - 5.3 - cwi.as_f64().unwrap()).abs() < 1e-8, "at {x} m");
+    }
+    // A cwi_m of a 0.25 m-sampled file read back by the importer: the values must be the file's, not zero.
+    assert!(v["irregularity"]["droppers"].as_array().unwrap().iter().any(|c| c.as_f64().unwrap().abs() > 1e-4));
+
+    json(&["generate", "--length", "300", "--seed", "2", "--out", d, "--json"]);
+    let (ok, _, stderr) = cwi(&["shape", "--irregularity", file.to_str().unwrap()]);
+    assert!(!ok && stderr.contains("sample_0.csv") && stderr.contains("does not fit"), "{stderr}");
+    let (ok, _, stderr) = cwi(&["shape", "--catenary", "nope"]);
+    assert!(!ok && stderr.contains("unknown catenary preset `nope`"), "{stderr}");
+}

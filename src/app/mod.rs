@@ -73,7 +73,7 @@ pub fn App() -> impl IntoView {
     }
 }
 
-/// A stage whose engine does not exist yet says so, and what it will do.
+/// A stage without a dashboard view yet says so, and what it will do.
 #[component]
 fn PlannedView(stage: Stage, what: &'static str, issue: Option<u32>) -> impl IntoView {
     let tracked = match issue {
@@ -83,7 +83,7 @@ fn PlannedView(stage: Stage, what: &'static str, issue: Option<u32>) -> impl Int
     view! {
         <section class="view planned" data-testid=format!("view-{}", stage.slug())>
             <h2>{stage.title()}</h2>
-            <p class="not-yet">"Not built yet: this view has no engine behind it, so it shows nothing."</p>
+            <p class="not-yet">"Not built yet in the dashboard: this view shows nothing."</p>
             <p>{what}</p>
             <p class="issue">{tracked}</p>
         </section>

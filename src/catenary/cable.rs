@@ -35,7 +35,7 @@ pub struct CableForces {
 impl CableForces {
     /// Tension at node I, N.
     pub fn tension_i(&self) -> f64 {
-        self.f1.hypot(self.f3)
+        (self.f1 * self.f1 + self.f3 * self.f3).sqrt()
     }
 }
 
@@ -50,38 +50,42 @@ pub struct CableError {
 }
 
 impl Cable {
-    fn tensions(&self, f1: f64, f3: f64, l0: f64) -> (f64, f64, f64) {
+    /// Lengths, flexibility and length derivatives at once (they share tensions and the logarithm).
+    fn evaluate(&self, f1: f64, f3: f64, l0: f64) -> Evaluated {
         let f6 = self.w * l0 - f3;
-        (f1.hypot(f3), f1.hypot(f6), f6)
+        // sqrt of the sum of squares: forces are far from overflow, and the square root is exact in IEEE
+        // arithmetic on every target (hypot is not always the same function).
+        let ti = (f1 * f1 + f3 * f3).sqrt();
+        let tj = (f1 * f1 + f6 * f6).sqrt();
+        let wl = self.w * l0;
+        // (TJ - TI) = (f6^2 - f3^2) / (TI + TJ) = wl (wl - 2 f3) / (TI + TJ)
+        let ratio = (wl - 2.0 * f3) / (ti + tj);
+        let dt_over_w = l0 * ratio;
+        // (f6 + TJ) / (TI - f3) = 1 + (wl + TJ - TI) / (TI - f3)
+        let log = libm::log1p(wl * (1.0 + ratio) / (ti - f3));
+        let lx = -f1 * l0 / self.ea - f1 / self.w * log;
+        let lz = -f3 * l0 / self.ea + wl * l0 / (2.0 * self.ea) + dt_over_w;
+        // (1/TJ - 1/TI) / w = -(wl - 2 f3) l0 / (TI TJ (TI + TJ))
+        let inv_diff = -ratio * l0 / (ti * tj);
+        let dlx_df1 = -l0 / self.ea - log / self.w - f1 / self.w * (f1 / (tj * (f6 + tj)) - f1 / (ti * (ti - f3)));
+        let dlx_df3 = f1 * inv_diff;
+        // (f6 / TJ + f3 / TI) / w = l0 / TJ + f3 (TJ - TI) / (w TI TJ)
+        let dlz_df3 = -l0 / self.ea - (l0 / tj - f3 * inv_diff);
+        let dlx_dl0 = -f1 / self.ea - f1 / tj;
+        let dlz_dl0 = f6 / self.ea + f6 / tj;
+        Evaluated { lx, lz, flex: [[dlx_df1, dlx_df3], [dlx_df3, dlz_df3]], dl: [dlx_dl0, dlz_dl0] }
     }
 
     /// End-to-end distances `(lx, lz)` for end forces `(f1, f3)` and unstrained length `l0`.
     pub fn lengths(&self, f1: f64, f3: f64, l0: f64) -> (f64, f64) {
-        let (ti, tj, _) = self.tensions(f1, f3, l0);
-        let wl = self.w * l0;
-        // (TJ - TI) = (f6^2 - f3^2) / (TI + TJ) = wl (wl - 2 f3) / (TI + TJ)
-        let dt_over_w = l0 * (wl - 2.0 * f3) / (ti + tj);
-        // (f6 + TJ) / (TI - f3) = 1 + (wl + TJ - TI) / (TI - f3)
-        let log = libm::log1p((wl + self.w * dt_over_w) / (ti - f3));
-        let lx = -f1 * l0 / self.ea - f1 / self.w * log;
-        let lz = -f3 * l0 / self.ea + wl * l0 / (2.0 * self.ea) + dt_over_w;
-        (lx, lz)
+        let e = self.evaluate(f1, f3, l0);
+        (e.lx, e.lz)
     }
 
     /// Flexibility `d(lx, lz) / d(f1, f3)` and `d(lx, lz) / d(l0)`.
     pub fn flexibility(&self, f1: f64, f3: f64, l0: f64) -> ([[f64; 2]; 2], [f64; 2]) {
-        let (ti, tj, f6) = self.tensions(f1, f3, l0);
-        let wl = self.w * l0;
-        let log = libm::log1p((wl + wl * (wl - 2.0 * f3) / (ti + tj)) / (ti - f3));
-        // (1/TJ - 1/TI) / w = -(wl - 2 f3) l0 / (TI TJ (TI + TJ))
-        let inv_diff = -(wl - 2.0 * f3) * l0 / (ti * tj * (ti + tj));
-        let dlx_df1 = -l0 / self.ea - log / self.w - f1 / self.w * (f1 / (tj * (f6 + tj)) - f1 / (ti * (ti - f3)));
-        let dlx_df3 = f1 * inv_diff;
-        // (f6 / TJ + f3 / TI) / w = l0 / TJ + f3 (TJ - TI) / (w TI TJ)
-        let dlz_df3 = -l0 / self.ea - (l0 / tj + f3 * l0 * (wl - 2.0 * f3) / (ti * tj * (ti + tj)));
-        let dlx_dl0 = -f1 / self.ea - f1 / tj;
-        let dlz_dl0 = f6 / self.ea + f6 / tj;
-        ([[dlx_df1, dlx_df3], [dlx_df3, dlz_df3]], [dlx_dl0, dlz_dl0])
+        let e = self.evaluate(f1, f3, l0);
+        (e.flex, e.dl)
     }
 
     /// A starting guess for the end forces of an element spanning `(lx, lz)`, when nothing better is known:
@@ -99,9 +103,8 @@ impl Cable {
         }
         let scale = lx.abs() + lz.abs();
         for _ in 0..60 {
-            let (ex, ez) = self.lengths(f1, f3, l0);
+            let Evaluated { lx: ex, lz: ez, flex, dl } = self.evaluate(f1, f3, l0);
             let (rx, rz) = (lx - ex, lz - ez);
-            let (flex, dl) = self.flexibility(f1, f3, l0);
             let k = invert(flex).ok_or(fail)?;
             if rx.abs() + rz.abs() <= 4.0 * f64::EPSILON * scale {
                 let k_l = [-(k[0][0] * dl[0] + k[0][1] * dl[1]), -(k[1][0] * dl[0] + k[1][1] * dl[1])];
@@ -132,6 +135,13 @@ impl Cable {
         }
         Err(fail)
     }
+}
+
+struct Evaluated {
+    lx: f64,
+    lz: f64,
+    flex: [[f64; 2]; 2],
+    dl: [f64; 2],
 }
 
 fn invert(m: [[f64; 2]; 2]) -> Option<[[f64; 2]; 2]> {

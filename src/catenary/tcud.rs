@@ -211,9 +211,17 @@ impl Problem<'_> {
         Some(Evaluation { residual, largest_force_n: largest, elements, gx, gz })
     }
 
+    #[cfg(test)]
     fn jacobian(&self, s: &State, ev: &Evaluation) -> BandMatrix {
+        let mut jac = BandMatrix::zeros(0, 0, 0);
+        self.jacobian_into(s, ev, &mut Vec::new(), &mut jac);
+        jac
+    }
+
+    /// The Jacobian of the residual, assembled into `jac` (reused when its shape fits) through `entries`.
+    fn jacobian_into(&self, s: &State, ev: &Evaluation, entries: &mut Vec<(usize, usize, f64)>, jac: &mut BandMatrix) {
         let num = &self.numbering;
-        let mut entries: Vec<(usize, usize, f64)> = Vec::with_capacity(num.n * 10);
+        entries.clear();
         let k_max = self.layout.stations();
         let spec = &self.design.dropper;
         for w in [CW, MW] {
@@ -276,11 +284,14 @@ impl Problem<'_> {
         let (kl, ku) = entries
             .iter()
             .fold((0, 0), |(kl, ku), &(r, c, _)| (kl.max(r.saturating_sub(c)), ku.max(c.saturating_sub(r))));
-        let mut jac = BandMatrix::zeros(num.n, kl, ku);
-        for (r, c, v) in entries {
+        if jac.n() == num.n && jac.bandwidths() == (kl, ku) {
+            jac.clear();
+        } else {
+            *jac = BandMatrix::zeros(num.n, kl, ku);
+        }
+        for &(r, c, v) in entries.iter() {
             jac.add(r, c, v);
         }
-        jac
     }
 
     fn apply(&self, s: &State, delta: &[f64], step: f64, ev: &Evaluation) -> State {
@@ -411,15 +422,21 @@ pub fn solve(
     let not_converged = |iterations, residual_n| TcudError::NoConvergence { iterations, residual_n };
     let mut ev = problem.evaluate(&state).ok_or(not_converged(0, f64::INFINITY))?;
     let mut iterations = 0;
+    // Storage reused by every iteration: the band matrix and its factors, and the assembly list.
+    let mut jac = BandMatrix::zeros(0, 0, 0);
+    let mut entries = Vec::new();
     while ev.largest_force_n > settings.tolerance_n {
         if iterations == settings.max_iterations {
             return Err(not_converged(iterations, ev.largest_force_n));
         }
         iterations += 1;
-        let jac = problem.jacobian(&state, &ev);
-        let lu = jac.factor().map_err(|_| not_converged(iterations, ev.largest_force_n))?;
+        problem.jacobian_into(&state, &ev, &mut entries, &mut jac);
+        let lu = std::mem::replace(&mut jac, BandMatrix::zeros(0, 0, 0))
+            .factor()
+            .map_err(|_| not_converged(iterations, ev.largest_force_n))?;
         let mut delta: Vec<f64> = ev.residual.iter().map(|r| -r).collect();
         lu.solve_in_place(&mut delta);
+        jac = lu.into_matrix();
         let norm = |e: &Evaluation| e.residual.iter().map(|r| r * r).sum::<f64>();
         let current = norm(&ev);
         let mut step = 1.0;

@@ -77,13 +77,16 @@ impl BandMatrix {
         let mut pivots = vec![0usize; n];
         let mut lower = vec![0.0; n * kl.max(1)];
         let scale = self.data.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let w = self.width;
+        // Entry (i, j) lives at i * w + (j + kl - i).
+        let at = |i: usize, j: usize| i * w + j + kl - i;
         for k in 0..n {
             let last_row = (k + kl).min(n - 1);
             let last_col = (k + kl + ku).min(n - 1);
             let mut p = k;
-            let mut best = self.get(k, k).abs();
+            let mut best = self.data[at(k, k)].abs();
             for i in k + 1..=last_row {
-                let v = self.get(i, k).abs();
+                let v = self.data[at(i, k)].abs();
                 if v > best {
                     best = v;
                     p = i;
@@ -95,22 +98,22 @@ impl BandMatrix {
             pivots[k] = p;
             if p != k {
                 for j in k..=last_col {
-                    let a = self.slot(k, j).expect("row k spans its fill-in");
-                    let b = self.slot(p, j).expect("rows within kl share the window");
-                    self.data.swap(a, b);
+                    self.data.swap(at(k, j), at(p, j));
                 }
             }
-            let pivot = self.get(k, k);
+            let row_k = at(k, k);
+            let pivot = self.data[row_k];
+            let span = last_col - k;
             for i in k + 1..=last_row {
-                let si = self.slot(i, k).expect("in band");
-                let m = self.data[si] / pivot;
-                self.data[si] = 0.0;
+                let row_i = at(i, k);
+                let m = self.data[row_i] / pivot;
+                self.data[row_i] = 0.0;
                 lower[k * kl.max(1) + (i - k - 1)] = m;
                 if m != 0.0 {
-                    let row_k = k * self.width + (kl);
-                    let row_i = i * self.width + (k + kl - i);
-                    for t in 1..=last_col - k {
-                        self.data[row_i + t] -= m * self.data[row_k + t];
+                    let (head, tail) = self.data.split_at_mut(row_i);
+                    let source = &head[row_k + 1..=row_k + span];
+                    for (t, s) in tail[1..=span].iter_mut().zip(source) {
+                        *t -= m * s;
                     }
                 }
             }
@@ -160,6 +163,11 @@ impl BandLu {
             }
             b[k] = s / self.u.data[row];
         }
+    }
+
+    /// Gives back the storage (holding the factors) for the next matrix of the same shape.
+    pub fn into_matrix(self) -> BandMatrix {
+        self.u
     }
 
     pub fn solve(&self, b: &[f64]) -> Vec<f64> {

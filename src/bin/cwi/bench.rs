@@ -26,6 +26,16 @@ pub enum BenchCommand {
         #[arg(long)]
         write_signal: Option<PathBuf>,
     },
+    /// TCUD shape-finding of a catenary preset stretched to `--spans` spans, each run with a new irregularity
+    /// sample from Table 1 (what every Monte Carlo sample costs).
+    Shape {
+        #[arg(long, default_value = "china350")]
+        catenary: String,
+        #[arg(long, default_value_t = 20)]
+        spans: usize,
+        #[arg(long, default_value_t = 20)]
+        repeat: usize,
+    },
     /// One random-phase history from the paper's Table 1 PSD.
     Synth {
         #[arg(long, default_value_t = 2000.0)]
@@ -80,6 +90,35 @@ pub fn run(what: BenchCommand) -> Result<(), String> {
                 1e3 * t.best_s,
                 t.runs,
                 t.last
+            );
+            Ok(())
+        }
+        BenchCommand::Shape { catenary, spans, repeat } => {
+            use cwi_lab::catenary::{solve, CatenaryDesign, Irregularity, Layout, TcudSettings};
+            let mut design = CatenaryDesign::preset(&catenary).map_err(|e| e.to_string())?;
+            design.spans = vec![design.spans[0]; spans.max(1)];
+            let layout = Layout::new(&design);
+            let psd = cwi_lab::signal::powerlaw::PowerLawPsd::song2020();
+            let synth =
+                cwi_lab::signal::synth::SynthSettings { length_m: design.length() + 100.0, ..Default::default() };
+            let samples: Vec<Irregularity> = (0..repeat.max(1))
+                .map(|i| {
+                    let h =
+                        cwi_lab::signal::synth::history(|f| psd.at(f), &synth, i as u64).map_err(|e| e.to_string())?;
+                    Irregularity::from_history(&layout, &h, synth.dx_m, 50.0).map_err(|e| e.to_string())
+                })
+                .collect::<Result<_, _>>()?;
+            let t = timed(repeat, |i| {
+                solve(&design, &samples[i], &TcudSettings::default()).map(|s| s.info).map_err(|e| e.to_string())
+            })?;
+            println!(
+                "shape: {catenary} x {spans} spans, {} stations: median {:.2} ms, best {:.2} ms over {} samples (last: {} iterations, residual {:.1e} N)",
+                layout.stations(),
+                1e3 * t.median_s,
+                1e3 * t.best_s,
+                t.runs,
+                t.last.iterations,
+                t.last.residual_n
             );
             Ok(())
         }

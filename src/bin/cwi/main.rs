@@ -7,6 +7,8 @@ mod bench;
 mod clean;
 #[cfg(not(target_arch = "wasm32"))]
 mod psd;
+#[cfg(not(target_arch = "wasm32"))]
+mod shape;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli {
@@ -22,7 +24,7 @@ pub mod cli {
     use cwi_lab::signal::survey::{survey, Survey};
     use cwi_lab::signal::synth::{expected_variance, history, SynthSettings};
 
-    use super::{bench, clean, psd};
+    use super::{bench, clean, psd, shape};
 
     #[derive(Parser)]
     #[command(
@@ -109,6 +111,20 @@ pub mod cli {
             /// Directory for sample_<i>.csv (chainage_m, cwi_m); created if missing.
             #[arg(long)]
             out: PathBuf,
+            #[arg(long)]
+            json: bool,
+        },
+        /// Static shape of a catenary by TCUD, ideal or with the contact wire held at an irregularity:
+        /// dropper lengths, tensions, reactions and the residual.
+        Shape {
+            /// Catenary preset: en50318, benchmark2015, china350.
+            #[arg(long, default_value = "china350")]
+            catenary: String,
+            #[command(flatten)]
+            irregularity: shape::IrregularityArgs,
+            /// Write x_m, contact_z_m, messenger_z_m at every station as CSV to this file.
+            #[arg(long)]
+            out: Option<PathBuf>,
             #[arg(long)]
             json: bool,
         },
@@ -226,6 +242,9 @@ pub mod cli {
                 clean::run_envelope(&file, &import.settings(), &decomposition, &selection, out.as_deref(), json)
             }
             Command::Bench { what } => bench::run(what),
+            Command::Shape { catenary, irregularity, out, json } => {
+                shape::run(&catenary, &irregularity, out.as_deref(), json)
+            }
             Command::Psd { file, import, psd } => psd::run(&file, &import.settings(), &psd),
             Command::Generate { psd, length, dx, min_wavelength, max_wavelength, rayleigh, seed, count, out, json } => {
                 let settings = SynthSettings {
