@@ -2,6 +2,7 @@
 //! Signals hold it; its rules (a failed load keeps the previous record) are tested natively.
 
 use crate::io::Record;
+use crate::signal::clean::Cleaned;
 
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Session {
@@ -11,6 +12,11 @@ pub struct Session {
     pub loading: Option<String>,
     /// The last load's error, shown until the next successful load.
     pub error: Option<String>,
+    /// The cleaning stage's result for `record` (EEMD, overlaps, upper envelope).
+    pub cleaned: Option<Cleaned>,
+    /// Whether a cleaning job is running, and the last one's error.
+    pub cleaning: bool,
+    pub clean_error: Option<String>,
 }
 
 impl Session {
@@ -25,8 +31,24 @@ impl Session {
             Ok(record) => {
                 self.record = Some(record);
                 self.error = None;
+                self.cleaned = None;
+                self.clean_error = None;
             }
             Err(message) => self.error = Some(message),
+        }
+    }
+
+    pub fn begin_clean(&mut self) {
+        self.cleaning = true;
+        self.clean_error = None;
+    }
+
+    /// A finished cleaning job; a failure keeps the previous result.
+    pub fn finish_clean(&mut self, result: Result<Cleaned, String>) {
+        self.cleaning = false;
+        match result {
+            Ok(c) => self.cleaned = Some(c),
+            Err(e) => self.clean_error = Some(e),
         }
     }
 }
