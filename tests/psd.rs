@@ -3,7 +3,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use cwi_lab::signal::noise::standard_normal_into;
-use cwi_lab::signal::psd::{periodogram, welch, yule_walker, ArModel};
+use cwi_lab::signal::psd::{burg, periodogram, welch, yule_walker, ArModel};
 
 struct Fixture(serde_json::Value);
 
@@ -39,6 +39,70 @@ fn assert_relative(ours: &[f64], theirs: &[f64], tight: f64, loose: f64, what: &
         worst.0, worst.1
     );
     assert!(worst.0 < tight && worst.1 < loose, "{what}: {worst:?}");
+}
+
+/// Burg (the default estimate) against statsmodels `burg` (fixture by tests/fixtures/make_burg_fixture.py)
+/// on the second difference of the CUE, with the tolerances of the Yule-Walker check. Not on the CUE itself:
+/// statsmodels' denominator recursion loses digits as |k| nears 1 (the script says more); the CUE is checked
+/// against a naive Burg below.
+#[test]
+fn burg_matches_statsmodels() {
+    let fx = Fixture::load();
+    let burg_fx: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string("tests/fixtures/psd_burg.json").unwrap()).unwrap();
+    let theirs =
+        |key: &str| -> Vec<f64> { burg_fx[key].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect() };
+    let cue = fx.floats("signal");
+    let x: Vec<f64> = cue.windows(3).map(|w| w[2] - 2.0 * w[1] + w[0]).collect();
+    let (model, _) = burg(&x, fx.number("dx_m"), burg_fx["order"].as_u64().unwrap() as usize).unwrap();
+    let phi = theirs("phi");
+    let worst_phi = model.phi.iter().zip(&phi).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let largest = phi.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    println!("Burg AR(100) coefficients: largest difference {worst_phi:.2e} (largest coefficient {largest:.2})");
+    assert!(worst_phi < 1e-9 * largest);
+    assert_relative(&[model.sigma2], &[burg_fx["sigma2"].as_f64().unwrap()], 1e-9, 1e-9, "Burg error variance");
+    assert_relative(&model.spectrum(&fx.floats("f")).psd, &theirs("psd"), 1e-9, 1e-8, "Burg PSD");
+}
+
+/// Textbook Burg (MATLAB `arburg`): fresh error arrays every order, polynomial `[1, a_1, ..., a_m]`.
+fn naive_burg(x: &[f64], order: usize) -> (Vec<f64>, f64) {
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let c: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let mut e = c.iter().map(|v| v * v).sum::<f64>() / c.len() as f64;
+    let (mut ef, mut eb) = (c[1..].to_vec(), c[..c.len() - 1].to_vec());
+    let mut a = vec![1.0];
+    for _ in 0..order {
+        let num: f64 = ef.iter().zip(&eb).map(|(f, b)| f * b).sum();
+        let den: f64 = ef.iter().zip(&eb).map(|(f, b)| f * f + b * b).sum();
+        let k = -2.0 * num / den;
+        let mut next = a.clone();
+        next.push(0.0);
+        for j in 1..next.len() {
+            next[j] += k * a.get(next.len() - 1 - j).copied().unwrap_or(0.0);
+        }
+        a = next;
+        let f2: Vec<f64> = ef.iter().zip(&eb).map(|(f, b)| f + k * b).collect();
+        let b2: Vec<f64> = ef.iter().zip(&eb).map(|(f, b)| b + k * f).collect();
+        (ef, eb) = (f2[1..].to_vec(), b2[..b2.len() - 1].to_vec());
+        e *= 1.0 - k * k;
+    }
+    (a[1..].iter().map(|v| -v).collect(), e)
+}
+
+/// The fast Burg (in-place, shifted storage, eight running sums) against the textbook one on the CUE itself,
+/// whose first reflection coefficient is 0.99991. The two sum in different orders: the AR(100) coefficients
+/// agree to 1e-9 of the largest, as in the statsmodels checks.
+#[test]
+fn burg_matches_a_naive_burg_on_the_cue() {
+    let fx = Fixture::load();
+    let x = fx.floats("signal");
+    let (model, _) = burg(&x, 0.25, 100).unwrap();
+    let (phi, e) = naive_burg(&x, 100);
+    let worst = model.phi.iter().zip(&phi).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let largest = phi.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    println!("Burg against naive Burg on the CUE: largest difference {worst:.2e} (largest coefficient {largest:.2})");
+    assert!(worst < 1e-9 * largest);
+    assert_relative(&[model.sigma2], &[e], 1e-9, 1e-9, "Burg error variance against naive");
 }
 
 // Tolerance 1e-9 relative (the issue's) within six decades of the peak; see `assert_relative`.

@@ -152,15 +152,7 @@ pub fn yule_walker(x: &[f64], dx_m: f64, order: usize) -> Result<(ArModel, Order
         return Err(PsdError::Constant);
     }
     let (phi, errors) = levinson(&r);
-    let nf = n as f64;
-    let argmin = |score: &dyn Fn(usize, f64) -> f64| {
-        (0..errors.len()).min_by(|&a, &b| score(a, errors[a]).total_cmp(&score(b, errors[b]))).unwrap_or(0)
-    };
-    let criteria = OrderCriteria {
-        aic: argmin(&|p, e| nf * e.ln() + 2.0 * p as f64),
-        fpe: argmin(&|p, e| e * (nf + p as f64 + 1.0) / (nf - p as f64 - 1.0)),
-        mdl: argmin(&|p, e| nf * e.ln() + p as f64 * nf.ln()),
-    };
+    let criteria = order_criteria(&errors, n);
     Ok((ArModel { phi, sigma2: errors[order], dx_m, prewhiten: 0.0 }, criteria))
 }
 
@@ -175,12 +167,131 @@ pub fn yule_walker_prewhitened(
     order: usize,
     rho: f64,
 ) -> Result<(ArModel, OrderCriteria), PsdError> {
-    if rho == 0.0 {
-        return yule_walker(x, dx_m, order);
+    ar_model(x, dx_m, &ArSettings { method: ArMethod::YuleWalker, order, prewhiten: rho })
+}
+
+/// Which AR estimator fits the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ArMethod {
+    /// Burg (MATLAB `arburg`/`pburg`): reflection coefficients that minimise the forward and backward
+    /// prediction errors over the data, with nothing assumed outside the record. The default: its spectrum
+    /// keeps the many decades of the paper's Table 1 that a Yule-Walker estimate cannot (docs/validation.md).
+    #[default]
+    Burg,
+    /// Yule-Walker (MATLAB `pyulear`, the paper's): Levinson-Durbin on the biased autocovariance, whose
+    /// implied zero data outside the record leaks power from steep low frequencies into the high ones.
+    YuleWalker,
+}
+
+/// How an AR spectrum is estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ArSettings {
+    pub method: ArMethod,
+    /// AR order.
+    pub order: usize,
+    /// Prewhitening coefficient `rho` (`y_t = x_t - rho x_{t-1}` before the estimate, divided back out of the
+    /// PSD; 0: none, 1: the first difference).
+    pub prewhiten: f64,
+}
+
+impl Default for ArSettings {
+    /// Burg of order 100 (the paper's order), no prewhitening.
+    fn default() -> Self {
+        ArSettings { method: ArMethod::Burg, order: 100, prewhiten: 0.0 }
     }
-    let y: Vec<f64> = x.windows(2).map(|w| w[1] - rho * w[0]).collect();
-    let (model, criteria) = yule_walker(&y, dx_m, order)?;
+}
+
+/// The AR model of `x` (sampled every `dx_m`) that `settings` ask for, with the AIC, FPE and MDL order
+/// suggestions up to its order.
+pub fn ar_model(x: &[f64], dx_m: f64, settings: &ArSettings) -> Result<(ArModel, OrderCriteria), PsdError> {
+    let rho = settings.prewhiten;
+    let filtered: Vec<f64>;
+    let y = if rho == 0.0 {
+        x
+    } else {
+        filtered = x.windows(2).map(|w| w[1] - rho * w[0]).collect();
+        &filtered
+    };
+    let (model, criteria) = match settings.method {
+        ArMethod::Burg => burg(y, dx_m, settings.order)?,
+        ArMethod::YuleWalker => yule_walker(y, dx_m, settings.order)?,
+    };
     Ok((ArModel { prewhiten: rho, ..model }, criteria))
+}
+
+/// The AIC, FPE and MDL orders from the prediction-error variances of orders `0..=p` of `n` samples.
+fn order_criteria(errors: &[f64], n: usize) -> OrderCriteria {
+    let nf = n as f64;
+    let argmin = |score: &dyn Fn(usize, f64) -> f64| {
+        (0..errors.len()).min_by(|&a, &b| score(a, errors[a]).total_cmp(&score(b, errors[b]))).unwrap_or(0)
+    };
+    OrderCriteria {
+        aic: argmin(&|p, e| nf * e.ln() + 2.0 * p as f64),
+        fpe: argmin(&|p, e| e * (nf + p as f64 + 1.0) / (nf - p as f64 - 1.0)),
+        mdl: argmin(&|p, e| nf * e.ln() + p as f64 * nf.ln()),
+    }
+}
+
+/// Burg's AR model of order `order` (mean removed; MATLAB `arburg`): at each order the reflection coefficient
+/// `k = -2 sum f_t b_(t-1) / sum (f_t^2 + b_(t-1)^2)` of the forward and backward prediction errors, the
+/// polynomial updated as in Levinson-Durbin, and the error variance `E_m = E_(m-1) (1 - k^2)` from
+/// `E_0 = sum x^2 / n` (MATLAB's; statsmodels' `burg` gives the same coefficients, tests/psd.rs).
+pub fn burg(x: &[f64], dx_m: f64, order: usize) -> Result<(ArModel, OrderCriteria), PsdError> {
+    let n = x.len();
+    if order >= n {
+        return Err(PsdError::OrderTooHigh { order, n });
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    // Forward errors at time t in `fwd[t]`; after m orders the backward error at time t sits in
+    // `bwd[t - m]`, so each update pairs `fwd[t]` with `bwd[t - 1 - m]` element by element (vectorised).
+    let mut fwd: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let mut bwd = fwd.clone();
+    let mut e = dot(&fwd, &fwd) / n as f64;
+    if e <= 0.0 {
+        return Err(PsdError::Constant);
+    }
+    let mut a = vec![0.0; order];
+    let mut previous = vec![0.0; order];
+    let mut errors = Vec::with_capacity(order + 1);
+    errors.push(e);
+    for m in 0..order {
+        let (f, b) = (&mut fwd[m + 1..], &mut bwd[..n - 1 - m]);
+        let (num, den) = cross_and_power(f, b);
+        let k = if den > 0.0 { -2.0 * num / den } else { 0.0 };
+        for (fi, bi) in f.iter_mut().zip(b.iter_mut()) {
+            let (fo, bo) = (*fi, *bi);
+            *fi = fo + k * bo;
+            *bi = bo + k * fo;
+        }
+        previous[..m].copy_from_slice(&a[..m]);
+        for j in 0..m {
+            a[j] = previous[j] + k * previous[m - 1 - j];
+        }
+        a[m] = k;
+        e *= 1.0 - k * k;
+        errors.push(e);
+    }
+    let phi = a.iter().map(|v| -v).collect();
+    Ok((ArModel { phi, sigma2: e, dx_m, prewhiten: 0.0 }, order_criteria(&errors, n)))
+}
+
+/// `(sum f b, sum f^2 + b^2)` with eight running sums each, in a fixed order (see [`dot`]).
+fn cross_and_power(f: &[f64], b: &[f64]) -> (f64, f64) {
+    let (mut cross, mut power) = ([0.0; 8], [0.0; 8]);
+    let (cf, cb) = (f.chunks_exact(8), b.chunks_exact(8));
+    let (rf, rb) = (cf.remainder(), cb.remainder());
+    for (x, y) in cf.zip(cb) {
+        for i in 0..8 {
+            cross[i] += x[i] * y[i];
+            power[i] += x[i] * x[i] + y[i] * y[i];
+        }
+    }
+    let sum = |a: [f64; 8]| ((a[0] + a[4]) + (a[1] + a[5])) + ((a[2] + a[6]) + (a[3] + a[7]));
+    let tail_cross: f64 = rf.iter().zip(rb).map(|(x, y)| x * y).sum();
+    let tail_power: f64 = rf.iter().zip(rb).map(|(x, y)| x * x + y * y).sum();
+    (sum(cross) + tail_cross, sum(power) + tail_power)
 }
 
 impl ArModel {
