@@ -29,14 +29,17 @@ pub fn table1_history(samples: usize) -> Vec<f64> {
     crate::signal::synth::history(|f| table1.at(f), &settings, 0).expect("valid default settings")
 }
 
-/// What a band-edge change recomputes: Yule-Walker PSD of `order` on MATLAB's grid, Welch (1024) and the
-/// default three-band fit. Returns the first band's exponent (a check that the same work was done).
+/// What a band-edge change recomputes: the default AR PSD (Burg) of `order` on MATLAB's grid, Welch (1024)
+/// and the default three-band fit. Returns the first band's exponent (a check that the same work was done).
 pub fn psd_and_fit(x: &[f64], order: usize) -> Result<f64, String> {
     use crate::signal::{fit, psd};
-    let (model, _) = psd::yule_walker(x, 0.25, order).map_err(|e| e.to_string())?;
+    let settings = psd::ArSettings { order, ..Default::default() };
+    let (model, _) = psd::ar_model(x, 0.25, &settings).map_err(|e| e.to_string())?;
     let spectrum = model.spectrum_on(&psd::FrequencyGrid::default(), x.len());
     let welch = psd::welch(x, 0.25, 1024.min(x.len())).map_err(|e| e.to_string())?;
     std::hint::black_box(welch);
-    let fits = fit::fit_bands(&spectrum, &fit::FitSettings::default()).map_err(|e| e.to_string())?;
+    let bounds = fit::Bounds::Record { samples: x.len(), dx_m: 0.25 };
+    let fits =
+        fit::fit_bands(&spectrum, &fit::FitSettings { bounds, ..Default::default() }).map_err(|e| e.to_string())?;
     Ok(fits[0].b)
 }

@@ -1,10 +1,10 @@
 //! Band-wise power-law fits against scipy (fixtures by tests/fixtures/make_psd_fixtures.py), and the round
-//! trip from the paper's Table 1 through histories, Yule-Walker and the fit.
+//! trip from the paper's Table 1 through histories, the default PSD estimate (Burg) and the fit.
 #![cfg(not(target_arch = "wasm32"))]
 
-use cwi_lab::signal::fit::{fit_bands, BandFit, FitScale, FitSettings};
+use cwi_lab::signal::fit::{fit_bands, BandFit, Bounds, FitScale, FitSettings};
 use cwi_lab::signal::powerlaw::PowerLawPsd;
-use cwi_lab::signal::psd::{yule_walker, FrequencyGrid, Spectrum};
+use cwi_lab::signal::psd::{ar_model, yule_walker, ArSettings, FrequencyGrid, Spectrum};
 use cwi_lab::signal::synth::{history, SynthSettings};
 
 fn fixture() -> serde_json::Value {
@@ -81,32 +81,100 @@ fn the_log_log_fit_recovers_table_1_where_the_linear_scale_does_not() {
     assert!(mean(&linear) < 1.54 - 0.1, "{linear:?}");
 }
 
-/// The issue asks every band's b within 5 % for 95 of 100 seeds. Measured: band 1 100/100, band 2 93/100
-/// (mean 7.25 against 7.358), band 3 0/100: there (f >= 0.08, S falling eight decades to Nyquist) the
-/// Yule-Walker PSD's dynamic range (its biased autocorrelation leaks power from the steep low frequencies)
-/// flattens the slope to about 2.3 against 5.84. This test asserts the goal where it is met (band 1) and
-/// guards band 2 at its measured level; docs/validation.md records the gap, still open in issue 4.
+/// Per-band counts over `seeds` round trips through the default pipeline (Burg of order 100 on MATLAB's grid,
+/// log-log fit over 1/2000..2 1/m): b within 5 %, the record's bounds covering the true b, MATLAB's
+/// (independent-bin) bounds covering it; and the mean b.
+struct RoundTrip {
+    within: [usize; 3],
+    covered: [usize; 3],
+    covered_independent: [usize; 3],
+    mean_b: [f64; 3],
+}
+
+fn round_trip(seeds: u64, rayleigh: bool) -> RoundTrip {
+    let psd = PowerLawPsd::song2020();
+    let settings = SynthSettings { length_m: 20_000.0, rayleigh, ..Default::default() };
+    let mut r = RoundTrip { within: [0; 3], covered: [0; 3], covered_independent: [0; 3], mean_b: [0.0; 3] };
+    for seed in 0..seeds {
+        let x = history(|f| psd.at(f), &SynthSettings { seed, ..settings }, 0).unwrap();
+        let (model, _) = ar_model(&x, settings.dx_m, &ArSettings::default()).unwrap();
+        let spectrum = model.spectrum_on(&FrequencyGrid::default(), x.len());
+        let independent = FitSettings { f_range: Some((1.0 / 2000.0, 2.0)), ..Default::default() };
+        let record =
+            FitSettings { bounds: Bounds::Record { samples: x.len(), dx_m: settings.dx_m }, ..independent.clone() };
+        let fits = fit_bands(&spectrum, &record).unwrap();
+        let matlab = fit_bands(&spectrum, &independent).unwrap();
+        for (k, ((f, m), t)) in fits.iter().zip(&matlab).zip(&psd.bands).enumerate() {
+            assert_eq!((f.a, f.b), (m.a, m.b), "the bounds setting changes only the bounds");
+            r.within[k] += usize::from((f.b / t.b - 1.0).abs() < 0.05);
+            r.covered[k] += usize::from(f.b_bounds.0 <= t.b && t.b <= f.b_bounds.1);
+            r.covered_independent[k] += usize::from(m.b_bounds.0 <= t.b && t.b <= m.b_bounds.1);
+            r.mean_b[k] += f.b / seeds as f64;
+        }
+    }
+    r
+}
+
+/// The issue's goal: every band's b within 5 % for at least 95 of 100 seeds, through the default pipeline.
+/// Measured: 100, 100, 100 of 100 (mean b 1.520, 7.360, 5.840 against 1.54, 7.358, 5.84); the paper's
+/// Yule-Walker gets 100, 93, 0 (next test). Band 1 sits 1.3 % low: an AR(100) spectrum at 0.25 m resolves
+/// about 1 / (2 * 100 * 0.25) = 0.02 1/m, so it rounds off the histories' cut-off at 1/2000 1/m into the band.
+///
+/// Coverage of the 95 % bounds. Histories with exact amplitudes (the paper's Eq. 2-3, the default) have no
+/// amplitude scatter: b comes back the same to 0.003 over the seeds and the error is the estimate's bias.
+/// MATLAB's bounds (every PSD value independent) cover the true b in 0, 99 and 76 of 100 (band 1's bias,
+/// -0.02, is three times their half-width); the record's bounds (`Bounds::Record`) in 100, 100, 100. Asserted:
+/// the record's bounds cover in at least 90 of 100 in every band (2.3 binomial standard deviations below 95).
 #[test]
 fn round_trip_recovers_the_band_exponents() {
+    let r = round_trip(100, false);
+    println!(
+        "exact amplitudes, 100 seeds: b within 5 % {:?}; mean b {:.3?} (true 1.54, 7.358, 5.84); 95 % bounds \
+         cover the true b: record {:?}, independent bins (MATLAB) {:?}",
+        r.within, r.mean_b, r.covered, r.covered_independent
+    );
+    for k in 0..3 {
+        assert!(r.within[k] >= 95, "band {}: {:?} of 100 within 5 %", k + 1, r.within);
+        assert!(r.covered[k] >= 90, "band {}: record bounds cover {:?}", k + 1, r.covered);
+    }
+}
+
+/// Histories of a Gaussian process (Rayleigh amplitudes, as a measured record is): the record's bounds are
+/// built for these. Measured over 100 seeds: they cover the true b in 97, 100, 100 (the log-periodogram
+/// variance they assume is a little above that of the Burg estimate: b scatters by 0.040, 0.152, 0.007
+/// against the 0.052, 0.23, 0.009 the bounds assume); b within 5 % in 93, 97, 100: band 1's 1 300 Fourier
+/// frequencies do not fix b to 5 % (2.6 % standard deviation), whatever the estimate. Asserted: coverage at
+/// least 90 in every band (as above).
+#[test]
+fn round_trip_bounds_cover_gaussian_histories() {
+    let r = round_trip(100, true);
+    println!(
+        "Rayleigh amplitudes, 100 seeds: b within 5 % {:?}; mean b {:.3?}; 95 % bounds cover the true b: record \
+         {:?}, independent bins (MATLAB) {:?}",
+        r.within, r.mean_b, r.covered, r.covered_independent
+    );
+    for k in 0..3 {
+        assert!(r.covered[k] >= 90, "band {}: record bounds cover {:?}", k + 1, r.covered);
+    }
+}
+
+/// Why the default is not the paper's Yule-Walker: on the same histories (20 seeds) it recovers band 3's
+/// exponent as about 2.3 against 5.84. Table 1 falls eight decades from 0.08 1/m to Nyquist; the biased
+/// autocorrelation (zero data assumed outside the record, a triangular lag window) leaks power from the steep
+/// low frequencies into the high ones, beyond the estimate's dynamic range. Burg fits prediction errors within
+/// the record only.
+#[test]
+fn the_papers_yule_walker_flattens_the_steep_third_band() {
     let psd = PowerLawPsd::song2020();
     let settings = SynthSettings { length_m: 20_000.0, ..Default::default() };
     let fit = FitSettings { f_range: Some((1.0 / 2000.0, 2.0)), ..Default::default() };
-    let (mut within, mut covered, mut band3) = ([0usize; 3], [0usize; 3], Vec::new());
-    for seed in 0..100 {
+    let mut band3 = 0.0;
+    for seed in 0..20 {
         let x = history(|f| psd.at(f), &SynthSettings { seed, ..settings }, 0).unwrap();
-        let fits = fit_bands(&yw_spectrum(&x, settings.dx_m), &fit).unwrap();
-        for (k, (f, t)) in fits.iter().zip(&psd.bands).enumerate() {
-            within[k] += usize::from((f.b / t.b - 1.0).abs() < 0.05);
-            covered[k] += usize::from(f.b_bounds.0 <= t.b && t.b <= f.b_bounds.1);
-        }
-        band3.push(fits[2].b);
+        band3 += fit_bands(&yw_spectrum(&x, settings.dx_m), &fit).unwrap()[2].b / 20.0;
     }
-    let mean3 = band3.iter().sum::<f64>() / 100.0;
-    println!(
-        "b within 5 % per band: {within:?} of 100; 95 % bounds cover the true b: {covered:?}; band 3 mean b {mean3:.2}"
-    );
-    assert!(within[0] >= 95, "band 1: {within:?}");
-    assert!(within[1] >= 90, "band 2 fell below its measured 93: {within:?}");
+    println!("Yule-Walker band 3 mean b over 20 seeds: {band3:.3} (true 5.84)");
+    assert!(band3 < 0.6 * 5.84, "{band3}");
 }
 
 #[test]

@@ -30,12 +30,39 @@ pub struct FitSettings {
     /// Make neighbouring bands meet at their edges: one continuous piecewise-linear fit in log-log space
     /// (log-log scale only). Per-band statistics are then those of the joint fit restricted to the band.
     pub continuous: bool,
+    /// What the 95 % bounds of `a` and `b` account for.
+    pub bounds: Bounds,
+}
+
+/// What the 95 % confidence bounds account for.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case", tag = "bounds")]
+pub enum Bounds {
+    /// MATLAB `fit`'s: every PSD value an independent observation. A PSD estimate on a fine grid is far
+    /// smoother than that (neighbouring values of an AR spectrum are nearly equal), so these bounds are much
+    /// too narrow: over 100 round trips from Table 1 they covered the true b in 0 to 99 of 100 (tests/fit.rs).
+    #[default]
+    Independent,
+    /// Also the information a record of `samples` samples every `dx_m` holds about the line in each band: a
+    /// Gaussian record has one independent spectral value per Fourier frequency `k / (samples dx_m)`, each with
+    /// the variance of the log of a two-degree-of-freedom chi-square, `pi^2 / 6` (log-periodogram regression,
+    /// Geweke and Porter-Hudak 1983). The standard errors of that regression over the band's Fourier
+    /// frequencies are added in quadrature to the fit's own (which measure how far the estimate departs from a
+    /// power law), and the t quantile takes the Fourier frequencies' degrees of freedom. Fewer than three
+    /// Fourier frequencies in a band give infinite bounds.
+    Record { samples: usize, dx_m: f64 },
 }
 
 impl Default for FitSettings {
-    /// The paper's bands (edges 0.04 and 0.08 1/m), log-log scale.
+    /// The paper's bands (edges 0.04 and 0.08 1/m), log-log scale, MATLAB's bounds.
     fn default() -> Self {
-        FitSettings { edges: vec![0.04, 0.08], scale: FitScale::LogLog, f_range: None, continuous: false }
+        FitSettings {
+            edges: vec![0.04, 0.08],
+            scale: FitScale::LogLog,
+            f_range: None,
+            continuous: false,
+            bounds: Bounds::Independent,
+        }
     }
 }
 
@@ -119,7 +146,7 @@ pub fn fit_bands(spectrum: &Spectrum, settings: &FitSettings) -> Result<Vec<Band
             .enumerate()
             .map(|(k, fit)| {
                 let (f_lo, f_hi) = limits(k, &bands[k].0);
-                BandFit { f_lo, f_hi, ..fit }
+                widen(BandFit { f_lo, f_hi, ..fit }, k, edges, (lo, hi), settings)
             })
             .collect());
     }
@@ -132,9 +159,56 @@ pub fn fit_bands(spectrum: &Spectrum, settings: &FitSettings) -> Result<Vec<Band
                 FitScale::LogLog => log_log(f, s),
                 FitScale::Linear => linear(f, s),
             };
-            BandFit { f_lo, f_hi, ..fit }
+            widen(BandFit { f_lo, f_hi, ..fit }, k, edges, (lo, hi), settings)
         })
         .collect())
+}
+
+/// `fit` (band `k`) with its bounds widened by the record's information ([`Bounds::Record`]).
+fn widen(fit: BandFit, k: usize, edges: &[f64], (lo, hi): (f64, f64), settings: &FitSettings) -> BandFit {
+    let Bounds::Record { samples, dx_m } = settings.bounds else {
+        return fit;
+    };
+    // ln f at the record's Fourier frequencies in this band and in the fitted range.
+    let df = 1.0 / (samples as f64 * dx_m);
+    let below = if k == 0 { lo } else { lo.max(edges[k - 1]) };
+    let above = if k == edges.len() { hi } else { hi.min(edges[k]) };
+    let first = ((below / df).floor() as usize).max(1);
+    let last = ((above / df).ceil().min(1e15) as usize).min(samples / 2);
+    let x: Vec<f64> = (first..=last)
+        .map(|j| j as f64 * df)
+        .filter(|&f| f >= lo && f <= hi && band_of(f, edges) == k)
+        .map(f64::ln)
+        .collect();
+    let infinite = ((f64::NEG_INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::INFINITY));
+    let (a_bounds, b_bounds) = if x.len() < 3 {
+        infinite
+    } else {
+        let n = x.len() as f64;
+        let mx = x.iter().sum::<f64>() / n;
+        let sxx: f64 = x.iter().map(|v| (v - mx) * (v - mx)).sum();
+        let v = std::f64::consts::PI * std::f64::consts::PI / 6.0;
+        let (var_slope, var_intercept) = (v / sxx, v * (1.0 / n + mx * mx / sxx));
+        // The fit's own standard errors, back from its bounds (t quantile of its dfe).
+        let t_fit = student_t_quantile(0.975, fit.dfe as f64);
+        let t = student_t_quantile(0.975, n - 2.0);
+        let se_b = ((fit.b_bounds.1 - fit.b_bounds.0) / (2.0 * t_fit)).hypot(var_slope.sqrt());
+        let b_bounds = (fit.b - t * se_b, fit.b + t * se_b);
+        let a_bounds = match settings.scale {
+            // ln a's bounds are symmetric about ln a.
+            FitScale::LogLog => {
+                let se = ((fit.a_bounds.1 / fit.a_bounds.0).ln() / (2.0 * t_fit)).hypot(var_intercept.sqrt());
+                ((fit.a.ln() - t * se).exp(), (fit.a.ln() + t * se).exp())
+            }
+            // a's standard error in a's units: the record's term is that of ln a times a.
+            FitScale::Linear => {
+                let se = ((fit.a_bounds.1 - fit.a_bounds.0) / (2.0 * t_fit)).hypot(fit.a * var_intercept.sqrt());
+                (fit.a - t * se, fit.a + t * se)
+            }
+        };
+        (a_bounds, b_bounds)
+    };
+    BandFit { a_bounds, b_bounds, ..fit }
 }
 
 /// One continuous piecewise-linear fit of `ln S` against `ln f` with hinges at the edges:

@@ -74,7 +74,8 @@ pub mod cli {
             #[arg(long)]
             json: bool,
         },
-        /// PSD (Yule-Walker; Welch beside it) and band-wise power-law fit with MATLAB's statistics.
+        /// PSD (Burg AR by default, the paper's Yule-Walker with --method yule-walker; Welch beside it) and
+        /// band-wise power-law fit with MATLAB's statistics and bounds that count the record's information.
         Psd {
             file: PathBuf,
             #[command(flatten)]

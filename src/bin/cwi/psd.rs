@@ -6,8 +6,8 @@ use clap::{Args, ValueEnum};
 use cwi_lab::io::{self, ImportSettings};
 use cwi_lab::signal::clean::{clean, CleanSettings};
 use cwi_lab::signal::eemd::RunControl;
-use cwi_lab::signal::fit::{fit_bands, FitScale, FitSettings};
-use cwi_lab::signal::psd::{welch, yule_walker_prewhitened, FrequencyGrid};
+use cwi_lab::signal::fit::{fit_bands, Bounds, FitScale, FitSettings};
+use cwi_lab::signal::psd::{ar_model, welch, ArMethod, ArSettings, FrequencyGrid};
 
 #[derive(Args)]
 pub struct PsdArgs {
@@ -17,7 +17,13 @@ pub struct PsdArgs {
     /// Band edges, 1/m, comma separated.
     #[arg(long, value_delimiter = ',', default_value = "0.04,0.08")]
     bands: Vec<f64>,
-    /// Yule-Walker AR order.
+    /// AR estimator. Burg (the default) keeps the eight decades of a spectrum like the paper's Table 1 above
+    /// 0.08 1/m; Yule-Walker (the paper's, MATLAB pyulear) flattens that band's slope from 5.84 to about 2.3
+    /// on histories drawn from Table 1, because its biased autocorrelation leaks power from the steep low
+    /// frequencies (docs/validation.md).
+    #[arg(long, value_enum, default_value_t = MethodArg::Burg)]
+    method: MethodArg,
+    /// AR order.
     #[arg(long, default_value_t = 100)]
     order: usize,
     #[arg(long, value_enum, default_value_t = ScaleArg::Loglog)]
@@ -35,8 +41,25 @@ pub struct PsdArgs {
     /// Make the fitted bands meet at the edges (one continuous fit in log-log space).
     #[arg(long)]
     continuous: bool,
+    /// What the 95 % bounds account for: `record` (default) adds the information the record's length holds
+    /// (one independent value per Fourier frequency); `independent` is MATLAB fit's, every PSD value an
+    /// independent observation, far too narrow for a smooth AR spectrum (docs/validation.md).
+    #[arg(long, value_enum, default_value_t = BoundsArg::Record)]
+    bounds: BoundsArg,
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    Burg,
+    YuleWalker,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BoundsArg {
+    Record,
+    Independent,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -64,8 +87,12 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
             args.prewhiten
         ));
     }
-    let (model, criteria) =
-        yule_walker_prewhitened(&signal, dx, args.order, args.prewhiten).map_err(|e| e.to_string())?;
+    let method = match args.method {
+        MethodArg::Burg => ArMethod::Burg,
+        MethodArg::YuleWalker => ArMethod::YuleWalker,
+    };
+    let ar = ArSettings { method, order: args.order, prewhiten: args.prewhiten };
+    let (model, criteria) = ar_model(&signal, dx, &ar).map_err(|e| e.to_string())?;
     let spectrum = model.spectrum_on(&FrequencyGrid::default(), signal.len());
     let welch = welch(&signal, dx, args.welch_segment.min(signal.len())).map_err(|e| e.to_string())?;
     let settings = FitSettings {
@@ -76,6 +103,10 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
         },
         f_range,
         continuous: args.continuous,
+        bounds: match args.bounds {
+            BoundsArg::Record => Bounds::Record { samples: signal.len(), dx_m: dx },
+            BoundsArg::Independent => Bounds::Independent,
+        },
     };
     let fits = fit_bands(&spectrum, &settings).map_err(|e| e.to_string())?;
     if args.json {
@@ -86,19 +117,25 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
                 "signal": if args.raw { "as read" } else { "upper envelope (CUE) of the cleaned record" },
                 "samples": signal.len(),
                 "dx_m": dx,
+                "method": ar.method,
                 "order": args.order,
                 "prewhiten": args.prewhiten,
                 "order_suggestions": criteria,
                 "scale": settings.scale,
+                "bounds": settings.bounds,
                 "bands": fits,
-                "spectrum": { "f": spectrum.f, "yule_walker": spectrum.psd },
+                "spectrum": { "f": spectrum.f, "psd": spectrum.psd },
                 "welch": { "segment": args.welch_segment, "f": welch.f, "psd": welch.psd },
             })
         );
     } else {
         println!(
-            "{}: Yule-Walker order {} PSD of {} ({} samples every {dx} m); AIC, FPE, MDL suggest orders {}, {}, {}",
+            "{}: {} order {} PSD of {} ({} samples every {dx} m); AIC, FPE, MDL suggest orders {}, {}, {}",
             record.report.file,
+            match ar.method {
+                ArMethod::Burg => "Burg",
+                ArMethod::YuleWalker => "Yule-Walker",
+            },
             args.order,
             if args.raw { "the signal" } else { "the upper envelope" },
             signal.len(),
