@@ -2,7 +2,10 @@
 """Side-by-side PSD benchmark: statsmodels Yule-Walker (order 100) + its PSD on MATLAB's grid, scipy Welch (1024)
 and three log-log band fits, against `cwi bench psd` on the same 20 000-sample history.
 
-    cargo build --release && python3 tests/bench/psd_vs_python.py
+    cargo build --release && python3 tests/bench/psd_vs_python.py     # CWI_BIN=path/to/cwi for another target dir
+
+Our side runs the default estimate (Burg since issue 4's round trip); the Python side keeps the issue's reference
+work (statsmodels Yule-Walker). `--burg` times statsmodels' Burg instead, the like-for-like comparison.
 
 Not run by CI (it needs statsmodels and scipy); the figures go to docs/perf.md.
 """
@@ -10,20 +13,25 @@ import os
 import re
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 
 import numpy as np
 from scipy.signal import welch
 from scipy.stats import linregress
-from statsmodels.regression.linear_model import yule_walker
+from statsmodels.regression.linear_model import burg, yule_walker
 
-CWI = os.path.join(os.path.dirname(__file__), "..", "..", "target", "release", "cwi")
+CWI = os.environ.get("CWI_BIN", os.path.join(os.path.dirname(__file__), "..", "..", "target", "release", "cwi"))
 DX = 0.25
 
 
-def python_side(x):
-    rho, sigma = yule_walker(x, order=100, method="mle")
+def python_side(x, use_burg=False):
+    if use_burg:
+        rho, sigma2 = burg(x, order=100, demean=True)
+        sigma = np.sqrt(sigma2)
+    else:
+        rho, sigma = yule_walker(x, order=100, method="mle")
     nfft = max(256, 1 << (len(x) - 1).bit_length())
     a = np.fft.rfft(np.concatenate(([1.0], -rho)), nfft)
     f = np.arange(nfft // 2 + 1) / (nfft * DX)
@@ -46,11 +54,12 @@ def main():
         runs = []
         for _ in range(50):
             t = time.perf_counter()
-            python_side(x)
+            python_side(x, use_burg="--burg" in sys.argv)
             runs.append(1e3 * (time.perf_counter() - t))
         theirs.append(statistics.median(runs))
     o, p = statistics.median(ours), statistics.median(theirs)
-    print(f"cwi psd: median {o:.2f} ms; statsmodels + scipy: median {p:.2f} ms; ratio {p / o:.2f}x")
+    which = "Burg" if "--burg" in sys.argv else "Yule-Walker"
+    print(f"cwi psd: median {o:.2f} ms; statsmodels ({which}) + scipy: median {p:.2f} ms; ratio {p / o:.2f}x")
 
 
 if __name__ == "__main__":
