@@ -4,26 +4,27 @@
 
 use serde::Serialize;
 
-use crate::signal::fit::{fit_bands, BandFit, FitScale, FitSettings};
+use crate::signal::fit::{fit_bands, BandFit, Bounds, FitScale, FitSettings};
 use crate::signal::powerlaw::{PowerLawBand, PowerLawPsd};
-use crate::signal::psd::{welch, yule_walker, FrequencyGrid, Spectrum};
+use crate::signal::psd::{ar_model, welch, ArSettings, FrequencyGrid, Spectrum};
 
 /// Spectra of one signal, as `cwi psd` computes them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Spectra {
-    pub yule_walker: Spectrum,
+    /// The AR estimate the fit uses (Burg of order 100 by default, as `cwi psd`).
+    pub ar: Spectrum,
+    pub ar_settings: ArSettings,
     pub welch: Spectrum,
-    pub order: usize,
     pub samples: usize,
     pub dx_m: f64,
 }
 
-/// Yule-Walker of `order` on MATLAB's default grid and Welch with 1024-sample segments (or the whole signal).
-pub fn spectra(signal: &[f64], dx_m: f64, order: usize) -> Result<Spectra, String> {
-    let (model, _) = yule_walker(signal, dx_m, order).map_err(|e| e.to_string())?;
-    let yule_walker = model.spectrum_on(&FrequencyGrid::default(), signal.len());
+/// The AR spectrum on MATLAB's default grid and Welch with 1024-sample segments (or the whole signal).
+pub fn spectra(signal: &[f64], dx_m: f64, ar_settings: &ArSettings) -> Result<Spectra, String> {
+    let (model, _) = ar_model(signal, dx_m, ar_settings).map_err(|e| e.to_string())?;
+    let ar = model.spectrum_on(&FrequencyGrid::default(), signal.len());
     let welch = welch(signal, dx_m, 1024.min(signal.len())).map_err(|e| e.to_string())?;
-    Ok(Spectra { yule_walker, welch, order, samples: signal.len(), dx_m })
+    Ok(Spectra { ar, ar_settings: *ar_settings, welch, samples: signal.len(), dx_m })
 }
 
 /// What the user set, and what it gives.
@@ -36,9 +37,14 @@ pub struct FitState {
 }
 
 impl FitState {
-    /// The paper's bands on the log-log scale.
-    pub fn new(spectrum: &Spectrum) -> Result<Self, String> {
-        let settings = FitSettings::default();
+    /// The paper's bands on the log-log scale, with the bounds `cwi psd` gives by default (the record's
+    /// information about each band added to the fit's own).
+    pub fn new(spectra: &Spectra) -> Result<Self, String> {
+        let settings = FitSettings {
+            bounds: Bounds::Record { samples: spectra.samples, dx_m: spectra.dx_m },
+            ..FitSettings::default()
+        };
+        let spectrum = &spectra.ar;
         let fits = fit_bands(spectrum, &settings).map_err(|e| e.to_string())?;
         Ok(FitState { settings, fits, error: None })
     }
@@ -155,38 +161,38 @@ mod tests {
     use crate::workload::table1_history;
 
     fn spectrum() -> Spectra {
-        spectra(&table1_history(8000), 0.25, 100).unwrap()
+        spectra(&table1_history(8000), 0.25, &ArSettings::default()).unwrap()
     }
 
     #[test]
     fn editing_edges_refits_and_a_bad_edit_keeps_the_previous_fit() {
         let s = spectrum();
-        let mut state = FitState::new(&s.yule_walker).unwrap();
+        let mut state = FitState::new(&s).unwrap();
         assert_eq!(state.fits.len(), 3);
         let before = state.fits.clone();
-        state.set_edges_text(&s.yule_walker, "0.05, 0.1");
+        state.set_edges_text(&s.ar, "0.05, 0.1");
         assert_eq!(state.settings.edges, vec![0.05, 0.1]);
         assert_ne!(state.fits[0].b, before[0].b);
-        assert_eq!(state.fits, fit_bands(&s.yule_walker, &state.settings).unwrap());
+        assert_eq!(state.fits, fit_bands(&s.ar, &state.settings).unwrap());
         let good = state.clone();
         for bad in ["0.05, abc", "0.1, 0.05", "-1", "0.05 0.05"] {
-            state.set_edges_text(&s.yule_walker, bad);
+            state.set_edges_text(&s.ar, bad);
             assert!(state.error.is_some(), "{bad}");
             assert_eq!((&state.settings, &state.fits), (&good.settings, &good.fits), "{bad}");
         }
         assert!(state.error.as_deref().unwrap().contains("0.05"));
-        state.move_edge(&s.yule_walker, 0, 0.2);
+        state.move_edge(&s.ar, 0, 0.2);
         assert!(state.error.as_deref().unwrap().contains("neighbours"));
-        state.move_edge(&s.yule_walker, 0, 0.045);
+        state.move_edge(&s.ar, 0, 0.045);
         assert_eq!((state.settings.edges.clone(), state.error.clone()), (vec![0.045, 0.1], None));
     }
 
     #[test]
     fn the_scale_switch_refits_and_the_exports_carry_the_fit() {
         let s = spectrum();
-        let mut state = FitState::new(&s.yule_walker).unwrap();
-        state.set_scale(&s.yule_walker, FitScale::Linear);
-        assert_eq!(state.fits, fit_bands(&s.yule_walker, &state.settings).unwrap());
+        let mut state = FitState::new(&s).unwrap();
+        state.set_scale(&s.ar, FitScale::Linear);
+        assert_eq!(state.fits, fit_bands(&s.ar, &state.settings).unwrap());
         let psd: PowerLawPsd = serde_json::from_str(&serde_json::to_string(&state.power_law()).unwrap()).unwrap();
         assert_eq!(psd.bands.len(), 3);
         assert_eq!(psd.bands[1].b, state.fits[1].b);
