@@ -1,8 +1,10 @@
 //! The dashboard's domain state as a plain struct: what is loaded, what is loading, what went wrong.
 //! Signals hold it; its rules (a failed load keeps the previous record) are tested natively.
 
+use crate::fitting::{spectra, FitState, Spectra};
 use crate::io::Record;
 use crate::signal::clean::Cleaned;
+use crate::signal::psd::ArSettings;
 
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Session {
@@ -17,6 +19,9 @@ pub struct Session {
     /// Whether a cleaning job is running, and the last one's error.
     pub cleaning: bool,
     pub clean_error: Option<String>,
+    /// The CUE's spectra and the band fit the user is editing (from `cleaned`).
+    pub spectra: Option<Spectra>,
+    pub fit: Option<FitState>,
 }
 
 impl Session {
@@ -33,6 +38,8 @@ impl Session {
                 self.error = None;
                 self.cleaned = None;
                 self.clean_error = None;
+                self.spectra = None;
+                self.fit = None;
             }
             Err(message) => self.error = Some(message),
         }
@@ -43,11 +50,22 @@ impl Session {
         self.clean_error = None;
     }
 
-    /// A finished cleaning job; a failure keeps the previous result.
+    /// A finished cleaning job: the CUE's spectra and a fit with the paper's bands follow. A failure keeps the
+    /// previous result.
     pub fn finish_clean(&mut self, result: Result<Cleaned, String>) {
         self.cleaning = false;
+        let dx = self.record.as_ref().map_or(1.0, |r| r.dx_m);
+        let result = result.and_then(|c| {
+            let s = spectra(&c.envelope.cue_m, dx, &ArSettings::default())?;
+            let fit = FitState::new(&s)?;
+            Ok((c, s, fit))
+        });
         match result {
-            Ok(c) => self.cleaned = Some(c),
+            Ok((c, s, fit)) => {
+                self.cleaned = Some(c);
+                self.spectra = Some(s);
+                self.fit = Some(fit);
+            }
             Err(e) => self.clean_error = Some(e),
         }
     }
@@ -71,5 +89,31 @@ mod tests {
         assert_eq!(s.error.as_deref(), Some("bad.csv: line 2 ..."));
         s.finish_load(Ok(good));
         assert_eq!(s.error, None);
+    }
+
+    #[test]
+    fn cleaning_brings_the_spectrum_and_a_fit_and_a_failure_keeps_them() {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/line_b.tsv"));
+        let Ok(text) = text else { return eprintln!("shared sample data not present; skipped") };
+        let record = import_text("line_b.tsv", &text, &ImportSettings::default()).unwrap();
+        let mut s = Session::default();
+        s.finish_load(Ok(record.clone()));
+        s.begin_clean();
+        assert!(s.cleaning);
+        let settings = crate::signal::clean::CleanSettings {
+            eemd: crate::signal::eemd::EemdSettings { trials: 4, ..Default::default() },
+            ..Default::default()
+        };
+        let c = crate::signal::clean::clean(&record, &settings, &Default::default()).unwrap();
+        s.finish_clean(Ok(c));
+        assert!(!s.cleaning && s.cleaned.is_some());
+        assert_eq!(s.fit.as_ref().unwrap().fits.len(), 3);
+        let kept = s.clone();
+        s.begin_clean();
+        s.finish_clean(Err("worker died".into()));
+        assert_eq!((&s.cleaned, &s.fit), (&kept.cleaned, &kept.fit));
+        assert_eq!(s.clean_error.as_deref(), Some("worker died"));
+        s.finish_load(Ok(record));
+        assert!(s.cleaned.is_none() && s.fit.is_none(), "a new record starts the stages afresh");
     }
 }

@@ -76,14 +76,8 @@ impl Stage {
                 what: "EEMD of the record (trials split over the workers), the IMFs with their mean wavelength and energy, the choice of IMFs to keep, and overlap removal.",
                 issue: Some(3),
             },
-            Stage::Envelope => Planned {
-                what: "The upper envelope (CUE) of the cleaned record with a peak-separation window in metres, and the dropper points it finds.",
-                issue: Some(3),
-            },
-            Stage::Psd => Planned {
-                what: "Yule-Walker and Welch PSD of the CUE and the band-wise power-law fit a / f^b with the paper's Table 1 statistics, refitted live as band edges move.",
-                issue: Some(4),
-            },
+            Stage::Envelope => Availability::Ready,
+            Stage::Psd => Availability::Ready,
             Stage::Samples => Planned {
                 what: "Random irregularity histories generated from the fitted PSD (or the paper's Table 1), with their PSD against the target.",
                 issue: Some(4),

@@ -2,8 +2,11 @@
 //! [`crate::session::Session`]; effects only talk to the outside world (canvas, workers).
 
 mod data_view;
+mod envelope_view;
+mod export;
 mod plot;
 mod pool;
+mod psd_view;
 pub mod worker;
 
 use leptos::prelude::*;
@@ -65,7 +68,11 @@ pub fn App() -> impl IntoView {
             {move || {
                 let s = stage.get();
                 match s.availability() {
-                    Availability::Ready => view! { <data_view::DataView /> }.into_any(),
+                    Availability::Ready => match s {
+                        Stage::Envelope => view! { <envelope_view::EnvelopeView /> }.into_any(),
+                        Stage::Psd => view! { <psd_view::PsdView /> }.into_any(),
+                        _ => view! { <data_view::DataView /> }.into_any(),
+                    },
                     Availability::Planned { what, issue } => view! { <PlannedView stage=s what=what issue=issue /> }.into_any(),
                 }
             }}

@@ -4,8 +4,13 @@ use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
 
+use crate::fitting::Spectra;
 use crate::io::Record;
 use crate::plotdata::min_max_decimate;
+use crate::signal::clean::{spliced_to_record, Cleaned};
+use crate::signal::fit::BandFit;
+use crate::signal::powerlaw::PowerLawPsd;
+use crate::signal::psd::Spectrum;
 
 /// Draws the record's CWI (mm) against chainage (m): min and max per pixel column, so every spike shows.
 pub fn draw_record(canvas: &HtmlCanvasElement, record: &Record) -> Result<(), String> {
@@ -36,4 +41,166 @@ pub fn draw_record(canvas: &HtmlCanvasElement, record: &Record) -> Result<(), St
     let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
     chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
+}
+
+/// Draws the cleaned record (blue), its upper envelope (red, on the record's chainage) and the dropper points
+/// it found (dots), over the chainage window `[from, to]` m.
+pub fn draw_cleaned(
+    canvas: &HtmlCanvasElement,
+    record: &Record,
+    cleaned: &Cleaned,
+    window: (f64, f64),
+) -> Result<(), String> {
+    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (from, to) = window;
+    let index = |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(record.cwi_m.len() - 1);
+    let (i0, i1) = (index(from), index(to).max(index(from) + 1));
+    let slice = &cleaned.cleaned_m[i0..=i1.min(cleaned.cleaned_m.len() - 1)];
+    let columns = canvas.width().max(100) as usize;
+    let points = min_max_decimate(record.x_m(i0), record.dx_m, slice, columns);
+    let cue: Vec<(f64, f64)> = cleaned
+        .envelope
+        .cue_m
+        .iter()
+        .enumerate()
+        .map(|(p, &v)| (record.x_m(spliced_to_record(&cleaned.segments, p)), v))
+        .filter(|(x, _)| *x >= from && *x <= to)
+        .collect();
+    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
+    let pad = ((hi - lo) * 0.08).max(1e-4);
+    let (y0, y1) = ((lo - pad) * 1e3, (hi + pad) * 1e3);
+    let mut chart = ChartBuilder::on(&root)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .caption("Cleaned CWI (blue), upper envelope CUE (red), dropper points (dots)", ("sans-serif", 16))
+        .build_cartesian_2d(from..to, y0..y1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("chainage (m)")
+        .y_desc("CWI (mm)")
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
+    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
+    // The CUE is drawn per segment, so the cut-out overlaps stay gaps.
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    let mut runs = Vec::new();
+    for &(x, v) in &cue {
+        if run.last().is_some_and(|&(px, _)| x - px > 2.0 * record.dx_m) {
+            runs.push(std::mem::take(&mut run));
+        }
+        run.push((x, v * 1e3));
+    }
+    runs.push(run);
+    for r in runs {
+        chart.draw_series(LineSeries::new(r, RED.stroke_width(2))).map_err(|e| e.to_string())?;
+    }
+    let peak_height = |x: f64| cleaned.cleaned_m[index(x)] * 1e3;
+    chart
+        .draw_series(
+            cleaned
+                .peaks_m
+                .iter()
+                .filter(|&&x| x >= from && x <= to)
+                .map(|&x| Circle::new((x, peak_height(x)), 3, RED.filled())),
+        )
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Where the PSD plot's frequency axis sits on the canvas, to turn a mouse position into a frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogAxis {
+    /// Canvas pixels (of the canvas's own width) of the plotting area's left and right edges.
+    pub px: (i32, i32),
+    /// Frequencies at those edges, 1/m.
+    pub f: (f64, f64),
+}
+
+impl LogAxis {
+    pub fn frequency(&self, x_px: f64) -> f64 {
+        let u = (x_px - self.px.0 as f64) / (self.px.1 - self.px.0) as f64;
+        (self.f.0.ln() + u * (self.f.1.ln() - self.f.0.ln())).exp()
+    }
+
+    pub fn pixel(&self, f: f64) -> f64 {
+        let u = (f.ln() - self.f.0.ln()) / (self.f.1.ln() - self.f.0.ln());
+        self.px.0 as f64 + u * (self.px.1 - self.px.0) as f64
+    }
+}
+
+/// The CUE's PSD on log-log axes: the AR estimate (blue), Welch (grey), the fitted bands (red), Table 1 for
+/// comparison (green), band edges as vertical lines.
+pub fn draw_psd(
+    canvas: &HtmlCanvasElement,
+    spectra: &Spectra,
+    fits: &[BandFit],
+    edges: &[f64],
+    table1: &PowerLawPsd,
+) -> Result<LogAxis, String> {
+    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let positive = |s: &Spectrum| -> Vec<(f64, f64)> {
+        s.f.iter().zip(&s.psd).filter(|(f, p)| **f > 0.0 && **p > 0.0).map(|(&f, &p)| (f, p)).collect()
+    };
+    let ar = positive(&spectra.ar);
+    let welch = positive(&spectra.welch);
+    let (f0, f1) = (ar.first().map_or(1e-3, |p| p.0), ar.last().map_or(2.0, |p| p.0));
+    let (lo, hi) =
+        ar.iter().chain(&welch).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let (y0, y1) = (lo.max(hi * 1e-16) / 3.0, hi * 3.0);
+    let mut chart = ChartBuilder::on(&root)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .caption(
+            format!(
+                "PSD of the CUE: {:?} order {} (blue), Welch (grey), fit (red), Table 1 (green)",
+                spectra.ar_settings.method, spectra.ar_settings.order
+            ),
+            ("sans-serif", 16),
+        )
+        .build_cartesian_2d((f0..f1).log_scale(), (y0..y1).log_scale())
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("spatial frequency (1/m)")
+        .y_desc("PSD (m^2/(1/m))")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .x_label_formatter(&|v| format!("{v:.3}"))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let grey = RGBColor(150, 150, 150);
+    chart.draw_series(LineSeries::new(welch, grey.stroke_width(1))).map_err(|e| e.to_string())?;
+    chart.draw_series(LineSeries::new(ar, BLUE.stroke_width(2))).map_err(|e| e.to_string())?;
+    let green = RGBColor(0, 140, 60);
+    for band in &table1.bands {
+        let (a, b) = (band.f_lo.max(f0), band.f_hi.min(f1));
+        if a < b {
+            let line = (0..=40).map(|i| a * (b / a).powf(i as f64 / 40.0)).map(|f| (f, band.a * f.powf(-band.b)));
+            chart.draw_series(LineSeries::new(line, green.stroke_width(1))).map_err(|e| e.to_string())?;
+        }
+    }
+    for fit in fits {
+        let (a, b) = (fit.f_lo.max(f0), fit.f_hi.min(f1));
+        if a < b {
+            let line = (0..=40).map(|i| a * (b / a).powf(i as f64 / 40.0)).map(|f| (f, fit.a * f.powf(-fit.b)));
+            chart.draw_series(LineSeries::new(line, RED.stroke_width(2))).map_err(|e| e.to_string())?;
+        }
+    }
+    for &e in edges {
+        chart
+            .draw_series(LineSeries::new([(e, y0), (e, y1)], BLACK.mix(0.6).stroke_width(2)))
+            .map_err(|e| e.to_string())?;
+    }
+    let px = chart.plotting_area().get_pixel_range().0;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(LogAxis { px: (px.start, px.end), f: (f0, f1) })
 }

@@ -68,19 +68,21 @@ export class Dashboard {
     return (await this.testid('import-error').textContent()).trim();
   }
 
-  /** Share of canvas pixels that are not white, and of those that are the data's blue. */
-  async plotInk() {
-    return this.testid('record-plot').evaluate((canvas) => {
+  /** Share of a canvas's pixels that are not white, and of those that are the data's blue and red. */
+  async plotInk(id = 'record-plot') {
+    return this.testid(id).evaluate((canvas) => {
       const { data } = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height);
       let ink = 0;
       let blue = 0;
+      let red = 0;
       for (let i = 0; i < data.length; i += 4) {
         const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
         if (r < 250 || g < 250 || b < 250) ink++;
         if (b > 150 && r < 100 && g < 100) blue++;
+        if (r > 150 && g < 100 && b < 100) red++;
       }
       const n = data.length / 4;
-      return { ink: ink / n, blue: blue / n };
+      return { ink: ink / n, blue: blue / n, red: red / n };
     });
   }
 

@@ -1,0 +1,131 @@
+//! The Envelope view: clean the record in a worker (despike, EEMD, IMF selection, overlaps) and show the upper
+//! envelope (CUE) with the dropper points it finds, over the whole record or a chainage window.
+
+use leptos::prelude::*;
+
+use super::{export, plot, Shared};
+use crate::jobs::{Job, JobOutput};
+use crate::signal::clean::CleanSettings;
+
+#[component]
+pub fn EnvelopeView() -> impl IntoView {
+    let shared = expect_context::<Shared>();
+    let session = shared.session;
+    let canvas = NodeRef::<leptos::html::Canvas>::new();
+    // Chainage window shown, m (None: the whole record).
+    let (window, set_window) = signal(None::<(f64, f64)>);
+
+    Effect::new(move |_| {
+        let w = window.get();
+        session.with(|s| {
+            if let (Some(record), Some(cleaned), Some(canvas)) = (s.record.as_ref(), s.cleaned.as_ref(), canvas.get()) {
+                let whole = (record.x0_m, record.x_m(record.cwi_m.len() - 1));
+                if let Err(e) = plot::draw_cleaned(&canvas, record, cleaned, w.unwrap_or(whole)) {
+                    web_sys::console::error_1(&format!("plot: {e}").into());
+                }
+            }
+        })
+    });
+
+    let run = move |_| {
+        let Some(record) = session.with_untracked(|s| s.record.clone()) else { return };
+        session.update(|s| s.begin_clean());
+        let job = Job::Clean { record: Box::new(record), settings: Box::new(CleanSettings::default()) };
+        shared.pool.with_value(|pool| match pool {
+            Ok(pool) => pool.run(job, move |result| {
+                let result = result.and_then(|output| match output {
+                    JobOutput::Clean { cleaned } => Ok(*cleaned),
+                    other => Err(format!("the worker answered a cleaning job with {other:?}")),
+                });
+                session.update(|s| s.finish_clean(result));
+            }),
+            Err(e) => session.update(|s| s.finish_clean(Err(format!("no workers to clean with: {e}")))),
+        });
+    };
+    let local = move |_| {
+        // A local view like the paper's Fig. 3 b: 70 m from the first dropper point past 10 % of the record.
+        session.with_untracked(|s| {
+            if let (Some(r), Some(c)) = (s.record.as_ref(), s.cleaned.as_ref()) {
+                let start = r.x0_m + 0.1 * r.length_m();
+                let first = c.peaks_m.iter().copied().find(|&x| x >= start).unwrap_or(start);
+                set_window.set(Some((first - 2.0, first + 68.0)));
+            }
+        })
+    };
+    let png = move |_| {
+        if let Some(c) = canvas.get_untracked() {
+            if let Err(e) = export::download_png("envelope.png", &c) {
+                web_sys::console::error_1(&e.into());
+            }
+        }
+    };
+
+    view! {
+        <section class="view" data-testid="view-envelope">
+            <h2>"Envelope"</h2>
+            <Show
+                when=move || session.with(|s| s.record.is_some())
+                fallback=|| view! { <p class="status" data-testid="envelope-no-record">"Load a record in the Data view first."</p> }
+            >
+                <div class="controls">
+                    <button data-testid="clean-run" on:click=run disabled=move || session.with(|s| s.cleaning)>
+                        "Clean the record"
+                    </button>
+                    <span class="hint">
+                        "Spikes replaced, EEMD with 100 trials (noise 0.2 std, 10 siftings, seed 0), IMFs of mean wavelength >= 4 m kept, overlaps cut, upper envelope with a 7 m window: the paper's procedure, as "
+                        <code>"cwi envelope"</code> " does it."
+                    </span>
+                </div>
+                {move || session.with(|s| s.cleaning).then(|| view! {
+                    <p class="status" data-testid="clean-status">"Cleaning in a worker…"</p>
+                })}
+                {move || session.with(|s| s.clean_error.clone()).map(|e| view! {
+                    <p class="error" role="alert" data-testid="clean-error">{e}</p>
+                })}
+                {move || session.with(|s| s.cleaned.as_ref().map(|c| {
+                    let kept = c.kept.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", ");
+                    let wavelengths = c
+                        .stats
+                        .iter()
+                        .map(|st| format!("{}: {:.1} m", st.index, st.mean_wavelength_m))
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                    let overlaps = if c.overlaps.is_empty() {
+                        "none".to_owned()
+                    } else {
+                        c.overlaps.iter().map(|o| format!("{:.0}-{:.0} m", o.start_m, o.end_m)).collect::<Vec<_>>().join(", ")
+                    };
+                    let span = c.envelope.span_m.map_or("not found".to_owned(), |v| format!("{v:.2} m"));
+                    view! {
+                        <div class="report" data-testid="envelope-report">
+                            <table>
+                                <tr><th>"Spikes replaced"</th><td data-testid="envelope-spikes">{c.spikes.len()}</td></tr>
+                                <tr><th>"IMFs kept"</th><td data-testid="envelope-kept">{kept}</td></tr>
+                                <tr><th>"Overlaps cut"</th><td data-testid="envelope-overlaps">{overlaps}</td></tr>
+                                <tr><th>"Dropper points"</th><td data-testid="envelope-peaks">{c.peaks_m.len()}</td></tr>
+                                <tr><th>"Dropper interval"</th><td data-testid="envelope-interval">{format!("{:.2} m", c.envelope.dropper_interval_m)}</td></tr>
+                                <tr><th>"Span"</th><td data-testid="envelope-span">{span}</td></tr>
+                            </table>
+                            <details>
+                                <summary>"IMF mean wavelengths"</summary>
+                                <p>{wavelengths}</p>
+                            </details>
+                        </div>
+                    }
+                }))}
+                <div class="controls" class:hidden=move || session.with(|s| s.cleaned.is_none())>
+                    <button data-testid="envelope-whole" on:click=move |_| set_window.set(None)>"Whole record"</button>
+                    <button data-testid="envelope-local" on:click=local>"Local view (70 m)"</button>
+                    <button data-testid="envelope-png" on:click=png>"Plot as PNG"</button>
+                </div>
+                <canvas
+                    node_ref=canvas
+                    width="1100"
+                    height="360"
+                    data-testid="envelope-plot"
+                    class:hidden=move || session.with(|s| s.cleaned.is_none())
+                ></canvas>
+            </Show>
+        </section>
+    }
+}
