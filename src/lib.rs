@@ -26,6 +26,7 @@ pub mod io;
 pub mod jobs;
 pub mod linalg;
 pub mod plotdata;
+pub mod sampling;
 pub mod session;
 pub mod signal;
 pub mod stage;

@@ -3,6 +3,7 @@
 
 use crate::fitting::{spectra, FitState, Spectra};
 use crate::io::Record;
+use crate::sampling::SampleSet;
 use crate::signal::clean::Cleaned;
 use crate::signal::psd::ArSettings;
 
@@ -22,6 +23,10 @@ pub struct Session {
     /// The CUE's spectra and the band fit the user is editing (from `cleaned`).
     pub spectra: Option<Spectra>,
     pub fit: Option<FitState>,
+    /// The last generated sample set, whether one is being generated, and the last attempt's error.
+    pub samples: Option<SampleSet>,
+    pub sampling: bool,
+    pub samples_error: Option<String>,
 }
 
 impl Session {
@@ -42,6 +47,20 @@ impl Session {
                 self.fit = None;
             }
             Err(message) => self.error = Some(message),
+        }
+    }
+
+    pub fn begin_samples(&mut self) {
+        self.sampling = true;
+        self.samples_error = None;
+    }
+
+    /// A finished sample set; a failure keeps the previous one.
+    pub fn finish_samples(&mut self, result: Result<SampleSet, String>) {
+        self.sampling = false;
+        match result {
+            Ok(set) => self.samples = Some(set),
+            Err(e) => self.samples_error = Some(e),
         }
     }
 

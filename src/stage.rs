@@ -78,10 +78,7 @@ impl Stage {
             },
             Stage::Envelope => Availability::Ready,
             Stage::Psd => Availability::Ready,
-            Stage::Samples => Planned {
-                what: "Random irregularity histories generated from the fitted PSD (or the paper's Table 1), with their PSD against the target.",
-                issue: Some(4),
-            },
+            Stage::Samples => Availability::Ready,
             Stage::Catenary => Planned {
                 what: "The catenary design (EN 50318, benchmark 2015, Chinese 350 km/h presets) shape-found by TCUD with the irregularity at the dropper points. The engine exists (`cwi shape` on the command line); its view does not.",
                 issue: None,

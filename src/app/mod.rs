@@ -7,6 +7,7 @@ mod export;
 mod plot;
 mod pool;
 mod psd_view;
+mod samples_view;
 pub mod worker;
 
 use leptos::prelude::*;
@@ -71,6 +72,7 @@ pub fn App() -> impl IntoView {
                     Availability::Ready => match s {
                         Stage::Envelope => view! { <envelope_view::EnvelopeView /> }.into_any(),
                         Stage::Psd => view! { <psd_view::PsdView /> }.into_any(),
+                        Stage::Samples => view! { <samples_view::SamplesView /> }.into_any(),
                         _ => view! { <data_view::DataView /> }.into_any(),
                     },
                     Availability::Planned { what, issue } => view! { <PlannedView stage=s what=what issue=issue /> }.into_any(),

@@ -204,3 +204,76 @@ pub fn draw_psd(
     root.present().map_err(|e| e.to_string())?;
     Ok(LogAxis { px: (px.start, px.end), f: (f0, f1) })
 }
+
+/// One history (mm) against chainage.
+pub fn draw_history(canvas: &HtmlCanvasElement, history: &[f64], dx_m: f64) -> Result<(), String> {
+    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let points = min_max_decimate(0.0, dx_m, history, canvas.width().max(100) as usize);
+    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
+    let pad = ((hi - lo) * 0.05).max(1e-5);
+    let x1 = (history.len().max(2) - 1) as f64 * dx_m;
+    let mut chart = ChartBuilder::on(&root)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .caption("Sample history 0", ("sans-serif", 16))
+        .build_cartesian_2d(0.0..x1, (lo - pad) * 1e3..(hi + pad) * 1e3)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("chainage (m)")
+        .y_desc("CWI (mm)")
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
+    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// The samples' mean Welch PSD (blue) against the target (red), log-log.
+pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::SampleSet) -> Result<(), String> {
+    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let both: Vec<(f64, f64, f64)> = set
+        .mean_welch
+        .f
+        .iter()
+        .zip(&set.mean_welch.psd)
+        .zip(&set.target)
+        .filter(|((f, w), t)| **f > 0.0 && **w > 0.0 && **t > 0.0)
+        .map(|((&f, &w), &t)| (f, w, t))
+        .collect();
+    let (f0, f1) = (both.first().map_or(1e-3, |p| p.0), both.last().map_or(2.0, |p| p.0));
+    let (lo, hi) =
+        both.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1.min(p.2)), b.max(p.1.max(p.2))));
+    let mut chart = ChartBuilder::on(&root)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .caption(
+            format!("Mean Welch PSD of {} samples (blue) and the target (red)", set.rms_m.len()),
+            ("sans-serif", 16),
+        )
+        .build_cartesian_2d((f0..f1).log_scale(), (lo / 3.0..hi * 3.0).log_scale())
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("spatial frequency (1/m)")
+        .y_desc("PSD (m^2/(1/m))")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .x_label_formatter(&|v| format!("{v:.3}"))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(LineSeries::new(both.iter().map(|p| (p.0, p.1)), BLUE.stroke_width(2)))
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(LineSeries::new(both.iter().map(|p| (p.0, p.2)), RED.stroke_width(2)))
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}

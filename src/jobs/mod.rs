@@ -10,6 +10,7 @@ pub use queue::{Failure, JobQueue};
 use serde::{Deserialize, Serialize};
 
 use crate::io::{self, ImportSettings, Record};
+use crate::sampling::{sample_set, SampleRequest, SampleSet};
 use crate::signal::clean::{clean, CleanSettings, Cleaned};
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
 use crate::signal::emd::{EmdSettings, SiftStop};
@@ -23,6 +24,8 @@ pub enum Job {
     Import { file: String, text: String, settings: ImportSettings },
     /// The cleaning stage on a record: despike, EEMD, IMF selection, overlaps, upper envelope.
     Clean { record: Box<Record>, settings: Box<CleanSettings> },
+    /// Sample histories from a PSD, summarised for the Samples view.
+    Samples { request: Box<SampleRequest> },
     /// EEMD of the benchmark workload (`workload::cwi_like`), the same work as `cwi bench eemd`.
     BenchEemd { samples: usize, trials: usize, stop: SiftStop },
     /// `workload::psd_and_fit` on `workload::table1_history`, `repeat` times: the same work as `cwi bench psd`.
@@ -38,6 +41,9 @@ pub enum JobOutput {
     },
     Clean {
         cleaned: Box<Cleaned>,
+    },
+    Samples {
+        set: Box<SampleSet>,
     },
     /// Energy of IMF 1, to check that the same work was done as natively.
     BenchEemd {
@@ -76,6 +82,7 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
         Job::Clean { record, settings } => clean(&record, &settings, &RunControl::default())
             .map(|cleaned| JobOutput::Clean { cleaned: Box::new(cleaned) })
             .map_err(|e| format!("{}: {e}", record.report.file)),
+        Job::Samples { request } => sample_set(&request).map(|set| JobOutput::Samples { set: Box::new(set) }),
         Job::BenchPsd { samples, order, repeat } => {
             let x = workload::table1_history(samples);
             let mut b = f64::NAN;

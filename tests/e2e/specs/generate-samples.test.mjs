@@ -1,0 +1,56 @@
+// A person generates sample histories from the paper's Table 1 and from the fit of a cleaned line, and compares
+// their PSD with the target.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFile } from 'node:fs/promises';
+import { join } from 'node:path';
+import { useDashboard } from '../lib/fixture.mjs';
+import { sharedData } from '../lib/paths.mjs';
+
+const open = useDashboard();
+const text = async (d, id) => (await d.testid(id).textContent()).trim();
+
+test('Table 1 samples have the PSD RMS, are drawn, and export as a CSV the CLI reads', async () => {
+  const d = await open();
+  await d.testid('nav-samples').click();
+  assert.equal(await d.testid('samples-source').inputValue(), 'song2020', 'no fit yet: Table 1');
+  await d.testid('samples-count').fill('abc');
+  await d.testid('samples-count').press('Enter');
+  await d.testid('samples-run').click();
+  assert.match(await text(d, 'samples-error'), /samples: 'abc' is not a number/);
+  await d.testid('samples-count').fill('12');
+  await d.testid('samples-count').press('Enter');
+  await d.testid('samples-run').click();
+  await d.testid('samples-summary').waitFor({ timeout: 60000 });
+  // Phases only: each history has the PSD's RMS exactly (Table 1 over 0.5 m to 2 km: about 8 mm).
+  const m = (await text(d, 'samples-summary')).match(/^12 histories of 2000 m: RMS ([\d.]+) mm each on average; the PSD gives ([\d.]+) mm\.$/);
+  assert.ok(m, await text(d, 'samples-summary'));
+  assert.equal(m[1], m[2]);
+  assert.ok(Number(m[2]) > 5 && Number(m[2]) < 12, m[2]);
+  for (const id of ['samples-history', 'samples-psd']) {
+    const ink = await d.plotInk(id);
+    assert.ok(ink.blue > 0.001, `${id} drawn: ${JSON.stringify(ink)}`);
+  }
+  const [csv] = await Promise.all([d.page.waitForEvent('download'), d.testid('samples-export').click()]);
+  const lines = (await readFile(await csv.path(), 'utf8')).trim().split('\n');
+  assert.equal(lines[0], 'chainage_m,cwi_m');
+  assert.equal(lines.length, 8001);
+  await d.screenshot('samples-view-table1');
+  assert.deepEqual(d.consoleErrors, []);
+});
+
+test('samples from the fit of a cleaned line', async () => {
+  const d = await open();
+  await d.dropFile(join(sharedData, 'line_b.tsv'));
+  await d.waitForReport('line_b.tsv');
+  await d.testid('nav-envelope').click();
+  await d.testid('clean-run').click();
+  await d.testid('envelope-interval').waitFor({ timeout: 120000 });
+  await d.testid('nav-samples').click();
+  assert.equal(await d.testid('samples-source').inputValue(), 'fit');
+  await d.testid('samples-run').click();
+  await d.testid('samples-summary').waitFor({ timeout: 60000 });
+  assert.match(await text(d, 'samples-summary'), /^20 histories of 2000 m/);
+  await d.screenshot('samples-view-fit');
+  assert.deepEqual(d.consoleErrors, []);
+});
