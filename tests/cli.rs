@@ -167,5 +167,25 @@ fn shape_holds_a_generated_history_at_the_droppers_and_refuses_one_too_short() {
     let (ok, _, stderr) = cwi(&["shape", "--irregularity", file.to_str().unwrap()]);
     assert!(!ok && stderr.contains("sample_0.csv") && stderr.contains("does not fit"), "{stderr}");
     let (ok, _, stderr) = cwi(&["shape", "--catenary", "nope"]);
-    assert!(!ok && stderr.contains("unknown catenary preset `nope`"), "{stderr}");
+    assert!(!ok && stderr.contains("catenary `nope` is neither a preset"), "{stderr}");
+}
+
+#[test]
+fn shape_reads_a_design_file_with_a_stitch_wire() {
+    let preset =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/catenaries/en50318.json")).unwrap();
+    let mut design: serde_json::Value = serde_json::from_str(&preset).unwrap();
+    design["stitch"] =
+        serde_json::json!({"length": 18, "wire": {"mass_per_length": 0.31, "ea": 3.9e6, "ei": 0, "tension": 2800}});
+    let path = std::env::temp_dir().join("cwi-stitched-design.json");
+    std::fs::write(&path, design.to_string()).unwrap();
+    let v = json(&["shape", "--catenary", path.to_str().unwrap(), "--json"]);
+    assert_eq!(v["stitches"].as_array().unwrap().len(), 9);
+    assert!((v["stitches"][0]["tension_n"].as_f64().unwrap() - 2800.0).abs() < 1e-6);
+    let on_stitch = v["droppers"].as_array().unwrap().iter().filter(|d| !d["stitch"].is_null()).count();
+    assert_eq!(on_stitch, 18);
+    design["stitch"]["length"] = serde_json::json!(70);
+    std::fs::write(&path, design.to_string()).unwrap();
+    let (ok, _, stderr) = cwi(&["shape", "--catenary", path.to_str().unwrap()]);
+    assert!(!ok && stderr.contains("stitch wire length (m) is 70"), "{stderr}");
 }

@@ -280,3 +280,65 @@ fn a_target_no_dropper_can_hold_is_refused_and_named() {
     irr.supports[2] = f64::NAN;
     assert!(catenary::solve(&d, &irr, &TcudSettings::default()).unwrap_err().to_string().contains("support 2"));
 }
+
+/// The EN 50318 catenary with an 18 m stitch wire at every intermediate support (Re 250-like values: 2.8 kN,
+/// 35 mm^2 bronze at 0.31 kg/m); its first and last dropper of each span (5 m from the support) hang from it.
+fn stitched() -> CatenaryDesign {
+    let mut d = CatenaryDesign::preset("en50318").unwrap();
+    d.stitch = Some(catenary::Stitch {
+        length: 18.0,
+        wire: catenary::Wire { mass_per_length: 0.31, ea: 3.9e6, ei: 0.0, tension: 2800.0 },
+    });
+    d
+}
+
+#[test]
+fn a_stitched_catenary_hangs_its_end_droppers_from_a_stitch_wire_that_is_a_string_under_their_loads() {
+    let d = stitched();
+    let layout = Layout::new(&d);
+    assert_eq!(layout.stitches.len(), d.spans.len() - 1);
+    for irr in [Irregularity::none(&layout), song2020_sample(&d, 5)] {
+        let s = catenary::solve(&d, &irr, &TcudSettings::default()).unwrap();
+        assert!(s.info.residual_n < 1e-6 && s.info.iterations <= 8, "{:?}", s.info);
+        for (site, &cwi) in s.layout.droppers.iter().zip(&irr.droppers) {
+            assert!((s.contact_z[site.station] - d.contact_wire_height - cwi).abs() < 1e-9);
+        }
+        let on_stitch = s.droppers.iter().filter(|x| x.stitch.is_some()).count();
+        assert_eq!(on_stitch, 2 * (d.spans.len() - 1), "the 5 m droppers either side of each inner support");
+        let stitch_weight: f64 =
+            s.stitches.iter().flat_map(|st| &st.elements).map(|e| e.unstrained_length).sum::<f64>() * 0.31 * GRAVITY;
+        let reactions: f64 = s.reactions.iter().map(|r| r.messenger_vertical + r.contact_vertical).sum();
+        let weight = total_weight(&d, &s) + stitch_weight;
+        assert!((reactions - weight).abs() < 1e-3, "reactions {reactions} N, weight {weight} N");
+        // Each stitch wire against string theory: between its clamps (heights from the solve) at horizontal
+        // tension H (its first element's), under its own weight and the forces of the droppers it carries,
+        // z(x) = chord(x) - M(x) / H with M the simply supported moment. Parabolic segments against catenaries
+        // and stretched against unstrained weight differ by far less than 0.05 mm here.
+        let mut worst: f64 = 0.0;
+        for (i, st) in s.stitches.iter().enumerate() {
+            let x = |k: usize| s.layout.x[st.first_station + k];
+            let n = st.z.len() - 1;
+            let (x0, span) = (x(0), x(n) - x(0));
+            let h = st.elements[0].horizontal();
+            let w = 0.31 * GRAVITY / (1.0 + h / 3.9e6);
+            let loads: Vec<(f64, f64)> = s
+                .droppers
+                .iter()
+                .filter(|dr| dr.stitch == Some(i))
+                .map(|dr| (dr.site.x - x0, dr.force + 0.5 * d.dropper.mass_per_length * GRAVITY * dr.unstrained_length))
+                .collect();
+            for k in 0..=n {
+                let u = x(k) - x0;
+                let moment: f64 = w * u * (span - u) / 2.0
+                    + loads
+                        .iter()
+                        .map(|&(a, p)| if u <= a { p * u * (span - a) / span } else { p * a * (span - u) / span })
+                        .sum::<f64>();
+                let string = st.z[0] + u / span * (st.z[n] - st.z[0]) - moment / h;
+                worst = worst.max((st.z[k] - string).abs());
+                assert!((st.z[k] - string).abs() < 5e-5, "stitch {i} at {} m: {} vs {string}", x(k), st.z[k]);
+            }
+        }
+        eprintln!("stitch wires against string theory: largest difference {:.4} mm", worst * 1e3);
+    }
+}

@@ -70,7 +70,17 @@ pub struct Rayleigh {
     pub beta: f64,
 }
 
-/// Everything that defines a simple catenary in the vertical plane.
+/// A stitch wire at every intermediate support: a short wire hung from the messenger at `length / 2` either side
+/// of the support, from which the droppers within that reach hang (stitched catenaries, e.g. Re 250).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Stitch {
+    /// Length along the line, m (the wire is clamped to the messenger at the support +- length / 2).
+    pub length: f64,
+    /// Its tension is set at its first clamp.
+    pub wire: Wire,
+}
+
+/// Everything that defines a simple (optionally stitched) catenary in the vertical plane.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CatenaryDesign {
     pub name: String,
@@ -98,6 +108,9 @@ pub struct CatenaryDesign {
     pub damping: Rayleigh,
     /// Largest element length of both wires, m (they are meshed on the same stations).
     pub element_length: f64,
+    /// A stitch wire at each intermediate support (none: a simple catenary).
+    #[serde(default)]
+    pub stitch: Option<Stitch>,
 }
 
 /// A design that cannot be built, with the offending value.
@@ -109,7 +122,9 @@ pub enum DesignError {
     PresagCount(usize, usize),
     #[error("unknown catenary preset `{0}` (known: {known})", known = PRESET_NAMES.join(", "))]
     UnknownPreset(String),
-    #[error("catenary preset `{name}` does not parse: {message}")]
+    #[error("catenary `{spec}` is neither a preset ({known}) nor a readable design file: {reason}", known = PRESET_NAMES.join(", "))]
+    NotFound { spec: String, reason: String },
+    #[error("catenary design `{name}` does not parse: {message}")]
     Parse { name: String, message: String },
 }
 
@@ -126,6 +141,18 @@ impl CatenaryDesign {
             _ => return Err(DesignError::UnknownPreset(name.to_string())),
         };
         Self::from_json(name, text)
+    }
+
+    /// A preset by name, or else a design file in the presets' JSON format.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn load(spec: &str) -> Result<Self, DesignError> {
+        match Self::preset(spec) {
+            Err(DesignError::UnknownPreset(name)) => match std::fs::read_to_string(spec) {
+                Ok(text) => Self::from_json(spec, &text),
+                Err(e) => Err(DesignError::NotFound { spec: name, reason: e.to_string() }),
+            },
+            other => other,
+        }
     }
 
     /// A design from JSON text (the format of the presets), validated.
@@ -213,6 +240,29 @@ impl CatenaryDesign {
         non_negative("steady-arm mass (kg)", self.steady_arm.mass)?;
         non_negative("steady-arm stiffness (N/m)", self.steady_arm.stiffness)?;
         non_negative("messenger support stiffness (N/m)", self.messenger_support_stiffness)?;
+        if let Some(stitch) = &self.stitch {
+            positive("stitch wire mass per length (kg/m)", stitch.wire.mass_per_length)?;
+            positive("stitch wire EA (N)", stitch.wire.ea)?;
+            non_negative("stitch wire EI (N m^2)", stitch.wire.ei)?;
+            positive("stitch wire tension (N)", stitch.wire.tension)?;
+            let shortest = self.spans.iter().copied().fold(f64::INFINITY, f64::min);
+            if !(stitch.length.is_finite() && stitch.length > 0.0 && stitch.length < shortest) {
+                return bad("stitch wire length (m)", stitch.length, "a positive length shorter than every span");
+            }
+            let half = stitch.length / 2.0;
+            for (j, &d) in self.droppers.iter().enumerate() {
+                for span in &self.spans {
+                    let x = d * span / self.dropper_span;
+                    if (x - half).abs() < 1e-3 || (span - x - half).abs() < 1e-3 {
+                        return bad(
+                            &format!("dropper {} position (m)", j + 1),
+                            d,
+                            "a position away from the stitch wire's clamps (half the stitch length from a support)",
+                        );
+                    }
+                }
+            }
+        }
         non_negative("Rayleigh alpha (1/s)", self.damping.alpha)?;
         non_negative("Rayleigh beta (s)", self.damping.beta)?;
         Ok(())

@@ -29,7 +29,16 @@ pub struct DropperSite {
     pub x: f64,
 }
 
-/// Stations (mesh nodes) of both wires, and the supports and droppers among them.
+/// A stitch wire's reach: it hangs from the messenger nodes at stations `first` and `last` around support
+/// `support`; the droppers strictly between hang from it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StitchSite {
+    pub support: usize,
+    pub first: usize,
+    pub last: usize,
+}
+
+/// Stations (mesh nodes) of both wires, and the supports, droppers and stitch wires among them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     /// Station chainages from the first support, m, increasing.
@@ -38,6 +47,8 @@ pub struct Layout {
     /// Station index of each support (`spans + 1` of them; the first and last are anchors).
     pub supports: Vec<usize>,
     pub droppers: Vec<DropperSite>,
+    /// Stitch wires (none for a simple catenary), in order along the line.
+    pub stitches: Vec<StitchSite>,
 }
 
 impl Layout {
@@ -59,6 +70,17 @@ impl Layout {
             start += span;
         }
         keys.push((start, StationKind::Anchor { support: spans }));
+        // Stitch clamps on the messenger: plain stations that the mesh must have.
+        let mut clamps = Vec::new();
+        if let Some(stitch) = &design.stitch {
+            let mut x_support = 0.0;
+            for (s, &span) in design.spans.iter().enumerate().take(spans - 1) {
+                x_support += span;
+                clamps.push((s + 1, x_support - stitch.length / 2.0, x_support + stitch.length / 2.0));
+            }
+        }
+        keys.extend(clamps.iter().flat_map(|&(_, a, b)| [(a, StationKind::Plain), (b, StationKind::Plain)]));
+        keys.sort_by(|a, b| a.0.total_cmp(&b.0));
 
         let mut x = Vec::new();
         let mut kind = Vec::new();
@@ -79,7 +101,17 @@ impl Layout {
                 }
             }
         }
-        Layout { x, kind, supports, droppers }
+        let station_at = |xs: f64| x.iter().position(|&v| v == xs).expect("clamp stations are keys");
+        let stitches = clamps
+            .iter()
+            .map(|&(support, a, b)| StitchSite { support, first: station_at(a), last: station_at(b) })
+            .collect();
+        Layout { x, kind, supports, droppers, stitches }
+    }
+
+    /// The stitch wire a dropper at `station` hangs from, if any.
+    pub fn stitch_over(&self, station: usize) -> Option<usize> {
+        self.stitches.iter().position(|s| s.first < station && station < s.last)
     }
 
     pub fn stations(&self) -> usize {

@@ -11,7 +11,9 @@ pub mod shape;
 pub mod tcud;
 pub mod truss;
 
-pub use design::{CatenaryDesign, DesignError, DropperAxial, DropperSpec, Rayleigh, SteadyArm, Wire, PRESET_NAMES};
-pub use layout::{DropperSite, Layout, StationKind};
-pub use shape::{DropperState, ElementState, Irregularity, Shape, SupportReaction, TcudInfo};
+pub use design::{
+    CatenaryDesign, DesignError, DropperAxial, DropperSpec, Rayleigh, SteadyArm, Stitch, Wire, PRESET_NAMES,
+};
+pub use layout::{DropperSite, Layout, StationKind, StitchSite};
+pub use shape::{DropperState, ElementState, Irregularity, Shape, StitchState, SupportReaction, TcudInfo};
 pub use tcud::{solve, TcudError, TcudSettings};

@@ -75,6 +75,21 @@ pub struct DropperState {
     pub loaded_length: f64,
     /// Tension, N.
     pub force: f64,
+    /// The stitch wire it hangs from (index into [`Shape::stitches`]); `None`: the messenger.
+    pub stitch: Option<usize>,
+}
+
+/// One stitch wire in equilibrium.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StitchState {
+    /// Support it spans.
+    pub support: usize,
+    /// Station of its first clamp; it has a node at every station from there to its last clamp.
+    pub first_station: usize,
+    /// Heights at those stations, m (the ends are the messenger's).
+    pub z: Vec<f64>,
+    /// Its elements, left to right.
+    pub elements: Vec<ElementState>,
 }
 
 /// Forces from a support on the wires, N (vertical up positive; horizontal at the anchors, zero elsewhere).
@@ -109,6 +124,8 @@ pub struct Shape {
     pub contact: Vec<ElementState>,
     pub messenger: Vec<ElementState>,
     pub droppers: Vec<DropperState>,
+    /// Stitch wires (none for a simple catenary).
+    pub stitches: Vec<StitchState>,
     pub reactions: Vec<SupportReaction>,
     pub info: TcudInfo,
 }

@@ -14,7 +14,7 @@
 use super::cable::{Cable, CableForces};
 use super::design::{CatenaryDesign, DesignError, GRAVITY};
 use super::layout::{DropperSite, Layout, StationKind};
-use super::shape::{DropperState, ElementState, Irregularity, Shape, SupportReaction, TcudInfo};
+use super::shape::{DropperState, ElementState, Irregularity, Shape, StitchState, SupportReaction, TcudInfo};
 use super::truss::Truss;
 use crate::linalg::BandMatrix;
 
@@ -53,160 +53,224 @@ pub enum TcudError {
     NoConvergence { iterations: usize, residual_n: f64 },
 }
 
+/// Cable kinds: contact wire, messenger, stitch wire.
 const CW: usize = 0;
 const MW: usize = 1;
+const ST: usize = 2;
 
-/// Which unknown and which equation sits where, station by station.
+/// A node of a wire at a station, with its unknown and its equations.
+struct Node {
+    station: usize,
+    /// Column of its height, if free.
+    z: Option<usize>,
+    /// Rows of its horizontal and vertical force balance, if any.
+    fx: Option<usize>,
+    fz: Option<usize>,
+}
+
+/// A cable element between two nodes at consecutive stations.
+struct Element {
+    wire: usize,
+    i: usize,
+    j: usize,
+    /// Column of its unstrained length.
+    l0: usize,
+    /// Row of the condition "tension at node i equals the wire's design tension", for the first element of
+    /// each wire.
+    tension: Option<usize>,
+}
+
+/// A dropper between a contact-wire node and the node it hangs from (messenger or stitch wire).
+struct Link {
+    bottom: usize,
+    top: usize,
+    l0: usize,
+}
+
+/// The system's nodes, elements and droppers, numbered station by station so that the Jacobian is banded.
 struct Numbering {
-    /// Column of each free height, per wire and station.
-    z: [Vec<Option<usize>>; 2],
-    /// Column of each element's unstrained length, per wire and element.
-    l0: [Vec<usize>; 2],
-    /// Column of each dropper's unstrained length.
-    dropper: Vec<usize>,
-    /// Row of each horizontal and vertical force balance, per wire and station.
-    fx: [Vec<Option<usize>>; 2],
-    fz: [Vec<Option<usize>>; 2],
-    /// Row of each wire's anchor-tension condition.
-    tension: [usize; 2],
+    nodes: Vec<Node>,
+    elements: Vec<Element>,
+    links: Vec<Link>,
+    /// Node of the contact wire and of the messenger at each station.
+    cw: Vec<usize>,
+    mw: Vec<usize>,
+    /// Per stitch wire, its nodes from its first to its last station (the ends are messenger nodes).
+    stitch_nodes: Vec<Vec<usize>>,
+    /// Per wire kind, its elements in order along the line (stitch elements of all stitches together).
+    wire_elements: [Vec<usize>; 3],
     n: usize,
 }
 
 impl Numbering {
     fn new(layout: &Layout) -> Self {
         let k_max = layout.stations();
-        let none = || vec![None; k_max];
-        let (mut z, mut fx, mut fz) = ([none(), none()], [none(), none()], [none(), none()]);
-        let mut l0 = [vec![0; k_max - 1], vec![0; k_max - 1]];
-        let mut dropper = vec![0; layout.droppers.len()];
-        let mut tension = [0; 2];
         let (mut cols, mut rows) = (0usize, 0usize);
         let next = |c: &mut usize| {
             *c += 1;
             *c - 1
         };
+        let mut nodes: Vec<Node> = Vec::new();
+        let mut elements: Vec<Element> = Vec::new();
+        let mut links = Vec::new();
+        let (mut cw, mut mw) = (vec![0; k_max], vec![0; k_max]);
+        let mut stitch_nodes: Vec<Vec<usize>> = layout.stitches.iter().map(|_| Vec::new()).collect();
+        let mut wire_elements: [Vec<usize>; 3] = Default::default();
+        // Elements are created when their right node exists; their unknown is numbered at their left station.
+        let mut pending: Vec<(usize, usize, usize, Option<usize>)> = Vec::new();
         for k in 0..k_max {
             let kind = layout.kind[k];
-            let cw_free = matches!(kind, StationKind::Plain);
-            let mw_free = matches!(kind, StationKind::Plain | StationKind::Dropper { .. });
-            if cw_free {
-                z[CW][k] = Some(next(&mut cols));
+            let anchor = matches!(kind, StationKind::Anchor { .. });
+            let support = matches!(kind, StationKind::Support { .. });
+            let node = |nodes: &mut Vec<Node>, free: bool, fz: bool, cols: &mut usize, rows: &mut usize| {
+                let z = free.then(|| next(cols));
+                let fx = (!anchor).then(|| next(rows));
+                let fz = (!anchor && fz).then(|| next(rows));
+                nodes.push(Node { station: k, z, fx, fz });
+                nodes.len() - 1
+            };
+            cw[k] = node(&mut nodes, matches!(kind, StationKind::Plain), !support, &mut cols, &mut rows);
+            mw[k] = node(&mut nodes, !anchor && !support, !support, &mut cols, &mut rows);
+            for (s, site) in layout.stitches.iter().enumerate() {
+                if k == site.first || k == site.last {
+                    stitch_nodes[s].push(mw[k]);
+                } else if site.first < k && k < site.last {
+                    let id = node(&mut nodes, true, true, &mut cols, &mut rows);
+                    stitch_nodes[s].push(id);
+                }
             }
-            if mw_free {
-                z[MW][k] = Some(next(&mut cols));
+            // Close the elements that end here.
+            for (wire, i, l0, tension) in pending.drain(..) {
+                let j = match wire {
+                    CW => cw[k],
+                    MW => mw[k],
+                    _ => *stitch_nodes
+                        [layout.stitches.iter().position(|st| st.first < k && k <= st.last).expect("open stitch")]
+                    .last()
+                    .expect("node"),
+                };
+                wire_elements[wire].push(elements.len());
+                elements.push(Element { wire, i, j, l0, tension });
             }
             if k + 1 < k_max {
-                l0[CW][k] = next(&mut cols);
-                l0[MW][k] = next(&mut cols);
-            }
-            if let StationKind::Dropper { dropper: d } = kind {
-                dropper[d] = next(&mut cols);
-            }
-            match kind {
-                StationKind::Anchor { support: 0 } => {
-                    tension[CW] = next(&mut rows);
-                    tension[MW] = next(&mut rows);
+                let first = k == 0;
+                for (wire, i) in [(CW, cw[k]), (MW, mw[k])] {
+                    let l0 = next(&mut cols);
+                    let tension = first.then(|| next(&mut rows));
+                    pending.push((wire, i, l0, tension));
                 }
-                StationKind::Anchor { .. } => {}
-                _ => {
-                    for w in [CW, MW] {
-                        fx[w][k] = Some(next(&mut rows));
-                        if !matches!(kind, StationKind::Support { .. }) {
-                            fz[w][k] = Some(next(&mut rows));
-                        }
+                for (s, site) in layout.stitches.iter().enumerate() {
+                    if site.first <= k && k < site.last {
+                        let l0 = next(&mut cols);
+                        let tension = (k == site.first).then(|| next(&mut rows));
+                        pending.push((ST, *stitch_nodes[s].last().expect("node"), l0, tension));
                     }
                 }
             }
+            if let StationKind::Dropper { dropper: _ } = kind {
+                let top = match layout.stitch_over(k) {
+                    Some(s) => *stitch_nodes[s].last().expect("stitch node at this station"),
+                    None => mw[k],
+                };
+                links.push(Link { bottom: cw[k], top, l0: next(&mut cols) });
+            }
         }
         assert_eq!(cols, rows, "TCUD numbering must give a square system");
-        Numbering { z, l0, dropper, fx, fz, tension, n: cols }
+        Numbering { nodes, elements, links, cw, mw, stitch_nodes, wire_elements, n: cols }
     }
 }
 
-/// The current iterate: heights of both wires at every station and every unstrained length.
+/// The current iterate: every node's height and every unstrained length.
 #[derive(Clone)]
 struct State {
-    z: [Vec<f64>; 2],
-    l0: [Vec<f64>; 2],
+    z: Vec<f64>,
+    l0: Vec<f64>,
     dropper_l0: Vec<f64>,
     /// Last end forces of every element, to start its inner iteration from.
-    forces: [Vec<(f64, f64)>; 2],
+    forces: Vec<(f64, f64)>,
 }
 
 /// Everything evaluated at one iterate.
 struct Evaluation {
     residual: Vec<f64>,
     largest_force_n: f64,
-    elements: [Vec<CableForces>; 2],
-    /// Net force on each node (wire, station): at a fixed coordinate, minus the reaction.
-    gx: [Vec<f64>; 2],
-    gz: [Vec<f64>; 2],
+    elements: Vec<CableForces>,
+    /// Net force on each node: at a fixed coordinate, minus the reaction.
+    gx: Vec<f64>,
+    gz: Vec<f64>,
 }
 
 struct Problem<'a> {
     design: &'a CatenaryDesign,
     layout: &'a Layout,
     numbering: Numbering,
-    cables: [Cable; 2],
+    /// Per wire kind: the cable and its design tension.
+    cables: [Cable; 3],
+    tension: [f64; 3],
     truss: Truss,
-    tension: [f64; 2],
 }
 
-impl Problem<'_> {
+impl<'a> Problem<'a> {
+    fn new(design: &'a CatenaryDesign, layout: &'a Layout) -> Self {
+        let stitch = design.stitch.map(|s| s.wire).unwrap_or(design.messenger);
+        let cable = |w: &super::design::Wire| Cable { w: w.weight_per_length(), ea: w.ea };
+        Problem {
+            design,
+            layout,
+            numbering: Numbering::new(layout),
+            cables: [cable(&design.contact_wire), cable(&design.messenger), cable(&stitch)],
+            tension: [design.contact_wire.tension, design.messenger.tension, stitch.tension],
+            truss: Truss { axial: design.dropper.axial },
+        }
+    }
+
     fn evaluate(&self, s: &State) -> Option<Evaluation> {
-        let k_max = self.layout.stations();
-        let x = &self.layout.x;
-        let mut gx = [vec![0.0; k_max], vec![0.0; k_max]];
-        let mut gz = [vec![0.0; k_max], vec![0.0; k_max]];
-        let spec = &self.design.dropper;
-        for (k, kind) in self.layout.kind.iter().enumerate() {
-            match *kind {
-                StationKind::Dropper { dropper } => {
-                    let half_weight = 0.5 * spec.mass_per_length * GRAVITY * s.dropper_l0[dropper];
-                    let force = self.truss.two_sided(s.z[MW][k] - s.z[CW][k], s.dropper_l0[dropper]).force;
-                    gz[CW][k] += force - half_weight - spec.clamp_mass_contact * GRAVITY;
-                    gz[MW][k] += -force - half_weight - spec.clamp_mass_messenger * GRAVITY;
-                }
-                StationKind::Support { .. } | StationKind::Anchor { .. } => {
-                    gz[CW][k] -= self.design.steady_arm.mass * GRAVITY;
-                }
-                StationKind::Plain => {}
-            }
-        }
-        let mut elements: [Vec<CableForces>; 2] = [Vec::with_capacity(k_max - 1), Vec::with_capacity(k_max - 1)];
-        for w in [CW, MW] {
-            let cable = self.cables[w];
-            for e in 0..k_max - 1 {
-                let (lx, lz) = (x[e + 1] - x[e], s.z[w][e + 1] - s.z[w][e]);
-                let l0 = s.l0[w][e];
-                if l0.is_nan() || l0 <= 0.0 {
-                    return None;
-                }
-                let f = cable.forces(lx, lz, l0, s.forces[w][e]).ok()?;
-                gx[w][e] -= f.f1;
-                gz[w][e] -= f.f3;
-                gx[w][e + 1] += f.f1;
-                gz[w][e + 1] += f.f3 - cable.w * l0;
-                elements[w].push(f);
-            }
-        }
         let num = &self.numbering;
+        let x = &self.layout.x;
+        let mut gx = vec![0.0; num.nodes.len()];
+        let mut gz = vec![0.0; num.nodes.len()];
+        let spec = &self.design.dropper;
+        for (d, link) in num.links.iter().enumerate() {
+            let half_weight = 0.5 * spec.mass_per_length * GRAVITY * s.dropper_l0[d];
+            let force = self.truss.two_sided(s.z[link.top] - s.z[link.bottom], s.dropper_l0[d]).force;
+            gz[link.bottom] += force - half_weight - spec.clamp_mass_contact * GRAVITY;
+            gz[link.top] += -force - half_weight - spec.clamp_mass_messenger * GRAVITY;
+        }
+        for &k in &self.layout.supports {
+            gz[num.cw[k]] -= self.design.steady_arm.mass * GRAVITY;
+        }
+        let mut elements = Vec::with_capacity(num.elements.len());
+        for (e, el) in num.elements.iter().enumerate() {
+            let cable = self.cables[el.wire];
+            let (ni, nj) = (&num.nodes[el.i], &num.nodes[el.j]);
+            let (lx, lz) = (x[nj.station] - x[ni.station], s.z[el.j] - s.z[el.i]);
+            let l0 = s.l0[e];
+            if l0.is_nan() || l0 <= 0.0 {
+                return None;
+            }
+            let f = cable.forces(lx, lz, l0, s.forces[e]).ok()?;
+            gx[el.i] -= f.f1;
+            gz[el.i] -= f.f3;
+            gx[el.j] += f.f1;
+            gz[el.j] += f.f3 - cable.w * l0;
+            elements.push(f);
+        }
         let mut residual = vec![0.0; num.n];
         let mut largest: f64 = 0.0;
-        for w in [CW, MW] {
-            for k in 0..k_max {
-                if let Some(r) = num.fx[w][k] {
-                    residual[r] = gx[w][k];
-                    largest = largest.max(gx[w][k].abs());
-                }
-                if let Some(r) = num.fz[w][k] {
-                    residual[r] = gz[w][k];
-                    largest = largest.max(gz[w][k].abs());
+        for (id, node) in num.nodes.iter().enumerate() {
+            for (row, g) in [(node.fx, gx[id]), (node.fz, gz[id])] {
+                if let Some(r) = row {
+                    residual[r] = g;
+                    largest = largest.max(g.abs());
                 }
             }
-            let t = elements[w][0].tension_i() - self.tension[w];
-            residual[num.tension[w]] = t;
-            largest = largest.max(t.abs());
+        }
+        for (el, f) in num.elements.iter().zip(&elements) {
+            if let Some(r) = el.tension {
+                let t = f.tension_i() - self.tension[el.wire];
+                residual[r] = t;
+                largest = largest.max(t.abs());
+            }
         }
         Some(Evaluation { residual, largest_force_n: largest, elements, gx, gz })
     }
@@ -222,62 +286,46 @@ impl Problem<'_> {
     fn jacobian_into(&self, s: &State, ev: &Evaluation, entries: &mut Vec<(usize, usize, f64)>, jac: &mut BandMatrix) {
         let num = &self.numbering;
         entries.clear();
-        let k_max = self.layout.stations();
         let spec = &self.design.dropper;
-        for w in [CW, MW] {
-            for e in 0..k_max - 1 {
-                let f = &ev.elements[w][e];
-                let (i, j) = (e, e + 1);
-                let (zi, zj, l0) = (num.z[w][i], num.z[w][j], num.l0[w][e]);
-                // Forces on node I: -(f1, f3); on node J: (f1, f3 - w l0); d(f1, f3) = k[:, 1] (dzJ - dzI) + k_l dl0.
-                for (row, sign, comp) in [
-                    (num.fx[w][i], -1.0, 0usize),
-                    (num.fz[w][i], -1.0, 1),
-                    (num.fx[w][j], 1.0, 0),
-                    (num.fz[w][j], 1.0, 1),
-                ] {
-                    let Some(row) = row else { continue };
-                    if let Some(c) = zj {
-                        entries.push((row, c, sign * f.k[comp][1]));
-                    }
-                    if let Some(c) = zi {
-                        entries.push((row, c, -sign * f.k[comp][1]));
-                    }
-                    let own_weight = if sign > 0.0 && comp == 1 { -self.cables[w].w } else { 0.0 };
-                    entries.push((row, l0, sign * f.k_l[comp] + own_weight));
+        for (el, f) in num.elements.iter().zip(&ev.elements) {
+            let (ni, nj) = (&num.nodes[el.i], &num.nodes[el.j]);
+            // Forces on node I: -(f1, f3); on node J: (f1, f3 - w l0); d(f1, f3) = k[:, 1] (dzJ - dzI) + k_l dl0.
+            for (row, sign, comp) in [(ni.fx, -1.0, 0usize), (ni.fz, -1.0, 1), (nj.fx, 1.0, 0), (nj.fz, 1.0, 1)] {
+                let Some(row) = row else { continue };
+                if let Some(c) = nj.z {
+                    entries.push((row, c, sign * f.k[comp][1]));
                 }
-                if e == 0 {
-                    let t = f.tension_i();
-                    let row = num.tension[w];
-                    let (a, b) = (f.f1 / t, f.f3 / t);
-                    if let Some(c) = zj {
-                        entries.push((row, c, a * f.k[0][1] + b * f.k[1][1]));
-                    }
-                    entries.push((row, l0, a * f.k_l[0] + b * f.k_l[1]));
+                if let Some(c) = ni.z {
+                    entries.push((row, c, -sign * f.k[comp][1]));
                 }
+                let own_weight = if sign > 0.0 && comp == 1 { -self.cables[el.wire].w } else { 0.0 };
+                entries.push((row, el.l0, sign * f.k_l[comp] + own_weight));
+            }
+            if let Some(row) = el.tension {
+                let t = f.tension_i();
+                let (a, b) = (f.f1 / t, f.f3 / t);
+                if let Some(c) = nj.z {
+                    entries.push((row, c, a * f.k[0][1] + b * f.k[1][1]));
+                }
+                if let Some(c) = ni.z {
+                    entries.push((row, c, -(a * f.k[0][1] + b * f.k[1][1])));
+                }
+                entries.push((row, el.l0, a * f.k_l[0] + b * f.k_l[1]));
             }
         }
-        for (d, site) in self.layout.droppers.iter().enumerate() {
-            let k = site.station;
-            let t = self.truss.two_sided(s.z[MW][k] - s.z[CW][k], s.dropper_l0[d]);
-            let col = num.dropper[d];
+        for (d, link) in num.links.iter().enumerate() {
+            let t = self.truss.two_sided(s.z[link.top] - s.z[link.bottom], s.dropper_l0[d]);
             let half_weight = 0.5 * spec.mass_per_length * GRAVITY;
-            if let Some(row) = num.fz[CW][k] {
-                entries.push((row, col, t.d_unstrained - half_weight));
-                if let Some(c) = num.z[MW][k] {
-                    entries.push((row, c, t.d_length));
+            let (bottom, top) = (&num.nodes[link.bottom], &num.nodes[link.top]);
+            // Force on the bottom node +N, on the top node -N; N grows with z_top - z_bottom.
+            for (row, sign) in [(bottom.fz, 1.0), (top.fz, -1.0)] {
+                let Some(row) = row else { continue };
+                entries.push((row, link.l0, sign * t.d_unstrained - half_weight));
+                if let Some(c) = top.z {
+                    entries.push((row, c, sign * t.d_length));
                 }
-                if let Some(c) = num.z[CW][k] {
-                    entries.push((row, c, -t.d_length));
-                }
-            }
-            if let Some(row) = num.fz[MW][k] {
-                entries.push((row, col, -t.d_unstrained - half_weight));
-                if let Some(c) = num.z[MW][k] {
-                    entries.push((row, c, -t.d_length));
-                }
-                if let Some(c) = num.z[CW][k] {
-                    entries.push((row, c, t.d_length));
+                if let Some(c) = bottom.z {
+                    entries.push((row, c, -sign * t.d_length));
                 }
             }
         }
@@ -297,19 +345,17 @@ impl Problem<'_> {
     fn apply(&self, s: &State, delta: &[f64], step: f64, ev: &Evaluation) -> State {
         let num = &self.numbering;
         let mut t = s.clone();
-        for w in [CW, MW] {
-            for (k, col) in num.z[w].iter().enumerate() {
-                if let Some(c) = col {
-                    t.z[w][k] += step * delta[*c];
-                }
-            }
-            for (e, &c) in num.l0[w].iter().enumerate() {
-                t.l0[w][e] += step * delta[c];
-                t.forces[w][e] = (ev.elements[w][e].f1, ev.elements[w][e].f3);
+        for (id, node) in num.nodes.iter().enumerate() {
+            if let Some(c) = node.z {
+                t.z[id] += step * delta[c];
             }
         }
-        for (d, &c) in num.dropper.iter().enumerate() {
-            t.dropper_l0[d] += step * delta[c];
+        for (e, el) in num.elements.iter().enumerate() {
+            t.l0[e] += step * delta[el.l0];
+            t.forces[e] = (ev.elements[e].f1, ev.elements[e].f3);
+        }
+        for (d, link) in num.links.iter().enumerate() {
+            t.dropper_l0[d] += step * delta[link.l0];
         }
         t
     }
@@ -348,12 +394,13 @@ fn targets(design: &CatenaryDesign, layout: &Layout, irr: &Irregularity) -> Resu
 }
 
 /// A first iterate: contact wire straight between its targets with its own-weight sag, messenger a parabola
-/// under the weight of both wires, every element at its design tension.
+/// under the weight of both wires, stitch wires straight between their clamps, every element at its design
+/// tension.
 fn initial_state(p: &Problem, targets: &[Option<f64>]) -> State {
-    let (layout, design) = (p.layout, p.design);
+    let (layout, design, num) = (p.layout, p.design, &p.numbering);
     let k_max = layout.stations();
     let x = &layout.x;
-    let mut z = [vec![0.0; k_max], vec![0.0; k_max]];
+    let mut z = vec![0.0; num.nodes.len()];
     let fixed: Vec<usize> = (0..k_max).filter(|&k| targets[k].is_some()).collect();
     for pair in fixed.windows(2) {
         let (a, b) = (pair[0], pair[1]);
@@ -361,7 +408,7 @@ fn initial_state(p: &Problem, targets: &[Option<f64>]) -> State {
         for k in a..=b {
             let u = (x[k] - x[a]) / (x[b] - x[a]);
             let sag = p.cables[CW].w * (x[k] - x[a]) * (x[b] - x[k]) / (2.0 * p.tension[CW]);
-            z[CW][k] = za + u * (zb - za) - sag;
+            z[num.cw[k]] = za + u * (zb - za) - sag;
         }
     }
     let top = design.contact_wire_height + design.encumbrance;
@@ -369,25 +416,32 @@ fn initial_state(p: &Problem, targets: &[Option<f64>]) -> State {
     for pair in layout.supports.windows(2) {
         let (a, b) = (pair[0], pair[1]);
         for k in a..=b {
-            z[MW][k] = top - load * (x[k] - x[a]) * (x[b] - x[k]) / (2.0 * p.tension[MW]);
+            z[num.mw[k]] = top - load * (x[k] - x[a]) * (x[b] - x[k]) / (2.0 * p.tension[MW]);
         }
     }
-    let mut l0 = [vec![0.0; k_max - 1], vec![0.0; k_max - 1]];
-    let mut forces = [vec![(0.0, 0.0); k_max - 1], vec![(0.0, 0.0); k_max - 1]];
-    for w in [CW, MW] {
-        let cable = p.cables[w];
-        for e in 0..k_max - 1 {
-            let (lx, lz) = (x[e + 1] - x[e], z[w][e + 1] - z[w][e]);
-            l0[w][e] = lx.hypot(lz) / (1.0 + p.tension[w] / cable.ea);
-            forces[w][e] = cable.straight_guess(lx, lz, l0[w][e], p.tension[w]);
+    for (site, nodes) in layout.stitches.iter().zip(&num.stitch_nodes) {
+        let (za, zb) = (z[num.mw[site.first]], z[num.mw[site.last]]);
+        for (offset, &id) in nodes.iter().enumerate().skip(1).take(nodes.len().saturating_sub(2)) {
+            let k = site.first + offset;
+            let u = (x[k] - x[site.first]) / (x[site.last] - x[site.first]);
+            z[id] = za + u * (zb - za);
         }
+    }
+    let mut l0 = Vec::with_capacity(num.elements.len());
+    let mut forces = Vec::with_capacity(num.elements.len());
+    for el in &num.elements {
+        let cable = p.cables[el.wire];
+        let (lx, lz) = (x[num.nodes[el.j].station] - x[num.nodes[el.i].station], z[el.j] - z[el.i]);
+        let length = lx.hypot(lz) / (1.0 + p.tension[el.wire] / cable.ea);
+        l0.push(length);
+        forces.push(cable.straight_guess(lx, lz, length, p.tension[el.wire]));
     }
     let spacing = design.length() / (layout.droppers.len().max(1)) as f64;
-    let dropper_l0 = layout
-        .droppers
+    let dropper_l0 = num
+        .links
         .iter()
-        .map(|site| {
-            let l = z[MW][site.station] - z[CW][site.station];
+        .map(|link| {
+            let l = z[link.top] - z[link.bottom];
             let n = p.cables[CW].w * spacing;
             match design.dropper.axial {
                 super::design::DropperAxial::Ea(ea) => l / (1.0 + n / ea),
@@ -407,17 +461,7 @@ pub fn solve(
     design.validate()?;
     let layout = Layout::new(design);
     let targets = targets(design, &layout, irregularity)?;
-    let problem = Problem {
-        design,
-        layout: &layout,
-        numbering: Numbering::new(&layout),
-        cables: [
-            Cable { w: design.contact_wire.weight_per_length(), ea: design.contact_wire.ea },
-            Cable { w: design.messenger.weight_per_length(), ea: design.messenger.ea },
-        ],
-        truss: Truss { axial: design.dropper.axial },
-        tension: [design.contact_wire.tension, design.messenger.tension],
-    };
+    let problem = Problem::new(design, &layout);
     let mut state = initial_state(&problem, &targets);
     let not_converged = |iterations, residual_n| TcudError::NoConvergence { iterations, residual_n };
     let mut ev = problem.evaluate(&state).ok_or(not_converged(0, f64::INFINITY))?;
@@ -453,18 +497,20 @@ pub fn solve(
             }
         }
     }
-    let height_error_m =
-        targets.iter().zip(&state.z[CW]).filter_map(|(t, z)| t.map(|t| (t - z).abs())).fold(0.0, f64::max);
+    let height_error_m = targets
+        .iter()
+        .zip(&problem.numbering.cw)
+        .filter_map(|(t, &n)| t.map(|t| (t - state.z[n]).abs()))
+        .fold(0.0, f64::max);
     let info = TcudInfo { iterations, residual_n: ev.largest_force_n, height_error_m };
     finish(&problem, state, ev, info)
 }
 
 fn finish(p: &Problem, s: State, ev: Evaluation, info: TcudInfo) -> Result<Shape, TcudError> {
-    let layout = p.layout;
+    let (layout, num) = (p.layout, &p.numbering);
     let mut droppers = Vec::with_capacity(layout.droppers.len());
-    for (d, site) in layout.droppers.iter().enumerate() {
-        let k = site.station;
-        let length = s.z[MW][k] - s.z[CW][k];
+    for ((d, site), link) in layout.droppers.iter().enumerate().zip(&num.links) {
+        let length = s.z[link.top] - s.z[link.bottom];
         let DropperSite { span, index, x, .. } = *site;
         if !(length > 0.0 && s.dropper_l0[d] > 0.0) {
             return Err(TcudError::DropperTooShort { span, index, x, length });
@@ -473,10 +519,20 @@ fn finish(p: &Problem, s: State, ev: Evaluation, info: TcudInfo) -> Result<Shape
         if force <= 0.0 {
             return Err(TcudError::DropperInCompression { span, index, x, force });
         }
-        droppers.push(DropperState { site: *site, unstrained_length: s.dropper_l0[d], loaded_length: length, force });
+        let stitch = layout.stitch_over(site.station);
+        droppers.push(DropperState {
+            site: *site,
+            unstrained_length: s.dropper_l0[d],
+            loaded_length: length,
+            force,
+            stitch,
+        });
     }
     let elements = |w: usize| -> Vec<ElementState> {
-        ev.elements[w].iter().zip(&s.l0[w]).map(|(f, &l0)| ElementState::new(f.f1, f.f3, l0, p.cables[w].w)).collect()
+        num.wire_elements[w]
+            .iter()
+            .map(|&e| ElementState::new(ev.elements[e].f1, ev.elements[e].f3, s.l0[e], p.cables[w].w))
+            .collect()
     };
     let reactions = layout
         .supports
@@ -484,20 +540,38 @@ fn finish(p: &Problem, s: State, ev: Evaluation, info: TcudInfo) -> Result<Shape
         .map(|&k| SupportReaction {
             station: k,
             x: layout.x[k],
-            messenger_vertical: -ev.gz[MW][k],
-            contact_vertical: -ev.gz[CW][k],
-            messenger_horizontal: -ev.gx[MW][k],
-            contact_horizontal: -ev.gx[CW][k],
+            messenger_vertical: -ev.gz[num.mw[k]],
+            contact_vertical: -ev.gz[num.cw[k]],
+            messenger_horizontal: -ev.gx[num.mw[k]],
+            contact_horizontal: -ev.gx[num.cw[k]],
         })
         .collect();
-    let [cw_z, mw_z] = s.z;
+    let stitch_elements = elements(ST);
+    let mut offset = 0;
+    let stitches = layout
+        .stitches
+        .iter()
+        .zip(&num.stitch_nodes)
+        .map(|(site, nodes)| {
+            let count = site.last - site.first;
+            let state = StitchState {
+                support: site.support,
+                first_station: site.first,
+                z: nodes.iter().map(|&n| s.z[n]).collect(),
+                elements: stitch_elements[offset..offset + count].to_vec(),
+            };
+            offset += count;
+            state
+        })
+        .collect();
     Ok(Shape {
         layout: layout.clone(),
-        contact_z: cw_z,
-        messenger_z: mw_z,
+        contact_z: num.cw.iter().map(|&n| s.z[n]).collect(),
+        messenger_z: num.mw.iter().map(|&n| s.z[n]).collect(),
         contact: elements(CW),
         messenger: elements(MW),
         droppers,
+        stitches,
         reactions,
         info,
     })
@@ -517,22 +591,21 @@ mod tests {
 
     #[test]
     fn the_jacobian_is_the_derivative_of_the_residual() {
-        let d = small();
+        check_jacobian(small());
+        let mut stitched = small();
+        stitched.stitch = Some(crate::catenary::Stitch {
+            length: 18.0,
+            wire: crate::catenary::Wire { mass_per_length: 0.31, ea: 3.9e6, ei: 0.0, tension: 2800.0 },
+        });
+        check_jacobian(stitched);
+    }
+
+    fn check_jacobian(d: CatenaryDesign) {
         let layout = Layout::new(&d);
         let mut irr = Irregularity::none(&layout);
         irr.droppers.iter_mut().enumerate().for_each(|(i, z)| *z = 0.01 * (i as f64 * 0.9).sin());
         let t = targets(&d, &layout, &irr).unwrap();
-        let p = Problem {
-            design: &d,
-            layout: &layout,
-            numbering: Numbering::new(&layout),
-            cables: [
-                Cable { w: d.contact_wire.weight_per_length(), ea: d.contact_wire.ea },
-                Cable { w: d.messenger.weight_per_length(), ea: d.messenger.ea },
-            ],
-            truss: Truss { axial: d.dropper.axial },
-            tension: [d.contact_wire.tension, d.messenger.tension],
-        };
+        let p = Problem::new(&d, &layout);
         // Away from equilibrium (the first iterate), where every term of the tangent matters.
         let s = initial_state(&p, &t);
         let ev = p.evaluate(&s).unwrap();

@@ -63,7 +63,7 @@ impl IrregularityArgs {
 }
 
 pub fn run(preset: &str, source: &IrregularityArgs, out: Option<&Path>, json: bool) -> Result<(), String> {
-    let design = CatenaryDesign::preset(preset).map_err(|e| e.to_string())?;
+    let design = CatenaryDesign::load(preset).map_err(|e| e.to_string())?;
     let layout = Layout::new(&design);
     let (irr, described) = source.resolve(&design, &layout)?;
     let shape = catenary::solve(&design, &irr, &TcudSettings::default()).map_err(|e| e.to_string())?;
@@ -95,6 +95,7 @@ fn to_json(d: &CatenaryDesign, s: &Shape, irr: &Irregularity, source: &str) -> s
             serde_json::json!({
                 "span": x.site.span, "index": x.site.index, "x_m": x.site.x,
                 "unstrained_length_m": x.unstrained_length, "loaded_length_m": x.loaded_length, "force_n": x.force,
+                "stitch": x.stitch,
             })
         })
         .collect();
@@ -111,6 +112,12 @@ fn to_json(d: &CatenaryDesign, s: &Shape, irr: &Irregularity, source: &str) -> s
         "contact_anchor_tension_n": s.contact[0].tension_left,
         "messenger_anchor_tension_n": s.messenger[0].tension_left,
         "droppers": droppers,
+        "stitches": s.stitches.iter().map(|st| serde_json::json!({
+            "support": st.support,
+            "first_x_m": s.layout.x[st.first_station],
+            "tension_n": st.elements[0].tension_left,
+            "lowest_z_m": st.z.iter().copied().fold(f64::INFINITY, f64::min),
+        })).collect::<Vec<_>>(),
         "reactions": s.reactions,
     })
 }
@@ -137,12 +144,20 @@ fn summary(d: &CatenaryDesign, s: &Shape, source: &str) -> String {
         s.messenger[0].tension_left,
         s.messenger[0].horizontal()
     );
+    if !s.stitches.is_empty() {
+        t += &format!(
+            "{} stitch wires at {:.1} N; droppers hanging from them are marked *\n",
+            s.stitches.len(),
+            s.stitches[0].elements[0].tension_left
+        );
+    }
     t += "span  dropper     x (m)  unstrained (mm)  loaded (mm)  force (N)\n";
     for x in &s.droppers {
         t += &format!(
-            "{:>4}  {:>7}  {:>8.3}  {:>15.2}  {:>11.2}  {:>9.2}\n",
+            "{:>4}  {:>6}{} {:>8.3}  {:>15.2}  {:>11.2}  {:>9.2}\n",
             x.site.span + 1,
             x.site.index + 1,
+            if x.stitch.is_some() { "*" } else { " " },
             x.site.x,
             x.unstrained_length * 1e3,
             x.loaded_length * 1e3,
