@@ -49,6 +49,11 @@ impl FitState {
         Ok(FitState { settings, fits, error: None })
     }
 
+    /// Settings as saved in a project; refused like an edit if they do not fit this spectrum.
+    pub fn restore(&mut self, spectrum: &Spectrum, settings: FitSettings) {
+        self.apply(spectrum, settings);
+    }
+
     fn apply(&mut self, spectrum: &Spectrum, settings: FitSettings) {
         match fit_bands(spectrum, &settings) {
             Ok(fits) => {

@@ -1,10 +1,13 @@
 //! The dashboard's domain state as a plain struct: what is loaded, what is loading, what went wrong.
 //! Signals hold it; its rules (a failed load keeps the previous record) are tested natively.
 
+use serde::{Deserialize, Serialize};
+
 use crate::fitting::{spectra, FitState, Spectra};
 use crate::io::Record;
 use crate::sampling::SampleSet;
 use crate::signal::clean::Cleaned;
+use crate::signal::fit::FitSettings;
 use crate::signal::psd::ArSettings;
 
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -27,9 +30,71 @@ pub struct Session {
     pub samples: Option<SampleSet>,
     pub sampling: bool,
     pub samples_error: Option<String>,
+    /// Fit settings of a restored project, applied when its record has been cleaned again.
+    pub pending_fit: Option<FitSettings>,
+}
+
+/// What a project file (and the copy kept across reloads) holds: the record and the user's choices. Results are
+/// not stored: every stage is deterministic, so they are recomputed, bit for bit, from these.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Project {
+    /// Format marker and version.
+    pub cwi_lab_project: u32,
+    #[serde(default)]
+    pub record: Option<Record>,
+    /// Whether the record had been cleaned (it is cleaned again on load).
+    #[serde(default)]
+    pub cleaned: bool,
+    #[serde(default)]
+    pub fit: Option<FitSettings>,
+}
+
+impl Project {
+    pub const VERSION: u32 = 1;
+
+    /// A project from JSON text, or a message saying why it is not one.
+    pub fn from_json(file: &str, text: &str) -> Result<Self, String> {
+        let project: Project =
+            serde_json::from_str(text).map_err(|e| format!("{file}: not a CWI Lab project file: {e}"))?;
+        if project.cwi_lab_project != Self::VERSION {
+            return Err(format!(
+                "{file}: project format {} (this version reads format {})",
+                project.cwi_lab_project,
+                Self::VERSION
+            ));
+        }
+        Ok(project)
+    }
+
+    /// Whether text looks like a project file rather than a measurement (a JSON object naming the format).
+    pub fn is_project(text: &str) -> bool {
+        let head: String = text.chars().take(64).filter(|c| !c.is_whitespace()).collect();
+        head.starts_with("{\"cwi_lab_project\"")
+    }
 }
 
 impl Session {
+    /// The project to save: the record and the choices made on it.
+    pub fn project(&self) -> Project {
+        Project {
+            cwi_lab_project: Project::VERSION,
+            record: self.record.clone(),
+            cleaned: self.cleaned.is_some() || self.cleaning,
+            fit: self.fit.as_ref().map(|f| f.settings.clone()).or_else(|| self.pending_fit.clone()),
+        }
+    }
+
+    /// Replaces the session by a project's record and choices; returns whether its record must be cleaned
+    /// again (the caller starts that job; [`Session::finish_clean`] then applies the saved fit settings).
+    pub fn restore(&mut self, project: Project) -> bool {
+        let clean = project.cleaned && project.record.is_some();
+        *self = Session { record: project.record, pending_fit: project.fit, ..Session::default() };
+        if clean {
+            self.begin_clean();
+        }
+        clean
+    }
+
     pub fn begin_load(&mut self, file: &str) {
         self.loading = Some(file.to_owned());
     }
@@ -45,6 +110,7 @@ impl Session {
                 self.clean_error = None;
                 self.spectra = None;
                 self.fit = None;
+                self.pending_fit = None;
             }
             Err(message) => self.error = Some(message),
         }
@@ -80,7 +146,10 @@ impl Session {
             Ok((c, s, fit))
         });
         match result {
-            Ok((c, s, fit)) => {
+            Ok((c, s, mut fit)) => {
+                if let Some(saved) = self.pending_fit.take() {
+                    fit.restore(&s.ar, saved);
+                }
                 self.cleaned = Some(c);
                 self.spectra = Some(s);
                 self.fit = Some(fit);
@@ -132,7 +201,22 @@ mod tests {
         s.finish_clean(Err("worker died".into()));
         assert_eq!((&s.cleaned, &s.fit), (&kept.cleaned, &kept.fit));
         assert_eq!(s.clean_error.as_deref(), Some("worker died"));
-        s.finish_load(Ok(record));
+        s.finish_load(Ok(record.clone()));
         assert!(s.cleaned.is_none() && s.fit.is_none(), "a new record starts the stages afresh");
+
+        // A project round trip: the record and the edited fit come back once the record is cleaned again.
+        s.finish_clean(Ok(crate::signal::clean::clean(&record, &settings, &Default::default()).unwrap()));
+        let spectrum = s.spectra.as_ref().unwrap().ar.clone();
+        s.fit.as_mut().unwrap().set_edges(&spectrum, vec![0.05, 0.09]);
+        let text = serde_json::to_string(&s.project()).unwrap();
+        assert!(Project::is_project(&text));
+        let mut back = Session::default();
+        assert!(back.restore(Project::from_json("p.json", &text).unwrap()));
+        assert_eq!(back.record, s.record);
+        assert!(back.cleaning && back.fit.is_none());
+        back.finish_clean(Ok(crate::signal::clean::clean(&record, &settings, &Default::default()).unwrap()));
+        assert_eq!(back.fit, s.fit);
+        assert!(Project::from_json("p.json", "{\"cwi_lab_project\": 7}").unwrap_err().contains("format 7"));
+        assert!(!Project::is_project("chainage_m,height_mm\n0,5300\n"));
     }
 }

@@ -8,6 +8,7 @@ use web_sys::{DragEvent, File, HtmlInputElement};
 use super::{plot, Shared};
 use crate::io::{decode_text, ColumnKind, ImportSettings, Record};
 use crate::jobs::{Job, JobOutput};
+use crate::session::Project;
 
 #[component]
 pub fn DataView() -> impl IntoView {
@@ -55,7 +56,7 @@ pub fn DataView() -> impl IntoView {
                 on:dragleave=move |_| set_hover.set(false)
                 on:drop=on_drop
             >
-                <p>"Drop a contact-wire height file here (CSV, TSV or text: chainage and height columns)"</p>
+                <p>"Drop a contact-wire height file here (CSV, TSV or text: chainage and height columns), or a CWI Lab project file"</p>
                 <label class="picker">
                     "or choose a file "
                     <input type="file" accept=".csv,.tsv,.txt,.dat,text/plain" data-testid="file-input" on:change=on_pick />
@@ -140,6 +141,12 @@ fn load(shared: Shared, file: File) {
             Ok(text) => text,
             Err(message) => return shared.session.update(|s| s.finish_load(Err(message))),
         };
+        if Project::is_project(&text) {
+            return match Project::from_json(&name, &text) {
+                Ok(project) => super::persist::restore(shared, project),
+                Err(message) => shared.session.update(|s| s.finish_load(Err(message))),
+            };
+        }
         let job = Job::Import { file: name, text, settings: ImportSettings::default() };
         let session = shared.session;
         shared.pool.with_value(|pool| match pool {

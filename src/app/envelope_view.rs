@@ -7,6 +7,25 @@ use super::{export, plot, Shared};
 use crate::jobs::{Job, JobOutput};
 use crate::signal::clean::CleanSettings;
 
+/// Cleans the session's record in a worker (the session is already marked as cleaning).
+pub fn run_clean(shared: Shared) {
+    let session = shared.session;
+    let Some(record) = session.with_untracked(|s| s.record.clone()) else {
+        return session.update(|s| s.finish_clean(Err("no record to clean".into())));
+    };
+    let job = Job::Clean { record: Box::new(record), settings: Box::new(CleanSettings::default()) };
+    shared.pool.with_value(|pool| match pool {
+        Ok(pool) => pool.run(job, move |result| {
+            let result = result.and_then(|output| match output {
+                JobOutput::Clean { cleaned } => Ok(*cleaned),
+                other => Err(format!("the worker answered a cleaning job with {other:?}")),
+            });
+            session.update(|s| s.finish_clean(result));
+        }),
+        Err(e) => session.update(|s| s.finish_clean(Err(format!("no workers to clean with: {e}")))),
+    });
+}
+
 #[component]
 pub fn EnvelopeView() -> impl IntoView {
     let shared = expect_context::<Shared>();
@@ -28,19 +47,8 @@ pub fn EnvelopeView() -> impl IntoView {
     });
 
     let run = move |_| {
-        let Some(record) = session.with_untracked(|s| s.record.clone()) else { return };
         session.update(|s| s.begin_clean());
-        let job = Job::Clean { record: Box::new(record), settings: Box::new(CleanSettings::default()) };
-        shared.pool.with_value(|pool| match pool {
-            Ok(pool) => pool.run(job, move |result| {
-                let result = result.and_then(|output| match output {
-                    JobOutput::Clean { cleaned } => Ok(*cleaned),
-                    other => Err(format!("the worker answered a cleaning job with {other:?}")),
-                });
-                session.update(|s| s.finish_clean(result));
-            }),
-            Err(e) => session.update(|s| s.finish_clean(Err(format!("no workers to clean with: {e}")))),
-        });
+        run_clean(shared);
     };
     let local = move |_| {
         // A local view like the paper's Fig. 3 b: 70 m from the first dropper point past 10 % of the record.

@@ -4,6 +4,7 @@
 mod data_view;
 mod envelope_view;
 mod export;
+mod persist;
 mod plot;
 mod pool;
 mod psd_view;
@@ -37,6 +38,33 @@ pub fn App() -> impl IntoView {
     };
     provide_context(shared);
     let (stage, set_stage) = signal(Stage::Data);
+    // The last visit's project comes back (its record is cleaned again if it had been).
+    if let Some(project) = persist::load() {
+        persist::restore(shared, project);
+    }
+    // Kept for the next visit whenever the record or a choice changes (not on every job's progress).
+    let (keep_error, set_keep_error) = signal(None::<String>);
+    let kept = Memo::new(move |_| {
+        shared.session.with(|s| {
+            let p = s.project();
+            (
+                p.record.as_ref().map(|r| (r.report.file.clone(), r.cwi_m.len(), r.x0_m.to_bits())),
+                p.cleaned,
+                format!("{:?}", p.fit),
+            )
+        })
+    });
+    Effect::new(move |_| {
+        // Reading the memo (not only tracking it) computes it, so it has sources to be notified by.
+        let _ = kept.get();
+        let project = shared.session.with_untracked(|s| s.project());
+        set_keep_error.set(persist::save(&project).err());
+    });
+    let save_project = move |_| {
+        if let Err(e) = persist::download(shared) {
+            web_sys::console::error_1(&e.into());
+        }
+    };
     let workers = shared.pool.with_value(|p| match p {
         Ok(pool) => format!("{} workers", pool.size()),
         Err(e) => format!("no workers: {e}"),
@@ -45,6 +73,7 @@ pub fn App() -> impl IntoView {
         <header class="top">
             <h1>"CWI Lab"</h1>
             <p class="tagline">"Contact-wire irregularity and pantograph-catenary interaction, in your browser"</p>
+            <button class="project" data-testid="project-save" on:click=save_project>"Save project"</button>
             <span class="workers" data-testid="worker-count">{workers}</span>
         </header>
         <nav class="stages" aria-label="Pipeline stages">
@@ -65,6 +94,7 @@ pub fn App() -> impl IntoView {
                 })
                 .collect_view()}
         </nav>
+        {move || keep_error.get().map(|e| view! { <p class="keep-warning" data-testid="keep-warning">{e}</p> })}
         <main>
             {move || {
                 let s = stage.get();

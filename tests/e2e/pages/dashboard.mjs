@@ -8,7 +8,7 @@ export class Dashboard {
     this.page = page;
     this.url = url;
     this.consoleErrors = [];
-    page.on('console', (m) => m.type() === 'error' && this.consoleErrors.push(m.text()));
+    page.on('console', (m) => { if (m.type() === 'error') this.consoleErrors.push(m.text()); if (process.env.CWI_CONSOLE) console.log('console:', m.text()); });
     page.on('pageerror', (e) => this.consoleErrors.push(String(e)));
   }
 

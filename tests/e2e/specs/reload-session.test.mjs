@@ -1,0 +1,55 @@
+// A person reloads the page, or sends a project file to a colleague: the record and the fit come back.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { join } from 'node:path';
+import { useDashboard } from '../lib/fixture.mjs';
+import { sharedData } from '../lib/paths.mjs';
+
+const open = useDashboard();
+
+async function cleanAndEdit(d) {
+  await d.dropFile(join(sharedData, 'line_b.tsv'));
+  await d.waitForReport('line_b.tsv');
+  await d.testid('nav-envelope').click();
+  await d.testid('clean-run').click();
+  await d.testid('envelope-interval').waitFor({ timeout: 120000 });
+  await d.testid('nav-psd').click();
+  await d.testid('psd-edges').fill('0.05, 0.09');
+  await d.testid('psd-edges').press('Enter');
+  await d.page.waitForFunction(() => document.querySelector('[data-testid=psd-edges]').value === '0.0500, 0.0900');
+  return (await d.testid('psd-b-2').textContent()).trim();
+}
+
+async function expectRestored(d, b2) {
+  await d.waitForReport('line_b.tsv');
+  await d.testid('nav-psd').click();
+  await d.testid('psd-table').waitFor({ timeout: 120000 });
+  assert.equal(await d.testid('psd-edges').inputValue(), '0.0500, 0.0900');
+  // The record is cleaned again with the same seed: the same fit, to the printed digit.
+  assert.equal((await d.testid('psd-b-2').textContent()).trim(), b2);
+}
+
+test('a reload brings back the record, its cleaning and the edited band edges', async () => {
+  const d = await open();
+  const b2 = await cleanAndEdit(d);
+  await d.page.reload();
+  await d.testid('dropzone').waitFor();
+  await expectRestored(d, b2);
+  await d.screenshot('psd-view-after-reload');
+  assert.deepEqual(d.consoleErrors, []);
+});
+
+test('a saved project file dropped in a fresh browser restores the session', async () => {
+  const d = await open();
+  const b2 = await cleanAndEdit(d);
+  const [download] = await Promise.all([d.page.waitForEvent('download'), d.testid('project-save').click()]);
+  assert.equal(download.suggestedFilename(), 'line_b.cwi-project.json');
+  const path = await download.path();
+  const fresh = await open();
+  await fresh.testid('nav-psd').click();
+  await fresh.testid('psd-no-cue').waitFor();
+  await fresh.testid('nav-data').click();
+  await fresh.dropFile(path, 'line_b.cwi-project.json');
+  await expectRestored(fresh, b2);
+  assert.deepEqual(fresh.consoleErrors, []);
+});
