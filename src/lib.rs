@@ -21,6 +21,7 @@
 //! The web app (`src/app`, wasm32 only) and the CLI (`src/bin/cwi.rs`) are thin shells over these functions.
 
 pub mod catenary;
+pub mod dynamics;
 pub mod io;
 pub mod jobs;
 pub mod linalg;

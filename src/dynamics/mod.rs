@@ -1,0 +1,242 @@
+//! Pantograph-catenary dynamics (the paper's section V): the shape-found catenary, linearised about its static
+//! state, with tension-only droppers and a penalty contact, against a lumped-mass pantograph moving at constant
+//! speed; the contact force low-passed at 20 Hz and its EN 50318 statistics over the middle spans.
+//!
+//! Units SI: m, s, N, kg; speeds in m/s (km/h only in the CLI).
+//!
+//! - [`model`]: the linear catenary (Hermite beams with tension, lumped mass, Rayleigh damping).
+//! - [`newmark`]: the average-acceleration constants and a small dense stepper (the pantograph).
+//! - [`integrator`]: the coupled stepper (one factorisation, one banded substitution per step, corrective forces).
+//! - [`filter`]: zero-phase Butterworth low-pass in second-order sections.
+//! - [`stats`]: the EN 50318 quantities; [`validation`]: the reference case and its ranges.
+
+pub mod filter;
+pub mod integrator;
+pub mod model;
+pub mod newmark;
+pub mod pantograph;
+pub mod stats;
+pub mod validation;
+
+pub use integrator::{Load, Stepper};
+pub use model::{CatenaryModel, MassKind, ModelParts, WireLine};
+pub use pantograph::{en50367_target, Pantograph, PantographError, PantographStage, PANTOGRAPH_PRESETS};
+pub use stats::ForceStats;
+
+use crate::catenary::{self, CatenaryDesign, Irregularity, TcudError, TcudSettings};
+use crate::linalg::NotPositiveDefinite;
+use serde::Serialize;
+
+/// Why a simulation did not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DynamicsError {
+    #[error(transparent)]
+    Tcud(#[from] TcudError),
+    #[error(transparent)]
+    Pantograph(PantographError),
+    #[error("dynamics model: {0}")]
+    Model(String),
+    #[error("dynamics settings: {0}")]
+    Settings(String),
+    #[error("the Newmark effective matrix is not positive definite: {0}")]
+    NotPositiveDefinite(NotPositiveDefinite),
+    #[error("contact and dropper states did not settle at t = {time:.5} s after {iterations} active-set passes")]
+    ActiveSet { time: f64, iterations: usize },
+    #[error("the analysis section ({first}..={last}) is not within the {spans} spans")]
+    Analysis { first: usize, last: usize, spans: usize },
+}
+
+/// How large the pantograph's uplift is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Uplift {
+    /// The pantograph's static force plus its aerodynamic term (if any).
+    Preset,
+    /// The EN 50367 target mean force `0.00097 v^2 + 70` N (v km/h) as the constant uplift (the paper's Eq. 13).
+    En50367Target,
+    /// A given constant uplift, N.
+    Constant(f64),
+}
+
+/// Which spans the statistics are taken over (0-based, inclusive).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Analysis {
+    /// The two middle spans for an even number of spans (spans 5-6 of 10), the middle one for an odd number.
+    MiddleSpans,
+    Spans {
+        first: usize,
+        last: usize,
+    },
+}
+
+/// Simulation settings; `Default` is the EN 50318 practice used for validation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DynamicsSettings {
+    /// Time step, s (halving it changes sigma by under 1 %: `tests/dynamics.rs`).
+    pub dt: f64,
+    /// Penalty contact stiffness, N/m.
+    pub contact_stiffness: f64,
+    /// Low-pass cut-off, Hz, and Butterworth order (even; run forwards and backwards).
+    pub cutoff_hz: f64,
+    pub filter_order: usize,
+    pub uplift: Uplift,
+    pub analysis: Analysis,
+    pub mass: MassKind,
+    /// Largest element length the convenience runs ([`simulate_design`]) mesh the design with, m; `None`: the
+    /// design's own `element_length`. With consistent Hermite mass 1 m is converged (halving it changes sigma by
+    /// well under 1 %: `tests/dynamics.rs`).
+    pub element_length: Option<f64>,
+}
+
+impl Default for DynamicsSettings {
+    fn default() -> Self {
+        DynamicsSettings {
+            dt: 1e-3,
+            contact_stiffness: 50_000.0,
+            cutoff_hz: 20.0,
+            filter_order: 4,
+            uplift: Uplift::Preset,
+            analysis: Analysis::MiddleSpans,
+            mass: MassKind::Consistent,
+            element_length: Some(1.0),
+        }
+    }
+}
+
+/// Facts about a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SimulationInfo {
+    pub steps: usize,
+    pub unknowns: usize,
+    pub dt: f64,
+    pub speed_m_s: f64,
+    /// Constant uplift on the pantograph, N.
+    pub uplift_n: f64,
+    /// Contact-wire wave speed ratio `v / c` (EN 50119 allows up to 0.7).
+    pub speed_ratio: f64,
+    /// Analysis section, m.
+    pub section_start_m: f64,
+    pub section_end_m: f64,
+    /// Most droppers slack at once, and most active-set passes in a step.
+    pub max_slack_droppers: usize,
+    pub max_active_set_iterations: usize,
+}
+
+/// A run's histories and statistics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimulationResult {
+    /// Time, s, and pantograph position, m, at the end of each step.
+    pub time: Vec<f64>,
+    pub position: Vec<f64>,
+    /// Contact force, N: as computed, and low-pass filtered.
+    pub force: Vec<f64>,
+    pub filtered: Vec<f64>,
+    /// Pantograph head displacement from its initial state, m.
+    pub head_displacement: Vec<f64>,
+    pub stats: ForceStats,
+    pub info: SimulationInfo,
+}
+
+/// Runs a pantograph over the whole catenary (from the first to the last support) at `speed_m_s`.
+pub fn simulate(
+    design: &CatenaryDesign,
+    model: &CatenaryModel,
+    pantograph: &Pantograph,
+    speed_m_s: f64,
+    settings: &DynamicsSettings,
+) -> Result<SimulationResult, DynamicsError> {
+    if !(speed_m_s > 0.0 && speed_m_s.is_finite()) {
+        return Err(DynamicsError::Settings(format!("speed {speed_m_s} m/s, expected a positive number")));
+    }
+    if settings.filter_order < 2 || !settings.filter_order.is_multiple_of(2) {
+        return Err(DynamicsError::Settings(format!(
+            "filter order {}, expected an even number",
+            settings.filter_order
+        )));
+    }
+    if !(settings.cutoff_hz > 0.0 && settings.cutoff_hz < 0.5 / settings.dt) {
+        return Err(DynamicsError::Settings(format!(
+            "cut-off {} Hz, expected between 0 and the Nyquist frequency",
+            settings.cutoff_hz
+        )));
+    }
+    let uplift = match settings.uplift {
+        Uplift::Preset => pantograph.uplift(speed_m_s),
+        Uplift::En50367Target => en50367_target(speed_m_s),
+        Uplift::Constant(f) => f,
+    };
+    let spans = model.supports.len() - 1;
+    let (first, last) = match settings.analysis {
+        Analysis::MiddleSpans if spans.is_multiple_of(2) => (spans / 2 - 1, spans / 2),
+        Analysis::MiddleSpans => (spans / 2, spans / 2),
+        Analysis::Spans { first, last } => (first, last),
+    };
+    if first > last || last >= spans {
+        return Err(DynamicsError::Analysis { first, last, spans });
+    }
+    let (xa, xb) = (model.x[model.supports[first]], model.x[model.supports[last + 1]]);
+    let load = Load::Pantograph { pantograph, uplift, contact_stiffness: settings.contact_stiffness };
+    let x0 = model.x[0];
+    let mut stepper = Stepper::new(model, load, speed_m_s, x0, settings.dt)?;
+    let steps = (model.length() / (speed_m_s * settings.dt)).floor() as usize;
+    let watched: Vec<usize> = model.supports[first..=last + 1].iter().map(|&k| model::cw_w(k)).collect();
+    let mut max_uplift = f64::NEG_INFINITY;
+    let mut result = SimulationResult {
+        time: Vec::with_capacity(steps),
+        position: Vec::with_capacity(steps),
+        force: Vec::with_capacity(steps),
+        filtered: Vec::new(),
+        head_displacement: Vec::with_capacity(steps),
+        stats: ForceStats::of(&[0.0], &[0.0], |_| true, 0.0).expect("one sample"),
+        info: SimulationInfo {
+            steps,
+            unknowns: model.unknowns(),
+            dt: settings.dt,
+            speed_m_s,
+            uplift_n: uplift,
+            speed_ratio: speed_m_s / design.wave_speed(),
+            section_start_m: xa,
+            section_end_m: xb,
+            max_slack_droppers: 0,
+            max_active_set_iterations: 0,
+        },
+    };
+    for _ in 0..steps {
+        stepper.step()?;
+        result.time.push(stepper.time());
+        result.position.push(stepper.position());
+        result.force.push(stepper.contact_force);
+        result.head_displacement.push(stepper.head_displacement());
+        let u = stepper.displacement();
+        for &i in &watched {
+            max_uplift = max_uplift.max(u[i]);
+        }
+        result.info.max_slack_droppers = result.info.max_slack_droppers.max(stepper.slack_count());
+    }
+    result.info.max_active_set_iterations = stepper.max_iterations;
+    let low_pass = filter::LowPass::butterworth(settings.filter_order, settings.cutoff_hz, 1.0 / settings.dt);
+    result.filtered = low_pass.filtfilt(&result.force);
+    let position = &result.position;
+    result.stats =
+        ForceStats::of(&result.filtered, &result.force, |i| position[i] >= xa && position[i] <= xb, max_uplift)
+            .ok_or(DynamicsError::Analysis { first, last, spans })?;
+    Ok(result)
+}
+
+/// Shape-finds `design` with `irregularity`, builds its linear model and runs [`simulate`].
+pub fn simulate_design(
+    design: &CatenaryDesign,
+    irregularity: Option<&Irregularity>,
+    pantograph: &Pantograph,
+    speed_m_s: f64,
+    settings: &DynamicsSettings,
+) -> Result<SimulationResult, DynamicsError> {
+    let mut design = design.clone();
+    if let Some(h) = settings.element_length {
+        design.element_length = h;
+    }
+    let layout = catenary::Layout::new(&design);
+    let none = Irregularity::none(&layout);
+    let shape = catenary::solve(&design, irregularity.unwrap_or(&none), &TcudSettings::default())?;
+    let model = CatenaryModel::new(&design, &shape, settings.mass)?;
+    simulate(&design, &model, pantograph, speed_m_s, settings)
+}

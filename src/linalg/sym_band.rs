@@ -1,0 +1,380 @@
+//! A symmetric band matrix (lower half stored by rows) and its `L D L^T` factorisation without pivoting, for
+//! symmetric positive definite systems such as the Newmark effective matrix of the catenary. Half the storage and
+//! about half the work of [`super::BandLu`]; a non-positive pivot is reported as an error, not pivoted around.
+//!
+//! Row `i` stores columns `i - b ..= i - 1` (slot `t` holds column `i - b + t`) and the diagonal separately.
+
+/// A non-positive pivot: the matrix is not positive definite (to working precision) at this row.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("the symmetric band matrix is not positive definite at row {row} (pivot {pivot:e})")]
+pub struct NotPositiveDefinite {
+    pub row: usize,
+    pub pivot: f64,
+}
+
+/// An `n x n` symmetric matrix with half-bandwidth `b` (entries with `|i - j| <= b`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SymBandMatrix {
+    n: usize,
+    b: usize,
+    diag: Vec<f64>,
+    lower: Vec<f64>,
+}
+
+impl SymBandMatrix {
+    pub fn zeros(n: usize, b: usize) -> Self {
+        SymBandMatrix { n, b, diag: vec![0.0; n], lower: vec![0.0; n * b] }
+    }
+
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    pub fn bandwidth(&self) -> usize {
+        self.b
+    }
+
+    /// Entry `(i, j)` (either triangle); zero outside the band.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        if i == j {
+            self.diag[i]
+        } else if i - j <= self.b {
+            self.lower[i * self.b + (j + self.b - i)]
+        } else {
+            0.0
+        }
+    }
+
+    /// Adds `value` to `(i, j)` and, off the diagonal, to `(j, i)`. Panics outside the band (a numbering bug).
+    pub fn add(&mut self, i: usize, j: usize, value: f64) {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        assert!(i < self.n && i - j <= self.b, "({i}, {j}) is outside the band (b {})", self.b);
+        if i == j {
+            self.diag[i] += value;
+        } else {
+            self.lower[i * self.b + (j + self.b - i)] += value;
+        }
+    }
+
+    /// Zeroes row and column `i` and puts `diagonal` on the diagonal (a fixed degree of freedom).
+    pub fn isolate(&mut self, i: usize, diagonal: f64) {
+        let b = self.b;
+        self.diag[i] = diagonal;
+        for t in 0..b {
+            self.lower[i * b + t] = 0.0;
+        }
+        for r in i + 1..(i + b + 1).min(self.n) {
+            self.lower[r * b + (i + b - r)] = 0.0;
+        }
+    }
+
+    /// `self + factor * other` for matrices of the same shape.
+    pub fn plus_scaled(&self, factor: f64, other: &SymBandMatrix) -> SymBandMatrix {
+        assert_eq!((self.n, self.b), (other.n, other.b), "shapes differ");
+        let mut out = self.clone();
+        for (a, o) in out.diag.iter_mut().zip(&other.diag) {
+            *a += factor * o;
+        }
+        for (a, o) in out.lower.iter_mut().zip(&other.lower) {
+            *a += factor * o;
+        }
+        out
+    }
+
+    /// Multiplies every entry by `factor` and adds `diagonal[i]` to the diagonal.
+    pub fn scaled_plus_diagonal(&self, factor: f64, diagonal: &[f64]) -> SymBandMatrix {
+        assert_eq!(diagonal.len(), self.n, "diagonal length");
+        let mut out = self.clone();
+        for (a, d) in out.diag.iter_mut().zip(diagonal) {
+            *a = factor * *a + d;
+        }
+        for a in &mut out.lower {
+            *a *= factor;
+        }
+        out
+    }
+
+    /// The diagonal.
+    pub fn diagonal(&self) -> &[f64] {
+        &self.diag
+    }
+
+    /// `y = A x`.
+    pub fn mul_vec_into(&self, x: &[f64], y: &mut [f64]) {
+        let (n, b) = (self.n, self.b);
+        assert!(x.len() == n && y.len() == n, "vector lengths");
+        // Row i: lower part and diagonal; then its transpose scattered to the rows above.
+        for i in 0..n {
+            let lo = i.saturating_sub(b);
+            let row = &self.lower[i * b + (lo + b - i)..(i + 1) * b];
+            let xi = x[i];
+            let mut s = self.diag[i] * xi;
+            for ((l, xj), yj) in row.iter().zip(&x[lo..i]).zip(y[lo..i].iter_mut()) {
+                s += l * xj;
+                *yj += l * xi;
+            }
+            y[i] = s;
+        }
+    }
+
+    pub fn mul_vec(&self, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.n];
+        self.mul_vec_into(x, &mut y);
+        y
+    }
+
+    /// `A = L D L^T`, `L` unit lower triangular with the same band.
+    pub fn factor(&self) -> Result<BandLdlt, NotPositiveDefinite> {
+        let (n, b) = (self.n, self.b);
+        let mut l = vec![0.0; n * b];
+        let mut d = vec![0.0; n];
+        let scale = self.diag.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..n {
+            let lo = i.saturating_sub(b);
+            // Row i of L times D, for the dot products below: w[k] = L[i,k] d[k].
+            for j in lo..i {
+                let mut s = self.lower[i * b + (j + b - i)];
+                let klo = lo.max(j.saturating_sub(b));
+                for k in klo..j {
+                    s -= l[i * b + (k + b - i)] * d[k] * l[j * b + (k + b - j)];
+                }
+                l[i * b + (j + b - i)] = s / d[j];
+            }
+            let mut s = self.diag[i];
+            for k in lo..i {
+                let lik = l[i * b + (k + b - i)];
+                s -= lik * lik * d[k];
+            }
+            if s.is_nan() || s <= scale * f64::EPSILON * 1e-3 {
+                return Err(NotPositiveDefinite { row: i, pivot: s });
+            }
+            d[i] = s;
+        }
+        let inverse_d = d.iter().map(|v| 1.0 / v).collect();
+        Ok(BandLdlt { n, b, l, inverse_d })
+    }
+}
+
+/// A column of a matrix inverse kept only where it is not negligible: `values[k]` is entry `start + k`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct WindowedColumn {
+    pub start: usize,
+    pub values: Vec<f64>,
+}
+
+impl WindowedColumn {
+    pub fn end(&self) -> usize {
+        self.start + self.values.len()
+    }
+
+    /// Entry `i` (zero outside the window).
+    pub fn at(&self, i: usize) -> f64 {
+        if i >= self.start && i < self.end() {
+            self.values[i - self.start]
+        } else {
+            0.0
+        }
+    }
+
+    /// `y += factor * self`.
+    pub fn add_to(&self, factor: f64, y: &mut [f64]) {
+        for (yi, v) in y[self.start..self.end()].iter_mut().zip(&self.values) {
+            *yi += factor * v;
+        }
+    }
+}
+
+/// The factors of a [`SymBandMatrix`].
+#[derive(Debug, Clone)]
+pub struct BandLdlt {
+    n: usize,
+    b: usize,
+    l: Vec<f64>,
+    inverse_d: Vec<f64>,
+}
+
+impl BandLdlt {
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Solves `A x = r` in place (`r` becomes `x`): one forward and one backward band substitution.
+    pub fn solve_in_place(&self, r: &mut [f64]) {
+        let (n, b) = (self.n, self.b);
+        assert_eq!(r.len(), n, "right-hand side length");
+        for i in 0..n {
+            let lo = i.saturating_sub(b);
+            let row = &self.l[i * b + (lo + b - i)..(i + 1) * b];
+            let mut s = r[i];
+            for (lik, rk) in row.iter().zip(&r[lo..i]) {
+                s -= lik * rk;
+            }
+            r[i] = s;
+        }
+        for (ri, d) in r.iter_mut().zip(&self.inverse_d) {
+            *ri *= d;
+        }
+        for i in (0..n).rev() {
+            let xi = r[i];
+            let lo = i.saturating_sub(b);
+            let row = &self.l[i * b + (lo + b - i)..(i + 1) * b];
+            for (lik, rk) in row.iter().zip(&mut r[lo..i]) {
+                *rk -= lik * xi;
+            }
+        }
+    }
+
+    pub fn solve(&self, r: &[f64]) -> Vec<f64> {
+        let mut x = r.to_vec();
+        self.solve_in_place(&mut x);
+        x
+    }
+
+    #[allow(clippy::needless_range_loop)] // Band substitutions read clearest with explicit indices.
+    /// `A^-1 r` for a right-hand side `r` that is zero outside `first .. first + entries.len()`, kept where it
+    /// is not negligible. For matrices whose inverse decays quickly away from the diagonal (the Newmark
+    /// effective matrix: decay length about `c dt / 2`), each substitution stops once `b` consecutive entries
+    /// fall below `relative_tolerance` times the largest, so the cost follows the decay length, not `n`.
+    /// With `relative_tolerance = 0` the result is the full solve. `scratch` must be all zeros (or empty) on
+    /// entry and is left all zeros.
+    pub fn solve_local(
+        &self,
+        first: usize,
+        entries: &[f64],
+        relative_tolerance: f64,
+        scratch: &mut Vec<f64>,
+    ) -> WindowedColumn {
+        let (n, b) = (self.n, self.b);
+        let last_given = first + entries.len();
+        assert!(!entries.is_empty() && last_given <= n, "right-hand side outside the matrix");
+        if scratch.len() != n {
+            *scratch = vec![0.0; n];
+        }
+        let w = scratch.as_mut_slice();
+        w[first..last_given].copy_from_slice(entries);
+        let mut peak = 0.0f64;
+        let mut quiet = 0usize;
+        let mut end = n;
+        for i in first..n {
+            let lo = i.saturating_sub(b).max(first);
+            let mut s = w[i];
+            for k in lo..i {
+                s -= self.l[i * b + (k + b - i)] * w[k];
+            }
+            w[i] = s;
+            peak = peak.max(s.abs());
+            quiet = if s.abs() <= relative_tolerance * peak { quiet + 1 } else { 0 };
+            if i + 1 >= last_given && quiet >= b.max(1) {
+                end = i + 1;
+                break;
+            }
+        }
+        for i in first..end {
+            w[i] *= self.inverse_d[i];
+        }
+        let mut start = 0;
+        let mut quiet = 0usize;
+        let mut peak = 0.0f64;
+        for i in (0..end).rev() {
+            let xi = w[i];
+            peak = peak.max(xi.abs());
+            if i < first {
+                quiet = if xi.abs() <= relative_tolerance * peak { quiet + 1 } else { 0 };
+                if quiet >= b.max(1) {
+                    start = i;
+                    break;
+                }
+            }
+            let lo = i.saturating_sub(b);
+            for k in lo..i {
+                w[k] -= self.l[i * b + (k + b - i)] * xi;
+            }
+        }
+        let values = w[start..end].to_vec();
+        w[start.saturating_sub(b)..end].fill(0.0);
+        WindowedColumn { start, values }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A random SPD band matrix: a diagonally dominant one.
+    fn spd(n: usize, b: usize, diagonal: f64) -> SymBandMatrix {
+        let mut a = SymBandMatrix::zeros(n, b);
+        let mut seed = 99u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for i in 0..n {
+            for j in i.saturating_sub(b)..i {
+                a.add(i, j, next());
+            }
+            a.add(i, i, diagonal + next().abs());
+        }
+        a
+    }
+
+    #[test]
+    fn solves_like_the_general_band_lu() {
+        for &(n, b) in &[(1, 0), (7, 1), (50, 5), (64, 7), (30, 12)] {
+            let a = spd(n, b, 2.0 * b as f64 + 0.5);
+            let mut g = crate::linalg::BandMatrix::zeros(n, b, b);
+            for i in 0..n {
+                for j in i.saturating_sub(b)..(i + b + 1).min(n) {
+                    g.add(i, j, a.get(i, j));
+                }
+            }
+            let r: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).cos()).collect();
+            let x = a.factor().unwrap().solve(&r);
+            let reference = g.factor().unwrap().solve(&r);
+            for i in 0..n {
+                assert!((x[i] - reference[i]).abs() <= 1e-12 * (1.0 + reference[i].abs()), "{n} {b} x[{i}]");
+            }
+            let back = a.mul_vec(&x);
+            for i in 0..n {
+                assert!((back[i] - r[i]).abs() <= 1e-12 * (1.0 + r[i].abs()));
+            }
+        }
+    }
+
+    #[test]
+    fn a_local_solve_matches_the_full_one_where_it_keeps_entries() {
+        // Strongly diagonal: the inverse decays by about a factor 5 per row.
+        let (n, b) = (400, 5);
+        let a = spd(n, b, 12.0);
+        let f = a.factor().unwrap();
+        let mut work = Vec::new();
+        for &(first, ref entries) in
+            &[(0usize, vec![1.0]), (200, vec![0.3, -1.0, 0.5, 2.0]), (397, vec![1.0, 1.0, 1.0])]
+        {
+            let mut r = vec![0.0; n];
+            r[first..first + entries.len()].copy_from_slice(entries);
+            let full = f.solve(&r);
+            let local = f.solve_local(first, entries, 1e-17, &mut work);
+            assert!(work.iter().all(|&v| v == 0.0), "scratch left clean");
+            assert!(local.values.len() < n / 2, "the window follows the decay, {} entries", local.values.len());
+            let peak = full.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, v) in full.iter().enumerate() {
+                // Truncation below 1e-17 of the peak plus rounding.
+                assert!((local.at(i) - v).abs() <= 1e-14 * peak, "{first}: entry {i}: {} vs {v}", local.at(i));
+            }
+            let exact = f.solve_local(first, entries, 0.0, &mut work);
+            assert_eq!(exact.start, 0);
+            assert_eq!(exact.values.len(), n);
+        }
+    }
+
+    #[test]
+    fn isolate_fixes_a_row() {
+        let mut a = spd(10, 3, 8.0);
+        a.isolate(4, 1.0);
+        for j in 0..10 {
+            assert_eq!(a.get(4, j), if j == 4 { 1.0 } else { 0.0 });
+        }
+        assert!(matches!(SymBandMatrix::zeros(3, 1).factor(), Err(NotPositiveDefinite { row: 0, .. })));
+    }
+}

@@ -1,0 +1,223 @@
+//! Dynamics validation: the EN 50318:2002 reference case against its ranges, closed forms (a moving force on a
+//! taut string, a single-DOF oscillator's decay, the energy balance of the undamped catenary) and convergence in
+//! time step and element size.
+
+use cwi_lab::catenary::{self, CatenaryDesign, Irregularity, Layout, Rayleigh, TcudSettings};
+use cwi_lab::dynamics::newmark::{DenseNewmark, Newmark};
+use cwi_lab::dynamics::{
+    self, model, validation, CatenaryModel, DynamicsSettings, Load, MassKind, ModelParts, Pantograph, Stepper, WireLine,
+};
+
+fn en50318() -> (CatenaryDesign, Pantograph) {
+    (CatenaryDesign::preset("en50318").unwrap(), Pantograph::preset("en50318").unwrap())
+}
+
+fn run(speed_kmh: f64, settings: &DynamicsSettings) -> dynamics::SimulationResult {
+    let (design, pantograph) = en50318();
+    dynamics::simulate_design(&design, None, &pantograph, speed_kmh / 3.6, settings).unwrap()
+}
+
+#[test]
+fn the_en50318_reference_case_lands_in_all_eight_ranges_at_250_and_300_kmh() {
+    let settings = DynamicsSettings::default();
+    let results = validation::en50318(&settings).unwrap();
+    let mut failures = Vec::new();
+    for (kmh, _, checks) in &results {
+        for c in checks {
+            println!("{kmh} km/h {:>16} {:9.2} {} in [{}, {}]", c.name, c.value, c.unit, c.min, c.max);
+            if !c.ok() {
+                failures.push(format!("{kmh} km/h {}: {:.2} not in [{}, {}]", c.name, c.value, c.min, c.max));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Relative change of sigma when one setting is refined, at both speeds.
+fn sigma_change(coarse: &DynamicsSettings, fine: &DynamicsSettings) -> Vec<f64> {
+    [250.0, 300.0]
+        .iter()
+        .map(|&kmh| {
+            let (a, b) = (run(kmh, coarse).stats.std, run(kmh, fine).stats.std);
+            println!("{kmh} km/h: sigma {a:.3} -> {b:.3} N");
+            ((a - b) / b).abs()
+        })
+        .collect()
+}
+
+#[test]
+fn halving_the_default_time_step_changes_sigma_by_under_one_percent() {
+    let d = DynamicsSettings::default();
+    let changes = sigma_change(&d, &DynamicsSettings { dt: d.dt / 2.0, ..d });
+    assert!(changes.iter().all(|&c| c < 0.01), "{changes:?}");
+}
+
+#[test]
+fn halving_the_default_element_length_changes_sigma_by_under_one_percent() {
+    let d = DynamicsSettings::default();
+    let h = d.element_length.unwrap();
+    let changes = sigma_change(&d, &DynamicsSettings { element_length: Some(h / 2.0), ..d });
+    assert!(changes.iter().all(|&c| c < 0.01), "{changes:?}");
+}
+
+/// A single span of taut string (no bending, no messenger) in the model's own terms.
+fn string_model(length: f64, h: f64, tension: f64, mass_per_length: f64) -> CatenaryModel {
+    let elements = (length / h).round() as usize;
+    let x: Vec<f64> = (0..=elements).map(|i| length * i as f64 / elements as f64).collect();
+    let stations = x.len();
+    let line = |t: f64, m: f64| WireLine { ei: 0.0, tension: vec![t; elements], mass: vec![m * h; elements] };
+    let mut fixed = vec![model::cw_w(0), model::cw_w(stations - 1)];
+    for k in 0..stations {
+        fixed.extend([model::mw_w(k), model::mw_w(k) + 1]);
+    }
+    CatenaryModel::from_parts(ModelParts {
+        x,
+        contact: line(tension, mass_per_length),
+        messenger: line(0.0, 0.0),
+        droppers: vec![],
+        masses: vec![],
+        springs: vec![],
+        fixed,
+        damping: Rayleigh { alpha: 0.0, beta: 0.0 },
+        contact_z: vec![0.0; stations],
+        contact_sag: vec![0.0; elements],
+        supports: vec![0, stations - 1],
+        mass_kind: MassKind::Consistent,
+    })
+    .unwrap()
+}
+
+/// Modal solution of a force F moving at v over a string fixed at both ends, from rest:
+/// `w = sum_n 2F / (m L) / (w_n^2 - W_n^2) (sin W_n t - W_n / w_n sin w_n t) sin(n pi x / L)`.
+struct TautString {
+    length: f64,
+    tension: f64,
+    m: f64,
+}
+
+fn string_analytic(s: &TautString, x: f64, t: f64, force: f64, v: f64, modes: usize) -> f64 {
+    let TautString { length, tension, m } = *s;
+    let c = (tension / m).sqrt();
+    let pi = std::f64::consts::PI;
+    (1..=modes)
+        .map(|n| {
+            let kn = n as f64 * pi / length;
+            let (w, big_w) = (kn * c, kn * v);
+            2.0 * force / (m * length) / (w * w - big_w * big_w)
+                * ((big_w * t).sin() - big_w / w * (w * t).sin())
+                * (kn * x).sin()
+        })
+        .sum()
+}
+
+#[test]
+fn a_moving_constant_force_on_a_taut_string_follows_the_modal_solution() {
+    let (length, tension, m, force): (f64, f64, f64, f64) = (60.0, 20_000.0, 1.35, 100.0);
+    let c = (tension / m).sqrt();
+    let v = 0.5 * c;
+    let h = 0.25;
+    let model = string_model(length, h, tension, m);
+    let string = TautString { length, tension, m };
+    let dt = 2e-4;
+    let mut stepper = Stepper::new(&model, Load::ConstantForce(force), v, 0.0, dt).unwrap();
+    let mid = (model.x.len() - 1) / 2;
+    let peak_static = force * length / (4.0 * tension);
+    let mut worst: f64 = 0.0;
+    while stepper.position() + v * dt < length {
+        stepper.step().unwrap();
+        let exact = string_analytic(&string, model.x[mid], stepper.time(), force, v, 4000);
+        worst = worst.max((stepper.displacement()[model::cw_w(mid)] - exact).abs());
+    }
+    // Error budget: the mesh cannot carry modes above n ~ L / h = 240, whose static share at midspan is about
+    // 2 F L / (pi^2 T) sum_{n > N} 1 / n^2 ~ 8 / (pi^2 N) = 0.34 % of F L / (4 T); the truncated analytic series
+    // (4000 modes) is 50 times closer; Newmark's phase error (w dt)^2 / 12 is below 1e-4 for the modes that
+    // carry the response. Allow 1 % of the static midspan deflection.
+    println!("string: worst midspan error {:.3e} m of {peak_static:.3e} m", worst);
+    assert!(worst < 0.01 * peak_static, "{worst:e} vs {peak_static:e}");
+}
+
+#[test]
+fn a_single_dof_oscillator_decays_as_the_trapezoidal_map_and_the_analytic_solution_say() {
+    let (m, k, c) = (7.2, 4200.0, 10.0);
+    let dt = 1e-3;
+    let mut s = DenseNewmark::new(vec![m], vec![c], &[k], 1, Newmark::average_acceleration(dt)).unwrap();
+    let y0 = 0.01;
+    s.y[0] = y0;
+    s.a[0] = -k * y0 / m;
+    let w = (k / m).sqrt();
+    let zeta = c / (2.0 * (k * m).sqrt());
+    let wd = w * (1.0 - zeta * zeta).sqrt();
+    // Eigenvalues s = -zeta w +- i wd; the average-acceleration rule maps each to z = (1 + s dt/2) / (1 - s dt/2).
+    let (sr, si) = (-zeta * w, wd);
+    let (nr, ni) = (1.0 + sr * dt / 2.0, si * dt / 2.0);
+    let (dr, di) = (1.0 - sr * dt / 2.0, -si * dt / 2.0);
+    let den = dr * dr + di * di;
+    let (zr, zi) = ((nr * dr + ni * di) / den, (ni * dr - nr * di) / den);
+    let (modulus, angle) = ((zr * zr + zi * zi).sqrt(), zi.atan2(zr));
+    // y_n = Re(C z^n) with C fixed by y0 and v0 = 0: C = y0 (1 + i sr / si).
+    let (cr, ci) = (y0, y0 * sr / si);
+    let mut worst_discrete: f64 = 0.0;
+    let mut worst_analytic: f64 = 0.0;
+    let steps = 3000;
+    for n in 1..=steps {
+        let _ = s.predict();
+        s.finish(&[0.0]);
+        let t = n as f64 * dt;
+        let (r, a) = (modulus.powi(n), angle * n as f64);
+        let discrete = r * (cr * a.cos() - ci * a.sin());
+        let analytic = y0 * (-zeta * w * t).exp() * ((wd * t).cos() + zeta * w / wd * (wd * t).sin());
+        worst_discrete = worst_discrete.max((s.y[0] - discrete).abs());
+        worst_analytic = worst_analytic.max((s.y[0] - analytic).abs());
+    }
+    // The rule is exactly the trapezoidal map: rounding only.
+    assert!(worst_discrete < 1e-12, "{worst_discrete:e}");
+    // Against the analytic decay the only error is the rule's period elongation: the numerical frequency is
+    // (2 / dt) atan(w dt / 2), a phase lag growing to (w - that) t_end; amplitude is kept exactly.
+    let lag = (w - 2.0 / dt * (w * dt / 2.0).atan()) * steps as f64 * dt;
+    println!("sdof: worst {worst_analytic:.3e} m, phase bound {:.3e} m", y0 * lag);
+    assert!(worst_analytic <= 1.05 * y0 * lag + 1e-12, "{worst_analytic:e} vs {:e}", y0 * lag);
+}
+
+#[test]
+fn the_undamped_catenary_gains_exactly_the_work_of_the_contact_and_dropper_forces() {
+    let (mut design, _) = en50318();
+    design.damping = Rayleigh { alpha: 0.0, beta: 0.0 };
+    design.element_length = 1.0;
+    let shape = catenary::solve(&design, &Irregularity::none(&Layout::new(&design)), &TcudSettings::default()).unwrap();
+    let model = CatenaryModel::new(&design, &shape, MassKind::Consistent).unwrap();
+    // 150 N up: more than the droppers' preload near it, so droppers go slack and come back.
+    let mut stepper = Stepper::new(&model, Load::ConstantForce(150.0), 300.0 / 3.6, 100.0, 1e-3).unwrap();
+    let applied = |s: &Stepper| -> Vec<(usize, f64)> {
+        let mut f: Vec<(usize, f64)> =
+            s.point.dofs().iter().zip(&s.point.shape).map(|(&i, n)| (i, n * s.contact_force)).collect();
+        for &(d, r) in &s.corrections {
+            let k = model.droppers[d].station;
+            f.push((model::cw_w(k), r));
+            f.push((model::mw_w(k), -r));
+        }
+        f
+    };
+    let mut previous_force: Vec<(usize, f64)> = Vec::new();
+    let mut previous_u = stepper.displacement().to_vec();
+    let mut work = 0.0;
+    let mut slack_seen = 0;
+    let mut scale: f64 = 0.0;
+    for _ in 0..1500 {
+        stepper.step().unwrap();
+        let force = applied(&stepper);
+        let u = stepper.displacement();
+        // Trapezoidal work of the step: (u' - u) . (f + f') / 2.
+        for &(i, f) in previous_force.iter().chain(&force) {
+            work += 0.5 * f * (u[i] - previous_u[i]);
+            scale += 0.5 * (f * (u[i] - previous_u[i])).abs();
+        }
+        slack_seen = slack_seen.max(stepper.slack_count());
+        previous_u.copy_from_slice(u);
+        previous_force = force;
+    }
+    let energy = stepper.energy();
+    println!("energy {energy:.6e} J, work {work:.6e} J, up to {slack_seen} slack droppers");
+    assert!(slack_seen >= 1, "the check should include slack droppers");
+    // Average acceleration conserves `v'Mv/2 + u'Ku/2 - work` exactly for a linear system: rounding only.
+    assert!((energy - work).abs() <= 1e-9 * scale, "{energy:e} vs {work:e}");
+}
