@@ -221,3 +221,21 @@ fn the_undamped_catenary_gains_exactly_the_work_of_the_contact_and_dropper_force
     // Average acceleration conserves `v'Mv/2 + u'Ku/2 - work` exactly for a linear system: rounding only.
     assert!((energy - work).abs() <= 1e-9 * scale, "{energy:e} vs {work:e}");
 }
+
+#[test]
+fn cwi_validate_en50318_json_gives_value_min_max_for_every_quantity_at_each_speed() {
+    let out =
+        std::process::Command::new(env!("CARGO_BIN_EXE_cwi")).args(["validate", "en50318", "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["pass"], true);
+    for speed in ["250", "300"] {
+        let q = v["speeds"][speed].as_object().unwrap();
+        assert_eq!(q.len(), 8, "{speed}: {q:?}");
+        for (name, c) in q {
+            let (value, min, max) =
+                (c["value"].as_f64().unwrap(), c["min"].as_f64().unwrap(), c["max"].as_f64().unwrap());
+            assert!(value >= min && value <= max, "{speed} {name}: {value} not in [{min}, {max}]");
+        }
+    }
+}

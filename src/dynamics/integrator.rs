@@ -21,7 +21,7 @@ use super::newmark::{DenseNewmark, Newmark};
 use super::pantograph::Pantograph;
 use super::DynamicsError;
 use crate::catenary::Rayleigh;
-use crate::linalg::{BandLdlt, WindowedColumn};
+use crate::linalg::{BandLdlt, BandRows, WindowedColumn};
 
 /// What loads the catenary.
 #[derive(Debug, Clone, Copy)]
@@ -52,6 +52,7 @@ pub struct Stepper<'m> {
     model: &'m CatenaryModel,
     nm: Newmark,
     factor: BandLdlt,
+    mass_rows: BandRows,
     rhs_q: f64,
     beta_over_s: f64,
     u: Vec<f64>,
@@ -131,6 +132,7 @@ impl<'m> Stepper<'m> {
             model,
             nm,
             factor,
+            mass_rows: model.mass.rows(),
             rhs_q: alpha - beta * c_m / s,
             beta_over_s: beta / s,
             u: vec![0.0; n],
@@ -200,22 +202,14 @@ impl<'m> Stepper<'m> {
     pub fn step(&mut self) -> Result<(), DynamicsError> {
         let nm = self.nm;
         self.time += nm.dt;
-        // 1. Predictor.
-        let (rq, bs) = (self.rhs_q, self.beta_over_s);
-        let target = if self.model.lumped { &mut self.next } else { &mut self.work };
-        for i in 0..self.u.len() {
-            let (u, v, a) = (self.u[i], self.v[i], self.a[i]);
-            let p = nm.a0 * u + nm.a2 * v + nm.a3 * a;
-            let q = nm.a1 * u + nm.a4 * v + nm.a5 * a;
-            target[i] = p + rq * q;
-            self.extra[i] = bs * q;
-        }
+        // 1. Predictor. `work` holds `p + (alpha - beta c_M / s) q` and `extra` holds `(beta / s) q`, both
+        //    computed at the end of the previous step (zero at rest).
         if self.model.lumped {
-            for (x, m) in self.next.iter_mut().zip(self.model.mass.diagonal()) {
-                *x *= m;
+            for ((x, w), m) in self.next.iter_mut().zip(&self.work).zip(self.model.mass.diagonal()) {
+                *x = w * m;
             }
         } else {
-            self.model.mass.mul_vec_into(&self.work, &mut self.next);
+            self.mass_rows.mul_vec_into(&self.work, &mut self.next);
         }
         self.factor.solve_in_place(&mut self.next);
         for (x, e) in self.next.iter_mut().zip(&self.extra) {
@@ -232,13 +226,20 @@ impl<'m> Stepper<'m> {
             self.dropper_columns[d].add_to(-r, &mut self.next);
         }
         self.contact_force = fc;
-        // 3. Newmark update.
+        // 3. Newmark update, and the next step's predictor input.
+        let (rq, bs) = (self.rhs_q, self.beta_over_s);
         for i in 0..self.u.len() {
             let un = self.next[i];
-            let an = nm.a0 * (un - self.u[i]) - nm.a2 * self.v[i] - nm.a3 * self.a[i];
-            self.v[i] += nm.a6 * self.a[i] + nm.a7 * an;
-            self.a[i] = an;
+            let (u, v, a) = (self.u[i], self.v[i], self.a[i]);
+            let an = nm.a0 * (un - u) - nm.a2 * v - nm.a3 * a;
+            let vn = v + nm.a6 * a + nm.a7 * an;
             self.u[i] = un;
+            self.v[i] = vn;
+            self.a[i] = an;
+            let p = nm.a0 * un + nm.a2 * vn + nm.a3 * an;
+            let q = nm.a1 * un + nm.a4 * vn + nm.a5 * an;
+            self.work[i] = p + rq * q;
+            self.extra[i] = bs * q;
         }
         if let Some(p) = self.pantograph.as_mut() {
             p.forces[0] = p.uplift - fc;
@@ -326,6 +327,12 @@ impl<'m> Stepper<'m> {
                 }
             }
             for (d, link) in model.droppers.iter().enumerate() {
+                // A taut dropper outside every column's window keeps its predicted extension, already checked.
+                let cw = cw_w(link.station);
+                let inside = |c: &WindowedColumn| cw + 2 >= c.start && cw < c.end();
+                if !self.slack[d] && !inside(h) && !self.unknowns.iter().any(|&e| inside(&self.dropper_columns[e])) {
+                    continue;
+                }
                 let mut delta = self.delta_pred[d] + fc * across(h, d);
                 let mut own = 0.0;
                 for (j, &e) in self.unknowns.iter().enumerate() {

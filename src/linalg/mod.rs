@@ -6,4 +6,4 @@ pub mod band;
 pub mod sym_band;
 
 pub use band::{BandLu, BandMatrix, SingularMatrix};
-pub use sym_band::{BandLdlt, NotPositiveDefinite, SymBandMatrix, WindowedColumn};
+pub use sym_band::{BandLdlt, BandRows, NotPositiveDefinite, SymBandMatrix, WindowedColumn};

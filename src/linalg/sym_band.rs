@@ -124,6 +124,19 @@ impl SymBandMatrix {
         y
     }
 
+    /// The same matrix stored as full rows (`2 b + 1` entries each) for fast products.
+    pub fn rows(&self) -> BandRows {
+        let (n, b) = (self.n, self.b);
+        let w = 2 * b + 1;
+        let mut data = vec![0.0; n * w];
+        for i in 0..n {
+            for j in i.saturating_sub(b)..(i + b + 1).min(n) {
+                data[i * w + (j + b - i)] = self.get(i, j);
+            }
+        }
+        BandRows { n, b, data }
+    }
+
     /// `A = L D L^T`, `L` unit lower triangular with the same band.
     pub fn factor(&self) -> Result<BandLdlt, NotPositiveDefinite> {
         let (n, b) = (self.n, self.b);
@@ -152,7 +165,38 @@ impl SymBandMatrix {
             d[i] = s;
         }
         let inverse_d = d.iter().map(|v| 1.0 / v).collect();
-        Ok(BandLdlt { n, b, l, inverse_d })
+        // L^T by rows (lt[i b + t] = L[i + 1 + t, i]) so that the backward substitution reads contiguously.
+        let mut lt = vec![0.0; n * b];
+        for i in 0..n {
+            for t in 0..b.min(n - 1 - i) {
+                let r = i + 1 + t;
+                lt[i * b + t] = l[r * b + (i + b - r)];
+            }
+        }
+        Ok(BandLdlt { n, b, l, lt, inverse_d })
+    }
+}
+
+/// A symmetric band matrix stored by full rows: row `i` holds columns `i - b ..= i + b`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandRows {
+    n: usize,
+    b: usize,
+    data: Vec<f64>,
+}
+
+impl BandRows {
+    /// `y = A x`: one short dot product per row.
+    pub fn mul_vec_into(&self, x: &[f64], y: &mut [f64]) {
+        let (n, b) = (self.n, self.b);
+        assert!(x.len() == n && y.len() == n, "vector lengths");
+        let w = 2 * b + 1;
+        for (i, yi) in y.iter_mut().enumerate() {
+            let lo = i.saturating_sub(b);
+            let hi = (i + b + 1).min(n);
+            let row = &self.data[i * w + (lo + b - i)..i * w + (hi + b - i)];
+            *yi = row.iter().zip(&x[lo..hi]).map(|(a, v)| a * v).sum();
+        }
     }
 }
 
@@ -191,6 +235,7 @@ pub struct BandLdlt {
     n: usize,
     b: usize,
     l: Vec<f64>,
+    lt: Vec<f64>,
     inverse_d: Vec<f64>,
 }
 
@@ -200,28 +245,51 @@ impl BandLdlt {
     }
 
     /// Solves `A x = r` in place (`r` becomes `x`): one forward and one backward band substitution.
+    #[allow(clippy::needless_range_loop)] // Two accumulators by index parity.
     pub fn solve_in_place(&self, r: &mut [f64]) {
         let (n, b) = (self.n, self.b);
         assert_eq!(r.len(), n, "right-hand side length");
-        for i in 0..n {
+        if n == 0 {
+            return;
+        }
+        if b == 0 {
+            for (ri, d) in r.iter_mut().zip(&self.inverse_d) {
+                *ri *= d;
+            }
+            return;
+        }
+        // Each substitution is a chain through the newest unknown: the older terms are summed first in two
+        // independent accumulators and the newest one is subtracted last, which shortens the chain of
+        // dependent floating-point operations per row from `b` to about two.
+        for i in 1..n {
             let lo = i.saturating_sub(b);
             let row = &self.l[i * b + (lo + b - i)..(i + 1) * b];
-            let mut s = r[i];
-            for (lik, rk) in row.iter().zip(&r[lo..i]) {
-                s -= lik * rk;
+            let ys = &r[lo..i];
+            let m = ys.len();
+            let (mut even, mut odd) = (0.0, 0.0);
+            for k in 0..m - 1 {
+                if k % 2 == 0 {
+                    even += row[k] * ys[k];
+                } else {
+                    odd += row[k] * ys[k];
+                }
             }
-            r[i] = s;
+            r[i] = (r[i] - (even + odd)) - row[m - 1] * ys[m - 1];
         }
-        for (ri, d) in r.iter_mut().zip(&self.inverse_d) {
-            *ri *= d;
-        }
-        for i in (0..n).rev() {
-            let xi = r[i];
-            let lo = i.saturating_sub(b);
-            let row = &self.l[i * b + (lo + b - i)..(i + 1) * b];
-            for (lik, rk) in row.iter().zip(&mut r[lo..i]) {
-                *rk -= lik * xi;
+        r[n - 1] *= self.inverse_d[n - 1];
+        for i in (0..n - 1).rev() {
+            let hi = (i + 1 + b).min(n);
+            let row = &self.lt[i * b..i * b + (hi - i - 1)];
+            let xs = &r[i + 1..hi];
+            let (mut even, mut odd) = (0.0, 0.0);
+            for k in 1..xs.len() {
+                if k % 2 == 0 {
+                    even += row[k] * xs[k];
+                } else {
+                    odd += row[k] * xs[k];
+                }
             }
+            r[i] = (r[i] * self.inverse_d[i] - (even + odd)) - row[0] * xs[0];
         }
     }
 
@@ -335,6 +403,11 @@ mod tests {
                 assert!((x[i] - reference[i]).abs() <= 1e-12 * (1.0 + reference[i].abs()), "{n} {b} x[{i}]");
             }
             let back = a.mul_vec(&x);
+            let mut again = vec![0.0; n];
+            a.rows().mul_vec_into(&x, &mut again);
+            for i in 0..n {
+                assert!((again[i] - back[i]).abs() <= 1e-13 * (1.0 + back[i].abs()));
+            }
             for i in 0..n {
                 assert!((back[i] - r[i]).abs() <= 1e-12 * (1.0 + r[i].abs()));
             }

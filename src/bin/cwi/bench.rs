@@ -13,6 +13,8 @@ use super::clean::parse_stop;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
+    /// One pantograph-catenary run (default: EN 50318 at 300 km/h), whole and in parts.
+    Simulate(super::simulate::BenchArgs),
     /// Yule-Walker PSD (order 100, MATLAB's default grid), Welch (1024) and the three-band log-log fit of a
     /// 20 000-sample history drawn from Table 1: what moving a band edge in the dashboard recomputes.
     Psd {
@@ -70,6 +72,7 @@ pub enum BenchCommand {
 
 pub fn run(what: BenchCommand) -> Result<(), String> {
     match what {
+        BenchCommand::Simulate(args) => super::simulate::run_bench(&args),
         BenchCommand::Psd { samples, order, repeat, write_signal } => {
             let x = cwi_lab::workload::table1_history(samples);
             write_column(write_signal.as_ref(), &x)?;

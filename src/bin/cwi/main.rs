@@ -7,6 +7,8 @@ mod bench;
 mod clean;
 #[cfg(not(target_arch = "wasm32"))]
 mod psd;
+#[cfg(not(target_arch = "wasm32"))]
+mod simulate;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli {
@@ -22,7 +24,7 @@ pub mod cli {
     use cwi_lab::signal::survey::{survey, Survey};
     use cwi_lab::signal::synth::{expected_variance, history, SynthSettings};
 
-    use super::{bench, clean, psd};
+    use super::{bench, clean, psd, simulate};
 
     #[derive(Parser)]
     #[command(
@@ -112,6 +114,10 @@ pub mod cli {
             #[arg(long)]
             json: bool,
         },
+        /// Pantograph-catenary dynamics: contact force statistics (EN 50318 quantities) of one run.
+        Simulate(simulate::SimulateArgs),
+        /// Validation cases: `en50318` prints each quantity beside its reference range.
+        Validate(simulate::ValidateArgs),
         /// Benchmarks of the engine (see docs/perf.md).
         Bench {
             #[command(subcommand)]
@@ -226,6 +232,8 @@ pub mod cli {
                 clean::run_envelope(&file, &import.settings(), &decomposition, &selection, out.as_deref(), json)
             }
             Command::Bench { what } => bench::run(what),
+            Command::Simulate(args) => simulate::run_simulate(&args),
+            Command::Validate(args) => simulate::run_validate(&args),
             Command::Psd { file, import, psd } => psd::run(&file, &import.settings(), &psd),
             Command::Generate { psd, length, dx, min_wavelength, max_wavelength, rayleigh, seed, count, out, json } => {
                 let settings = SynthSettings {

@@ -1,0 +1,326 @@
+//! `cwi simulate`, `cwi validate en50318` and `cwi bench simulate`: the pantograph-catenary dynamics on the
+//! command line. Speeds are km/h here and m/s inside.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use cwi_lab::catenary::{self, CatenaryDesign, Irregularity, Layout, TcudSettings};
+use cwi_lab::dynamics::{
+    self, validation, CatenaryModel, DynamicsSettings, Load, Pantograph, SimulationResult, Stepper, Uplift,
+};
+use cwi_lab::io::{self, ImportSettings};
+use cwi_lab::signal::synth::{history, SynthSettings};
+
+/// Settings shared by the dynamics subcommands.
+#[derive(Args, Clone)]
+pub struct RunArgs {
+    /// Time step, s.
+    #[arg(long, default_value_t = DynamicsSettings::default().dt)]
+    dt: f64,
+    /// Largest element length, m (the design is re-meshed with it).
+    #[arg(long, default_value_t = DynamicsSettings::default().element_length.unwrap_or(1.0))]
+    element_length: f64,
+    /// Penalty contact stiffness, N/m.
+    #[arg(long, default_value_t = DynamicsSettings::default().contact_stiffness)]
+    contact_stiffness: f64,
+    /// Set the constant uplift to the EN 50367 target mean force 0.00097 v^2 + 70 N (v km/h).
+    #[arg(long)]
+    target_force: bool,
+}
+
+impl RunArgs {
+    fn settings(&self) -> DynamicsSettings {
+        DynamicsSettings {
+            dt: self.dt,
+            element_length: Some(self.element_length),
+            contact_stiffness: self.contact_stiffness,
+            uplift: if self.target_force { Uplift::En50367Target } else { Uplift::Preset },
+            ..DynamicsSettings::default()
+        }
+    }
+}
+
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// Catenary preset (en50318, benchmark2015, china350).
+    #[arg(long, default_value = "en50318")]
+    catenary: String,
+    /// Pantograph preset (en50318, benchmark2015, dsa380).
+    #[arg(long, default_value = "en50318")]
+    pantograph: String,
+    /// Speed, km/h.
+    #[arg(long)]
+    speed: f64,
+    /// A measured or generated irregularity (chainage, CWI) read with the importer's defaults; the catenary's
+    /// first support sits at the record's first sample.
+    #[arg(long, conflicts_with = "psd")]
+    irregularity: Option<PathBuf>,
+    /// Or a random irregularity drawn from a PSD (`song2020` or a JSON file of bands).
+    #[arg(long)]
+    psd: Option<String>,
+    /// Seed of the random irregularity (sample 0 of this seed).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Write time_s, position_m, force_n, filtered_n, head_m as CSV.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ValidateCase {
+    /// The EN 50318:2002 reference case at 250 and 300 km/h.
+    En50318,
+}
+
+#[derive(Args)]
+pub struct ValidateArgs {
+    case: ValidateCase,
+    #[command(flatten)]
+    run: RunArgs,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[arg(long, default_value = "en50318")]
+    catenary: String,
+    #[arg(long, default_value = "en50318")]
+    pantograph: String,
+    /// Speed, km/h.
+    #[arg(long, default_value_t = 300.0)]
+    speed: f64,
+    #[command(flatten)]
+    run: RunArgs,
+    #[arg(long, default_value_t = 5)]
+    repeat: usize,
+}
+
+fn presets(catenary: &str, pantograph: &str) -> Result<(CatenaryDesign, Pantograph), String> {
+    Ok((
+        CatenaryDesign::preset(catenary).map_err(|e| e.to_string())?,
+        Pantograph::preset(pantograph).map_err(|e| e.to_string())?,
+    ))
+}
+
+fn irregularity(design: &CatenaryDesign, args: &SimulateArgs) -> Result<Option<Irregularity>, String> {
+    let layout = Layout::new(design);
+    if let Some(path) = &args.irregularity {
+        let record = io::import_file(path, &ImportSettings::default()).map_err(|e| e.to_string())?;
+        return Irregularity::from_history(&layout, &record.cwi_m, record.dx_m, 0.0)
+            .map(Some)
+            .map_err(|e| format!("{}: {e}", path.display()));
+    }
+    if let Some(spec) = &args.psd {
+        let psd = crate::cli::load_psd(spec)?;
+        let settings = SynthSettings { length_m: design.length() + 10.0, seed: args.seed, ..SynthSettings::default() };
+        let x = history(|f| psd.at(f), &settings, 0).map_err(|e| e.to_string())?;
+        return Irregularity::from_history(&layout, &x, settings.dx_m, 0.0).map(Some).map_err(|e| e.to_string());
+    }
+    Ok(None)
+}
+
+fn stats_json(r: &SimulationResult) -> serde_json::Value {
+    serde_json::json!({ "stats": r.stats, "info": r.info })
+}
+
+pub fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
+    let (design, pantograph) = presets(&args.catenary, &args.pantograph)?;
+    let irregularity = irregularity(&design, args)?;
+    let settings = args.run.settings();
+    let r = dynamics::simulate_design(&design, irregularity.as_ref(), &pantograph, args.speed / 3.6, &settings)
+        .map_err(|e| e.to_string())?;
+    if let Some(path) = &args.out {
+        write_csv(path, &r)?;
+    }
+    if args.json {
+        println!("{}", stats_json(&r));
+    } else {
+        let s = &r.stats;
+        println!(
+            "{} + {} at {} km/h (v/c {:.3}), {} steps of {} s, {} unknowns; section {:.0}-{:.0} m:",
+            args.catenary,
+            args.pantograph,
+            args.speed,
+            r.info.speed_ratio,
+            r.info.steps,
+            r.info.dt,
+            r.info.unknowns,
+            r.info.section_start_m,
+            r.info.section_end_m
+        );
+        println!(
+            "  Fm {:.2} N, sigma {:.2} N, Fm+3s {:.2} N, Fm-3s {:.2} N, max {:.2} N, min {:.2} N, uplift {:.2} mm, loss of contact {:.2} %",
+            s.mean,
+            s.std,
+            s.stat_max,
+            s.stat_min,
+            s.max,
+            s.min,
+            s.max_uplift * 1e3,
+            s.loss_of_contact_percent
+        );
+        println!("  uplift {:.1} N, up to {} droppers slack at once", r.info.uplift_n, r.info.max_slack_droppers);
+    }
+    Ok(())
+}
+
+fn write_csv(path: &Path, r: &SimulationResult) -> Result<(), String> {
+    let mut text = String::from("time_s,position_m,force_n,filtered_n,head_m\n");
+    for i in 0..r.time.len() {
+        text += &format!(
+            "{:.6},{:.4},{:.6},{:.6},{:.9e}\n",
+            r.time[i], r.position[i], r.force[i], r.filtered[i], r.head_displacement[i]
+        );
+    }
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+pub fn run_validate(args: &ValidateArgs) -> Result<(), String> {
+    let ValidateCase::En50318 = args.case;
+    let settings = args.run.settings();
+    let results = validation::en50318(&settings).map_err(|e| e.to_string())?;
+    let pass = results.iter().all(|(_, _, checks)| checks.iter().all(|c| c.ok()));
+    if args.json {
+        let mut speeds = serde_json::Map::new();
+        for (kmh, _, checks) in &results {
+            let mut q = serde_json::Map::new();
+            for c in checks {
+                q.insert(
+                    c.name.to_string(),
+                    serde_json::json!({"value": c.value, "min": c.min, "max": c.max, "unit": c.unit, "ok": c.ok()}),
+                );
+            }
+            speeds.insert(kmh.to_string(), serde_json::Value::Object(q));
+        }
+        println!("{}", serde_json::json!({"case": "en50318", "settings": settings, "speeds": speeds, "pass": pass}));
+    } else {
+        println!("EN 50318:2002 reference case (dt {} s, elements <= {} m):", settings.dt, args.run.element_length);
+        for (kmh, _, checks) in &results {
+            for c in checks {
+                println!(
+                    "  {kmh} km/h {:>16} {:9.2} {:<2} in [{}, {}] {}",
+                    c.name,
+                    c.value,
+                    c.unit,
+                    c.min,
+                    c.max,
+                    if c.ok() { "ok" } else { "OUT OF RANGE" }
+                );
+            }
+        }
+    }
+    if pass {
+        Ok(())
+    } else {
+        Err("EN 50318: some quantities are out of range".into())
+    }
+}
+
+/// Times a full run and its parts: shape-finding, model assembly, factorisation and influence columns, the
+/// steps, and filtering with statistics.
+pub fn run_bench(args: &BenchArgs) -> Result<(), String> {
+    let (mut design, pantograph) = presets(&args.catenary, &args.pantograph)?;
+    let settings = args.run.settings();
+    design.element_length = args.run.element_length;
+    let speed = args.speed / 3.6;
+    let mut totals = Vec::new();
+    let mut parts = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+    let mut last = None;
+    for _ in 0..args.repeat.max(1) {
+        let start = Instant::now();
+        let r = dynamics::simulate_design(&design, None, &pantograph, speed, &settings).map_err(|e| e.to_string())?;
+        totals.push(start.elapsed().as_secs_f64());
+        last = Some(r);
+        // The same work in parts.
+        let t0 = Instant::now();
+        let shape = catenary::solve(&design, &Irregularity::none(&Layout::new(&design)), &TcudSettings::default())
+            .map_err(|e| e.to_string())?;
+        let t1 = Instant::now();
+        let model = CatenaryModel::new(&design, &shape, settings.mass).map_err(|e| e.to_string())?;
+        let load =
+            Load::Pantograph { pantograph: &pantograph, uplift: 120.0, contact_stiffness: settings.contact_stiffness };
+        let mut stepper = Stepper::new(&model, load, speed, model.x[0], settings.dt).map_err(|e| e.to_string())?;
+        let t2 = Instant::now();
+        let steps = (model.length() / (speed * settings.dt)).floor() as usize;
+        let mut force = Vec::with_capacity(steps);
+        for _ in 0..steps {
+            stepper.step().map_err(|e| e.to_string())?;
+            force.push(stepper.contact_force);
+        }
+        let t3 = Instant::now();
+        let f = dynamics::filter::LowPass::butterworth(settings.filter_order, settings.cutoff_hz, 1.0 / settings.dt);
+        std::hint::black_box(f.filtfilt(&force));
+        let t4 = Instant::now();
+        for (p, (a, b)) in parts.iter_mut().zip([(t0, t1), (t1, t2), (t2, t3), (t3, t4)]) {
+            p.push((b - a).as_secs_f64());
+        }
+    }
+    // The two banded kernels alone, as many times as there are steps.
+    let shape = catenary::solve(&design, &Irregularity::none(&Layout::new(&design)), &TcudSettings::default())
+        .map_err(|e| e.to_string())?;
+    let model = CatenaryModel::new(&design, &shape, settings.mass).map_err(|e| e.to_string())?;
+    let n = model.unknowns();
+    let keff = model.stiffness.plus_scaled(4.0 / (settings.dt * settings.dt), &model.mass);
+    let factor = keff.factor().map_err(|e| e.to_string())?;
+    let rows = model.mass.rows();
+    let steps = last.as_ref().map_or(0, |r| r.info.steps);
+    let mut x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.01).sin()).collect();
+    let mut y = vec![0.0; n];
+    let t = Instant::now();
+    for _ in 0..steps {
+        factor.solve_in_place(&mut x);
+    }
+    let solve_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    for _ in 0..steps {
+        rows.mul_vec_into(&x, &mut y);
+        std::mem::swap(&mut x, &mut y);
+    }
+    let product_s = t.elapsed().as_secs_f64();
+    std::hint::black_box(&x);
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let r = last.expect("one run");
+    let total = median(&mut totals);
+    let simulated = r.time.last().copied().unwrap_or(0.0);
+    let [mut tcud, mut build, mut steps, mut filter] = parts;
+    let step_time = median(&mut steps);
+    println!(
+        "simulate: {} + {} at {} km/h, {} unknowns, {} steps of {} s ({simulated:.2} s simulated): median {:.3} s over {} runs, real-time factor {:.1}",
+        args.catenary,
+        args.pantograph,
+        args.speed,
+        r.info.unknowns,
+        r.info.steps,
+        r.info.dt,
+        total,
+        totals.len(),
+        simulated / total
+    );
+    println!(
+        "  parts (median): TCUD {:.1} ms, model + factorisation + dropper columns {:.1} ms, steps {:.1} ms ({:.2} us/step), filter {:.2} ms; sigma {:.3} N",
+        1e3 * median(&mut tcud),
+        1e3 * median(&mut build),
+        1e3 * step_time,
+        1e6 * step_time / r.info.steps as f64,
+        1e3 * median(&mut filter),
+        r.stats.std
+    );
+    println!(
+        "  kernels alone over {} steps: banded L D L^T substitution {:.1} ms ({:.2} us/step), banded M product {:.1} ms ({:.2} us/step)",
+        r.info.steps,
+        1e3 * solve_s,
+        1e6 * solve_s / r.info.steps as f64,
+        1e3 * product_s,
+        1e6 * product_s / r.info.steps as f64
+    );
+    Ok(())
+}
