@@ -21,7 +21,7 @@ use super::newmark::{DenseNewmark, Newmark};
 use super::pantograph::Pantograph;
 use super::DynamicsError;
 use crate::catenary::Rayleigh;
-use crate::linalg::{BandLdlt, BandRows, WindowedColumn};
+use crate::linalg::{BandLdlt, WindowedColumn};
 
 /// What loads the catenary.
 #[derive(Debug, Clone, Copy)]
@@ -52,7 +52,6 @@ pub struct Stepper<'m> {
     model: &'m CatenaryModel,
     nm: Newmark,
     factor: BandLdlt,
-    mass_rows: BandRows,
     rhs_q: f64,
     beta_over_s: f64,
     u: Vec<f64>,
@@ -132,7 +131,6 @@ impl<'m> Stepper<'m> {
             model,
             nm,
             factor,
-            mass_rows: model.mass.rows(),
             rhs_q: alpha - beta * c_m / s,
             beta_over_s: beta / s,
             u: vec![0.0; n],
@@ -209,7 +207,7 @@ impl<'m> Stepper<'m> {
                 *x = w * m;
             }
         } else {
-            self.mass_rows.mul_vec_into(&self.work, &mut self.next);
+            self.model.mass_product_into(&self.work, &mut self.next);
         }
         self.factor.solve_in_place(&mut self.next);
         for (x, e) in self.next.iter_mut().zip(&self.extra) {

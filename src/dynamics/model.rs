@@ -93,6 +93,9 @@ pub struct CatenaryModel {
     pub mass: SymBandMatrix,
     /// Whether `mass` is diagonal (lumped).
     pub lumped: bool,
+    /// `mass` row by row on the six unknowns of the same wire at the station and its neighbours (the mass couples
+    /// no wire with the other), for a product with 6 terms a row instead of the band's 11.
+    wire_mass: Vec<[f64; 6]>,
     /// Linear stiffness (fixed unknowns: identity row and column).
     pub stiffness: SymBandMatrix,
     pub fixed: Vec<bool>,
@@ -232,8 +235,22 @@ impl CatenaryModel {
             k.isolate(i, 1.0);
             mass.isolate(i, 1.0);
         }
+        let wire_mass = (0..n)
+            .map(|i| {
+                let (k, w) = (i / DOFS_PER_STATION, i % DOFS_PER_STATION / 2 * 2);
+                let mut row = [0.0; 6];
+                for (slot, value) in row.iter_mut().enumerate() {
+                    let station = (k + slot / 2).checked_sub(1).filter(|&s| s < stations);
+                    if let Some(s) = station {
+                        *value = mass.get(i, DOFS_PER_STATION * s + w + slot % 2);
+                    }
+                }
+                row
+            })
+            .collect();
         Ok(CatenaryModel {
             x: p.x,
+            wire_mass,
             mass,
             lumped: p.mass_kind == MassKind::Lumped,
             stiffness: k,
@@ -244,6 +261,24 @@ impl CatenaryModel {
             contact_sag: p.contact_sag,
             supports: p.supports,
         })
+    }
+
+    /// `y = M x` using that each wire's mass couples only with itself.
+    pub fn mass_product_into(&self, x: &[f64], y: &mut [f64]) {
+        let n = self.unknowns();
+        assert!(x.len() == n && y.len() == n, "vector lengths");
+        for (i, (yi, row)) in y.iter_mut().zip(&self.wire_mass).enumerate() {
+            let (k, w) = (i / DOFS_PER_STATION, i % DOFS_PER_STATION / 2 * 2);
+            let mid = DOFS_PER_STATION * k + w;
+            let mut s = row[2] * x[mid] + row[3] * x[mid + 1];
+            if k > 0 {
+                s += row[0] * x[mid - DOFS_PER_STATION] + row[1] * x[mid - DOFS_PER_STATION + 1];
+            }
+            if mid + DOFS_PER_STATION < n {
+                s += row[4] * x[mid + DOFS_PER_STATION] + row[5] * x[mid + DOFS_PER_STATION + 1];
+            }
+            *yi = s;
+        }
     }
 
     pub fn unknowns(&self) -> usize {
@@ -296,5 +331,30 @@ impl ContactPoint {
     pub fn load_run(&self) -> (usize, [f64; 6]) {
         let s = self.shape;
         (cw_w(self.element), [s[0], s[1], 0.0, 0.0, s[2], s[3]])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catenary::{self, Irregularity, Layout, TcudSettings};
+
+    #[test]
+    fn the_wire_mass_product_equals_the_band_product() {
+        let mut design = CatenaryDesign::preset("en50318").unwrap();
+        design.spans.truncate(2);
+        design.dropper.clamp_mass_contact = 0.2;
+        let shape =
+            catenary::solve(&design, &Irregularity::none(&Layout::new(&design)), &TcudSettings::default()).unwrap();
+        for kind in [MassKind::Consistent, MassKind::Lumped] {
+            let m = CatenaryModel::new(&design, &shape, kind).unwrap();
+            let x: Vec<f64> = (0..m.unknowns()).map(|i| (i as f64 * 0.3).sin()).collect();
+            let reference = m.mass.mul_vec(&x);
+            let mut y = vec![0.0; x.len()];
+            m.mass_product_into(&x, &mut y);
+            for (a, b) in y.iter().zip(&reference) {
+                assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "{kind:?}: {a} vs {b}");
+            }
+        }
     }
 }

@@ -268,7 +268,6 @@ pub fn run_bench(args: &BenchArgs) -> Result<(), String> {
     let n = model.unknowns();
     let keff = model.stiffness.plus_scaled(4.0 / (settings.dt * settings.dt), &model.mass);
     let factor = keff.factor().map_err(|e| e.to_string())?;
-    let rows = model.mass.rows();
     let steps = last.as_ref().map_or(0, |r| r.info.steps);
     let mut x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.01).sin()).collect();
     let mut y = vec![0.0; n];
@@ -279,7 +278,7 @@ pub fn run_bench(args: &BenchArgs) -> Result<(), String> {
     let solve_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     for _ in 0..steps {
-        rows.mul_vec_into(&x, &mut y);
+        model.mass_product_into(&x, &mut y);
         std::mem::swap(&mut x, &mut y);
     }
     let product_s = t.elapsed().as_secs_f64();
@@ -315,7 +314,7 @@ pub fn run_bench(args: &BenchArgs) -> Result<(), String> {
         r.stats.std
     );
     println!(
-        "  kernels alone over {} steps: banded L D L^T substitution {:.1} ms ({:.2} us/step), banded M product {:.1} ms ({:.2} us/step)",
+        "  kernels alone over {} steps: banded L D L^T substitution {:.1} ms ({:.2} us/step), wire-by-wire M product {:.1} ms ({:.2} us/step)",
         r.info.steps,
         1e3 * solve_s,
         1e6 * solve_s / r.info.steps as f64,
