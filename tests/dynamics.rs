@@ -239,3 +239,39 @@ fn cwi_validate_en50318_json_gives_value_min_max_for_every_quantity_at_each_spee
         }
     }
 }
+
+#[test]
+fn the_local_contact_column_equals_the_full_solve_on_the_real_effective_matrix() {
+    let (mut design, _) = en50318();
+    design.element_length = 1.0;
+    let shape = catenary::solve(&design, &Irregularity::none(&Layout::new(&design)), &TcudSettings::default()).unwrap();
+    let model = CatenaryModel::new(&design, &shape, MassKind::Consistent).unwrap();
+    for dt in [1e-3, 5e-3] {
+        let nm = Newmark::average_acceleration(dt);
+        let Rayleigh { alpha, beta } = model.damping;
+        let keff = model
+            .stiffness
+            .scaled_plus_diagonal(1.0 + nm.a1 * beta, &vec![0.0; model.unknowns()])
+            .plus_scaled(nm.a0 + nm.a1 * alpha, &model.mass);
+        let factor = keff.factor().unwrap();
+        let point = model.contact_point(301.3);
+        let (first, run) = point.load_run();
+        let mut scratch = Vec::new();
+        let local = factor.solve_local(first, &run, 1e-17, &mut scratch);
+        let mut rhs = vec![0.0; model.unknowns()];
+        rhs[first..first + run.len()].copy_from_slice(&run);
+        let full = factor.solve(&rhs);
+        let peak = full.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = full.iter().enumerate().map(|(i, v)| (local.at(i) - v).abs()).fold(0.0, f64::max);
+        println!(
+            "dt {dt}: local column {} of {} entries, worst {:.1e} of peak {peak:.1e}",
+            local.values.len(),
+            full.len(),
+            worst
+        );
+        // Truncated below 1e-17 of the peak: what is left is rounding.
+        assert!(worst <= 1e-13 * peak, "{worst:e}");
+        // The point of the local solve: it touches a small part of the line (about 55 of 641 stations at 1 ms).
+        assert!(local.values.len() < full.len() / 4);
+    }
+}

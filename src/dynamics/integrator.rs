@@ -10,7 +10,7 @@
 //!    work: no `K` product.
 //! 2. Corrections: the end-of-step displacement is `u* + f_c h - sum_d r_d g_d`, with `h = K_eff^-1 N^T` (contact
 //!    force `f_c` through the Hermite shape functions `N` at the pantograph's position; computed by a local solve,
-//!    as `K_eff^-1` decays within centimetres) and `g_d = K_eff^-1 b_d` (`b_d`: +1 on the dropper's messenger, -1 on
+//!    as `K_eff^-1` decays geometrically away from the load: about 55 of 641 stations are kept at 1 ms and 1 m elements) and `g_d = K_eff^-1 b_d` (`b_d`: +1 on the dropper's messenger, -1 on
 //!    its contact-wire deflection; precomputed). `r_d >= 0` is the tension that cancels the linear spring's
 //!    compression of a slack dropper (true tension `max(0, preload + k delta)`), `f_c = k_c max(0, gap)`. The
 //!    few unknowns are solved exactly by an active-set iteration on a small dense system.

@@ -302,7 +302,8 @@ impl BandLdlt {
     #[allow(clippy::needless_range_loop)] // Band substitutions read clearest with explicit indices.
     /// `A^-1 r` for a right-hand side `r` that is zero outside `first .. first + entries.len()`, kept where it
     /// is not negligible. For matrices whose inverse decays quickly away from the diagonal (the Newmark
-    /// effective matrix: decay length about `c dt / 2`), each substitution stops once `b` consecutive entries
+    /// effective matrix: the string part decays within `c dt / 2`, the consistent mass's inverse by a
+    /// constant factor per element), each substitution stops once `b` consecutive entries
     /// fall below `relative_tolerance` times the largest, so the cost follows the decay length, not `n`.
     /// With `relative_tolerance = 0` the result is the full solve. `scratch` must be all zeros (or empty) on
     /// entry and is left all zeros.
