@@ -275,3 +275,18 @@ fn the_local_contact_column_equals_the_full_solve_on_the_real_effective_matrix()
         assert!(local.values.len() < full.len() / 4);
     }
 }
+
+#[test]
+fn without_slack_droppers_the_reference_case_leaves_its_sigma_range_at_300_kmh() {
+    // The nonlinearity the paper names: as two-sided springs the droppers hold the contact wire down where it
+    // should rise, and sigma leaves the 32-40 N range (the throw-away prototype: 42-57 N).
+    let linear = run(300.0, &DynamicsSettings { slack_droppers: false, ..DynamicsSettings::default() });
+    let slack = run(300.0, &DynamicsSettings::default());
+    println!(
+        "300 km/h: sigma {:.2} N with slack droppers ({} slack at most), {:.2} N with linear ones",
+        slack.stats.std, slack.info.max_slack_droppers, linear.stats.std
+    );
+    assert!(slack.info.max_slack_droppers >= 3, "{}", slack.info.max_slack_droppers);
+    assert_eq!(linear.info.max_slack_droppers, 0);
+    assert!(linear.stats.std > 40.0, "{}", linear.stats.std);
+}

@@ -75,6 +75,8 @@ pub struct Stepper<'m> {
     pub corrections: Vec<(usize, f64)>,
     /// Largest number of active-set passes a step needed.
     pub max_iterations: usize,
+    /// Droppers as two-sided linear springs (never slack): a sensitivity option, not the model.
+    pub linear_droppers: bool,
     // Small dense system, reused.
     unknowns: Vec<usize>,
     matrix: Vec<f64>,
@@ -152,6 +154,7 @@ impl<'m> Stepper<'m> {
             contact_force: 0.0,
             corrections: Vec::new(),
             max_iterations: 0,
+            linear_droppers: false,
             unknowns: Vec::new(),
             matrix: Vec::new(),
             vector: Vec::new(),
@@ -272,7 +275,8 @@ impl<'m> Stepper<'m> {
         let mut contact = with_pantograph && (self.in_contact || gap_pred > 0.0);
         for (d, link) in model.droppers.iter().enumerate() {
             let fc0 = if with_pantograph { 0.0 } else { self.constant_force };
-            if link.preload + link.stiffness * (self.delta_pred[d] + fc0 * across(h, d)) < 0.0 {
+            if !self.linear_droppers && link.preload + link.stiffness * (self.delta_pred[d] + fc0 * across(h, d)) < 0.0
+            {
                 self.slack[d] = true;
             }
         }
@@ -324,7 +328,7 @@ impl<'m> Stepper<'m> {
                     changed = true;
                 }
             }
-            for (d, link) in model.droppers.iter().enumerate() {
+            for (d, link) in model.droppers.iter().enumerate().filter(|_| !self.linear_droppers) {
                 // A taut dropper outside every column's window keeps its predicted extension, already checked.
                 let cw = cw_w(link.station);
                 let inside = |c: &WindowedColumn| cw + 2 >= c.start && cw < c.end();

@@ -85,6 +85,9 @@ pub struct DynamicsSettings {
     /// design's own `element_length`. With consistent Hermite mass 1 m is converged (halving it changes sigma by
     /// well under 1 %: `tests/dynamics.rs`).
     pub element_length: Option<f64>,
+    /// Tension-only droppers (the model). `false` makes them two-sided linear springs, to show what slackening
+    /// does (sensitivity only).
+    pub slack_droppers: bool,
 }
 
 impl Default for DynamicsSettings {
@@ -98,6 +101,7 @@ impl Default for DynamicsSettings {
             analysis: Analysis::MiddleSpans,
             mass: MassKind::Consistent,
             element_length: Some(1.0),
+            slack_droppers: true,
         }
     }
 }
@@ -177,6 +181,7 @@ pub fn simulate(
     let load = Load::Pantograph { pantograph, uplift, contact_stiffness: settings.contact_stiffness };
     let x0 = model.x[0];
     let mut stepper = Stepper::new(model, load, speed_m_s, x0, settings.dt)?;
+    stepper.linear_droppers = !settings.slack_droppers;
     let steps = (model.length() / (speed_m_s * settings.dt)).floor() as usize;
     let watched: Vec<usize> = model.supports[first..=last + 1].iter().map(|&k| model::cw_w(k)).collect();
     let mut max_uplift = f64::NEG_INFINITY;
