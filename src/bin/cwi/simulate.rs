@@ -243,8 +243,11 @@ pub fn run_bench(args: &BenchArgs) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         let t1 = Instant::now();
         let model = CatenaryModel::new(&design, &shape, settings.mass).map_err(|e| e.to_string())?;
-        let load =
-            Load::Pantograph { pantograph: &pantograph, uplift: 120.0, contact_stiffness: settings.contact_stiffness };
+        let load = Load::Pantograph {
+            pantograph: &pantograph,
+            uplift: pantograph.uplift(speed),
+            contact_stiffness: settings.contact_stiffness,
+        };
         let mut stepper = Stepper::new(&model, load, speed, model.x[0], settings.dt).map_err(|e| e.to_string())?;
         let t2 = Instant::now();
         let steps = (model.length() / (speed * settings.dt)).floor() as usize;
