@@ -28,6 +28,9 @@ pub enum Job {
     Samples { request: Box<SampleRequest> },
     /// EEMD of the benchmark workload (`workload::cwi_like`), the same work as `cwi bench eemd`.
     BenchEemd { samples: usize, trials: usize, stop: SiftStop },
+    /// One EN 50318 reference run (en50318 catenary and pantograph, default dynamics settings): the same work
+    /// as `cwi bench simulate`.
+    BenchSimulate { speed_kmh: f64 },
     /// `workload::psd_and_fit` on `workload::table1_history`, `repeat` times: the same work as `cwi bench psd`.
     BenchPsd { samples: usize, order: usize, repeat: usize },
 }
@@ -50,6 +53,10 @@ pub enum JobOutput {
         samples: usize,
         trials: usize,
         imf1_energy: f64,
+    },
+    /// Standard deviation of the filtered contact force, N, as a check.
+    BenchSimulate {
+        std_n: f64,
     },
     /// The first band's exponent, as a check.
     BenchPsd {
@@ -83,6 +90,15 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
             .map(|cleaned| JobOutput::Clean { cleaned: Box::new(cleaned) })
             .map_err(|e| format!("{}: {e}", record.report.file)),
         Job::Samples { request } => sample_set(&request).map(|set| JobOutput::Samples { set: Box::new(set) }),
+        Job::BenchSimulate { speed_kmh } => {
+            use crate::catenary::CatenaryDesign;
+            use crate::dynamics::{pantograph::Pantograph, simulate_design, DynamicsSettings};
+            let design = CatenaryDesign::preset("en50318").map_err(|e| e.to_string())?;
+            let pantograph = Pantograph::preset("en50318").map_err(|e| e.to_string())?;
+            simulate_design(&design, None, &pantograph, speed_kmh / 3.6, &DynamicsSettings::default())
+                .map(|r| JobOutput::BenchSimulate { std_n: r.stats.std })
+                .map_err(|e| e.to_string())
+        }
         Job::BenchPsd { samples, order, repeat } => {
             let x = workload::table1_history(samples);
             let mut b = f64::NAN;
@@ -192,6 +208,15 @@ mod tests {
         let reply: JobReply = serde_json::from_str(&handle_message(&msg)).unwrap();
         let Ok(JobOutput::Clean { cleaned }) = reply.result else { panic!("{:?}", reply.result) };
         assert_eq!(*cleaned, clean(&record, &settings, &RunControl::default()).unwrap());
+    }
+
+    #[test]
+    fn the_simulation_benchmark_job_runs_the_en50318_reference_case() {
+        let msg = serde_json::to_string(&JobRequest { id: 4, job: Job::BenchSimulate { speed_kmh: 300.0 } }).unwrap();
+        let reply: JobReply = serde_json::from_str(&handle_message(&msg)).unwrap();
+        let Ok(JobOutput::BenchSimulate { std_n }) = reply.result else { panic!("{:?}", reply.result) };
+        // EN 50318:2002 at 300 km/h: sigma within 32-40 N (tests/dynamics.rs checks all eight quantities).
+        assert!((32.0..=40.0).contains(&std_n), "{std_n}");
     }
 
     #[test]
