@@ -147,7 +147,10 @@ impl Session {
         });
         match result {
             Ok((c, s, mut fit)) => {
-                if let Some(saved) = self.pending_fit.take() {
+                // A restored project's settings, or the ones the user had for this record (a new IMF choice
+                // changes the CUE, not the bands the user chose).
+                let saved = self.pending_fit.take().or_else(|| self.fit.as_ref().map(|f| f.settings.clone()));
+                if let Some(saved) = saved {
                     fit.restore(&s.ar, saved);
                 }
                 self.cleaned = Some(c);

@@ -72,10 +72,7 @@ impl Stage {
         use Availability::Planned;
         match self {
             Stage::Data => Availability::Ready,
-            Stage::Eemd => Planned {
-                what: "EEMD of the record (trials split over the workers), the IMFs with their mean wavelength and energy, the choice of IMFs to keep, and overlap removal.",
-                issue: Some(3),
-            },
+            Stage::Eemd => Availability::Ready,
             Stage::Envelope => Availability::Ready,
             Stage::Psd => Availability::Ready,
             Stage::Samples => Availability::Ready,

@@ -2,6 +2,7 @@
 //! [`crate::session::Session`]; effects only talk to the outside world (canvas, workers).
 
 mod data_view;
+mod eemd_view;
 mod envelope_view;
 mod export;
 mod persist;
@@ -100,6 +101,7 @@ pub fn App() -> impl IntoView {
                 let s = stage.get();
                 match s.availability() {
                     Availability::Ready => match s {
+                        Stage::Eemd => view! { <eemd_view::EemdView /> }.into_any(),
                         Stage::Envelope => view! { <envelope_view::EnvelopeView /> }.into_any(),
                         Stage::Psd => view! { <psd_view::PsdView /> }.into_any(),
                         Stage::Samples => view! { <samples_view::SamplesView /> }.into_any(),

@@ -277,3 +277,32 @@ pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::Sample
         .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
 }
+
+/// A compact plot for small multiples: the series in mm against chainage, light axes, no caption.
+pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) -> Result<(), String> {
+    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let points = min_max_decimate(0.0, dx_m, series, canvas.width().max(100) as usize);
+    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
+    let pad = ((hi - lo) * 0.05).max(1e-7);
+    let x1 = (series.len().max(2) - 1) as f64 * dx_m;
+    let mut chart = ChartBuilder::on(&root)
+        .margin(4)
+        .x_label_area_size(18)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0.0..x1, (lo - pad) * 1e3..(hi + pad) * 1e3)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(8)
+        .y_labels(3)
+        .y_desc("mm")
+        .label_style(("sans-serif", 11))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
+    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}

@@ -63,24 +63,44 @@ impl WorkerPool {
 
     /// Runs `job` on the next free worker; `done` gets its result on the main thread.
     pub fn run(&self, job: Job, done: impl FnOnce(Result<JobOutput, String>) + 'static) {
+        self.run_tracked(job, done);
+    }
+
+    /// [`WorkerPool::run`], returning the job's id (for [`WorkerPool::cancel`]).
+    pub fn run_tracked(&self, job: Job, done: impl FnOnce(Result<JobOutput, String>) + 'static) -> u64 {
+        self.run_encoded(move |id| serde_json::to_string(&JobRequest { id, job }).map_err(|e| e.to_string()), done)
+    }
+
+    /// Runs a job whose request text `encode(id)` writes (a [`JobRequest`] in JSON): for many jobs that share a
+    /// large part, encoded once by the caller.
+    pub fn run_encoded(
+        &self,
+        encode: impl FnOnce(u64) -> Result<String, String>,
+        done: impl FnOnce(Result<JobOutput, String>) + 'static,
+    ) -> u64 {
         let id = {
             let mut inner = self.inner.borrow_mut();
             let id = inner.next_id;
             inner.next_id += 1;
             id
         };
-        match serde_json::to_string(&JobRequest { id, job }) {
+        match encode(id) {
             Ok(payload) => {
                 let mut inner = self.inner.borrow_mut();
                 inner.queue.submit(id, payload);
                 inner.done.insert(id, Box::new(done));
             }
-            Err(e) => return done(Err(format!("could not encode the job: {e}"))),
+            Err(e) => {
+                done(Err(format!("could not encode the job: {e}")));
+                return id;
+            }
         }
         if self.inner.borrow().workers.iter().all(Option::is_none) {
-            return self.finish(id, Err("no web worker could start; see the browser console".to_owned()));
+            self.finish(id, Err("no web worker could start; see the browser console".to_owned()));
+            return id;
         }
         self.dispatch();
+        id
     }
 
     fn spawn(&self, w: usize) -> Result<(), String> {
@@ -88,8 +108,15 @@ impl WorkerPool {
         let worker = Worker::new(&url).map_err(|e| format!("cannot start a web worker: {e:?}"))?;
         let pool = self.clone();
         let on_message = Closure::<dyn Fn(MessageEvent)>::new(move |event: MessageEvent| {
-            if let Some(text) = event.data().as_string() {
-                pool.on_message(w, &text);
+            let data = event.data();
+            if let Some(text) = data.as_string() {
+                pool.on_message(w, &text, None);
+            } else if js_sys::Array::is_array(&data) {
+                // [json, Float64Array]: a reply whose large payload travelled as a transferred array.
+                let parts: js_sys::Array = data.unchecked_into();
+                let text = parts.get(0).as_string().unwrap_or_default();
+                let numbers = js_sys::Float64Array::new(&parts.get(1)).to_vec();
+                pool.on_message(w, &text, Some(numbers));
             }
         });
         let pool = self.clone();
@@ -107,11 +134,14 @@ impl WorkerPool {
         Ok(())
     }
 
-    fn on_message(&self, w: usize, text: &str) {
+    fn on_message(&self, w: usize, text: &str, payload: Option<Vec<f64>>) {
         if text == READY {
             self.inner.borrow_mut().ready[w] = true;
         } else {
-            let reply: Result<JobReply, _> = serde_json::from_str(text);
+            let mut reply: Result<JobReply, _> = serde_json::from_str(text);
+            if let (Ok(r), Some(numbers)) = (reply.as_mut(), payload) {
+                crate::jobs::join_payload(r, numbers);
+            }
             let done = {
                 let mut inner = self.inner.borrow_mut();
                 match &reply {
@@ -153,6 +183,15 @@ impl WorkerPool {
             }
         }
         self.dispatch();
+    }
+
+    /// Drops the jobs among `ids` that have not started; each gets `Err("cancelled")`. Running ones finish, and
+    /// their callers ignore them.
+    pub fn cancel(&self, ids: &[u64]) {
+        let dropped = self.inner.borrow_mut().queue.cancel_where(|id| ids.contains(&id));
+        for id in dropped {
+            self.finish(id, Err("cancelled".to_owned()));
+        }
     }
 
     fn finish(&self, id: u64, result: Result<JobOutput, String>) {

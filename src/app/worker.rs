@@ -18,9 +18,20 @@ pub fn start() {
         let clock = js_sys::Reflect::get(&js_sys::global(), &"performance".into())
             .ok()
             .and_then(|p| p.dyn_into::<web_sys::Performance>().ok());
-        let reply = jobs::handle_message_timed(&request, || clock.as_ref().map(|p| p.now()));
+        let (reply, payload) = jobs::handle_message_parts(&request, || clock.as_ref().map(|p| p.now()));
         // A failed post means the page is gone; there is nobody left to tell.
-        let _ = reply_scope.post_message(&JsValue::from_str(&reply));
+        match payload {
+            None => {
+                let _ = reply_scope.post_message(&JsValue::from_str(&reply));
+            }
+            Some(numbers) => {
+                // [json, Float64Array], the array's buffer transferred rather than copied.
+                let array = js_sys::Float64Array::from(numbers.as_slice());
+                let message = js_sys::Array::of2(&JsValue::from_str(&reply), &array);
+                let transfer = js_sys::Array::of1(&array.buffer());
+                let _ = reply_scope.post_message_with_transfer(&message, &transfer);
+            }
+        }
     });
     scope.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
     on_message.forget();

@@ -3,6 +3,7 @@
 //! The worker binary only moves messages; [`handle_message`] does the work, so what a worker computes is
 //! tested natively like any other engine function.
 
+pub mod ensemble;
 mod queue;
 
 pub use queue::{Failure, JobQueue};
@@ -26,6 +27,8 @@ pub enum Job {
     Clean { record: Box<Record>, settings: Box<CleanSettings> },
     /// Sample histories from a PSD, summarised for the Samples view.
     Samples { request: Box<SampleRequest> },
+    /// One block of EEMD trials of `signal` (see `ensemble`): the dashboard's EEMD split over its workers.
+    EemdBlock { signal: Vec<f64>, settings: Box<EemdSettings>, block: usize },
     /// EEMD of the benchmark workload (`workload::cwi_like`), the same work as `cwi bench eemd`.
     BenchEemd { samples: usize, trials: usize, stop: SiftStop },
     /// One EN 50318 reference run (en50318 catenary and pantograph, default dynamics settings): the same work
@@ -47,6 +50,12 @@ pub enum JobOutput {
     },
     Samples {
         set: Box<SampleSet>,
+    },
+    /// A block's sum of trial decompositions, row after row. Large: it travels outside the JSON text
+    /// ([`split_payload`]).
+    EemdBlock {
+        block: usize,
+        sum: Vec<f64>,
     },
     /// Energy of IMF 1, to check that the same work was done as natively.
     BenchEemd {
@@ -89,6 +98,11 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
         Job::Clean { record, settings } => clean(&record, &settings, &RunControl::default())
             .map(|cleaned| JobOutput::Clean { cleaned: Box::new(cleaned) })
             .map_err(|e| format!("{}: {e}", record.report.file)),
+        Job::EemdBlock { signal, settings, block } => {
+            crate::signal::eemd::check(&signal, &settings).map_err(|e| e.to_string())?;
+            let sum = crate::signal::eemd::block_sum(&signal, &settings, block);
+            Ok(JobOutput::EemdBlock { block, sum: ensemble::flatten(&sum) })
+        }
         Job::Samples { request } => sample_set(&request).map(|set| JobOutput::Samples { set: Box::new(set) }),
         Job::BenchSimulate { speed_kmh } => {
             use crate::catenary::CatenaryDesign;
@@ -125,7 +139,11 @@ pub fn handle_message(message: &str) -> String {
 
 /// [`handle_message`] with a clock (ms) to time the job itself.
 pub fn handle_message_timed(message: &str, now_ms: impl Fn() -> Option<f64>) -> String {
-    let reply = match serde_json::from_str::<JobRequest>(message) {
+    encode(&reply_to(message, now_ms))
+}
+
+fn reply_to(message: &str, now_ms: impl Fn() -> Option<f64>) -> JobReply {
+    match serde_json::from_str::<JobRequest>(message) {
         Ok(request) => {
             let start = now_ms();
             let result = run(request.job);
@@ -137,10 +155,45 @@ pub fn handle_message_timed(message: &str, now_ms: impl Fn() -> Option<f64>) -> 
             result: Err(format!("worker got a malformed request: {e}")),
             elapsed_ms: None,
         },
-    };
-    serde_json::to_string(&reply).unwrap_or_else(|e| {
+    }
+}
+
+fn encode(reply: &JobReply) -> String {
+    serde_json::to_string(reply).unwrap_or_else(|e| {
         format!(r#"{{"id":{},"result":{{"Err":"worker could not encode its reply: {e}"}}}}"#, reply.id)
     })
+}
+
+/// The request text of [`Job::EemdBlock`] with the signal already encoded as JSON (`signal_json`): one
+/// encoding serves every block of a run. Parses as the same [`JobRequest`] as encoding the job directly.
+pub fn eemd_block_request(id: u64, signal_json: &str, settings: &EemdSettings, block: usize) -> Result<String, String> {
+    let settings = serde_json::to_string(settings).map_err(|e| e.to_string())?;
+    Ok(format!(
+        r#"{{"id":{id},"job":{{"kind":"eemd_block","signal":{signal_json},"settings":{settings},"block":{block}}}}}"#
+    ))
+}
+
+/// The reply's large numeric payload taken out (an EEMD block sum), to travel as a transferable array beside the
+/// JSON text; `None` for replies without one.
+pub fn split_payload(reply: &mut JobReply) -> Option<Vec<f64>> {
+    match &mut reply.result {
+        Ok(JobOutput::EemdBlock { sum, .. }) => Some(std::mem::take(sum)),
+        _ => None,
+    }
+}
+
+/// Puts a payload taken by [`split_payload`] back.
+pub fn join_payload(reply: &mut JobReply, payload: Vec<f64>) {
+    if let Ok(JobOutput::EemdBlock { sum, .. }) = &mut reply.result {
+        *sum = payload;
+    }
+}
+
+/// [`handle_message_timed`] with the reply's large payload apart: the JSON text and the numbers.
+pub fn handle_message_parts(message: &str, now_ms: impl Fn() -> Option<f64>) -> (String, Option<Vec<f64>>) {
+    let mut reply = reply_to(message, now_ms);
+    let payload = split_payload(&mut reply);
+    (encode(&reply), payload)
 }
 
 /// Best-effort id of a request that did not parse, so the pool can still match the reply.
@@ -217,6 +270,35 @@ mod tests {
         let Ok(JobOutput::BenchSimulate { std_n }) = reply.result else { panic!("{:?}", reply.result) };
         // EN 50318:2002 at 300 km/h: sigma within 32-40 N (tests/dynamics.rs checks all eight quantities).
         assert!((32.0..=40.0).contains(&std_n), "{std_n}");
+    }
+
+    #[test]
+    fn an_eemd_block_travels_apart_from_its_json_and_comes_back_whole() {
+        let signal = workload::cwi_like(600);
+        let settings = EemdSettings { trials: 8, ..EemdSettings::default() };
+        let job = Job::EemdBlock { signal: signal.clone(), settings: Box::new(settings), block: 1 };
+        let msg = serde_json::to_string(&JobRequest { id: 5, job }).unwrap();
+        let whole: JobReply = serde_json::from_str(&handle_message(&msg)).unwrap();
+        let (text, payload) = handle_message_parts(&msg, || None);
+        assert!(text.len() < 200, "the JSON carries no numbers: {text}");
+        let mut back: JobReply = serde_json::from_str(&text).unwrap();
+        join_payload(&mut back, payload.unwrap());
+        assert_eq!(back, whole);
+        let Ok(JobOutput::EemdBlock { block, sum }) = back.result else { panic!() };
+        assert_eq!(block, 1);
+        assert_eq!(sum, ensemble::flatten(&crate::signal::eemd::block_sum(&signal, &settings, 1)));
+    }
+
+    #[test]
+    fn a_block_request_encoded_around_a_shared_signal_is_the_job_itself() {
+        let signal = workload::cwi_like(50);
+        let settings = EemdSettings { trials: 8, ..EemdSettings::default() };
+        let text = eemd_block_request(9, &serde_json::to_string(&signal).unwrap(), &settings, 1).unwrap();
+        let parsed: JobRequest = serde_json::from_str(&text).unwrap();
+        assert_eq!(
+            parsed,
+            JobRequest { id: 9, job: Job::EemdBlock { signal, settings: Box::new(settings), block: 1 } }
+        );
     }
 
     #[test]

@@ -81,6 +81,13 @@ impl<P: Clone> JobQueue<P> {
         self.pending.drain(..).map(|e| e.id).collect()
     }
 
+    /// Drops the waiting jobs whose id `pick` chooses; returns their ids.
+    pub fn cancel_where(&mut self, pick: impl Fn(u64) -> bool) -> Vec<u64> {
+        let (dropped, kept): (VecDeque<_>, VecDeque<_>) = self.pending.drain(..).partition(|e| pick(e.id));
+        self.pending = kept;
+        dropped.into_iter().map(|e| e.id).collect()
+    }
+
     pub fn pending(&self) -> usize {
         self.pending.len()
     }
@@ -93,6 +100,19 @@ impl<P: Clone> JobQueue<P> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cancelling_some_waiting_jobs_keeps_the_others_and_the_running_ones() {
+        let mut q = JobQueue::new(1, 2);
+        for id in 1..=4 {
+            q.submit(id, ());
+        }
+        assert_eq!(q.assign(0).map(|j| j.0), Some(1));
+        assert_eq!(q.cancel_where(|id| id % 2 == 1 || id == 2), vec![2, 3]);
+        assert_eq!((q.pending(), q.running()), (1, 1));
+        assert!(q.complete(0, 1));
+        assert_eq!(q.assign(0).map(|j| j.0), Some(4));
+    }
 
     #[test]
     fn jobs_go_to_idle_workers_in_order() {
