@@ -32,6 +32,8 @@ pub struct Session {
     pub samples_error: Option<String>,
     /// Fit settings of a restored project, applied when its record has been cleaned again.
     pub pending_fit: Option<FitSettings>,
+    /// The envelope window the user chose, m (`None`: the paper's 7 m).
+    pub envelope_window_m: Option<f64>,
 }
 
 /// What a project file (and the copy kept across reloads) holds: the record and the user's choices. Results are

@@ -149,15 +149,10 @@ fn load(shared: Shared, file: File) {
         }
         let job = Job::Import { file: name, text, settings: ImportSettings::default() };
         let session = shared.session;
-        shared.pool.with_value(|pool| match pool {
-            Ok(pool) => pool.run(job, move |result| {
-                let result = result.and_then(|output| match output {
-                    JobOutput::Import { record } => Ok(*record),
-                    other => Err(format!("the worker answered an import with {other:?}")),
-                });
-                session.update(|s| s.finish_load(result));
-            }),
-            Err(e) => session.update(|s| s.finish_load(Err(format!("no workers to import with: {e}")))),
-        });
+        let pick = |o| match o {
+            JobOutput::Import { record } => Ok(*record),
+            other => Err(other),
+        };
+        super::run_job(shared, job, "an import", pick, move |r| session.update(|s| s.finish_load(r)));
     });
 }

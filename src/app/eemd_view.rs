@@ -12,7 +12,6 @@ use crate::jobs::ensemble::EnsembleAssembly;
 use crate::jobs::JobOutput;
 use crate::signal::clean::{from_decomposition, prepare, CleanSettings, Cleaned};
 use crate::signal::emd::SiftStop;
-use crate::signal::imf::ImfSelection;
 
 /// A run in flight: its token (a newer run or a cancel makes older replies stale), job ids, progress.
 struct Run {
@@ -212,19 +211,11 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
 }
 
 fn reselect(shared: Shared, index: usize, keep: bool) {
-    let session = shared.session;
-    let Some((record, cleaned)) = session.with_untracked(|s| s.record.clone().zip(s.cleaned.clone())) else { return };
-    let mut kept = cleaned.kept.clone();
+    let Some(mut kept) = shared.session.with_untracked(|s| s.cleaned.as_ref().map(|c| c.kept.clone())) else { return };
     kept.retain(|&k| k != index);
     if keep {
         kept.push(index);
         kept.sort_unstable();
     }
-    let settings = CleanSettings { selection: ImfSelection::Indices { keep: kept }, ..CleanSettings::default() };
-    let result =
-        from_decomposition(&record, cleaned.spikes, cleaned.decomposition, &settings).map_err(|e| e.to_string());
-    session.update(|s| {
-        s.begin_clean();
-        s.finish_clean(result);
-    });
+    super::envelope_view::rerun_after_decomposition(shared, Some(kept), None);
 }

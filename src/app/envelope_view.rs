@@ -5,7 +5,8 @@ use leptos::prelude::*;
 
 use super::{export, plot, Shared};
 use crate::jobs::{Job, JobOutput};
-use crate::signal::clean::CleanSettings;
+use crate::signal::clean::{from_decomposition, CleanSettings};
+use crate::signal::imf::ImfSelection;
 
 /// Cleans the session's record in a worker (the session is already marked as cleaning).
 pub fn run_clean(shared: Shared) {
@@ -13,16 +14,40 @@ pub fn run_clean(shared: Shared) {
     let Some(record) = session.with_untracked(|s| s.record.clone()) else {
         return session.update(|s| s.finish_clean(Err("no record to clean".into())));
     };
-    let job = Job::Clean { record: Box::new(record), settings: Box::new(CleanSettings::default()) };
-    shared.pool.with_value(|pool| match pool {
-        Ok(pool) => pool.run(job, move |result| {
-            let result = result.and_then(|output| match output {
-                JobOutput::Clean { cleaned } => Ok(*cleaned),
-                other => Err(format!("the worker answered a cleaning job with {other:?}")),
-            });
-            session.update(|s| s.finish_clean(result));
-        }),
-        Err(e) => session.update(|s| s.finish_clean(Err(format!("no workers to clean with: {e}")))),
+    let mut settings = CleanSettings::default();
+    if let Some(w) = session.with_untracked(|s| s.envelope_window_m) {
+        settings.envelope.window_m = w;
+    }
+    let job = Job::Clean { record: Box::new(record), settings: Box::new(settings) };
+    let pick = |o| match o {
+        JobOutput::Clean { cleaned } => Ok(*cleaned),
+        other => Err(other),
+    };
+    super::run_job(shared, job, "a cleaning job", pick, move |r| session.update(|s| s.finish_clean(r)));
+}
+
+/// Reruns what follows the decomposition (cheap: selection, overlaps, envelope) on the session's decomposition,
+/// with a new IMF choice and/or envelope window (m); `None` keeps the current one.
+pub fn rerun_after_decomposition(shared: Shared, kept: Option<Vec<usize>>, window_m: Option<f64>) {
+    let session = shared.session;
+    let Some((record, cleaned, current_window)) =
+        session.with_untracked(|s| s.record.clone().zip(s.cleaned.clone()).map(|(r, c)| (r, c, s.envelope_window_m)))
+    else {
+        return;
+    };
+    let mut settings = CleanSettings {
+        selection: ImfSelection::Indices { keep: kept.unwrap_or_else(|| cleaned.kept.clone()) },
+        ..CleanSettings::default()
+    };
+    settings.envelope.window_m = window_m.or(current_window).unwrap_or(settings.envelope.window_m);
+    let result =
+        from_decomposition(&record, cleaned.spikes, cleaned.decomposition, &settings).map_err(|e| e.to_string());
+    session.update(|s| {
+        if window_m.is_some() {
+            s.envelope_window_m = window_m;
+        }
+        s.begin_clean();
+        s.finish_clean(result);
     });
 }
 
@@ -122,6 +147,23 @@ pub fn EnvelopeView() -> impl IntoView {
                     }
                 }))}
                 <div class="controls" class:hidden=move || session.with(|s| s.cleaned.is_none())>
+                    <label>
+                        "peak window "
+                        <input
+                            type="range"
+                            min="3"
+                            max="15"
+                            step="0.5"
+                            data-testid="envelope-window"
+                            prop:value=move || session.with(|s| s.envelope_window_m.unwrap_or(7.0)).to_string()
+                            on:change=move |ev| {
+                                if let Ok(w) = event_target_value(&ev).parse::<f64>() {
+                                    rerun_after_decomposition(shared, None, Some(w));
+                                }
+                            }
+                        />
+                        <span data-testid="envelope-window-value">{move || format!(" {:.1} m", session.with(|s| s.envelope_window_m.unwrap_or(7.0)))}</span>
+                    </label>
                     <button data-testid="envelope-whole" on:click=move |_| set_window.set(None)>"Whole record"</button>
                     <button data-testid="envelope-local" on:click=local>"Local view (70 m)"</button>
                     <button data-testid="envelope-png" on:click=png>"Plot as PNG"</button>

@@ -14,9 +14,32 @@ pub mod worker;
 
 use leptos::prelude::*;
 
+use crate::jobs::{Job, JobOutput};
 use crate::session::Session;
 use crate::stage::{Availability, Stage};
 pub use pool::WorkerPool;
+
+/// Runs `job` in the pool and gives `done` the output `pick` expects (or a message naming what came instead,
+/// or why no worker could take it). `what` names the job in those messages.
+pub fn run_job<T: 'static>(
+    shared: Shared,
+    job: Job,
+    what: &'static str,
+    pick: fn(JobOutput) -> Result<T, JobOutput>,
+    done: impl FnOnce(Result<T, String>) + 'static,
+) {
+    shared.pool.with_value(|pool| match pool {
+        Ok(pool) => pool.run(job, move |result| {
+            done(result.and_then(|output| {
+                pick(output).map_err(|other| {
+                    let shown: String = format!("{other:?}").chars().take(80).collect();
+                    format!("the worker answered {what} with {shown}")
+                })
+            }))
+        }),
+        Err(e) => done(Err(format!("no workers for {what}: {e}"))),
+    });
+}
 
 /// Mounts the app on `<body>`.
 pub fn start() {

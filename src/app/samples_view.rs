@@ -67,16 +67,12 @@ pub fn SamplesView() -> impl IntoView {
         };
         set_form_error.set(None);
         session.update(|s| s.begin_samples());
-        shared.pool.with_value(|pool| match pool {
-            Ok(pool) => pool.run(Job::Samples { request: Box::new(request) }, move |result| {
-                let result = result.and_then(|output| match output {
-                    JobOutput::Samples { set } => Ok(*set),
-                    other => Err(format!("the worker answered a sample job with {other:?}")),
-                });
-                session.update(|s| s.finish_samples(result));
-            }),
-            Err(e) => session.update(|s| s.finish_samples(Err(format!("no workers: {e}")))),
-        });
+        let pick = |o| match o {
+            JobOutput::Samples { set } => Ok(*set),
+            other => Err(other),
+        };
+        let job = Job::Samples { request: Box::new(request) };
+        super::run_job(shared, job, "a sample job", pick, move |r| session.update(|s| s.finish_samples(r)));
     };
     let csv = move |_| {
         session.with_untracked(|s| {

@@ -34,6 +34,15 @@ test('cleaning line_a in a worker finds its overlaps, dropper interval and span'
   await d.screenshot('envelope-view-line_a');
   await d.testid('envelope-local').click();
   await d.screenshot('envelope-view-line_a-local');
+  // A wider peak window (10 m, above the 8.25 m dropper interval) merges neighbouring dropper points.
+  const peaks = Number(await text(d, 'envelope-peaks'));
+  await d.testid('envelope-window').evaluate((el) => {
+    el.value = '10';
+    el.dispatchEvent(new Event('change', { bubbles: true }));
+  });
+  await d.page.waitForFunction(() => document.querySelector('[data-testid=envelope-window-value]').textContent.trim() === '10.0 m');
+  const wider = Number(await text(d, 'envelope-peaks'));
+  assert.ok(wider < peaks * 0.9, `10 m window: ${wider} dropper points against ${peaks} with 7 m`);
   assert.deepEqual(d.consoleErrors, []);
 });
 
