@@ -12,14 +12,44 @@ use crate::signal::fit::BandFit;
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::psd::Spectrum;
 
-/// Draws the record's CWI (mm) against chainage (m): min and max per pixel column, so every spike shows.
-pub fn draw_record(canvas: &HtmlCanvasElement, record: &Record) -> Result<(), String> {
+/// Where a plot's linear x axis sits on its canvas, to read a mouse position back as a chainage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearAxis {
+    /// Canvas pixels of the plotting area's left and right edges.
+    pub px: (i32, i32),
+    /// Chainage at those edges, m.
+    pub x: (f64, f64),
+}
+
+impl LinearAxis {
+    pub fn chainage(&self, x_px: f64) -> Option<f64> {
+        let u = (x_px - self.px.0 as f64) / (self.px.1 - self.px.0).max(1) as f64;
+        (0.0..=1.0).contains(&u).then_some(self.x.0 + u * (self.x.1 - self.x.0))
+    }
+}
+
+/// Draws the record's CWI (mm) against chainage (m) over `window` (m; `None`: all of it): min and max per pixel
+/// column, so every spike shows.
+pub fn draw_record(
+    canvas: &HtmlCanvasElement,
+    record: &Record,
+    window: Option<(f64, f64)>,
+) -> Result<LinearAxis, String> {
     let caption = format!("{} — CWI (nominal height removed)", record.report.file);
-    draw_decimated(canvas, record.x0_m, record.dx_m, &record.cwi_m, &caption)
+    let last = record.cwi_m.len().saturating_sub(1);
+    let index = |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(last);
+    let (i0, i1) = window.map_or((0, last), |(a, b)| (index(a), index(b).max(index(a) + 1).min(last)));
+    draw_decimated(canvas, record.x_m(i0), record.dx_m, &record.cwi_m[i0..=i1], &caption)
 }
 
 /// A long series in m on a uniform grid from `x0` (m), drawn in mm with min and max per pixel column.
-fn draw_decimated(canvas: &HtmlCanvasElement, x0: f64, dx: f64, y: &[f64], caption: &str) -> Result<(), String> {
+fn draw_decimated(
+    canvas: &HtmlCanvasElement,
+    x0: f64,
+    dx: f64,
+    y: &[f64],
+    caption: &str,
+) -> Result<LinearAxis, String> {
     let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
     let root = backend.into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
@@ -43,7 +73,9 @@ fn draw_decimated(canvas: &HtmlCanvasElement, x0: f64, dx: f64, y: &[f64], capti
         .map_err(|e| e.to_string())?;
     let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
     chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+    let px = chart.plotting_area().get_pixel_range().0;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(LinearAxis { px: (px.start, px.end), x: (x0, x1) })
 }
 
 /// Draws the cleaned record (blue), its upper envelope (red, on the record's chainage) and the dropper points
@@ -210,7 +242,7 @@ pub fn draw_psd(
 
 /// One history (mm) against chainage.
 pub fn draw_history(canvas: &HtmlCanvasElement, history: &[f64], dx_m: f64) -> Result<(), String> {
-    draw_decimated(canvas, 0.0, dx_m, history, "Sample history 0")
+    draw_decimated(canvas, 0.0, dx_m, history, "Sample history 0").map(|_| ())
 }
 
 /// The samples' mean Welch PSD (blue) against the target (red), log-log.

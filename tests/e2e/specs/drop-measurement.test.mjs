@@ -19,5 +19,18 @@ test('dropping line_a.csv shows the worker report and draws the record', async (
   assert.ok(ink.ink > 0.02, `canvas has axes and data, ink ${ink.ink}`);
   assert.ok(ink.blue > 0.002, `the record is drawn in blue, ${ink.blue}`);
   await d.screenshot('data-view-line_a');
+  // Hovering reads the record off under the mouse, in the plot's units.
+  const box = await d.testid('record-plot').boundingBox();
+  await d.page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  assert.match((await d.testid('data-readout').textContent()).trim(), /^x = \d+\.\d\d m, CWI = -?\d+\.\d mm$/);
+  // Zooming on the first overlap (1338-1406 m) by typing the window.
+  await d.testid('data-from').fill('1300');
+  await d.testid('data-from').press('Enter');
+  await d.testid('data-to').fill('1450');
+  await d.testid('data-to').press('Enter');
+  await d.page.mouse.move(box.x + box.width * 0.1, box.y + box.height / 2);
+  const m = (await d.testid('data-readout').textContent()).match(/^x = ([\d.]+) m/);
+  assert.ok(m && Number(m[1]) >= 1300 && Number(m[1]) < 1320, `left of the zoomed plot: ${m && m[1]}`);
+  await d.screenshot('data-view-line_a-zoomed');
   assert.deepEqual(d.consoleErrors, []);
 });
