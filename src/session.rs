@@ -34,6 +34,8 @@ pub struct Session {
     pub pending_fit: Option<FitSettings>,
     /// The envelope window the user chose, m (`None`: the paper's 7 m).
     pub envelope_window_m: Option<f64>,
+    /// The last measurement file read (name and text), so that it can be read again with overrides.
+    pub source: Option<(String, String)>,
 }
 
 /// What a project file (and the copy kept across reloads) holds: the record and the user's choices. Results are

@@ -6,7 +6,7 @@ use wasm_bindgen_futures::{spawn_local, JsFuture};
 use web_sys::{DragEvent, File, HtmlInputElement};
 
 use super::{plot, Shared};
-use crate::io::{decode_text, ColumnKind, ImportSettings, Record};
+use crate::io::{decode_text, ColumnKind, ImportSettings, LengthUnit, NominalHeight, Record};
 use crate::jobs::{Job, JobOutput};
 use crate::session::Project;
 
@@ -110,6 +110,9 @@ pub fn DataView() -> impl IntoView {
                 <p class="error" role="alert" data-testid="import-error">{e}</p>
             })}
             {move || session.with(|s| s.record.as_ref().map(report_view))}
+            <Show when=move || session.with(|s| s.source.is_some())>
+                <Overrides />
+            </Show>
             <div class="controls" class:hidden=move || session.with(|s| s.record.is_none())>
                 <label>"from (m) " <input type="text" size="8" data-testid="data-from" prop:value=from on:change=move |ev| { set_from.set(event_target_value(&ev)); zoom(); } /></label>
                 <label>"to (m) " <input type="text" size="8" data-testid="data-to" prop:value=to on:change=move |ev| { set_to.set(event_target_value(&ev)); zoom(); } /></label>
@@ -197,12 +200,113 @@ fn load(shared: Shared, file: File) {
                 Err(message) => shared.session.update(|s| s.finish_load(Err(message))),
             };
         }
-        let job = Job::Import { file: name, text, settings: ImportSettings::default() };
-        let session = shared.session;
-        let pick = |o| match o {
-            JobOutput::Import { record } => Ok(*record),
-            other => Err(other),
-        };
-        super::run_job(shared, job, "an import", pick, move |r| session.update(|s| s.finish_load(r)));
+        shared.session.update(|s| s.source = Some((name.clone(), text.clone())));
+        import(shared, name, text, ImportSettings::default());
     });
+}
+
+/// Imports `text` in a worker with `settings`; the session keeps its record until the import succeeds.
+fn import(shared: Shared, name: String, text: String, settings: ImportSettings) {
+    let job = Job::Import { file: name, text, settings };
+    let session = shared.session;
+    let pick = |o| match o {
+        JobOutput::Import { record } => Ok(*record),
+        other => Err(other),
+    };
+    super::run_job(shared, job, "an import", pick, move |r| session.update(|s| s.finish_load(r)));
+}
+
+/// "Override what was detected": every guess of the importer as a control; the same file is read again.
+#[component]
+fn Overrides() -> impl IntoView {
+    let shared = expect_context::<Shared>();
+    let (error, set_error) = signal(None::<String>);
+    let (chain_col, set_chain_col) = signal(String::new());
+    let (height_col, set_height_col) = signal(String::new());
+    let (chain_unit, set_chain_unit) = signal(String::new());
+    let (height_unit, set_height_unit) = signal(String::new());
+    let (kind, set_kind) = signal(String::new());
+    let (comma, set_comma) = signal(String::new());
+    let (header, set_header) = signal(String::new());
+    let (nominal, set_nominal) = signal(String::new());
+    let reread = move |_| {
+        let settings = (|| -> Result<ImportSettings, String> {
+            let column = |what: &str, t: String| -> Result<Option<usize>, String> {
+                match t.trim() {
+                    "" => Ok(None),
+                    v => v
+                        .parse::<usize>()
+                        .ok()
+                        .filter(|&c| c >= 1)
+                        .map(|c| Some(c - 1))
+                        .ok_or(format!("{what}: '{v}' is not a column number (1, 2, ...)")),
+                }
+            };
+            let unit = |t: String| match t.as_str() {
+                "mm" => Some(LengthUnit::Mm),
+                "m" => Some(LengthUnit::M),
+                "km" => Some(LengthUnit::Km),
+                _ => None,
+            };
+            let yes_no = |t: String| match t.as_str() {
+                "yes" => Some(true),
+                "no" => Some(false),
+                _ => None,
+            };
+            let nominal_height = match nominal.get_untracked().trim() {
+                "" => NominalHeight::Median,
+                v => NominalHeight::Given(
+                    v.parse::<f64>().map_err(|_| format!("nominal height: '{v}' is not a number of mm"))? * 1e-3,
+                ),
+            };
+            Ok(ImportSettings {
+                chainage_column: column("chainage column", chain_col.get_untracked())?,
+                height_column: column("height column", height_col.get_untracked())?,
+                chainage_unit: unit(chain_unit.get_untracked()),
+                height_unit: unit(height_unit.get_untracked()),
+                height_kind: match kind.get_untracked().as_str() {
+                    "height" => Some(ColumnKind::Height),
+                    "irregularity" => Some(ColumnKind::Irregularity),
+                    _ => None,
+                },
+                decimal_comma: yes_no(comma.get_untracked()),
+                has_header: yes_no(header.get_untracked()),
+                nominal_height,
+                ..ImportSettings::default()
+            })
+        })();
+        match (settings, shared.session.with_untracked(|s| s.source.clone())) {
+            (Ok(settings), Some((name, text))) => {
+                set_error.set(None);
+                shared.session.update(|s| s.begin_load(&name));
+                import(shared, name, text, settings);
+            }
+            (Err(e), _) => set_error.set(Some(e)),
+            (_, None) => {}
+        }
+    };
+    let choice = move |id: &'static str, set: WriteSignal<String>, options: &'static [(&'static str, &'static str)]| {
+        view! {
+            <select data-testid=format!("override-{id}") on:change=move |ev| set.set(event_target_value(&ev))>
+                {options.iter().map(|&(v, label)| view! { <option value=v>{label}</option> }).collect_view()}
+            </select>
+        }
+    };
+    view! {
+        <details class="overrides" data-testid="import-overrides">
+            <summary>"Override what was detected"</summary>
+            <div class="controls">
+                <label>"chainage column " <input type="text" size="3" placeholder="auto" data-testid="override-chainage-column" on:change=move |ev| set_chain_col.set(event_target_value(&ev)) /></label>
+                <label>"height column " <input type="text" size="3" placeholder="auto" data-testid="override-height-column" on:change=move |ev| set_height_col.set(event_target_value(&ev)) /></label>
+                <label>"chainage in " {choice("chainage-unit", set_chain_unit, &[("", "auto"), ("m", "m"), ("km", "km"), ("mm", "mm")])}</label>
+                <label>"heights in " {choice("height-unit", set_height_unit, &[("", "auto"), ("mm", "mm"), ("m", "m")])}</label>
+                <label>"column holds " {choice("kind", set_kind, &[("", "auto"), ("height", "heights"), ("irregularity", "irregularity")])}</label>
+                <label>"decimal comma " {choice("decimal-comma", set_comma, &[("", "auto"), ("yes", "yes"), ("no", "no")])}</label>
+                <label>"header line " {choice("header", set_header, &[("", "auto"), ("yes", "yes"), ("no", "no")])}</label>
+                <label>"nominal height (mm) " <input type="text" size="7" placeholder="median" data-testid="override-nominal" on:change=move |ev| set_nominal.set(event_target_value(&ev)) /></label>
+                <button data-testid="override-reread" on:click=reread>"Read the file again"</button>
+            </div>
+            {move || error.get().map(|e| view! { <p class="error" role="alert" data-testid="override-error">{e}</p> })}
+        </details>
+    }
 }
