@@ -37,6 +37,7 @@ pub fn EemdView() -> impl IntoView {
     let session = shared.session;
     let (trials, set_trials) = signal("100".to_owned());
     let (seed, set_seed) = signal("0".to_owned());
+    let (noise, set_noise) = signal("0.2".to_owned());
     let (stop, set_stop) = signal("fixed".to_owned());
     let (progress, set_progress) = signal(None::<Progress>);
     let (status, set_status) = signal(None::<String>);
@@ -53,9 +54,14 @@ pub fn EemdView() -> impl IntoView {
             (Ok(t), Ok(_)) => return set_status.set(Some(format!("trials: {t} is outside 1 to 5000"))),
             (Err(e), _) | (_, Err(e)) => return set_status.set(Some(e)),
         };
+        let noise_std = match noise.get_untracked().trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && (0.0..=2.0).contains(&v) => v,
+            _ => return set_status.set(Some(format!("noise: '{}' is not a ratio from 0 to 2", noise.get_untracked()))),
+        };
         let mut settings = CleanSettings::default();
         settings.eemd.trials = n_trials;
         settings.eemd.seed = n_seed;
+        settings.eemd.noise = noise_std;
         if stop.get_untracked() == "snumber" {
             settings.eemd.emd.stop = SiftStop::SNumber { s: 4, max: 50 };
         }
@@ -140,6 +146,7 @@ pub fn EemdView() -> impl IntoView {
             >
                 <div class="controls">
                     <label>"trials " <input type="text" size="5" data-testid="eemd-trials" prop:value=trials on:change=move |ev| set_trials.set(event_target_value(&ev)) /></label>
+                    <label>"noise (x std) " <input type="text" size="4" data-testid="eemd-noise" prop:value=noise on:change=move |ev| set_noise.set(event_target_value(&ev)) /></label>
                     <label>"seed " <input type="text" size="5" data-testid="eemd-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
                     <label>
                         "sifting stop "
@@ -151,7 +158,7 @@ pub fn EemdView() -> impl IntoView {
                     <button data-testid="eemd-run" on:click=start disabled=running>"Run EEMD on all workers"</button>
                     <button data-testid="eemd-cancel" on:click=cancel disabled=move || !running()>"Cancel"</button>
                 </div>
-                <p class="hint">"Noise 0.2 std, spikes replaced first; trials in blocks of 4 over the workers, the same IMFs as cwi eemd with the same seed."</p>
+                <p class="hint">"Spikes replaced first; trials in blocks of 4 over the workers: the same IMFs as cwi envelope with the same settings, bit for bit."</p>
                 {move || progress.get().map(|p| {
                     let elapsed = (p.now_ms - p.started_ms) / 1e3;
                     let eta = if p.done > 0 && p.done < p.total { format!(", about {:.0} s left", elapsed * (p.total - p.done) as f64 / p.done as f64) } else { String::new() };
