@@ -9,8 +9,6 @@ use cwi_lab::catenary::{self, CatenaryDesign, Irregularity, Layout, TcudSettings
 use cwi_lab::dynamics::{
     self, validation, CatenaryModel, DynamicsSettings, Load, Pantograph, SimulationResult, Stepper, Uplift,
 };
-use cwi_lab::io::{self, ImportSettings};
-use cwi_lab::signal::synth::{history, SynthSettings};
 
 /// Settings shared by the dynamics subcommands.
 #[derive(Args, Clone)]
@@ -52,16 +50,9 @@ pub struct SimulateArgs {
     /// Speed, km/h.
     #[arg(long)]
     speed: f64,
-    /// A measured or generated irregularity (chainage, CWI) read with the importer's defaults; the catenary's
-    /// first support sits at the record's first sample.
-    #[arg(long, conflicts_with = "psd")]
-    irregularity: Option<PathBuf>,
-    /// Or a random irregularity drawn from a PSD (`song2020` or a JSON file of bands).
-    #[arg(long)]
-    psd: Option<String>,
-    /// Seed of the random irregularity (sample 0 of this seed).
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    /// The contact-wire irregularity, as for `cwi shape` (the same seed gives the same catenary in both).
+    #[command(flatten)]
+    irregularity: super::shape::IrregularityArgs,
     #[command(flatten)]
     run: RunArgs,
     /// Write time_s, position_m, force_n, filtered_n, head_m as CSV.
@@ -103,26 +94,14 @@ pub struct BenchArgs {
 
 fn presets(catenary: &str, pantograph: &str) -> Result<(CatenaryDesign, Pantograph), String> {
     Ok((
-        CatenaryDesign::preset(catenary).map_err(|e| e.to_string())?,
+        CatenaryDesign::load(catenary).map_err(|e| e.to_string())?,
         Pantograph::preset(pantograph).map_err(|e| e.to_string())?,
     ))
 }
 
 fn irregularity(design: &CatenaryDesign, args: &SimulateArgs) -> Result<Option<Irregularity>, String> {
-    let layout = Layout::new(design);
-    if let Some(path) = &args.irregularity {
-        let record = io::import_file(path, &ImportSettings::default()).map_err(|e| e.to_string())?;
-        return Irregularity::from_history(&layout, &record.cwi_m, record.dx_m, 0.0)
-            .map(Some)
-            .map_err(|e| format!("{}: {e}", path.display()));
-    }
-    if let Some(spec) = &args.psd {
-        let psd = crate::cli::load_psd(spec)?;
-        let settings = SynthSettings { length_m: design.length() + 10.0, seed: args.seed, ..SynthSettings::default() };
-        let x = history(|f| psd.at(f), &settings, 0).map_err(|e| e.to_string())?;
-        return Irregularity::from_history(&layout, &x, settings.dx_m, 0.0).map(Some).map_err(|e| e.to_string());
-    }
-    Ok(None)
+    let (irr, _) = args.irregularity.resolve(design, &Layout::new(design))?;
+    Ok(Some(irr))
 }
 
 fn stats_json(r: &SimulationResult) -> serde_json::Value {
