@@ -32,8 +32,13 @@ pub fn table1_history(samples: usize) -> Vec<f64> {
 /// What a band-edge change recomputes: the default AR PSD (Burg) of `order` on MATLAB's grid, Welch (1024)
 /// and the default three-band fit. Returns the first band's exponent (a check that the same work was done).
 pub fn psd_and_fit(x: &[f64], order: usize) -> Result<f64, String> {
+    psd_and_fit_with(x, order, crate::signal::psd::ArMethod::default())
+}
+
+/// [`psd_and_fit`] with a chosen AR estimator (the paper's Yule-Walker, or the default Burg).
+pub fn psd_and_fit_with(x: &[f64], order: usize, method: crate::signal::psd::ArMethod) -> Result<f64, String> {
     use crate::signal::{fit, psd};
-    let settings = psd::ArSettings { order, ..Default::default() };
+    let settings = psd::ArSettings { order, method, ..Default::default() };
     let (model, _) = psd::ar_model(x, 0.25, &settings).map_err(|e| e.to_string())?;
     let spectrum = model.spectrum_on(&psd::FrequencyGrid::default(), x.len());
     let welch = psd::welch(x, 0.25, 1024.min(x.len())).map_err(|e| e.to_string())?;

@@ -73,8 +73,8 @@ pub fn EemdView() -> impl IntoView {
         set_progress.set(Some(Progress { done: 0, total: n_trials, started_ms: now_ms(), now_ms: now_ms() }));
         session.update(|s| s.begin_clean());
         let blocks: Vec<usize> = assembly.borrow().blocks().collect();
-        // The signal is encoded once and shared by every block's request.
-        let signal_json = serde_json::to_string(&signal).unwrap_or_default();
+        // The signal travels beside every block's request as one typed array (copied to each worker, never parsed).
+        let numbers = js_sys::Float64Array::from(signal.as_slice());
         let mut ids = Vec::with_capacity(blocks.len());
         shared.pool.with_value(|pool| {
             let Ok(pool) = pool else {
@@ -85,8 +85,8 @@ pub fn EemdView() -> impl IntoView {
                 let assembly = assembly.clone();
                 let (record, spikes, settings) = (record.clone(), spikes.clone(), settings.clone());
                 let eemd = settings.eemd;
-                let encode = |id| crate::jobs::eemd_block_request(id, &signal_json, &eemd, block);
-                ids.push(pool.run_encoded(encode, move |result| {
+                let encode = |id| crate::jobs::eemd_block_request(id, &eemd, block);
+                ids.push(pool.run_encoded(encode, Some(numbers.clone()), move |result| {
                     if token.get_value() != my_token {
                         return; // cancelled or replaced
                     }

@@ -17,6 +17,14 @@ type Done = Box<dyn FnOnce(Result<JobOutput, String>)>;
 /// How often a job is tried before its worker's crash is reported as the job's failure.
 const MAX_ATTEMPTS: u32 = 2;
 
+/// A request as posted: its JSON text, and numbers that travel beside it as a typed array (not as JSON text,
+/// which a worker would have to parse).
+#[derive(Clone)]
+struct Outgoing {
+    text: String,
+    numbers: Option<js_sys::Float64Array>,
+}
+
 /// A handle to the pool; clones share it.
 #[derive(Clone)]
 pub struct WorkerPool {
@@ -26,7 +34,7 @@ pub struct WorkerPool {
 struct Inner {
     workers: Vec<Option<Worker>>,
     ready: Vec<bool>,
-    queue: JobQueue<String>,
+    queue: JobQueue<Outgoing>,
     done: HashMap<u64, Done>,
     next_id: u64,
     loader_url: String,
@@ -68,14 +76,19 @@ impl WorkerPool {
 
     /// [`WorkerPool::run`], returning the job's id (for [`WorkerPool::cancel`]).
     pub fn run_tracked(&self, job: Job, done: impl FnOnce(Result<JobOutput, String>) + 'static) -> u64 {
-        self.run_encoded(move |id| serde_json::to_string(&JobRequest { id, job }).map_err(|e| e.to_string()), done)
+        self.run_encoded(
+            move |id| serde_json::to_string(&JobRequest { id, job }).map_err(|e| e.to_string()),
+            None,
+            done,
+        )
     }
 
-    /// Runs a job whose request text `encode(id)` writes (a [`JobRequest`] in JSON): for many jobs that share a
-    /// large part, encoded once by the caller.
+    /// Runs a job whose request text `encode(id)` writes (a [`JobRequest`] in JSON), with `numbers` posted beside
+    /// it (see [`crate::jobs::join_request_payload`]): for many jobs that share one large signal.
     pub fn run_encoded(
         &self,
         encode: impl FnOnce(u64) -> Result<String, String>,
+        numbers: Option<js_sys::Float64Array>,
         done: impl FnOnce(Result<JobOutput, String>) + 'static,
     ) -> u64 {
         let id = {
@@ -87,7 +100,7 @@ impl WorkerPool {
         match encode(id) {
             Ok(payload) => {
                 let mut inner = self.inner.borrow_mut();
-                inner.queue.submit(id, payload);
+                inner.queue.submit(id, Outgoing { text: payload, numbers });
                 inner.done.insert(id, Box::new(done));
             }
             Err(e) => {
@@ -209,7 +222,12 @@ impl WorkerPool {
             }
             if let Some((_, payload)) = inner.queue.assign(w) {
                 if let Some(worker) = &inner.workers[w] {
-                    if let Err(e) = worker.post_message(&JsValue::from_str(&payload)) {
+                    let message = match &payload.numbers {
+                        None => JsValue::from_str(&payload.text),
+                        // Copied by the structured clone (the same array serves every block of a run).
+                        Some(numbers) => js_sys::Array::of2(&JsValue::from_str(&payload.text), numbers).into(),
+                    };
+                    if let Err(e) = worker.post_message(&message) {
                         web_sys::console::error_1(&format!("cannot post to worker {w}: {e:?}").into());
                     }
                 }

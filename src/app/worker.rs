@@ -14,11 +14,21 @@ pub fn start() {
     let scope: DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
     let reply_scope = scope.clone();
     let on_message = Closure::<dyn Fn(MessageEvent)>::new(move |event: MessageEvent| {
-        let request = event.data().as_string().unwrap_or_else(|| "not a job".to_owned());
+        let data = event.data();
+        // A request is its JSON text, or [text, Float64Array] when large numbers travel beside it.
+        let (request, numbers) = match data.as_string() {
+            Some(text) => (text, None),
+            None if js_sys::Array::is_array(&data) => {
+                let parts: js_sys::Array = data.unchecked_into();
+                let text = parts.get(0).as_string().unwrap_or_else(|| "not a job".to_owned());
+                (text, Some(js_sys::Float64Array::new(&parts.get(1)).to_vec()))
+            }
+            None => ("not a job".to_owned(), None),
+        };
         let clock = js_sys::Reflect::get(&js_sys::global(), &"performance".into())
             .ok()
             .and_then(|p| p.dyn_into::<web_sys::Performance>().ok());
-        let (reply, payload) = jobs::handle_message_parts(&request, || clock.as_ref().map(|p| p.now()));
+        let (reply, payload) = jobs::handle_message_parts(&request, numbers, || clock.as_ref().map(|p| p.now()));
         // A failed post means the page is gone; there is nobody left to tell.
         match payload {
             None => {

@@ -143,8 +143,15 @@ pub fn handle_message_timed(message: &str, now_ms: impl Fn() -> Option<f64>) -> 
 }
 
 fn reply_to(message: &str, now_ms: impl Fn() -> Option<f64>) -> JobReply {
+    reply_to_parts(message, None, now_ms)
+}
+
+fn reply_to_parts(message: &str, numbers: Option<Vec<f64>>, now_ms: impl Fn() -> Option<f64>) -> JobReply {
     match serde_json::from_str::<JobRequest>(message) {
-        Ok(request) => {
+        Ok(mut request) => {
+            if let Some(numbers) = numbers {
+                join_request_payload(&mut request, numbers);
+            }
             let start = now_ms();
             let result = run(request.job);
             let elapsed_ms = start.zip(now_ms()).map(|(a, b)| b - a);
@@ -164,13 +171,18 @@ fn encode(reply: &JobReply) -> String {
     })
 }
 
-/// The request text of [`Job::EemdBlock`] with the signal already encoded as JSON (`signal_json`): one
-/// encoding serves every block of a run. Parses as the same [`JobRequest`] as encoding the job directly.
-pub fn eemd_block_request(id: u64, signal_json: &str, settings: &EemdSettings, block: usize) -> Result<String, String> {
-    let settings = serde_json::to_string(settings).map_err(|e| e.to_string())?;
-    Ok(format!(
-        r#"{{"id":{id},"job":{{"kind":"eemd_block","signal":{signal_json},"settings":{settings},"block":{block}}}}}"#
-    ))
+/// The request text of [`Job::EemdBlock`] without its signal, which travels beside it as numbers (one typed
+/// array serves every block of a run; [`join_request_payload`] puts it back in the worker).
+pub fn eemd_block_request(id: u64, settings: &EemdSettings, block: usize) -> Result<String, String> {
+    let job = Job::EemdBlock { signal: Vec::new(), settings: Box::new(*settings), block };
+    serde_json::to_string(&JobRequest { id, job }).map_err(|e| e.to_string())
+}
+
+/// Puts numbers that travelled beside a request back into it (the signal of an EEMD block).
+pub fn join_request_payload(request: &mut JobRequest, numbers: Vec<f64>) {
+    if let Job::EemdBlock { signal, .. } = &mut request.job {
+        *signal = numbers;
+    }
 }
 
 /// The reply's large numeric payload taken out (an EEMD block sum), to travel as a transferable array beside the
@@ -189,9 +201,14 @@ pub fn join_payload(reply: &mut JobReply, payload: Vec<f64>) {
     }
 }
 
-/// [`handle_message_timed`] with the reply's large payload apart: the JSON text and the numbers.
-pub fn handle_message_parts(message: &str, now_ms: impl Fn() -> Option<f64>) -> (String, Option<Vec<f64>>) {
-    let mut reply = reply_to(message, now_ms);
+/// [`handle_message_timed`] with large numbers apart from the JSON text, both ways: `numbers` that came beside
+/// the request, and the reply's text with the numbers that go back beside it.
+pub fn handle_message_parts(
+    message: &str,
+    numbers: Option<Vec<f64>>,
+    now_ms: impl Fn() -> Option<f64>,
+) -> (String, Option<Vec<f64>>) {
+    let mut reply = reply_to_parts(message, numbers, now_ms);
     let payload = split_payload(&mut reply);
     (encode(&reply), payload)
 }
@@ -279,7 +296,7 @@ mod tests {
         let job = Job::EemdBlock { signal: signal.clone(), settings: Box::new(settings), block: 1 };
         let msg = serde_json::to_string(&JobRequest { id: 5, job }).unwrap();
         let whole: JobReply = serde_json::from_str(&handle_message(&msg)).unwrap();
-        let (text, payload) = handle_message_parts(&msg, || None);
+        let (text, payload) = handle_message_parts(&msg, None, || None);
         assert!(text.len() < 200, "the JSON carries no numbers: {text}");
         let mut back: JobReply = serde_json::from_str(&text).unwrap();
         join_payload(&mut back, payload.unwrap());
@@ -290,15 +307,20 @@ mod tests {
     }
 
     #[test]
-    fn a_block_request_encoded_around_a_shared_signal_is_the_job_itself() {
-        let signal = workload::cwi_like(50);
+    fn a_block_request_with_its_signal_beside_it_does_the_job_itself() {
+        let signal = workload::cwi_like(300);
         let settings = EemdSettings { trials: 8, ..EemdSettings::default() };
-        let text = eemd_block_request(9, &serde_json::to_string(&signal).unwrap(), &settings, 1).unwrap();
-        let parsed: JobRequest = serde_json::from_str(&text).unwrap();
-        assert_eq!(
-            parsed,
-            JobRequest { id: 9, job: Job::EemdBlock { signal, settings: Box::new(settings), block: 1 } }
-        );
+        let text = eemd_block_request(9, &settings, 1).unwrap();
+        assert!(text.len() < 300, "no numbers in the text: {text}");
+        let mut parsed: JobRequest = serde_json::from_str(&text).unwrap();
+        join_request_payload(&mut parsed, signal.clone());
+        let job = Job::EemdBlock { signal: signal.clone(), settings: Box::new(settings), block: 1 };
+        assert_eq!(parsed, JobRequest { id: 9, job: job.clone() });
+        let whole = handle_message(&serde_json::to_string(&JobRequest { id: 9, job }).unwrap());
+        let (reply, numbers) = handle_message_parts(&text, Some(signal), || None);
+        let mut back: JobReply = serde_json::from_str(&reply).unwrap();
+        join_payload(&mut back, numbers.unwrap());
+        assert_eq!(back, serde_json::from_str::<JobReply>(&whole).unwrap());
     }
 
     #[test]

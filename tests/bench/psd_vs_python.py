@@ -4,8 +4,9 @@ and three log-log band fits, against `cwi bench psd` on the same 20 000-sample h
 
     cargo build --release && python3 tests/bench/psd_vs_python.py     # CWI_BIN=path/to/cwi for another target dir
 
-Our side runs the default estimate (Burg since issue 4's round trip); the Python side keeps the issue's reference
-work (statsmodels Yule-Walker). `--burg` times statsmodels' Burg instead, the like-for-like comparison.
+Like for like: by default both sides run Yule-Walker (the issue's reference work); `--burg` runs Burg on both
+sides (our default estimate since issue 4's round trip). The default pipeline against the issue's Python work is
+the Burg line of ours against the Yule-Walker line of theirs.
 
 Not run by CI (it needs statsmodels and scipy); the figures go to docs/perf.md.
 """
@@ -49,7 +50,10 @@ def main():
     x = np.loadtxt(path)
     ours, theirs = [], []
     for _ in range(5):
-        out = subprocess.run([CWI, "bench", "psd", "--repeat", "50"], check=True, capture_output=True, text=True).stdout
+        method = "burg" if "--burg" in sys.argv else "yule-walker"
+        out = subprocess.run(
+            [CWI, "bench", "psd", "--repeat", "50", "--method", method], check=True, capture_output=True, text=True
+        ).stdout
         ours.append(float(re.search(r"median ([0-9.]+) ms", out).group(1)))
         runs = []
         for _ in range(50):
@@ -59,7 +63,7 @@ def main():
         theirs.append(statistics.median(runs))
     o, p = statistics.median(ours), statistics.median(theirs)
     which = "Burg" if "--burg" in sys.argv else "Yule-Walker"
-    print(f"cwi psd: median {o:.2f} ms; statsmodels ({which}) + scipy: median {p:.2f} ms; ratio {p / o:.2f}x")
+    print(f"cwi ({which}): median {o:.2f} ms; statsmodels ({which}) + scipy: median {p:.2f} ms; ratio {p / o:.2f}x")
 
 
 if __name__ == "__main__":

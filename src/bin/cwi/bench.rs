@@ -20,6 +20,9 @@ pub enum BenchCommand {
     Psd {
         #[arg(long, default_value_t = 20_000)]
         samples: usize,
+        /// AR estimator: burg (the default of `cwi psd`) or yule-walker (the paper's).
+        #[arg(long, default_value = "burg")]
+        method: String,
         #[arg(long, default_value_t = 100)]
         order: usize,
         #[arg(long, default_value_t = 50)]
@@ -83,12 +86,18 @@ pub enum BenchCommand {
 pub fn run(what: BenchCommand) -> Result<(), String> {
     match what {
         BenchCommand::Simulate(args) => super::simulate::run_bench(&args),
-        BenchCommand::Psd { samples, order, repeat, write_signal } => {
+        BenchCommand::Psd { samples, method, order, repeat, write_signal } => {
+            use cwi_lab::signal::psd::ArMethod;
+            let (method, name) = match method.as_str() {
+                "burg" => (ArMethod::Burg, "Burg"),
+                "yule-walker" => (ArMethod::YuleWalker, "Yule-Walker"),
+                other => return Err(format!("--method {other}: expected burg or yule-walker")),
+            };
             let x = cwi_lab::workload::table1_history(samples);
             write_column(write_signal.as_ref(), &x)?;
-            let t = timed(repeat, |_| cwi_lab::workload::psd_and_fit(&x, order))?;
+            let t = timed(repeat, |_| cwi_lab::workload::psd_and_fit_with(&x, order, method))?;
             println!(
-                "psd: {samples} samples, Yule-Walker {order} + Welch 1024 + 3 band fits: median {:.3} ms, best {:.3} ms over {} runs (band 1 b {:.4})",
+                "psd: {samples} samples, {name} {order} + Welch 1024 + 3 band fits: median {:.3} ms, best {:.3} ms over {} runs (band 1 b {:.4})",
                 1e3 * t.median_s,
                 1e3 * t.best_s,
                 t.runs,
