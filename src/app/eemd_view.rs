@@ -189,11 +189,20 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
             let kept = c.kept.contains(&index);
             let canvas = NodeRef::<leptos::html::Canvas>::new();
             let data = c.decomposition.imfs[index - 1].clone();
+            let data = std::rc::Rc::new(data);
             Effect::new(move |_| {
                 if let Some(el) = canvas.get() {
-                    if let Err(e) = plot::draw_small_series(&el, &data, dx) {
-                        web_sys::console::error_1(&e.into());
-                    }
+                    // Each small plot in its own task, staggered, so that a finished run never holds the page
+                    // for all of them at once.
+                    let data = data.clone();
+                    set_timeout(
+                        move || {
+                            if let Err(e) = plot::draw_small_series(&el, &data, dx) {
+                                web_sys::console::error_1(&e.into());
+                            }
+                        },
+                        std::time::Duration::from_millis(4 * index as u64),
+                    );
                 }
             });
             let toggle = move |ev: leptos::ev::Event| {
