@@ -83,9 +83,27 @@ impl Session {
         Project {
             cwi_lab_project: Project::VERSION,
             record: self.record.clone(),
-            cleaned: self.cleaned.is_some() || self.cleaning,
-            fit: self.fit.as_ref().map(|f| f.settings.clone()).or_else(|| self.pending_fit.clone()),
+            cleaned: self.will_be_cleaned(),
+            fit: self.fit_settings().cloned(),
         }
+    }
+
+    /// Changes whenever [`Session::project`] would, without copying the record (the page checks it on every
+    /// change of the session to decide when to save).
+    pub fn project_key(&self) -> (Option<(String, usize, u64)>, bool, String) {
+        (
+            self.record.as_ref().map(|r| (r.report.file.clone(), r.cwi_m.len(), r.x0_m.to_bits())),
+            self.will_be_cleaned(),
+            format!("{:?}", self.fit_settings()),
+        )
+    }
+
+    fn will_be_cleaned(&self) -> bool {
+        self.cleaned.is_some() || self.cleaning
+    }
+
+    fn fit_settings(&self) -> Option<&FitSettings> {
+        self.fit.as_ref().map(|f| &f.settings).or(self.pending_fit.as_ref())
     }
 
     /// Replaces the session by a project's record and choices; returns whether its record must be cleaned
@@ -214,7 +232,9 @@ mod tests {
         // A project round trip: the record and the edited fit come back once the record is cleaned again.
         s.finish_clean(Ok(crate::signal::clean::clean(&record, &settings, &Default::default()).unwrap()));
         let spectrum = s.spectra.as_ref().unwrap().ar.clone();
+        let key = s.project_key();
         s.fit.as_mut().unwrap().set_edges(&spectrum, vec![0.05, 0.09]);
+        assert_ne!(s.project_key(), key, "an edited fit is a project change");
         let text = serde_json::to_string(&s.project()).unwrap();
         assert!(Project::is_project(&text));
         let mut back = Session::default();

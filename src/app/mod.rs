@@ -68,16 +68,7 @@ pub fn App() -> impl IntoView {
     }
     // Kept for the next visit whenever the record or a choice changes (not on every job's progress).
     let (keep_error, set_keep_error) = signal(None::<String>);
-    let kept = Memo::new(move |_| {
-        shared.session.with(|s| {
-            let p = s.project();
-            (
-                p.record.as_ref().map(|r| (r.report.file.clone(), r.cwi_m.len(), r.x0_m.to_bits())),
-                p.cleaned,
-                format!("{:?}", p.fit),
-            )
-        })
-    });
+    let kept = Memo::new(move |_| shared.session.with(Session::project_key));
     Effect::new(move |_| {
         // Reading the memo (not only tracking it) computes it, so it has sources to be notified by.
         let _ = kept.get();
