@@ -19,6 +19,7 @@ pub fn PsdView() -> impl IntoView {
     let canvas = NodeRef::<leptos::html::Canvas>::new();
     let (axis, set_axis) = signal(None::<LogAxis>);
     let (dragging, set_dragging) = signal(None::<usize>);
+    let (readout, set_readout) = signal(None::<String>);
     let table1 = StoredValue::new(PowerLawPsd::song2020());
 
     let t1 = table1.get_value();
@@ -56,6 +57,30 @@ pub fn PsdView() -> impl IntoView {
         }
     };
     let on_move = move |ev: leptos::ev::MouseEvent| {
+        // The read-out: frequency under the mouse, the estimate and the fit there.
+        if let (Some(x), Some(a)) = (canvas_x(&ev), axis.get_untracked()) {
+            let f = a.frequency(x);
+            let text = (f >= a.f.0 && f <= a.f.1).then(|| {
+                session.with_untracked(|s| {
+                    let estimate = s.spectra.as_ref().and_then(|sp| {
+                        let k = sp.ar.f.partition_point(|&g| g < f).min(sp.ar.f.len() - 1);
+                        sp.ar.psd.get(k).copied()
+                    });
+                    let fit = s
+                        .fit
+                        .as_ref()
+                        .and_then(|fs| fs.fits.iter().find(|b| f >= b.f_lo && f <= b.f_hi))
+                        .map(|b| b.a * f.powf(-b.b));
+                    format!(
+                        "f = {f:.4} 1/m (wavelength {:.1} m), PSD {}, fit {}",
+                        1.0 / f,
+                        estimate.map_or("-".into(), |v| format!("{v:.3e}")),
+                        fit.map_or("-".into(), |v| format!("{v:.3e}"))
+                    )
+                })
+            });
+            set_readout.set(text);
+        }
         let (Some(i), Some(x), Some(a)) = (dragging.get_untracked(), canvas_x(&ev), axis.get_untracked()) else {
             return;
         };
@@ -162,9 +187,15 @@ pub fn PsdView() -> impl IntoView {
                     on:mousedown=on_down
                     on:mousemove=on_move
                     on:mouseup=stop
-                    on:mouseleave=stop
+                    on:mouseleave=move |ev| {
+                        stop(ev);
+                        set_readout.set(None);
+                    }
                 ></canvas>
-                <p class="hint">"Drag a black edge line to move a band edge; the fit follows."</p>
+                <p class="hint">
+                    "Drag a black edge line to move a band edge; the fit follows. "
+                    <span class="readout" data-testid="psd-readout">{move || readout.get().unwrap_or_default()}</span>
+                </p>
                 {move || session.with(|s| s.fit.as_ref().map(|f| table1.with_value(|t| fit_table(&f.fits, t))))}
             </Show>
         </section>

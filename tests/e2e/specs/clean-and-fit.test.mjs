@@ -57,6 +57,9 @@ test('band edges typed or dragged refit the CUE PSD, the scale switch refits, ex
   const ink = await d.plotInk('psd-plot');
   assert.ok(ink.blue > 0.001 && ink.red > 0.001, `spectrum and fit drawn: ${JSON.stringify(ink)}`);
   await d.screenshot('psd-view-line_a');
+  const plotBox = await d.testid('psd-plot').boundingBox();
+  await d.page.mouse.move(plotBox.x + plotBox.width * 0.5, plotBox.y + plotBox.height * 0.5);
+  assert.match((await text(d, 'psd-readout')), /^f = [\d.]+ 1\/m \(wavelength [\d.]+ m\), PSD [\d.]+e-\d+, fit [\d.]+e-\d+$/);
 
   // Typed edges: the first band ends at 0.03 1/m instead of 0.04.
   await d.testid('psd-edges').fill('0.03, 0.08');

@@ -35,6 +35,9 @@ test('Table 1 samples have the PSD RMS, are drawn, and export as a CSV the CLI r
   const lines = (await readFile(await csv.path(), 'utf8')).trim().split('\n');
   assert.equal(lines[0], 'chainage_m,cwi_m');
   assert.equal(lines.length, 8001);
+  const [png] = await Promise.all([d.page.waitForEvent('download'), d.testid('samples-png').click()]);
+  const bytes = await readFile(await png.path());
+  assert.equal(bytes.subarray(1, 4).toString('latin1'), 'PNG');
   await d.screenshot('samples-view-table1');
   assert.deepEqual(d.consoleErrors, []);
 });
