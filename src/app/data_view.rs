@@ -118,13 +118,7 @@ pub fn DataView() -> impl IntoView {
                 <label>"to (m) " <input type="text" size="8" data-testid="data-to" prop:value=to on:change=move |ev| { set_to.set(event_target_value(&ev)); zoom(); } /></label>
                 <button data-testid="data-local" on:click=local>"Local view (70 m)"</button>
                 <button data-testid="data-whole" on:click=whole>"Whole record"</button>
-                <button data-testid="data-png" on:click=move |_| {
-                    if let Some(c) = canvas.get_untracked() {
-                        if let Err(e) = super::export::download_png("record.png", &c) {
-                            web_sys::console::error_1(&e.into());
-                        }
-                    }
-                }>"Plot as PNG"</button>
+                <button data-testid="data-png" on:click=move |_| super::export::save_plot(canvas, "record.png")>"Plot as PNG"</button>
                 <span class="readout" data-testid="data-readout">{move || readout.get().unwrap_or_default()}</span>
             </div>
             <canvas

@@ -85,13 +85,7 @@ pub fn EnvelopeView() -> impl IntoView {
             }
         })
     };
-    let png = move |_| {
-        if let Some(c) = canvas.get_untracked() {
-            if let Err(e) = export::download_png("envelope.png", &c) {
-                web_sys::console::error_1(&e.into());
-            }
-        }
-    };
+    let png = move |_| export::save_plot(canvas, "envelope.png");
 
     view! {
         <section class="view" data-testid="view-envelope">

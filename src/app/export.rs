@@ -25,6 +25,16 @@ pub fn download_text(file_name: &str, mime: &str, text: &str) -> Result<(), Stri
     result
 }
 
+/// The "as PNG" action of a view's plot: offers the canvas (if drawn) as `file_name`, errors to the console.
+pub fn save_plot(canvas: leptos::prelude::NodeRef<leptos::html::Canvas>, file_name: &str) {
+    use leptos::prelude::GetUntracked;
+    if let Some(c) = canvas.get_untracked() {
+        if let Err(e) = download_png(file_name, &c) {
+            web_sys::console::error_1(&e.into());
+        }
+    }
+}
+
 /// Offers a canvas as a PNG download.
 pub fn download_png(file_name: &str, canvas: &HtmlCanvasElement) -> Result<(), String> {
     let url = canvas.to_data_url_with_type("image/png").map_err(|e| format!("{e:?}"))?;

@@ -12,6 +12,53 @@ use crate::signal::fit::BandFit;
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::psd::Spectrum;
 
+type Root = DrawingArea<CanvasBackend, plotters::coord::Shift>;
+type MmChart<'a> = ChartContext<
+    'a,
+    CanvasBackend,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The canvas as a white drawing area.
+fn blank(canvas: &HtmlCanvasElement) -> Result<Root, String> {
+    let root =
+        CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    Ok(root)
+}
+
+/// A chart of CWI (mm) against chainage (m) over `x_range`, with the series `y` (m, uniform from `x0` every
+/// `dx`) drawn as its min and max per pixel column, the y range fitted to it with `pad` of its span either side.
+fn chainage_chart<'a>(
+    root: &'a Root,
+    caption: &str,
+    x_range: (f64, f64),
+    (x0, dx, y): (f64, f64, &[f64]),
+    pad: f64,
+) -> Result<MmChart<'a>, String> {
+    let columns = root.dim_in_pixel().0.max(100) as usize;
+    let points = min_max_decimate(x0, dx, y, columns);
+    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
+    let pad = ((hi - lo) * pad).max(1e-5);
+    let mut chart = ChartBuilder::on(root)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .caption(caption, ("sans-serif", 16))
+        .build_cartesian_2d(x_range.0..x_range.1, (lo - pad) * 1e3..(hi + pad) * 1e3)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("chainage (m)")
+        .y_desc("CWI (mm)")
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
+    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
 /// Where a plot's linear x axis sits on its canvas, to read a mouse position back as a chainage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinearAxis {
@@ -50,29 +97,9 @@ fn draw_decimated(
     y: &[f64],
     caption: &str,
 ) -> Result<LinearAxis, String> {
-    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
-    let root = backend.into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let points = min_max_decimate(x0, dx, y, canvas.width().max(100) as usize);
-    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
-    let pad = ((hi - lo) * 0.05).max(1e-5);
+    let root = blank(canvas)?;
     let x1 = (x0 + (y.len().max(2) - 1) as f64 * dx).max(x0 + dx);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .caption(caption, ("sans-serif", 16))
-        .build_cartesian_2d(x0..x1, (lo - pad) * 1e3..(hi + pad) * 1e3)
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc("chainage (m)")
-        .y_desc("CWI (mm)")
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
-    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
+    let chart = chainage_chart(&root, caption, (x0, x1), (x0, dx, y), 0.05)?;
     let px = chart.plotting_area().get_pixel_range().0;
     root.present().map_err(|e| e.to_string())?;
     Ok(LinearAxis { px: (px.start, px.end), x: (x0, x1) })
@@ -86,15 +113,11 @@ pub fn draw_cleaned(
     cleaned: &Cleaned,
     window: (f64, f64),
 ) -> Result<(), String> {
-    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
-    let root = backend.into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = blank(canvas)?;
     let (from, to) = window;
     let index = |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(record.cwi_m.len() - 1);
     let (i0, i1) = (index(from), index(to).max(index(from) + 1));
     let slice = &cleaned.cleaned_m[i0..=i1.min(cleaned.cleaned_m.len() - 1)];
-    let columns = canvas.width().max(100) as usize;
-    let points = min_max_decimate(record.x_m(i0), record.dx_m, slice, columns);
     let cue: Vec<(f64, f64)> = cleaned
         .envelope
         .cue_m
@@ -103,25 +126,8 @@ pub fn draw_cleaned(
         .map(|(p, &v)| (record.x_m(spliced_to_record(&cleaned.segments, p)), v))
         .filter(|(x, _)| *x >= from && *x <= to)
         .collect();
-    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
-    let pad = ((hi - lo) * 0.08).max(1e-4);
-    let (y0, y1) = ((lo - pad) * 1e3, (hi + pad) * 1e3);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .caption("Cleaned CWI (blue), upper envelope CUE (red), dropper points (dots)", ("sans-serif", 16))
-        .build_cartesian_2d(from..to, y0..y1)
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc("chainage (m)")
-        .y_desc("CWI (mm)")
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
-    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
+    let caption = "Cleaned CWI (blue), upper envelope CUE (red), dropper points (dots)";
+    let mut chart = chainage_chart(&root, caption, (from, to), (record.x_m(i0), record.dx_m, slice), 0.08)?;
     // The CUE is drawn per segment, so the cut-out overlaps stay gaps.
     let mut run: Vec<(f64, f64)> = Vec::new();
     let mut runs = Vec::new();
@@ -178,9 +184,7 @@ pub fn draw_psd(
     edges: &[f64],
     table1: &PowerLawPsd,
 ) -> Result<LogAxis, String> {
-    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
-    let root = backend.into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = blank(canvas)?;
     let positive = |s: &Spectrum| -> Vec<(f64, f64)> {
         s.f.iter().zip(&s.psd).filter(|(f, p)| **f > 0.0 && **p > 0.0).map(|(&f, &p)| (f, p)).collect()
     };
@@ -247,9 +251,7 @@ pub fn draw_history(canvas: &HtmlCanvasElement, history: &[f64], dx_m: f64) -> R
 
 /// The samples' mean Welch PSD (blue) against the target (red), log-log.
 pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::SampleSet) -> Result<(), String> {
-    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
-    let root = backend.into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = blank(canvas)?;
     let both: Vec<(f64, f64, f64)> = set
         .mean_welch
         .f
@@ -292,9 +294,7 @@ pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::Sample
 
 /// A compact plot for small multiples: the series in mm against chainage, light axes, no caption.
 pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) -> Result<(), String> {
-    let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?;
-    let root = backend.into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = blank(canvas)?;
     let points = min_max_decimate(0.0, dx_m, series, canvas.width().max(100) as usize);
     let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
     let pad = ((hi - lo) * 0.05).max(1e-7);

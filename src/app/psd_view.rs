@@ -137,11 +137,7 @@ pub fn PsdView() -> impl IntoView {
             }
         })
     };
-    let png = move |_| {
-        if let Some(c) = canvas.get_untracked() {
-            report(export::download_png("cue-psd.png", &c));
-        }
-    };
+    let png = move |_| export::save_plot(canvas, "cue-psd.png");
 
     view! {
         <section class="view" data-testid="view-psd">

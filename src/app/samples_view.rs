@@ -100,13 +100,7 @@ pub fn SamplesView() -> impl IntoView {
                 <label>"seed " <input type="text" size="5" data-testid="samples-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
                 <button data-testid="samples-run" on:click=generate disabled=move || session.with(|s| s.sampling)>"Generate in a worker"</button>
                 <button data-testid="samples-export" on:click=csv disabled=move || session.with(|s| s.samples.is_none())>"Sample 0 as CSV"</button>
-                <button data-testid="samples-png" disabled=move || session.with(|s| s.samples.is_none()) on:click=move |_| {
-                    if let Some(c) = psd_canvas.get_untracked() {
-                        if let Err(e) = export::download_png("samples-psd.png", &c) {
-                            web_sys::console::error_1(&e.into());
-                        }
-                    }
-                }>"PSD plot as PNG"</button>
+                <button data-testid="samples-png" disabled=move || session.with(|s| s.samples.is_none()) on:click=move |_| export::save_plot(psd_canvas, "samples-psd.png")>"PSD plot as PNG"</button>
             </div>
             <p class="hint">"Sample i of seed s is the same history here, in cwi generate and on every worker; 0.25 m sampling, wavelengths 0.5 m to 2 km."</p>
             {move || form_error.get().or_else(|| session.with(|s| s.samples_error.clone())).map(|e| view! {
