@@ -6,9 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::ceemdan::ceemdan;
 use super::eemd::{eemd, EemdError, EemdSettings, RunControl};
 use super::emd::{emd, Decomposition};
-use super::envelope::{
-    span_from_peaks, typical_spacing, upper_envelope, EnvelopeError, EnvelopeSettings, UpperEnvelope, SPAN_RANGE_M,
-};
+use super::envelope::{cue_through_peaks, EnvelopeError, EnvelopeSettings, UpperEnvelope};
 use super::imf::{imf_stats, ImfSelection, ImfStats};
 use super::overlap::{clean_segments, find_overlaps, without_overlaps, Overlap, OverlapSettings};
 use super::spikes::{despike, SpikeSettings};
@@ -101,10 +99,10 @@ pub fn from_decomposition(
     let overlaps = find_overlaps(record.x0_m, record.dx_m, &cleaned_m, &settings.overlaps);
     let segments = clean_segments(cleaned_m.len(), &overlaps);
     let without_overlaps_m = without_overlaps(&cleaned_m, &overlaps);
-    let mut envelope = upper_envelope(&without_overlaps_m, record.dx_m, &settings.envelope)?;
-    let peaks_m: Vec<f64> = envelope.peaks.iter().map(|&p| record.x_m(spliced_to_record(&segments, p))).collect();
-    envelope.dropper_interval_m = typical_spacing(&peaks_m);
-    envelope.span_m = span_from_peaks(&peaks_m, SPAN_RANGE_M);
+    // The interval and span from the peaks' true chainages, so the cut-out overlaps do not shift the pattern.
+    let (cue_m, peaks) = cue_through_peaks(&without_overlaps_m, record.dx_m, &settings.envelope)?;
+    let peaks_m: Vec<f64> = peaks.iter().map(|&p| record.x_m(spliced_to_record(&segments, p))).collect();
+    let envelope = UpperEnvelope::with_peak_chainages(cue_m, peaks, &peaks_m);
     Ok(Cleaned {
         spikes,
         peaks_m,
@@ -128,6 +126,18 @@ pub fn spliced_to_record(segments: &[(usize, usize)], mut p: usize) -> usize {
         p -= b - a;
     }
     segments.last().map_or(p, |s| s.1)
+}
+
+/// Index in the spliced (overlap-free) signal of record sample `i`; `None` inside a cut-out overlap.
+pub fn record_to_spliced(segments: &[(usize, usize)], i: usize) -> Option<usize> {
+    let mut before = 0;
+    for &(a, b) in segments {
+        if (a..b).contains(&i) {
+            return Some(before + i - a);
+        }
+        before += b - a;
+    }
+    None
 }
 
 /// The whole stage.
@@ -155,5 +165,22 @@ impl Default for CleanSettings {
             overlaps: OverlapSettings::default(),
             envelope: EnvelopeSettings::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{record_to_spliced, spliced_to_record};
+
+    #[test]
+    fn record_and_spliced_indices_map_both_ways_and_overlaps_have_no_spliced_index() {
+        // Samples 0-99 and 130-199 kept, 100-129 an overlap.
+        let segments = [(0, 100), (130, 200)];
+        for i in (0..100).chain(130..200) {
+            let p = record_to_spliced(&segments, i).unwrap();
+            assert_eq!(spliced_to_record(&segments, p), i);
+        }
+        assert_eq!(record_to_spliced(&segments, 130), Some(100));
+        assert!((100..130).chain(200..210).all(|i| record_to_spliced(&segments, i).is_none()));
     }
 }

@@ -42,8 +42,30 @@ pub enum EnvelopeError {
     TooFewPeaks { found: usize, window_m: f64, length_m: f64 },
 }
 
-/// The upper envelope of `signal` sampled every `dx_m`.
+/// The upper envelope of `signal` sampled every `dx_m`, its dropper interval and span measured on the
+/// signal's own grid.
 pub fn upper_envelope(signal: &[f64], dx_m: f64, settings: &EnvelopeSettings) -> Result<UpperEnvelope, EnvelopeError> {
+    let (cue_m, peaks) = cue_through_peaks(signal, dx_m, settings)?;
+    let peaks_m: Vec<f64> = peaks.iter().map(|&p| p as f64 * dx_m).collect();
+    Ok(UpperEnvelope::with_peak_chainages(cue_m, peaks, &peaks_m))
+}
+
+impl UpperEnvelope {
+    /// The envelope with its dropper interval and span measured from the peaks' chainages `peaks_m` (m), which
+    /// may differ from their grid positions when the signal was spliced.
+    pub fn with_peak_chainages(cue_m: Vec<f64>, peaks: Vec<usize>, peaks_m: &[f64]) -> Self {
+        let dropper_interval_m = typical_spacing(peaks_m);
+        let span_m = span_from_peaks(peaks_m, SPAN_RANGE_M);
+        UpperEnvelope { cue_m, peaks, dropper_interval_m, span_m }
+    }
+}
+
+/// The CUE (on the signal's grid, m) and the peaks it joins (sample indices, increasing).
+pub fn cue_through_peaks(
+    signal: &[f64],
+    dx_m: f64,
+    settings: &EnvelopeSettings,
+) -> Result<(Vec<f64>, Vec<usize>), EnvelopeError> {
     let window = settings.window_m / dx_m;
     if !(window.is_finite() && window >= 1.0) {
         return Err(EnvelopeError::BadWindow { window_m: settings.window_m, dx_m });
@@ -58,11 +80,7 @@ pub fn upper_envelope(signal: &[f64], dx_m: f64, settings: &EnvelopeSettings) ->
     }
     let x: Vec<f64> = peaks.iter().map(|&p| p as f64).collect();
     let y: Vec<f64> = peaks.iter().map(|&p| signal[p]).collect();
-    let cue_m = spline(&x, &y, signal.len());
-    let peaks_m: Vec<f64> = peaks.iter().map(|&p| p as f64 * dx_m).collect();
-    let dropper_interval_m = typical_spacing(&peaks_m);
-    let span_m = span_from_peaks(&peaks_m, SPAN_RANGE_M);
-    Ok(UpperEnvelope { cue_m, peaks, dropper_interval_m, span_m })
+    Ok((spline(&x, &y, signal.len()), peaks))
 }
 
 /// Local maxima, tallest first, each dropping the lower maxima closer than `window` samples; in index order.
@@ -116,17 +134,21 @@ pub fn span_from_peaks(positions_m: &[f64], range_m: (f64, f64)) -> Option<f64> 
     if positions_m.len() < 8 || positions_m.last()? - positions_m.first()? < 3.0 * hi {
         return None;
     }
+    // Harmonic h of a peak is the h-th power of its first harmonic's phasor: one sine and cosine per peak and
+    // period, then complex products (relative error about h ulp, far below what moves the argmax).
     let power = |period: f64| {
-        (1..=HARMONICS)
-            .map(|h| {
-                let w = 2.0 * std::f64::consts::PI * h as f64 / period;
-                let (s, c) = positions_m.iter().fold((0.0, 0.0), |(s, c), &p| {
-                    let (sp, cp) = libm::sincos(w * p);
-                    (s + sp, c + cp)
-                });
-                s * s + c * c
-            })
-            .sum::<f64>()
+        let w = 2.0 * std::f64::consts::PI / period;
+        let mut sums = [(0.0f64, 0.0f64); HARMONICS];
+        for &p in positions_m {
+            let (s1, c1) = libm::sincos(w * p);
+            let (mut s, mut c) = (s1, c1);
+            for sum in sums.iter_mut() {
+                sum.0 += s;
+                sum.1 += c;
+                (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
+            }
+        }
+        sums.iter().map(|(s, c)| s * s + c * c).sum::<f64>()
     };
     let grid = |from: f64, to: f64, step: f64| {
         let steps = ((to - from) / step).round() as usize;
