@@ -160,13 +160,14 @@ impl Session {
     /// A finished cleaning job: the CUE's spectra and a fit with the paper's bands follow. A failure keeps the
     /// previous result.
     pub fn finish_clean(&mut self, result: Result<Cleaned, String>) {
-        self.cleaning = false;
         let dx = self.record.as_ref().map_or(1.0, |r| r.dx_m);
-        let result = result.and_then(|c| {
-            let s = spectra(&c.envelope.cue_m, dx, &ArSettings::default())?;
-            let fit = FitState::new(&s)?;
-            Ok((c, s, fit))
-        });
+        self.finish_analysed(result.and_then(|c| analyse(c, dx)));
+    }
+
+    /// [`Session::finish_clean`] with the spectra and the first fit already computed by [`analyse`] (so a page
+    /// can do that in a task of its own).
+    pub fn finish_analysed(&mut self, result: Result<Analysed, String>) {
+        self.cleaning = false;
         match result {
             Ok((c, s, mut fit)) => {
                 // A restored project's settings, or the ones the user had for this record (a new IMF choice
@@ -182,6 +183,16 @@ impl Session {
             Err(e) => self.clean_error = Some(e),
         }
     }
+}
+
+/// A cleaned record with its CUE's spectra and a fit with the paper's bands.
+pub type Analysed = (Cleaned, Spectra, FitState);
+
+/// The CUE's spectra (default estimate) and the first band fit of a cleaned record sampled every `dx_m`.
+pub fn analyse(cleaned: Cleaned, dx_m: f64) -> Result<Analysed, String> {
+    let s = spectra(&cleaned.envelope.cue_m, dx_m, &ArSettings::default())?;
+    let fit = FitState::new(&s)?;
+    Ok((cleaned, s, fit))
 }
 
 #[cfg(test)]

@@ -11,6 +11,7 @@ mod pool;
 mod psd_view;
 mod samples_view;
 pub mod worker;
+mod zoom;
 
 use leptos::prelude::*;
 
@@ -39,6 +40,12 @@ pub fn run_job<T: 'static>(
         }),
         Err(e) => done(Err(format!("no workers for {what}: {e}"))),
     });
+}
+
+/// Runs `f` in a task of its own after the current one (and whatever the browser has queued), so that work
+/// split over several calls never holds the page for long.
+pub fn next_task(f: impl FnOnce() + 'static) {
+    set_timeout(f, std::time::Duration::ZERO);
 }
 
 /// Mounts the app on `<body>`.
@@ -72,8 +79,11 @@ pub fn App() -> impl IntoView {
     Effect::new(move |_| {
         // Reading the memo (not only tracking it) computes it, so it has sources to be notified by.
         let _ = kept.get();
-        let project = shared.session.with_untracked(|s| s.project());
-        set_keep_error.set(persist::save(&project).err());
+        // Saved in a task of its own, after the change has been drawn.
+        next_task(move || {
+            let project = shared.session.with_untracked(|s| s.project());
+            set_keep_error.set(persist::save(&project).err());
+        });
     });
     let save_project = move |_| {
         if let Err(e) = persist::download(shared) {
