@@ -31,6 +31,7 @@ pub mod sampling;
 pub mod session;
 pub mod signal;
 pub mod stage;
+pub mod viewport;
 pub mod workload;
 
 #[cfg(target_arch = "wasm32")]

@@ -5,6 +5,7 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen_futures::{spawn_local, JsFuture};
 use web_sys::{DragEvent, File, HtmlInputElement};
 
+use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{plot, Shared};
 use crate::io::{decode_text, ColumnKind, ImportSettings, LengthUnit, NominalHeight, Record};
 use crate::jobs::{Job, JobOutput};
@@ -16,12 +17,7 @@ pub fn DataView() -> impl IntoView {
     let session = shared.session;
     let (hover, set_hover) = signal(false);
     let canvas = NodeRef::<leptos::html::Canvas>::new();
-    // The chainage window shown (None: the whole record), the plot's axis, and the value under the mouse.
-    let (window, set_window) = signal(None::<(f64, f64)>);
-    let (axis, set_axis) = signal(None::<plot::LinearAxis>);
-    let (readout, set_readout) = signal(None::<String>);
-    let (from, set_from) = signal(String::new());
-    let (to, set_to) = signal(String::new());
+    let zoom = ChainageZoom::new();
 
     let on_drop = move |ev: DragEvent| {
         ev.prevent_default();
@@ -39,48 +35,30 @@ pub fn DataView() -> impl IntoView {
     };
 
     Effect::new(move |_| {
-        let w = window.get();
+        let w = zoom.window.get();
         session.with(|s| {
             if let (Some(record), Some(canvas)) = (s.record.as_ref(), canvas.get()) {
                 match plot::draw_record(&canvas, record, w) {
-                    Ok(a) => set_axis.set(Some(a)),
+                    Ok(a) => zoom.axis.set(Some(a)),
                     Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
                 }
             }
         })
     });
-    let read_out = move |ev: leptos::ev::MouseEvent| {
-        let (Some(c), Some(a)) = (canvas.get_untracked(), axis.get_untracked()) else { return };
-        let x_px = ev.offset_x() as f64 * c.width() as f64 / c.client_width().max(1) as f64;
-        let text = a.chainage(x_px).and_then(|x| {
-            session.with_untracked(|s| {
-                s.record.as_ref().map(|r| {
-                    let i = (((x - r.x0_m) / r.dx_m).round().max(0.0) as usize).min(r.cwi_m.len() - 1);
-                    format!("x = {:.2} m, CWI = {:.1} mm", r.x_m(i), r.cwi_m[i] * 1e3)
-                })
+    let readout = move || {
+        let x = zoom.hover.get()?;
+        session.with(|s| {
+            s.record.as_ref().map(|r| {
+                let i = (((x - r.x0_m) / r.dx_m).round().max(0.0) as usize).min(r.cwi_m.len() - 1);
+                format!("x = {:.2} m, CWI = {:.1} mm", r.x_m(i), r.cwi_m[i] * 1e3)
             })
-        });
-        set_readout.set(text);
-    };
-    let zoom = move || {
-        let parse = |t: String| t.trim().parse::<f64>().ok();
-        match (parse(from.get_untracked()), parse(to.get_untracked())) {
-            (Some(a), Some(b)) if b > a => set_window.set(Some((a, b))),
-            _ => set_window.set(None),
-        }
+        })
     };
     let local = move |_| {
         // 70 m a tenth of the way in, like the paper's Fig. 3 b.
-        if let Some((a, _)) = session.with_untracked(|s| s.record.as_ref().map(|r| (r.x0_m + 0.1 * r.length_m(), 0))) {
-            set_from.set(format!("{a:.1}"));
-            set_to.set(format!("{:.1}", a + 70.0));
-            set_window.set(Some((a, a + 70.0)));
+        if let Some(a) = session.with_untracked(|s| s.record.as_ref().map(|r| r.x0_m + 0.1 * r.length_m())) {
+            zoom.set(Some((a, a + 70.0)));
         }
-    };
-    let whole = move |_| {
-        set_from.set(String::new());
-        set_to.set(String::new());
-        set_window.set(None);
     };
 
     view! {
@@ -114,22 +92,20 @@ pub fn DataView() -> impl IntoView {
                 <Overrides />
             </Show>
             <div class="controls" class:hidden=move || session.with(|s| s.record.is_none())>
-                <label>"from (m) " <input type="text" size="8" data-testid="data-from" prop:value=from on:change=move |ev| { set_from.set(event_target_value(&ev)); zoom(); } /></label>
-                <label>"to (m) " <input type="text" size="8" data-testid="data-to" prop:value=to on:change=move |ev| { set_to.set(event_target_value(&ev)); zoom(); } /></label>
+                <RangeInputs zoom=zoom testid="data" />
                 <button data-testid="data-local" on:click=local>"Local view (70 m)"</button>
-                <button data-testid="data-whole" on:click=whole>"Whole record"</button>
+                <button data-testid="data-whole" on:click=move |_| zoom.set(None)>"Whole record"</button>
                 <button data-testid="data-png" on:click=move |_| super::export::save_plot(canvas, "record.png")>"Plot as PNG"</button>
-                <span class="readout" data-testid="data-readout">{move || readout.get().unwrap_or_default()}</span>
+                <span class="readout" data-testid="data-readout">{move || readout().unwrap_or_default()}</span>
             </div>
-            <canvas
-                node_ref=canvas
-                width="1100"
-                height="340"
-                data-testid="record-plot"
-                class:hidden=move || session.with(|s| s.record.is_none())
-                on:mousemove=read_out
-                on:mouseleave=move |_| set_readout.set(None)
-            ></canvas>
+            <ZoomCanvas
+                zoom=zoom
+                canvas=canvas
+                testid="record-plot"
+                width=1100
+                height=340
+                hidden=Signal::derive(move || session.with(|s| s.record.is_none()))
+            />
         </section>
     }
 }

@@ -4,13 +4,16 @@
 
 use std::cell::RefCell;
 use std::rc::Rc;
+use std::time::Duration;
 
 use leptos::prelude::*;
 
-use super::{plot, Shared};
+use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
+use super::{export, plot, Shared};
 use crate::jobs::ensemble::EnsembleAssembly;
 use crate::jobs::JobOutput;
-use crate::signal::clean::{from_decomposition, prepare, CleanSettings, Cleaned};
+use crate::session::analyse;
+use crate::signal::clean::{from_decomposition, prepare, spliced_to_record, CleanSettings, Cleaned};
 use crate::signal::emd::SiftStop;
 
 /// A run in flight: its token (a newer run or a cancel makes older replies stale), job ids, progress.
@@ -109,9 +112,23 @@ pub fn EemdView() -> impl IntoView {
                     });
                     let finished = assembly.borrow_mut().finish();
                     if let Some(decomposition) = finished {
-                        let cleaned =
-                            from_decomposition(&record, spikes, decomposition, &settings).map_err(|e| e.to_string());
-                        session.update(|s| s.finish_clean(cleaned));
+                        // The page takes the result in four tasks, none long: progress; the cleaning that follows
+                        // the decomposition; the CUE's spectra and first fit; the session update with the redraw.
+                        let (record, spikes, settings) = (record.clone(), spikes.clone(), settings.clone());
+                        let current = move || token.get_value() == my_token;
+                        super::next_task(move || {
+                            let cleaned = from_decomposition(&record, spikes, decomposition, &settings)
+                                .map_err(|e| e.to_string());
+                            let dx = record.dx_m;
+                            super::next_task(move || {
+                                let analysed = cleaned.and_then(|c| analyse(c, dx));
+                                super::next_task(move || {
+                                    if current() {
+                                        session.update(|s| s.finish_analysed(analysed));
+                                    }
+                                });
+                            });
+                        });
                     }
                 }));
             }
@@ -172,6 +189,9 @@ pub fn EemdView() -> impl IntoView {
                 {move || status.get().map(|s| view! { <p class="status" data-testid="eemd-status">{s}</p> })}
                 {move || session.with(|s| s.clean_error.clone()).map(|e| view! { <p class="error" role="alert" data-testid="eemd-error">{e}</p> })}
                 {move || session.with(|s| s.cleaned.as_ref().map(|c| imf_list(shared, c)))}
+                <Show when=move || session.with(|s| s.cleaned.is_some())>
+                    <Reconstruction />
+                </Show>
             </Show>
         </section>
     }
@@ -181,6 +201,17 @@ pub fn EemdView() -> impl IntoView {
 /// overlap removal and envelope (cheap) on the same decomposition.
 fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
     let dx = shared.session.with_untracked(|s| s.record.as_ref().map_or(1.0, |r| r.dx_m));
+    // The IMF and the distance along the record (m) under the mouse.
+    let (hover, set_hover) = signal(None::<(usize, f64)>);
+    let session = shared.session;
+    let readout = move |row: usize| {
+        let (index, x) = hover.get().filter(|h| h.0 == row)?;
+        session.with_untracked(|s| {
+            let v = s.cleaned.as_ref()?.decomposition.imfs.get(index - 1)?;
+            let i = ((x / dx).round().max(0.0) as usize).min(v.len().checked_sub(1)?);
+            Some(format!("IMF {index} at {:.2} m along the record: {:.2} mm", i as f64 * dx, v[i] * 1e3))
+        })
+    };
     let rows = c
         .stats
         .iter()
@@ -188,23 +219,32 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
             let index = st.index;
             let kept = c.kept.contains(&index);
             let canvas = NodeRef::<leptos::html::Canvas>::new();
-            let data = c.decomposition.imfs[index - 1].clone();
-            let data = std::rc::Rc::new(data);
+            let axis = RwSignal::new(None::<plot::LinearAxis>);
             Effect::new(move |_| {
                 if let Some(el) = canvas.get() {
                     // Each small plot in its own task, staggered, so that a finished run never holds the page
                     // for all of them at once.
-                    let data = data.clone();
                     set_timeout(
                         move || {
-                            if let Err(e) = plot::draw_small_series(&el, &data, dx) {
-                                web_sys::console::error_1(&e.into());
+                            let drawn = session.with_untracked(|s| {
+                                let imf = s.cleaned.as_ref()?.decomposition.imfs.get(index - 1)?;
+                                Some(plot::draw_small_series(&el, imf, dx))
+                            });
+                            match drawn {
+                                Some(Ok(a)) => axis.set(Some(a)),
+                                Some(Err(e)) => web_sys::console::error_1(&e.into()),
+                                None => {}
                             }
                         },
-                        std::time::Duration::from_millis(4 * index as u64),
+                        Duration::from_millis(4 * index as u64),
                     );
                 }
             });
+            let moved = move |ev: leptos::ev::MouseEvent| {
+                let (Some(c), Some(a)) = (canvas.get_untracked(), axis.get_untracked()) else { return };
+                let x_px = ev.offset_x() as f64 * c.width() as f64 / c.client_width().max(1) as f64;
+                set_hover.set(a.chainage(x_px).map(|x| (index, x)));
+            };
             let toggle = move |ev: leptos::ev::Event| {
                 let on = event_target_checked(&ev);
                 reselect(shared, index, on);
@@ -215,7 +255,15 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
                         <input type="checkbox" data-testid=format!("imf-keep-{index}") prop:checked=kept on:change=toggle />
                         {format!(" IMF {index}: mean wavelength {:.2} m, energy {:.2} % (chainage in m)", st.mean_wavelength_m, 100.0 * st.energy_fraction)}
                     </label>
-                    <canvas node_ref=canvas width="1000" height="110" data-testid=format!("imf-plot-{index}")></canvas>
+                    <span class="readout" data-testid=format!("imf-readout-{index}")>{move || readout(index).unwrap_or_default()}</span>
+                    <canvas
+                        node_ref=canvas
+                        width="1000"
+                        height="110"
+                        data-testid=format!("imf-plot-{index}")
+                        on:mousemove=moved
+                        on:mouseleave=move |_| set_hover.set(None)
+                    ></canvas>
                 </div>
             }
         })
@@ -223,6 +271,91 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
     view! {
         <p data-testid="eemd-kept">{format!("Kept: IMFs {} and the residue", c.kept.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", "))}</p>
         <div class="imfs" data-testid="imf-list">{rows}</div>
+    }
+}
+
+/// The reconstruction from the kept IMFs with its overlaps shaded, and without them, segments joined (the
+/// paper's Fig. 6 a and b); each zooms and pans and reads out the value under the mouse.
+#[component]
+fn Reconstruction() -> impl IntoView {
+    let session = expect_context::<Shared>().session;
+    let (with_canvas, without_canvas) =
+        (NodeRef::<leptos::html::Canvas>::new(), NodeRef::<leptos::html::Canvas>::new());
+    let (with_zoom, without_zoom) = (ChainageZoom::new(), ChainageZoom::new());
+    Effect::new(move |_| {
+        let w = with_zoom.window.get();
+        session.track();
+        // Drawn in a task of its own: a finished EEMD run already fills the task that brings its result.
+        let Some(canvas) = with_canvas.get() else { return };
+        super::next_task(move || {
+            session.with_untracked(|s| {
+                if let (Some(r), Some(c)) = (s.record.as_ref(), s.cleaned.as_ref()) {
+                    match plot::draw_reconstruction(&canvas, r, c, w) {
+                        Ok(a) => with_zoom.axis.set(Some(a)),
+                        Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
+                    }
+                }
+            })
+        });
+    });
+    Effect::new(move |_| {
+        let w = without_zoom.window.get();
+        session.track();
+        // Drawn in a task of its own: a finished EEMD run already fills the task that brings its result.
+        let Some(canvas) = without_canvas.get() else { return };
+        super::next_task(move || {
+            session.with_untracked(|s| {
+                if let (Some(r), Some(c)) = (s.record.as_ref(), s.cleaned.as_ref()) {
+                    match plot::draw_without_overlaps(&canvas, r, c, w) {
+                        Ok(a) => without_zoom.axis.set(Some(a)),
+                        Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
+                    }
+                }
+            })
+        });
+    });
+    let with_readout = move || {
+        let x = with_zoom.hover.get()?;
+        session.with(|s| {
+            let (r, c) = (s.record.as_ref()?, s.cleaned.as_ref()?);
+            let i = (((x - r.x0_m) / r.dx_m).round().max(0.0) as usize).min(c.cleaned_m.len() - 1);
+            let overlap = c.overlaps.iter().find(|o| (o.start_m..=o.end_m).contains(&r.x_m(i)));
+            let note = overlap.map_or(String::new(), |o| format!(" (overlap {:.0}-{:.0} m)", o.start_m, o.end_m));
+            Some(format!(
+                "x = {:.2} m: reconstruction {:.1} mm, measured {:.1} mm{note}",
+                r.x_m(i),
+                c.cleaned_m[i] * 1e3,
+                r.cwi_m[i] * 1e3
+            ))
+        })
+    };
+    let without_readout = move || {
+        let d = without_zoom.hover.get()?;
+        session.with(|s| {
+            let (r, c) = (s.record.as_ref()?, s.cleaned.as_ref()?);
+            let p = ((d / r.dx_m).round().max(0.0) as usize).min(c.without_overlaps_m.len().checked_sub(1)?);
+            Some(format!(
+                "{:.2} m along the joined record (chainage {:.2} m): {:.1} mm",
+                p as f64 * r.dx_m,
+                r.x_m(spliced_to_record(&c.segments, p)),
+                c.without_overlaps_m[p] * 1e3
+            ))
+        })
+    };
+    view! {
+        <h3>"Reconstruction"</h3>
+        <div class="controls">
+            <RangeInputs zoom=with_zoom testid="reconstruction" />
+            <button data-testid="reconstruction-png" on:click=move |_| export::save_plot(with_canvas, "reconstruction.png")>"Plot as PNG"</button>
+            <span class="readout" data-testid="reconstruction-readout">{move || with_readout().unwrap_or_default()}</span>
+        </div>
+        <ZoomCanvas zoom=with_zoom canvas=with_canvas testid="reconstruction-plot" width=1100 height=320 hidden=Signal::derive(|| false) />
+        <div class="controls">
+            <RangeInputs zoom=without_zoom testid="joined" />
+            <button data-testid="joined-png" on:click=move |_| export::save_plot(without_canvas, "without-overlaps.png")>"Plot as PNG"</button>
+            <span class="readout" data-testid="joined-readout">{move || without_readout().unwrap_or_default()}</span>
+        </div>
+        <ZoomCanvas zoom=without_zoom canvas=without_canvas testid="joined-plot" width=1100 height=320 hidden=Signal::derive(|| false) />
     }
 }
 

@@ -3,9 +3,10 @@
 
 use leptos::prelude::*;
 
+use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
 use crate::jobs::{Job, JobOutput};
-use crate::signal::clean::{from_decomposition, CleanSettings};
+use crate::signal::clean::{from_decomposition, record_to_spliced, CleanSettings};
 use crate::signal::imf::ImfSelection;
 
 /// Cleans the session's record in a worker (the session is already marked as cleaning).
@@ -56,20 +57,33 @@ pub fn EnvelopeView() -> impl IntoView {
     let shared = expect_context::<Shared>();
     let session = shared.session;
     let canvas = NodeRef::<leptos::html::Canvas>::new();
-    // Chainage window shown, m (None: the whole record).
-    let (window, set_window) = signal(None::<(f64, f64)>);
+    let zoom = ChainageZoom::new();
 
     Effect::new(move |_| {
-        let w = window.get();
+        let w = zoom.window.get();
         session.with(|s| {
             if let (Some(record), Some(cleaned), Some(canvas)) = (s.record.as_ref(), s.cleaned.as_ref(), canvas.get()) {
-                let whole = (record.x0_m, record.x_m(record.cwi_m.len() - 1));
-                if let Err(e) = plot::draw_cleaned(&canvas, record, cleaned, w.unwrap_or(whole)) {
-                    web_sys::console::error_1(&format!("plot: {e}").into());
+                match plot::draw_cleaned(&canvas, record, cleaned, w) {
+                    Ok(a) => zoom.axis.set(Some(a)),
+                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
                 }
             }
         })
     });
+    let readout = move || {
+        let x = zoom.hover.get()?;
+        session.with(|s| {
+            let (r, c) = (s.record.as_ref()?, s.cleaned.as_ref()?);
+            let i = (((x - r.x0_m) / r.dx_m).round().max(0.0) as usize).min(c.cleaned_m.len() - 1);
+            let cue = match record_to_spliced(&c.segments, i) {
+                Some(p) => format!("CUE = {:.1} mm", c.envelope.cue_m[p] * 1e3),
+                None => "in an overlap (cut out)".to_owned(),
+            };
+            let nearest = c.peaks_m.iter().copied().min_by(|a, b| (a - x).abs().total_cmp(&(b - x).abs()));
+            let dropper = nearest.map_or(String::new(), |p| format!(", nearest dropper point {p:.2} m"));
+            Some(format!("x = {:.2} m, cleaned = {:.1} mm, {cue}{dropper}", r.x_m(i), c.cleaned_m[i] * 1e3))
+        })
+    };
 
     let run = move |_| {
         session.update(|s| s.begin_clean());
@@ -81,7 +95,7 @@ pub fn EnvelopeView() -> impl IntoView {
             if let (Some(r), Some(c)) = (s.record.as_ref(), s.cleaned.as_ref()) {
                 let start = r.x0_m + 0.1 * r.length_m();
                 let first = c.peaks_m.iter().copied().find(|&x| x >= start).unwrap_or(start);
-                set_window.set(Some((first - 2.0, first + 68.0)));
+                zoom.set(Some((first - 2.0, first + 68.0)));
             }
         })
     };
@@ -158,17 +172,20 @@ pub fn EnvelopeView() -> impl IntoView {
                         />
                         <span data-testid="envelope-window-value">{move || format!(" {:.1} m", session.with(|s| s.envelope_window_m.unwrap_or(7.0)))}</span>
                     </label>
-                    <button data-testid="envelope-whole" on:click=move |_| set_window.set(None)>"Whole record"</button>
+                    <RangeInputs zoom=zoom testid="envelope" />
+                    <button data-testid="envelope-whole" on:click=move |_| zoom.set(None)>"Whole record"</button>
                     <button data-testid="envelope-local" on:click=local>"Local view (70 m)"</button>
                     <button data-testid="envelope-png" on:click=png>"Plot as PNG"</button>
+                    <span class="readout" data-testid="envelope-readout">{move || readout().unwrap_or_default()}</span>
                 </div>
-                <canvas
-                    node_ref=canvas
-                    width="1100"
-                    height="360"
-                    data-testid="envelope-plot"
-                    class:hidden=move || session.with(|s| s.cleaned.is_none())
-                ></canvas>
+                <ZoomCanvas
+                    zoom=zoom
+                    canvas=canvas
+                    testid="envelope-plot"
+                    width=1100
+                    height=360
+                    hidden=Signal::derive(move || session.with(|s| s.cleaned.is_none()))
+                />
             </Show>
         </section>
     }

@@ -31,7 +31,7 @@ fn blank(canvas: &HtmlCanvasElement) -> Result<Root, String> {
 /// `dx`) drawn as its min and max per pixel column, the y range fitted to it with `pad` of its span either side.
 fn chainage_chart<'a>(
     root: &'a Root,
-    caption: &str,
+    (caption, x_desc): (&str, &str),
     x_range: (f64, f64),
     (x0, dx, y): (f64, f64, &[f64]),
     pad: f64,
@@ -49,7 +49,7 @@ fn chainage_chart<'a>(
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
-        .x_desc("chainage (m)")
+        .x_desc(x_desc)
         .y_desc("CWI (mm)")
         .label_style(("sans-serif", 13))
         .draw()
@@ -59,16 +59,35 @@ fn chainage_chart<'a>(
     Ok(chart)
 }
 
-/// Where a plot's linear x axis sits on its canvas, to read a mouse position back as a chainage.
+/// Where a plot's linear x axis sits on its canvas, to read a mouse position back as a chainage, and what
+/// the plotted data covers (for zooming and panning).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinearAxis {
     /// Canvas pixels of the plotting area's left and right edges.
     pub px: (i32, i32),
     /// Chainage at those edges, m.
     pub x: (f64, f64),
+    /// Chainage of the data's first and last samples, m.
+    pub extent: (f64, f64),
+}
+
+/// Sample indices `[i0, i1]` of a uniform series (`n` samples from `x0` every `dx`) covering `window` (m;
+/// `None`: all), at least two samples when there are.
+fn window_indices(x0: f64, dx: f64, n: usize, window: Option<(f64, f64)>) -> (usize, usize) {
+    let last = n.saturating_sub(1);
+    let index = |x: f64| (((x - x0) / dx).round().max(0.0) as usize).min(last);
+    window.map_or((0, last), |(a, b)| {
+        let i0 = index(a).min(last.saturating_sub(1));
+        (i0, index(b).max(i0 + 1).min(last))
+    })
 }
 
 impl LinearAxis {
+    fn of(chart: &MmChart, x: (f64, f64), extent: (f64, f64)) -> Self {
+        let px = chart.plotting_area().get_pixel_range().0;
+        LinearAxis { px: (px.start, px.end), x, extent }
+    }
+
     pub fn chainage(&self, x_px: f64) -> Option<f64> {
         let u = (x_px - self.px.0 as f64) / (self.px.1 - self.px.0).max(1) as f64;
         (0.0..=1.0).contains(&u).then_some(self.x.0 + u * (self.x.1 - self.x.0))
@@ -83,26 +102,65 @@ pub fn draw_record(
     window: Option<(f64, f64)>,
 ) -> Result<LinearAxis, String> {
     let caption = format!("{} — CWI (nominal height removed)", record.report.file);
-    let last = record.cwi_m.len().saturating_sub(1);
-    let index = |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(last);
-    let (i0, i1) = window.map_or((0, last), |(a, b)| (index(a), index(b).max(index(a) + 1).min(last)));
-    draw_decimated(canvas, record.x_m(i0), record.dx_m, &record.cwi_m[i0..=i1], &caption)
+    draw_series(canvas, (record.x0_m, record.dx_m, &record.cwi_m), window, (&caption, "chainage (m)"))
 }
 
-/// A long series in m on a uniform grid from `x0` (m), drawn in mm with min and max per pixel column.
-fn draw_decimated(
+/// A long series in m on a uniform grid (`x0`, `dx` in m), drawn in mm over `window` (m; `None`: all) with min
+/// and max per pixel column.
+fn draw_series(
     canvas: &HtmlCanvasElement,
-    x0: f64,
-    dx: f64,
-    y: &[f64],
-    caption: &str,
+    (x0, dx, y): (f64, f64, &[f64]),
+    window: Option<(f64, f64)>,
+    labels: (&str, &str),
 ) -> Result<LinearAxis, String> {
     let root = blank(canvas)?;
-    let x1 = (x0 + (y.len().max(2) - 1) as f64 * dx).max(x0 + dx);
-    let chart = chainage_chart(&root, caption, (x0, x1), (x0, dx, y), 0.05)?;
-    let px = chart.plotting_area().get_pixel_range().0;
+    let extent = (x0, x0 + (y.len().max(2) - 1) as f64 * dx);
+    let (i0, i1) = window_indices(x0, dx, y.len(), window);
+    let range = window.unwrap_or(extent);
+    let chart = chainage_chart(&root, labels, range, (x0 + i0 as f64 * dx, dx, &y[i0..=i1]), 0.05)?;
+    let axis = LinearAxis::of(&chart, range, extent);
     root.present().map_err(|e| e.to_string())?;
-    Ok(LinearAxis { px: (px.start, px.end), x: (x0, x1) })
+    Ok(axis)
+}
+
+/// The reconstruction from the kept IMFs over `window` (m), with the overlaps it found shaded (Fig. 6 a).
+pub fn draw_reconstruction(
+    canvas: &HtmlCanvasElement,
+    record: &Record,
+    cleaned: &Cleaned,
+    window: Option<(f64, f64)>,
+) -> Result<LinearAxis, String> {
+    let root = blank(canvas)?;
+    let (x0, dx, y) = (record.x0_m, record.dx_m, cleaned.cleaned_m.as_slice());
+    let extent = (x0, x0 + (y.len().max(2) - 1) as f64 * dx);
+    let (i0, i1) = window_indices(x0, dx, y.len(), window);
+    let range = window.unwrap_or(extent);
+    let labels = ("Reconstruction from the kept IMFs, with the overlaps (shaded)", "chainage (m)");
+    let mut chart = chainage_chart(&root, labels, range, (x0 + i0 as f64 * dx, dx, &y[i0..=i1]), 0.05)?;
+    let (y_lo, y_hi) = (chart.y_range().start, chart.y_range().end);
+    let shade = RGBColor(220, 60, 60).mix(0.15);
+    chart
+        .draw_series(
+            cleaned.overlaps.iter().filter(|o| o.end_m >= range.0 && o.start_m <= range.1).map(|o| {
+                Rectangle::new([(o.start_m.max(range.0), y_lo), (o.end_m.min(range.1), y_hi)], shade.filled())
+            }),
+        )
+        .map_err(|e| e.to_string())?;
+    let axis = LinearAxis::of(&chart, range, extent);
+    root.present().map_err(|e| e.to_string())?;
+    Ok(axis)
+}
+
+/// The reconstruction with the overlaps cut out and the segments joined (Fig. 6 b), against distance along
+/// the joined signal, over `window` (m of that distance).
+pub fn draw_without_overlaps(
+    canvas: &HtmlCanvasElement,
+    record: &Record,
+    cleaned: &Cleaned,
+    window: Option<(f64, f64)>,
+) -> Result<LinearAxis, String> {
+    let labels = ("Reconstruction without the overlaps (segments joined)", "distance along the joined record (m)");
+    draw_series(canvas, (0.0, record.dx_m, &cleaned.without_overlaps_m), window, labels)
 }
 
 /// Draws the cleaned record (blue), its upper envelope (red, on the record's chainage) and the dropper points
@@ -111,13 +169,15 @@ pub fn draw_cleaned(
     canvas: &HtmlCanvasElement,
     record: &Record,
     cleaned: &Cleaned,
-    window: (f64, f64),
-) -> Result<(), String> {
+    window: Option<(f64, f64)>,
+) -> Result<LinearAxis, String> {
     let root = blank(canvas)?;
-    let (from, to) = window;
-    let index = |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(record.cwi_m.len() - 1);
-    let (i0, i1) = (index(from), index(to).max(index(from) + 1));
-    let slice = &cleaned.cleaned_m[i0..=i1.min(cleaned.cleaned_m.len() - 1)];
+    let n = cleaned.cleaned_m.len();
+    let extent = (record.x0_m, record.x_m(n.max(2) - 1));
+    let (from, to) = window.unwrap_or(extent);
+    let index = |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(n - 1);
+    let (i0, i1) = window_indices(record.x0_m, record.dx_m, n, window);
+    let slice = &cleaned.cleaned_m[i0..=i1];
     let cue: Vec<(f64, f64)> = cleaned
         .envelope
         .cue_m
@@ -127,7 +187,8 @@ pub fn draw_cleaned(
         .filter(|(x, _)| *x >= from && *x <= to)
         .collect();
     let caption = "Cleaned CWI (blue), upper envelope CUE (red), dropper points (dots)";
-    let mut chart = chainage_chart(&root, caption, (from, to), (record.x_m(i0), record.dx_m, slice), 0.08)?;
+    let labels = (caption, "chainage (m)");
+    let mut chart = chainage_chart(&root, labels, (from, to), (record.x_m(i0), record.dx_m, slice), 0.08)?;
     // The CUE is drawn per segment, so the cut-out overlaps stay gaps.
     let mut run: Vec<(f64, f64)> = Vec::new();
     let mut runs = Vec::new();
@@ -151,7 +212,9 @@ pub fn draw_cleaned(
                 .map(|&x| Circle::new((x, peak_height(x)), 3, RED.filled())),
         )
         .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+    let axis = LinearAxis::of(&chart, (from, to), extent);
+    root.present().map_err(|e| e.to_string())?;
+    Ok(axis)
 }
 
 /// Where the PSD plot's frequency axis sits on the canvas, to turn a mouse position into a frequency.
@@ -244,13 +307,18 @@ pub fn draw_psd(
     Ok(LogAxis { px: (px.start, px.end), f: (f0, f1) })
 }
 
-/// One history (mm) against chainage.
-pub fn draw_history(canvas: &HtmlCanvasElement, history: &[f64], dx_m: f64) -> Result<(), String> {
-    draw_decimated(canvas, 0.0, dx_m, history, "Sample history 0").map(|_| ())
+/// One history (mm) against chainage over `window` (m; `None`: all of it).
+pub fn draw_history(
+    canvas: &HtmlCanvasElement,
+    history: &[f64],
+    dx_m: f64,
+    window: Option<(f64, f64)>,
+) -> Result<LinearAxis, String> {
+    draw_series(canvas, (0.0, dx_m, history), window, ("Sample history 0", "chainage (m)"))
 }
 
 /// The samples' mean Welch PSD (blue) against the target (red), log-log.
-pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::SampleSet) -> Result<(), String> {
+pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::SampleSet) -> Result<LogAxis, String> {
     let root = blank(canvas)?;
     let both: Vec<(f64, f64, f64)> = set
         .mean_welch
@@ -289,11 +357,13 @@ pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::Sample
     chart
         .draw_series(LineSeries::new(both.iter().map(|p| (p.0, p.2)), RED.stroke_width(2)))
         .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+    let px = chart.plotting_area().get_pixel_range().0;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(LogAxis { px: (px.start, px.end), f: (f0, f1) })
 }
 
 /// A compact plot for small multiples: the series in mm against chainage, light axes, no caption.
-pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) -> Result<(), String> {
+pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) -> Result<LinearAxis, String> {
     let root = blank(canvas)?;
     let points = min_max_decimate(0.0, dx_m, series, canvas.width().max(100) as usize);
     let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
@@ -316,5 +386,7 @@ pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) 
         .map_err(|e| e.to_string())?;
     let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
     chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+    let axis = LinearAxis::of(&chart, (0.0, x1), (0.0, x1));
+    root.present().map_err(|e| e.to_string())?;
+    Ok(axis)
 }

@@ -3,6 +3,7 @@
 
 use leptos::prelude::*;
 
+use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
 use crate::jobs::{Job, JobOutput};
 use crate::sampling::SampleRequest;
@@ -22,17 +23,60 @@ pub fn SamplesView() -> impl IntoView {
     let (seed, set_seed) = signal("0".to_owned());
     let (form_error, set_form_error) = signal(None::<String>);
 
+    let zoom = ChainageZoom::new();
+    let (psd_axis, set_psd_axis) = signal(None::<plot::LogAxis>);
+    let (psd_hover, set_psd_hover) = signal(None::<f64>);
+
     Effect::new(move |_| {
+        let w = zoom.window.get();
         session.with(|s| {
-            if let (Some(set), Some(h), Some(p)) = (s.samples.as_ref(), history_canvas.get(), psd_canvas.get()) {
-                let drawn = plot::draw_history(&h, &set.first, set.request.settings.dx_m)
-                    .and_then(|_| plot::draw_sample_psd(&p, set));
-                if let Err(e) = drawn {
-                    web_sys::console::error_1(&format!("plot: {e}").into());
+            if let (Some(set), Some(h)) = (s.samples.as_ref(), history_canvas.get()) {
+                match plot::draw_history(&h, &set.first, set.request.settings.dx_m, w) {
+                    Ok(a) => zoom.axis.set(Some(a)),
+                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
                 }
             }
         })
     });
+    Effect::new(move |_| {
+        session.with(|s| {
+            if let (Some(set), Some(p)) = (s.samples.as_ref(), psd_canvas.get()) {
+                match plot::draw_sample_psd(&p, set) {
+                    Ok(a) => set_psd_axis.set(Some(a)),
+                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
+                }
+            }
+        })
+    });
+    let history_readout = move || {
+        let x = zoom.hover.get()?;
+        session.with(|s| {
+            let set = s.samples.as_ref()?;
+            let dx = set.request.settings.dx_m;
+            let i = ((x / dx).round().max(0.0) as usize).min(set.first.len().checked_sub(1)?);
+            Some(format!("x = {:.2} m, CWI = {:.2} mm", i as f64 * dx, set.first[i] * 1e3))
+        })
+    };
+    let psd_readout = move || {
+        let f = psd_hover.get()?;
+        session.with(|s| {
+            let set = s.samples.as_ref()?;
+            let k = set.mean_welch.f.partition_point(|&g| g < f).min(set.mean_welch.f.len().checked_sub(1)?);
+            let fk = set.mean_welch.f[k];
+            Some(format!(
+                "f = {fk:.4} 1/m (wavelength {:.2} m): mean of the samples {:.3e}, target {:.3e} m^2/(1/m)",
+                1.0 / fk,
+                set.mean_welch.psd[k],
+                set.target[k]
+            ))
+        })
+    };
+    let psd_move = move |ev: leptos::ev::MouseEvent| {
+        let (Some(c), Some(a)) = (psd_canvas.get_untracked(), psd_axis.get_untracked()) else { return };
+        let x_px = ev.offset_x() as f64 * c.width() as f64 / c.client_width().max(1) as f64;
+        let inside = (a.px.0 as f64..=a.px.1 as f64).contains(&x_px);
+        set_psd_hover.set(inside.then(|| a.frequency(x_px)));
+    };
 
     let generate = move |_| {
         let number = |what: &str, text: String| -> Result<f64, String> {
@@ -118,8 +162,29 @@ pub fn SamplesView() -> impl IntoView {
                     </p>
                 }
             }))}
-            <canvas node_ref=history_canvas width="1100" height="300" data-testid="samples-history" class:hidden=move || session.with(|s| s.samples.is_none())></canvas>
-            <canvas node_ref=psd_canvas width="1100" height="420" data-testid="samples-psd" class:hidden=move || session.with(|s| s.samples.is_none())></canvas>
+            <div class="controls" class:hidden=move || session.with(|s| s.samples.is_none())>
+                <RangeInputs zoom=zoom testid="samples" />
+                <button data-testid="samples-whole" on:click=move |_| zoom.set(None)>"Whole history"</button>
+                <span class="readout" data-testid="samples-history-readout">{move || history_readout().unwrap_or_default()}</span>
+            </div>
+            <ZoomCanvas
+                zoom=zoom
+                canvas=history_canvas
+                testid="samples-history"
+                width=1100
+                height=300
+                hidden=Signal::derive(move || session.with(|s| s.samples.is_none()))
+            />
+            <p class="readout" data-testid="samples-psd-readout">{move || psd_readout().unwrap_or_default()}</p>
+            <canvas
+                node_ref=psd_canvas
+                width="1100"
+                height="420"
+                data-testid="samples-psd"
+                class:hidden=move || session.with(|s| s.samples.is_none())
+                on:mousemove=psd_move
+                on:mouseleave=move |_| set_psd_hover.set(None)
+            ></canvas>
         </section>
     }
 }

@@ -86,6 +86,16 @@ export class Dashboard {
     });
   }
 
+  /** Scrolls the element into view and puts the pointer at fractions (fx, fy) of its box; returns the box. */
+  async pointAt(id, fx, fy = 0.5) {
+    await this.testid(id).scrollIntoViewIfNeeded();
+    const box = await this.testid(id).boundingBox();
+    // Arrive from a pixel away so that a pointer already there still moves.
+    await this.page.mouse.move(box.x + box.width * fx + 1, box.y + box.height * fy);
+    await this.page.mouse.move(box.x + box.width * fx, box.y + box.height * fy);
+    return box;
+  }
+
   async screenshot(name) {
     const path = join(screenshots, `${name}.png`);
     await this.page.screenshot({ path, fullPage: true });

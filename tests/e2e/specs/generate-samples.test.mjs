@@ -38,6 +38,17 @@ test('Table 1 samples have the PSD RMS, are drawn, and export as a CSV the CLI r
   const [png] = await Promise.all([d.page.waitForEvent('download'), d.testid('samples-png').click()]);
   const bytes = await readFile(await png.path());
   assert.equal(bytes.subarray(1, 4).toString('latin1'), 'PNG');
+  // Read-outs under the mouse: the history's value, the PSDs at a frequency; the wheel zooms the history.
+  await d.pointAt('samples-history', 0.5);
+  assert.match(await text(d, 'samples-history-readout'), /^x = [\d.]+ m, CWI = -?[\d.]+ mm$/);
+  for (let i = 0; i < 4; i++) await d.page.mouse.wheel(0, -300);
+  await d.page.waitForFunction(() => document.querySelector('[data-testid=samples-from]').value !== '');
+  await d.pointAt('samples-psd', 0.5);
+  const r = (await text(d, 'samples-psd-readout')).match(/^f = ([\d.]+) 1\/m \(wavelength ([\d.]+) m\): mean of the samples ([\d.e+-]+), target ([\d.e+-]+) m\^2\/\(1\/m\)$/);
+  assert.ok(r, await text(d, 'samples-psd-readout'));
+  assert.ok(Math.abs(Number(r[1]) * Number(r[2]) - 1) < 0.01, 'wavelength is 1/f');
+  const ratio = Number(r[3]) / Number(r[4]);
+  assert.ok(ratio > 0.3 && ratio < 3, `mean PSD near the target at ${r[1]} 1/m: ratio ${ratio}`);
   await d.screenshot('samples-view-table1');
   assert.deepEqual(d.consoleErrors, []);
 });
