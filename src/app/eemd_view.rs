@@ -2,37 +2,14 @@
 //! added in block order, so the IMFs are the CLI's bit for bit), a progress bar with ETA and Cancel, the IMFs
 //! as small multiples with their mean wavelength and energy, and the choice of IMFs to keep.
 
-use std::cell::RefCell;
-use std::rc::Rc;
 use std::time::Duration;
 
 use leptos::prelude::*;
 
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
-use crate::jobs::ensemble::EnsembleAssembly;
-use crate::jobs::JobOutput;
-use crate::session::analyse;
-use crate::signal::clean::{from_decomposition, prepare, spliced_to_record, CleanSettings, Cleaned};
+use crate::signal::clean::{spliced_to_record, CleanSettings, Cleaned};
 use crate::signal::emd::SiftStop;
-
-/// A run in flight: its token (a newer run or a cancel makes older replies stale), job ids, progress.
-struct Run {
-    token: u64,
-    jobs: Vec<u64>,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Progress {
-    done: usize,
-    total: usize,
-    started_ms: f64,
-    now_ms: f64,
-}
-
-fn now_ms() -> f64 {
-    web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now())
-}
 
 #[component]
 pub fn EemdView() -> impl IntoView {
@@ -42,13 +19,13 @@ pub fn EemdView() -> impl IntoView {
     let (seed, set_seed) = signal("0".to_owned());
     let (noise, set_noise) = signal("0.2".to_owned());
     let (stop, set_stop) = signal("fixed".to_owned());
-    let (progress, set_progress) = signal(None::<Progress>);
     let (status, set_status) = signal(None::<String>);
-    let run: StoredValue<Rc<RefCell<Option<Run>>>, LocalStorage> = StoredValue::new_local(Rc::new(RefCell::new(None)));
-    let token = StoredValue::new(0u64);
+    let runs = shared.eemd;
 
     let start = move |_| {
-        let Some(record) = session.with_untracked(|s| s.record.clone()) else { return };
+        if session.with_untracked(|s| s.record.is_none()) {
+            return;
+        }
         let parse = |what: &str, text: String| -> Result<u64, String> {
             text.trim().parse::<u64>().map_err(|_| format!("{what}: '{text}' is not a whole number"))
         };
@@ -68,91 +45,18 @@ pub fn EemdView() -> impl IntoView {
         if stop.get_untracked() == "snumber" {
             settings.eemd.emd.stop = SiftStop::SNumber { s: 4, max: 50 };
         }
-        let (signal, spikes) = prepare(&record, &settings);
-        let assembly = Rc::new(RefCell::new(EnsembleAssembly::new(&settings.eemd, signal.len())));
-        token.update_value(|t| *t += 1);
-        let my_token = token.get_value();
+        if let Some(w) = session.with_untracked(|s| s.envelope_window_m) {
+            settings.envelope.window_m = w;
+        }
         set_status.set(None);
-        set_progress.set(Some(Progress { done: 0, total: n_trials, started_ms: now_ms(), now_ms: now_ms() }));
-        session.update(|s| s.begin_clean());
-        let blocks: Vec<usize> = assembly.borrow().blocks().collect();
-        // The signal travels beside every block's request as one typed array (copied to each worker, never parsed).
-        let numbers = js_sys::Float64Array::from(signal.as_slice());
-        let mut ids = Vec::with_capacity(blocks.len());
-        shared.pool.with_value(|pool| {
-            let Ok(pool) = pool else {
-                session.update(|s| s.finish_clean(Err("no workers".into())));
-                return;
-            };
-            for block in blocks {
-                let assembly = assembly.clone();
-                let (record, spikes, settings) = (record.clone(), spikes.clone(), settings.clone());
-                let eemd = settings.eemd;
-                let encode = |id| crate::jobs::eemd_block_request(id, &eemd, block);
-                ids.push(pool.run_encoded(encode, Some(numbers.clone()), move |result| {
-                    if token.get_value() != my_token {
-                        return; // cancelled or replaced
-                    }
-                    let added = result.and_then(|output| match output {
-                        JobOutput::EemdBlock { block, sum } => assembly.borrow_mut().add(block, sum),
-                        other => Err(format!("the worker answered an EEMD block with {other:?}")),
-                    });
-                    if let Err(e) = added {
-                        token.update_value(|t| *t += 1);
-                        set_progress.set(None);
-                        return session.update(|s| s.finish_clean(Err(e)));
-                    }
-                    let (done, total) = assembly.borrow().progress();
-                    set_progress.update(|p| {
-                        if let Some(p) = p {
-                            p.done = done;
-                            p.total = total;
-                            p.now_ms = now_ms();
-                        }
-                    });
-                    let finished = assembly.borrow_mut().finish();
-                    if let Some(decomposition) = finished {
-                        // The page takes the result in four tasks, none long: progress; the cleaning that follows
-                        // the decomposition; the CUE's spectra and first fit; the session update with the redraw.
-                        let (record, spikes, settings) = (record.clone(), spikes.clone(), settings.clone());
-                        let current = move || token.get_value() == my_token;
-                        super::next_task(move || {
-                            let cleaned = from_decomposition(&record, spikes, decomposition, &settings)
-                                .map_err(|e| e.to_string());
-                            let dx = record.dx_m;
-                            super::next_task(move || {
-                                let analysed = cleaned.and_then(|c| analyse(c, dx));
-                                super::next_task(move || {
-                                    if current() {
-                                        session.update(|s| s.finish_analysed(analysed));
-                                    }
-                                });
-                            });
-                        });
-                    }
-                }));
-            }
-        });
-        run.with_value(|r| *r.borrow_mut() = Some(Run { token: my_token, jobs: ids }));
+        runs.start(shared, settings);
     };
     let cancel = move |_| {
-        let Some(current) = run.with_value(|r| r.borrow_mut().take()) else { return };
-        if current.token != token.get_value() {
-            return;
+        if let Some(done) = runs.cancel(shared) {
+            set_status.set(Some(format!("Cancelled after {done} trials; the previous result is kept.")));
         }
-        token.update_value(|t| *t += 1);
-        shared.pool.with_value(|pool| {
-            if let Ok(pool) = pool {
-                pool.cancel(&current.jobs);
-            }
-        });
-        let done = progress.get_untracked().map_or(0, |p| p.done);
-        set_progress.set(None);
-        set_status.set(Some(format!("Cancelled after {done} trials; the previous result is kept.")));
-        session.update(|s| s.finish_clean(Err("EEMD cancelled".into())));
-        session.update(|s| s.clean_error = None);
     };
-    let running = move || session.with(|s| s.cleaning) && progress.get().is_some_and(|p| p.done < p.total);
+    let running = move || runs.running();
 
     view! {
         <section class="view" data-testid="view-eemd">
@@ -176,15 +80,11 @@ pub fn EemdView() -> impl IntoView {
                     <button data-testid="eemd-cancel" on:click=cancel disabled=move || !running()>"Cancel"</button>
                 </div>
                 <p class="hint">"Spikes replaced first; trials in blocks of 4 over the workers: the same IMFs as cwi envelope with the same settings, bit for bit."</p>
-                {move || progress.get().map(|p| {
-                    let elapsed = (p.now_ms - p.started_ms) / 1e3;
-                    let eta = if p.done > 0 && p.done < p.total { format!(", about {:.0} s left", elapsed * (p.total - p.done) as f64 / p.done as f64) } else { String::new() };
-                    view! {
-                        <div class="progress">
-                            <progress data-testid="eemd-progress" max=p.total value=p.done></progress>
-                            <span data-testid="eemd-progress-text">{format!("{} of {} trials in {elapsed:.1} s{eta}", p.done, p.total)}</span>
-                        </div>
-                    }
+                {move || runs.progress.get().map(|p| view! {
+                    <div class="progress">
+                        <progress data-testid="eemd-progress" max=p.total value=p.done></progress>
+                        <span data-testid="eemd-progress-text">{p.describe()}</span>
+                    </div>
                 })}
                 {move || status.get().map(|s| view! { <p class="status" data-testid="eemd-status">{s}</p> })}
                 {move || session.with(|s| s.clean_error.clone()).map(|e| view! { <p class="error" role="alert" data-testid="eemd-error">{e}</p> })}

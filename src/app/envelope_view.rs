@@ -5,26 +5,16 @@ use leptos::prelude::*;
 
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
-use crate::jobs::{Job, JobOutput};
 use crate::signal::clean::{from_decomposition, record_to_spliced, CleanSettings};
 use crate::signal::imf::ImfSelection;
 
-/// Cleans the session's record in a worker (the session is already marked as cleaning).
+/// Cleans the session's record with the paper's settings (and the user's envelope window) on every worker.
 pub fn run_clean(shared: Shared) {
-    let session = shared.session;
-    let Some(record) = session.with_untracked(|s| s.record.clone()) else {
-        return session.update(|s| s.finish_clean(Err("no record to clean".into())));
-    };
     let mut settings = CleanSettings::default();
-    if let Some(w) = session.with_untracked(|s| s.envelope_window_m) {
+    if let Some(w) = shared.session.with_untracked(|s| s.envelope_window_m) {
         settings.envelope.window_m = w;
     }
-    let job = Job::Clean { record: Box::new(record), settings: Box::new(settings) };
-    let pick = |o| match o {
-        JobOutput::Clean { cleaned } => Ok(*cleaned),
-        other => Err(other),
-    };
-    super::run_job(shared, job, "a cleaning job", pick, move |r| session.update(|s| s.finish_clean(r)));
+    shared.eemd.start(shared, settings);
 }
 
 /// Reruns what follows the decomposition (cheap: selection, overlaps, envelope) on the session's decomposition,
@@ -85,10 +75,7 @@ pub fn EnvelopeView() -> impl IntoView {
         })
     };
 
-    let run = move |_| {
-        session.update(|s| s.begin_clean());
-        run_clean(shared);
-    };
+    let run = move |_| run_clean(shared);
     let local = move |_| {
         // A local view like the paper's Fig. 3 b: 70 m from the first dropper point past 10 % of the record.
         session.with_untracked(|s| {
@@ -117,8 +104,8 @@ pub fn EnvelopeView() -> impl IntoView {
                         <code>"cwi envelope"</code> " does it."
                     </span>
                 </div>
-                {move || session.with(|s| s.cleaning).then(|| view! {
-                    <p class="status" data-testid="clean-status">"Cleaning in a worker…"</p>
+                {move || shared.eemd.progress.get().filter(|_| session.with(|s| s.cleaning)).map(|p| view! {
+                    <p class="status" data-testid="clean-status">{format!("Cleaning on the workers: {}", p.describe())}</p>
                 })}
                 {move || session.with(|s| s.clean_error.clone()).map(|e| view! {
                     <p class="error" role="alert" data-testid="clean-error">{e}</p>

@@ -2,6 +2,7 @@
 //! [`crate::session::Session`]; effects only talk to the outside world (canvas, workers).
 
 mod data_view;
+mod eemd_run;
 mod eemd_view;
 mod envelope_view;
 mod export;
@@ -59,6 +60,8 @@ pub fn start() {
 pub struct Shared {
     pub session: RwSignal<Session>,
     pub pool: StoredValue<Result<WorkerPool, String>, LocalStorage>,
+    /// The EEMD run on the workers (one at a time, from any view).
+    pub eemd: eemd_run::EemdRuns,
 }
 
 #[component]
@@ -66,6 +69,7 @@ pub fn App() -> impl IntoView {
     let shared = Shared {
         session: RwSignal::new(Session::default()),
         pool: StoredValue::new_local(WorkerPool::with_hardware_concurrency()),
+        eemd: eemd_run::EemdRuns::new(),
     };
     provide_context(shared);
     let (stage, set_stage) = signal(Stage::Data);

@@ -12,7 +12,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::{self, ImportSettings, Record};
 use crate::sampling::{sample_set, SampleRequest, SampleSet};
-use crate::signal::clean::{clean, CleanSettings, Cleaned};
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
 use crate::signal::emd::{EmdSettings, SiftStop};
 use crate::workload;
@@ -23,8 +22,6 @@ use crate::workload;
 pub enum Job {
     /// Import a measurement file's text.
     Import { file: String, text: String, settings: ImportSettings },
-    /// The cleaning stage on a record: despike, EEMD, IMF selection, overlaps, upper envelope.
-    Clean { record: Box<Record>, settings: Box<CleanSettings> },
     /// Sample histories from a PSD, summarised for the Samples view.
     Samples { request: Box<SampleRequest> },
     /// One block of EEMD trials of `signal` (see `ensemble`): the dashboard's EEMD split over its workers.
@@ -44,9 +41,6 @@ pub enum Job {
 pub enum JobOutput {
     Import {
         record: Box<Record>,
-    },
-    Clean {
-        cleaned: Box<Cleaned>,
     },
     Samples {
         set: Box<SampleSet>,
@@ -95,9 +89,6 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
         Job::Import { file, text, settings } => io::import_text(&file, &text, &settings)
             .map(|record| JobOutput::Import { record: Box::new(record) })
             .map_err(|e| e.to_string()),
-        Job::Clean { record, settings } => clean(&record, &settings, &RunControl::default())
-            .map(|cleaned| JobOutput::Clean { cleaned: Box::new(cleaned) })
-            .map_err(|e| format!("{}: {e}", record.report.file)),
         Job::EemdBlock { signal, settings, block } => {
             crate::signal::eemd::check(&signal, &settings).map_err(|e| e.to_string())?;
             let sum = crate::signal::eemd::block_sum(&signal, &settings, block);
@@ -264,20 +255,6 @@ mod tests {
         let settings = EemdSettings { trials: 4, ..EemdSettings::default() };
         let d = eemd(&signal, &settings, &RunControl::default()).unwrap();
         assert_eq!(imf1_energy, d.imfs[0].iter().map(|v| v * v).sum::<f64>());
-    }
-
-    #[test]
-    fn a_clean_job_does_what_the_cli_does() {
-        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/line_a.csv"));
-        let Ok(text) = text else { return eprintln!("shared sample data not present; skipped") };
-        let record = io::import_text("line_a.csv", &text, &ImportSettings::default()).unwrap();
-        let settings =
-            CleanSettings { eemd: EemdSettings { trials: 8, ..EemdSettings::default() }, ..Default::default() };
-        let job = Job::Clean { record: Box::new(record.clone()), settings: Box::new(settings.clone()) };
-        let msg = serde_json::to_string(&JobRequest { id: 2, job }).unwrap();
-        let reply: JobReply = serde_json::from_str(&handle_message(&msg)).unwrap();
-        let Ok(JobOutput::Clean { cleaned }) = reply.result else { panic!("{:?}", reply.result) };
-        assert_eq!(*cleaned, clean(&record, &settings, &RunControl::default()).unwrap());
     }
 
     #[test]

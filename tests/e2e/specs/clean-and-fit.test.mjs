@@ -1,4 +1,4 @@
-// A person cleans the sample line in a worker, reads the dropper pattern off its envelope, then tweaks the
+// A person cleans the sample line on the workers, reads the dropper pattern off its envelope, then tweaks the
 // band fit of the envelope's PSD: typing and dragging band edges, switching the fitting scale, exporting.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -19,12 +19,18 @@ async function cleanLineA(d) {
 
 const text = async (d, id) => (await d.testid(id).textContent()).trim();
 
-test('cleaning line_a in a worker finds its overlaps, dropper interval and span', async () => {
+test('cleaning line_a on the workers finds its overlaps, dropper interval and span', async () => {
   const d = await open();
   await d.testid('nav-envelope').click();
   assert.match(await text(d, 'envelope-no-record'), /Load a record/);
   await d.testid('nav-data').click();
-  await cleanLineA(d);
+  await d.dropFile(join(sharedData, 'line_a.csv'));
+  await d.waitForReport('line_a.csv');
+  await d.testid('nav-envelope').click();
+  await d.testid('clean-run').click();
+  // The paper's 100 trials go out over all the workers, with progress.
+  assert.match(await text(d, 'clean-status'), /^Cleaning on the workers: \d+ of 100 trials in [\d.]+ s/);
+  await d.testid('envelope-interval').waitFor({ timeout: 120000 });
   // The CLI's figures for this file (docs/validation.md): made with 8.25 m droppers and 50 m spans.
   assert.equal(await text(d, 'envelope-interval'), '8.35 m');
   assert.equal(await text(d, 'envelope-span'), '50.00 m');
