@@ -80,6 +80,12 @@ pub fn DataView() -> impl IntoView {
                     "or choose a file "
                     <input type="file" accept=".csv,.tsv,.txt,.dat,text/plain" data-testid="file-input" on:change=on_pick />
                 </label>
+                <p class="samples">
+                    "or load a bundled sample (synthetic, made like an inspection car's export): "
+                    <button data-testid="sample-line_a" on:click=move |_| load_sample(shared, "line_a.csv")>"line_a.csv (4 km, m and mm)"</button>
+                    " "
+                    <button data-testid="sample-line_b" on:click=move |_| load_sample(shared, "line_b.tsv")>"line_b.tsv (3 km, km and m, tabs)"</button>
+                </p>
             </div>
             {move || session.with(|s| s.loading.clone()).map(|f| view! {
                 <p class="status" data-testid="import-status">{format!("Reading {f} in a worker…")}</p>
@@ -161,11 +167,39 @@ fn report_view(record: &Record) -> impl IntoView {
 /// previous record until the import succeeds.
 fn load(shared: Shared, file: File) {
     let name = file.name();
+    let what = name.clone();
+    let bytes = async move {
+        JsFuture::from(file.array_buffer()).await.map_err(|e| format!("{what}: the browser could not read the file: {e:?}"))
+    };
+    read_and_import(shared, name, bytes);
+}
+
+/// Loads a sample record bundled with the dashboard (`assets/samples/`), as if it had been dropped.
+fn load_sample(shared: Shared, name: &'static str) {
+    let bytes = async move {
+        let fail = |e: wasm_bindgen::JsValue| format!("{name}: the bundled sample could not be fetched: {e:?}");
+        let window = web_sys::window().ok_or_else(|| format!("{name}: no window to fetch the sample from"))?;
+        let response: web_sys::Response =
+            JsFuture::from(window.fetch_with_str(&format!("samples/{name}"))).await.map_err(fail)?.unchecked_into();
+        if !response.ok() {
+            return Err(format!("{name}: the bundled sample could not be fetched (HTTP {})", response.status()));
+        }
+        JsFuture::from(response.array_buffer().map_err(fail)?).await.map_err(fail)
+    };
+    read_and_import(shared, name.to_owned(), bytes);
+}
+
+/// Imports the text of `name` once `bytes` (an `ArrayBuffer`) arrive; a project file restores the session.
+fn read_and_import(
+    shared: Shared,
+    name: String,
+    bytes: impl std::future::Future<Output = Result<wasm_bindgen::JsValue, String>> + 'static,
+) {
     shared.session.update(|s| s.begin_load(&name));
     spawn_local(async move {
-        let text = match JsFuture::from(file.array_buffer()).await {
+        let text = match bytes.await {
             Ok(buffer) => decode_text(&name, &js_sys::Uint8Array::new(&buffer).to_vec()).map_err(|e| e.to_string()),
-            Err(e) => Err(format!("{name}: the browser could not read the file: {e:?}")),
+            Err(message) => Err(message),
         };
         let text = match text {
             Ok(text) => text,
