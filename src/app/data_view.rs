@@ -169,7 +169,9 @@ fn load(shared: Shared, file: File) {
     let name = file.name();
     let what = name.clone();
     let bytes = async move {
-        JsFuture::from(file.array_buffer()).await.map_err(|e| format!("{what}: the browser could not read the file: {e:?}"))
+        JsFuture::from(file.array_buffer())
+            .await
+            .map_err(|e| format!("{what}: the browser could not read the file: {e:?}"))
     };
     read_and_import(shared, name, bytes);
 }

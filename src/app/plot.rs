@@ -19,12 +19,40 @@ type MmChart<'a> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
-/// The canvas as a white drawing area.
+/// The canvas as a white drawing area, its drawing buffer first matched to the width it is laid out at.
 fn blank(canvas: &HtmlCanvasElement) -> Result<Root, String> {
+    fit_to_layout(canvas);
     let root =
         CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?.into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     Ok(root)
+}
+
+/// Sizes the drawing buffer to the canvas's laid-out width (CSS pixels, so text keeps its size), and its height
+/// to the designed height (the `height` attribute it was made with), grown with the width beyond 1.25 times the
+/// designed width, up to 1.5 times: plots are sharp and fill the column on a large screen, and keep their
+/// designed height at 1280 px. A hidden canvas is left alone.
+fn fit_to_layout(canvas: &HtmlCanvasElement) {
+    let width = canvas.client_width();
+    if width <= 0 {
+        return;
+    }
+    let designed = |name: &str, now: u32| -> u32 {
+        match canvas.get_attribute(name).and_then(|v| v.parse().ok()) {
+            Some(v) => v,
+            None => {
+                let _ = canvas.set_attribute(name, &now.to_string());
+                now
+            }
+        }
+    };
+    let (w0, h0) = (designed("data-design-width", canvas.width()), designed("data-design-height", canvas.height()));
+    let width = width as u32;
+    let height = (h0 as f64 * (width as f64 / (1.25 * w0.max(1) as f64)).clamp(1.0, 1.5)).round() as u32;
+    if canvas.width() != width || canvas.height() != height {
+        canvas.set_width(width);
+        canvas.set_height(height);
+    }
 }
 
 /// A chart of CWI (mm) against chainage (m) over `x_range`, with the series `y` (m, uniform from `x0` every

@@ -83,9 +83,9 @@ test('band edges typed or dragged refit the CUE PSD, the scale switch refits, ex
   // Dragging the second edge line (0.08 1/m) to the right on the plot.
   const plot = d.testid('psd-plot');
   const box = await plot.boundingBox();
-  const edgeX = await plot.evaluate((canvas) => canvas.dataset.edge2px ?? null);
+  const [edgeX, bufferWidth] = await plot.evaluate((canvas) => [canvas.dataset.edge2px ?? null, canvas.width]);
   assert.ok(edgeX !== null, 'the plot tells where the second edge line is');
-  const x = box.x + (Number(edgeX) * box.width) / 1100;
+  const x = box.x + (Number(edgeX) * box.width) / bufferWidth;
   const y = box.y + box.height / 2;
   await d.page.mouse.move(x, y);
   await d.page.mouse.down();

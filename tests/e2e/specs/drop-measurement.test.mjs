@@ -20,6 +20,7 @@ test('dropping line_a.csv shows the worker report and draws the record', async (
   assert.ok(ink.blue > 0.002, `the record is drawn in blue, ${ink.blue}`);
   await d.screenshot('data-view-line_a');
   // Hovering reads the record off under the mouse, in the plot's units.
+  await d.testid('record-plot').scrollIntoViewIfNeeded();
   const box = await d.testid('record-plot').boundingBox();
   await d.page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
   assert.match((await d.testid('data-readout').textContent()).trim(), /^x = \d+\.\d\d m, CWI = -?\d+\.\d mm$/);

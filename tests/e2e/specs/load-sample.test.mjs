@@ -17,3 +17,17 @@ test('the bundled samples load as if dropped, each with its own units', async ()
   assert.ok((await d.plotInk()).blue > 0.002, 'the record is drawn');
   assert.deepEqual(d.consoleErrors, []);
 });
+
+test('on a large screen the plots fill the width at full sharpness', async () => {
+  const d = await open();
+  await d.page.setViewportSize({ width: 2560, height: 1440 });
+  await d.testid('sample-line_a').click();
+  await d.waitForReport('line_a.csv');
+  const [buffer, laidOut, height] = await d.testid('record-plot').evaluate((c) => [c.width, c.clientWidth, c.height]);
+  assert.equal(buffer, laidOut, 'one drawing-buffer pixel per CSS pixel');
+  assert.ok(laidOut > 2000, `the plot spans the screen: ${laidOut} px`);
+  assert.ok(height > 340, `and grows in height with it: ${height} px`);
+  assert.ok((await d.plotInk()).blue > 0.001, 'the record is drawn');
+  await d.screenshot('data-view-large-screen');
+  assert.deepEqual(d.consoleErrors, []);
+});

@@ -14,6 +14,7 @@ test('wheel zooms the record about the mouse, a drag pans it, a double click sho
   const d = await open();
   await d.dropFile(join(sharedData, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
+  await d.testid('record-plot').scrollIntoViewIfNeeded();
   const box = await d.testid('record-plot').boundingBox();
   const y = box.y + box.height / 2;
   // The chainage under the pointer before the zoom...
