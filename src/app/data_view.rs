@@ -35,6 +35,7 @@ pub fn DataView() -> impl IntoView {
     };
 
     Effect::new(move |_| {
+        shared.layout.track();
         let w = zoom.window.get();
         session.with(|s| {
             if let (Some(record), Some(canvas)) = (s.record.as_ref(), canvas.get()) {

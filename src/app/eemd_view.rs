@@ -121,6 +121,7 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
             let canvas = NodeRef::<leptos::html::Canvas>::new();
             let axis = RwSignal::new(None::<plot::LinearAxis>);
             Effect::new(move |_| {
+                shared.layout.track();
                 if let Some(el) = canvas.get() {
                     // Each small plot in its own task, staggered, so that a finished run never holds the page
                     // for all of them at once.
@@ -178,11 +179,12 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
 /// paper's Fig. 6 a and b); each zooms and pans and reads out the value under the mouse.
 #[component]
 fn Reconstruction() -> impl IntoView {
-    let session = expect_context::<Shared>().session;
+    let Shared { session, layout, .. } = expect_context::<Shared>();
     let (with_canvas, without_canvas) =
         (NodeRef::<leptos::html::Canvas>::new(), NodeRef::<leptos::html::Canvas>::new());
     let (with_zoom, without_zoom) = (ChainageZoom::new(), ChainageZoom::new());
     Effect::new(move |_| {
+        layout.track();
         let w = with_zoom.window.get();
         session.track();
         // Drawn in a task of its own: a finished EEMD run already fills the task that brings its result.
@@ -199,6 +201,7 @@ fn Reconstruction() -> impl IntoView {
         });
     });
     Effect::new(move |_| {
+        layout.track();
         let w = without_zoom.window.get();
         session.track();
         // Drawn in a task of its own: a finished EEMD run already fills the task that brings its result.

@@ -50,6 +50,7 @@ pub fn EnvelopeView() -> impl IntoView {
     let zoom = ChainageZoom::new();
 
     Effect::new(move |_| {
+        shared.layout.track();
         let w = zoom.window.get();
         session.with(|s| {
             if let (Some(record), Some(cleaned), Some(canvas)) = (s.record.as_ref(), s.cleaned.as_ref(), canvas.get()) {

@@ -49,6 +49,25 @@ pub fn next_task(f: impl FnOnce() + 'static) {
     set_timeout(f, std::time::Duration::ZERO);
 }
 
+/// Bumps `layout` once a window resize has settled, so that plots redraw at their new width.
+fn redraw_on_resize(layout: RwSignal<u32>) {
+    let pending = StoredValue::new(0u32);
+    let handle = window_event_listener(leptos::ev::resize, move |_| {
+        pending.update_value(|p| *p += 1);
+        let mine = pending.get_value();
+        set_timeout(
+            move || {
+                if pending.get_value() == mine {
+                    layout.update(|l| *l = l.wrapping_add(1));
+                }
+            },
+            std::time::Duration::from_millis(150),
+        );
+    });
+    // The listener lives as long as the page.
+    std::mem::forget(handle);
+}
+
 /// Mounts the app on `<body>`.
 pub fn start() {
     console_error_panic_hook::set_once();
@@ -62,6 +81,9 @@ pub struct Shared {
     pub pool: StoredValue<Result<WorkerPool, String>, LocalStorage>,
     /// The EEMD run on the workers (one at a time, from any view).
     pub eemd: eemd_run::EemdRuns,
+    /// Changes when the window has been resized (settled for 150 ms): plots track it to redraw at their new
+    /// width.
+    pub layout: RwSignal<u32>,
 }
 
 #[component]
@@ -70,8 +92,10 @@ pub fn App() -> impl IntoView {
         session: RwSignal::new(Session::default()),
         pool: StoredValue::new_local(WorkerPool::with_hardware_concurrency()),
         eemd: eemd_run::EemdRuns::new(),
+        layout: RwSignal::new(0),
     };
     provide_context(shared);
+    redraw_on_resize(shared.layout);
     let (stage, set_stage) = signal(Stage::Data);
     // The last visit's project comes back (its record is cleaned again if it had been).
     if let Some(project) = persist::load() {

@@ -24,6 +24,7 @@ pub fn PsdView() -> impl IntoView {
 
     let t1 = table1.get_value();
     Effect::new(move |_| {
+        shared.layout.track();
         session.with(|s| {
             if let (Some(spectra), Some(fit), Some(canvas)) = (s.spectra.as_ref(), s.fit.as_ref(), canvas.get()) {
                 match plot::draw_psd(&canvas, spectra, &fit.fits, &fit.settings.edges, &t1) {

@@ -28,6 +28,7 @@ pub fn SamplesView() -> impl IntoView {
     let (psd_hover, set_psd_hover) = signal(None::<f64>);
 
     Effect::new(move |_| {
+        shared.layout.track();
         let w = zoom.window.get();
         session.with(|s| {
             if let (Some(set), Some(h)) = (s.samples.as_ref(), history_canvas.get()) {
@@ -39,6 +40,7 @@ pub fn SamplesView() -> impl IntoView {
         })
     });
     Effect::new(move |_| {
+        shared.layout.track();
         session.with(|s| {
             if let (Some(set), Some(p)) = (s.samples.as_ref(), psd_canvas.get()) {
                 match plot::draw_sample_psd(&p, set) {

@@ -20,9 +20,14 @@ test('the bundled samples load as if dropped, each with its own units', async ()
 
 test('on a large screen the plots fill the width at full sharpness', async () => {
   const d = await open();
-  await d.page.setViewportSize({ width: 2560, height: 1440 });
   await d.testid('sample-line_a').click();
   await d.waitForReport('line_a.csv');
+  // Drawn at 1280 px, then the window grows: the plot redraws at its new width once the resize settles.
+  await d.page.setViewportSize({ width: 2560, height: 1440 });
+  await d.page.waitForFunction(() => {
+    const c = document.querySelector('[data-testid=record-plot]');
+    return c.width === c.clientWidth;
+  }, null, { timeout: 5000 });
   const [buffer, laidOut, height] = await d.testid('record-plot').evaluate((c) => [c.width, c.clientWidth, c.height]);
   assert.equal(buffer, laidOut, 'one drawing-buffer pixel per CSS pixel');
   assert.ok(laidOut > 2000, `the plot spans the screen: ${laidOut} px`);
