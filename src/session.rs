@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::catenary::ShapeProfile;
 use crate::fitting::{spectra, FitState, Spectra};
 use crate::io::Record;
 use crate::sampling::SampleSet;
@@ -30,6 +31,10 @@ pub struct Session {
     pub samples: Option<SampleSet>,
     pub sampling: bool,
     pub samples_error: Option<String>,
+    /// The last shape-found catenary, whether one is being found, and the last attempt's error.
+    pub shape: Option<ShapeProfile>,
+    pub shaping: bool,
+    pub shape_error: Option<String>,
     /// Fit settings of a restored project, applied when its record has been cleaned again.
     pub pending_fit: Option<FitSettings>,
     /// The envelope window the user chose, m (`None`: the paper's 7 m).
@@ -149,6 +154,20 @@ impl Session {
         match result {
             Ok(set) => self.samples = Some(set),
             Err(e) => self.samples_error = Some(e),
+        }
+    }
+
+    pub fn begin_shape(&mut self) {
+        self.shaping = true;
+        self.shape_error = None;
+    }
+
+    /// A finished shape-finding; a failure keeps the previous shape.
+    pub fn finish_shape(&mut self, result: Result<ShapeProfile, String>) {
+        self.shaping = false;
+        match result {
+            Ok(p) => self.shape = Some(p),
+            Err(e) => self.shape_error = Some(e),
         }
     }
 

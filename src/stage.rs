@@ -76,10 +76,7 @@ impl Stage {
             Stage::Envelope => Availability::Ready,
             Stage::Psd => Availability::Ready,
             Stage::Samples => Availability::Ready,
-            Stage::Catenary => Planned {
-                what: "The catenary design (EN 50318, benchmark 2015, Chinese 350 km/h presets) shape-found by TCUD with the irregularity at the dropper points. The engine exists (`cwi shape` on the command line); its view does not.",
-                issue: None,
-            },
+            Stage::Catenary => Availability::Ready,
             Stage::Dynamics => Planned {
                 what: "Pantograph-catenary contact force at a chosen speed, validated against the EN 50318 reference ranges. The engine exists (`cwi simulate`, `cwi validate en50318` on the command line); its view does not.",
                 issue: None,

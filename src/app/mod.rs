@@ -1,6 +1,7 @@
 //! The dashboard (wasm32 only): Leptos components over the engine. Domain state lives in
 //! [`crate::session::Session`]; effects only talk to the outside world (canvas, workers).
 
+mod catenary_view;
 mod data_view;
 mod eemd_run;
 mod eemd_view;
@@ -157,6 +158,7 @@ pub fn App() -> impl IntoView {
                         Stage::Envelope => view! { <envelope_view::EnvelopeView /> }.into_any(),
                         Stage::Psd => view! { <psd_view::PsdView /> }.into_any(),
                         Stage::Samples => view! { <samples_view::SamplesView /> }.into_any(),
+                        Stage::Catenary => view! { <catenary_view::CatenaryView /> }.into_any(),
                         _ => view! { <data_view::DataView /> }.into_any(),
                     },
                     Availability::Planned { what, issue } => view! { <PlannedView stage=s what=what issue=issue /> }.into_any(),

@@ -418,3 +418,81 @@ pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) 
     root.present().map_err(|e| e.to_string())?;
     Ok(axis)
 }
+
+/// A shape-found catenary over `window` (m; `None`: all of it): the messenger's height (m, upper panel) and the
+/// contact wire's height against its nominal height (mm, lower panel), supports as grey lines, droppers as dots.
+pub fn draw_profile(
+    canvas: &HtmlCanvasElement,
+    p: &crate::catenary::ShapeProfile,
+    window: Option<(f64, f64)>,
+) -> Result<LinearAxis, String> {
+    let root = blank(canvas)?;
+    let extent = (p.x_m.first().copied().unwrap_or(0.0), p.x_m.last().copied().unwrap_or(1.0));
+    let (from, to) = window.unwrap_or(extent);
+    let shown = |k: &usize| p.x_m[*k] >= from && p.x_m[*k] <= to;
+    let stations: Vec<usize> = (0..p.x_m.len()).filter(shown).collect();
+    let fold = |v: &dyn Fn(usize) -> f64| {
+        stations.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &k| (a.min(v(k)), b.max(v(k))))
+    };
+    let contact_mm = |k: usize| (p.contact_z_m[k] - p.contact_wire_height_m) * 1e3;
+    let (m_lo, m_hi) = fold(&|k| p.messenger_z_m[k]);
+    let (c_lo, c_hi) = fold(&contact_mm);
+    let pad = |lo: f64, hi: f64, min: f64| ((hi - lo) * 0.08).max(min);
+    let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 * 2 / 5);
+    let grey = RGBColor(160, 160, 160);
+    let mut upper = ChartBuilder::on(&top)
+        .margin(12)
+        .x_label_area_size(10)
+        .y_label_area_size(70)
+        .caption(
+            format!("{}: messenger (upper), contact wire (lower), droppers (dots)", p.catenary),
+            ("sans-serif", 16),
+        )
+        .build_cartesian_2d(from..to, (m_lo - pad(m_lo, m_hi, 1e-3))..(m_hi + pad(m_lo, m_hi, 1e-3)))
+        .map_err(|e| e.to_string())?;
+    upper
+        .configure_mesh()
+        .y_desc("messenger (m)")
+        .x_labels(0)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    upper
+        .draw_series(LineSeries::new(stations.iter().map(|&k| (p.x_m[k], p.messenger_z_m[k])), BLUE.stroke_width(1)))
+        .map_err(|e| e.to_string())?;
+    let mut lower = ChartBuilder::on(&bottom)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(from..to, (c_lo - pad(c_lo, c_hi, 1.0))..(c_hi + pad(c_lo, c_hi, 1.0)))
+        .map_err(|e| e.to_string())?;
+    lower
+        .configure_mesh()
+        .x_desc("chainage from the first support (m)")
+        .y_desc("contact wire - nominal (mm)")
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let (y0, y1) = (lower.y_range().start, lower.y_range().end);
+    for &s in p.supports_m.iter().filter(|&&s| s >= from && s <= to) {
+        lower.draw_series(LineSeries::new([(s, y0), (s, y1)], grey.stroke_width(1))).map_err(|e| e.to_string())?;
+    }
+    lower
+        .draw_series(LineSeries::new(stations.iter().map(|&k| (p.x_m[k], contact_mm(k))), BLUE.stroke_width(1)))
+        .map_err(|e| e.to_string())?;
+    let at = |x: f64| {
+        let k = p.x_m.partition_point(|&v| v < x).min(p.x_m.len() - 1);
+        contact_mm(k)
+    };
+    lower
+        .draw_series(
+            p.droppers
+                .iter()
+                .filter(|d| d.x_m >= from && d.x_m <= to)
+                .map(|d| Circle::new((d.x_m, at(d.x_m)), 3, RED.filled())),
+        )
+        .map_err(|e| e.to_string())?;
+    let axis = LinearAxis::of(&lower, (from, to), extent);
+    root.present().map_err(|e| e.to_string())?;
+    Ok(axis)
+}

@@ -7,6 +7,7 @@
 pub mod cable;
 pub mod design;
 pub mod layout;
+pub mod profile;
 pub mod shape;
 pub mod tcud;
 pub mod truss;
@@ -15,5 +16,6 @@ pub use design::{
     CatenaryDesign, DesignError, DropperAxial, DropperSpec, Rayleigh, SteadyArm, Stitch, Wire, PRESET_NAMES,
 };
 pub use layout::{DropperSite, Layout, StationKind, StitchSite};
+pub use profile::{shape_profile, DropperRow, ShapeProfile};
 pub use shape::{DropperState, ElementState, Irregularity, Shape, StitchState, SupportReaction, TcudInfo};
 pub use tcud::{solve, TcudError, TcudSettings};

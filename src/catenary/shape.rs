@@ -2,7 +2,8 @@
 //! asked to hold.
 
 use super::layout::{DropperSite, Layout};
-use crate::signal::synth::{self, SynthError};
+use crate::signal::powerlaw::PowerLawPsd;
+use crate::signal::synth::{self, SynthError, SynthSettings};
 use serde::Serialize;
 
 /// Contact-wire irregularity at the registration points (one per support) and at the droppers (in layout
@@ -27,6 +28,23 @@ impl Irregularity {
             supports: synth::at_points(history, dx_m, &shift(layout.support_points()))?,
             droppers: synth::at_points(history, dx_m, &shift(layout.dropper_points()))?,
         })
+    }
+}
+
+/// Margin of a generated history before the first support, m.
+const SAMPLE_MARGIN_M: f64 = 50.0;
+
+impl Irregularity {
+    /// Sample `seed` of the random histories of `psd` (index 0 of that seed, as `cwi generate` numbers them),
+    /// read off at the points of a catenary `length_m` long that starts 50 m into the history.
+    pub fn sampled(layout: &Layout, length_m: f64, psd: &PowerLawPsd, seed: u64) -> Result<Self, SynthError> {
+        let settings = SynthSettings {
+            length_m: (length_m + 2.0 * SAMPLE_MARGIN_M).max(SynthSettings::default().length_m),
+            seed,
+            ..SynthSettings::default()
+        };
+        let h = synth::history(|f| psd.at(f), &settings, 0)?;
+        Self::from_history(layout, &h, settings.dx_m, SAMPLE_MARGIN_M)
     }
 }
 

@@ -10,10 +10,12 @@ pub use queue::{Failure, JobQueue};
 
 use serde::{Deserialize, Serialize};
 
+use crate::catenary::ShapeProfile;
 use crate::io::{self, ImportSettings, Record};
 use crate::sampling::{sample_set, SampleRequest, SampleSet};
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
 use crate::signal::emd::{EmdSettings, SiftStop};
+use crate::signal::powerlaw::PowerLawPsd;
 use crate::workload;
 
 /// One unit of work.
@@ -24,6 +26,8 @@ pub enum Job {
     Import { file: String, text: String, settings: ImportSettings },
     /// Sample histories from a PSD, summarised for the Samples view.
     Samples { request: Box<SampleRequest> },
+    /// TCUD shape-finding of a catenary preset, ideal or holding sample `seed` of `psd` (the Catenary view).
+    Shape { catenary: String, psd: Option<PowerLawPsd>, seed: u64 },
     /// One block of EEMD trials of `signal` (see `ensemble`): the dashboard's EEMD split over its workers.
     EemdBlock { signal: Vec<f64>, settings: Box<EemdSettings>, block: usize },
     /// EEMD of the benchmark workload (`workload::cwi_like`), the same work as `cwi bench eemd`.
@@ -44,6 +48,9 @@ pub enum JobOutput {
     },
     Samples {
         set: Box<SampleSet>,
+    },
+    Shape {
+        profile: Box<ShapeProfile>,
     },
     /// A block's sum of trial decompositions, row after row. Large: it travels outside the JSON text
     /// ([`split_payload`]).
@@ -95,6 +102,8 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
             Ok(JobOutput::EemdBlock { block, sum: ensemble::flatten(&sum) })
         }
         Job::Samples { request } => sample_set(&request).map(|set| JobOutput::Samples { set: Box::new(set) }),
+        Job::Shape { catenary, psd, seed } => crate::catenary::shape_profile(&catenary, psd.as_ref(), seed)
+            .map(|profile| JobOutput::Shape { profile: Box::new(profile) }),
         Job::BenchSimulate { speed_kmh } => {
             use crate::catenary::CatenaryDesign;
             use crate::dynamics::{pantograph::Pantograph, simulate_design, DynamicsSettings};

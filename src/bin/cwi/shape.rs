@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use cwi_lab::catenary::{self, CatenaryDesign, Irregularity, Layout, Shape, TcudSettings};
 use cwi_lab::io::{self, ImportSettings};
-use cwi_lab::signal::synth::{history, SynthSettings};
 
 /// Where the contact-wire irregularity comes from (none: the ideal catenary).
 #[derive(Args, Clone)]
@@ -24,9 +23,6 @@ pub struct IrregularityArgs {
     #[arg(long, default_value_t = 0, requires = "psd")]
     pub seed: u64,
 }
-
-/// Margin of a generated history before the first support, m.
-const MARGIN_M: f64 = 50.0;
 
 impl IrregularityArgs {
     /// The irregularity at the layout's points, and a one-line description of its source.
@@ -49,13 +45,7 @@ impl IrregularityArgs {
         }
         if let Some(spec) = &self.psd {
             let psd = super::cli::load_psd(spec)?;
-            let settings = SynthSettings {
-                length_m: (design.length() + 2.0 * MARGIN_M).max(SynthSettings::default().length_m),
-                seed: self.seed,
-                ..SynthSettings::default()
-            };
-            let h = history(|f| psd.at(f), &settings, 0).map_err(|e| e.to_string())?;
-            let irr = Irregularity::from_history(layout, &h, settings.dx_m, MARGIN_M).map_err(|e| e.to_string())?;
+            let irr = Irregularity::sampled(layout, design.length(), &psd, self.seed).map_err(|e| e.to_string())?;
             return Ok((irr, format!("PSD {spec}, sample ({}, 0)", self.seed)));
         }
         Ok((Irregularity::none(layout), "none (ideal catenary)".to_string()))

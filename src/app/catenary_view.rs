@@ -1,0 +1,182 @@
+//! The Catenary view: a preset shape-found by TCUD in a worker, ideal or holding a random irregularity from the
+//! fitted PSD (or the paper's Table 1) at its droppers and registrations; both wires drawn, every dropper's
+//! lengths and force in a table.
+
+use leptos::prelude::*;
+
+use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
+use super::{export, plot, Shared};
+use crate::catenary::PRESET_NAMES;
+use crate::jobs::{Job, JobOutput};
+use crate::signal::powerlaw::PowerLawPsd;
+
+#[component]
+pub fn CatenaryView() -> impl IntoView {
+    let shared = expect_context::<Shared>();
+    let session = shared.session;
+    let canvas = NodeRef::<leptos::html::Canvas>::new();
+    let zoom = ChainageZoom::new();
+    let has_fit = move || session.with(|s| s.fit.is_some());
+    let (preset, set_preset) = signal("en50318".to_owned());
+    let (source, set_source) = signal("song2020".to_owned());
+    let (seed, set_seed) = signal("0".to_owned());
+    let (form_error, set_form_error) = signal(None::<String>);
+
+    Effect::new(move |_| {
+        shared.layout.track();
+        let w = zoom.window.get();
+        session.with(|s| {
+            if let (Some(p), Some(c)) = (s.shape.as_ref(), canvas.get()) {
+                match plot::draw_profile(&c, p, w) {
+                    Ok(a) => zoom.axis.set(Some(a)),
+                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
+                }
+            }
+        })
+    });
+    let readout = move || {
+        let x = zoom.hover.get()?;
+        session.with(|s| {
+            let p = s.shape.as_ref()?;
+            let k = p.x_m.partition_point(|&v| v < x).min(p.x_m.len().checked_sub(1)?);
+            let d = p.droppers.iter().min_by(|a, b| (a.x_m - x).abs().total_cmp(&(b.x_m - x).abs()))?;
+            Some(format!(
+                "x = {:.2} m: contact wire {:+.1} mm, messenger {:.3} m; nearest dropper (span {}, {}) at {:.2} m: {:.1} mm long unloaded, {:.1} N",
+                p.x_m[k],
+                (p.contact_z_m[k] - p.contact_wire_height_m) * 1e3,
+                p.messenger_z_m[k],
+                d.span,
+                d.index,
+                d.x_m,
+                d.unstrained_length_m * 1e3,
+                d.force_n
+            ))
+        })
+    };
+
+    let run = move |_| {
+        let psd = match source.get_untracked().as_str() {
+            "none" => None,
+            "fit" => match session.with_untracked(|s| s.fit.as_ref().map(|f| f.power_law())) {
+                Some(p) => Some(p),
+                None => {
+                    return set_form_error
+                        .set(Some("no fitted PSD yet: fit one in the PSD view, or choose Table 1".into()))
+                }
+            },
+            _ => Some(PowerLawPsd::song2020()),
+        };
+        let seed = match seed.get_untracked().trim().parse::<u64>() {
+            Ok(v) => v,
+            Err(_) => {
+                return set_form_error
+                    .set(Some(format!("seed: '{}' is not a whole number of 0 or more", seed.get_untracked())))
+            }
+        };
+        set_form_error.set(None);
+        session.update(|s| s.begin_shape());
+        let job = Job::Shape { catenary: preset.get_untracked(), psd, seed };
+        let pick = |o| match o {
+            JobOutput::Shape { profile } => Ok(*profile),
+            other => Err(other),
+        };
+        super::run_job(shared, job, "a shape-finding job", pick, move |r| session.update(|s| s.finish_shape(r)));
+    };
+    let csv = move |_| {
+        session.with_untracked(|s| {
+            if let Some(p) = s.shape.as_ref() {
+                if let Err(e) =
+                    export::download_text(&format!("{}-droppers.csv", p.catenary), "text/csv", &p.droppers_csv())
+                {
+                    web_sys::console::error_1(&e.into());
+                }
+            }
+        })
+    };
+    let first_span = move |_| {
+        session.with_untracked(|s| {
+            if let Some(p) = s.shape.as_ref() {
+                if let (Some(&a), Some(&b)) = (p.supports_m.first(), p.supports_m.get(2)) {
+                    zoom.set(Some((a, b)));
+                }
+            }
+        })
+    };
+
+    view! {
+        <section class="view" data-testid="view-catenary">
+            <h2>"Catenary"</h2>
+            <div class="controls">
+                <label>
+                    "design "
+                    <select data-testid="catenary-preset" on:change=move |ev| set_preset.set(event_target_value(&ev))>
+                        {PRESET_NAMES.iter().map(|&n| view! { <option value=n selected=n == "en50318">{n}</option> }).collect_view()}
+                    </select>
+                </label>
+                <label>
+                    "irregularity "
+                    <select data-testid="catenary-source" on:change=move |ev| set_source.set(event_target_value(&ev))>
+                        <option value="none">"none (the ideal catenary)"</option>
+                        <option value="fit" disabled=move || !has_fit()>"a sample of the PSD view's fit"</option>
+                        <option value="song2020" selected>"a sample of the paper's Table 1"</option>
+                    </select>
+                </label>
+                <label>"sample (seed) " <input type="text" size="5" data-testid="catenary-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <button data-testid="catenary-run" on:click=run disabled=move || session.with(|s| s.shaping)>"Shape-find in a worker"</button>
+            </div>
+            <p class="hint">"TCUD: cable and truss elements, the contact wire held at nominal height minus pre-sag plus the irregularity at every dropper and registration; the same shape as "<code>"cwi shape --catenary NAME --psd song2020 --seed S"</code>"."</p>
+            {move || form_error.get().or_else(|| session.with(|s| s.shape_error.clone())).map(|e| view! {
+                <p class="error" role="alert" data-testid="catenary-error">{e}</p>
+            })}
+            {move || session.with(|s| s.shaping).then(|| view! { <p class="status" data-testid="catenary-status">"Shape-finding in a worker…"</p> })}
+            {move || session.with(|s| s.shape.as_ref().map(|p| {
+                let spans = p.supports_m.len().saturating_sub(1);
+                view! {
+                    <p data-testid="catenary-summary">
+                        {format!(
+                            "{}: {spans} spans, {:.0} m, {} droppers; converged in {} iterations (largest force residual {:.1e} N); anchor tensions: contact wire {:.0} N, messenger {:.0} N.",
+                            p.catenary, p.x_m.last().copied().unwrap_or(0.0), p.droppers.len(), p.iterations, p.residual_n,
+                            p.contact_anchor_tension_n, p.messenger_anchor_tension_n
+                        )}
+                    </p>
+                }
+            }))}
+            <div class="controls" class:hidden=move || session.with(|s| s.shape.is_none())>
+                <RangeInputs zoom=zoom testid="catenary" />
+                <button data-testid="catenary-whole" on:click=move |_| zoom.set(None)>"Whole section"</button>
+                <button data-testid="catenary-spans" on:click=first_span>"First two spans"</button>
+                <button data-testid="catenary-png" on:click=move |_| export::save_plot(canvas, "catenary.png")>"Plot as PNG"</button>
+                <button data-testid="catenary-csv" on:click=csv>"Droppers as CSV"</button>
+            </div>
+            <p class="readout" data-testid="catenary-readout">{move || readout().unwrap_or_default()}</p>
+            <ZoomCanvas
+                zoom=zoom
+                canvas=canvas
+                testid="catenary-plot"
+                width=1100
+                height=420
+                hidden=Signal::derive(move || session.with(|s| s.shape.is_none()))
+            />
+            {move || session.with(|s| s.shape.as_ref().map(|p| {
+                let rows = p.droppers.iter().map(|d| view! {
+                    <tr>
+                        <td>{d.span}</td><td>{d.index}</td><td>{format!("{:.3}", d.x_m)}</td>
+                        <td>{format!("{:+.1}", d.irregularity_m * 1e3)}</td>
+                        <td>{format!("{:.1}", d.unstrained_length_m * 1e3)}</td>
+                        <td>{format!("{:.1}", d.loaded_length_m * 1e3)}</td>
+                        <td>{format!("{:.1}", d.force_n)}</td>
+                    </tr>
+                }).collect_view();
+                view! {
+                    <details class="droppers">
+                        <summary>{format!("All {} droppers", p.droppers.len())}</summary>
+                        <table data-testid="catenary-droppers">
+                            <tr><th>"span"</th><th>"dropper"</th><th>"x (m)"</th><th>"irregularity (mm)"</th><th>"unstrained (mm)"</th><th>"loaded (mm)"</th><th>"force (N)"</th></tr>
+                            {rows}
+                        </table>
+                    </details>
+                }
+            }))}
+        </section>
+    }
+}
