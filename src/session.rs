@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::catenary::ShapeProfile;
+use crate::dynamics::run::ForceRun;
 use crate::fitting::{spectra, FitState, Spectra};
 use crate::io::Record;
 use crate::sampling::SampleSet;
@@ -35,6 +36,10 @@ pub struct Session {
     pub shape: Option<ShapeProfile>,
     pub shaping: bool,
     pub shape_error: Option<String>,
+    /// The last pantograph run, whether one is running, and the last attempt's error.
+    pub run: Option<ForceRun>,
+    pub running: bool,
+    pub run_error: Option<String>,
     /// Fit settings of a restored project, applied when its record has been cleaned again.
     pub pending_fit: Option<FitSettings>,
     /// The envelope window the user chose, m (`None`: the paper's 7 m).
@@ -168,6 +173,20 @@ impl Session {
         match result {
             Ok(p) => self.shape = Some(p),
             Err(e) => self.shape_error = Some(e),
+        }
+    }
+
+    pub fn begin_run(&mut self) {
+        self.running = true;
+        self.run_error = None;
+    }
+
+    /// A finished pantograph run; a failure keeps the previous one.
+    pub fn finish_run(&mut self, result: Result<ForceRun, String>) {
+        self.running = false;
+        match result {
+            Ok(r) => self.run = Some(r),
+            Err(e) => self.run_error = Some(e),
         }
     }
 

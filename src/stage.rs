@@ -77,10 +77,7 @@ impl Stage {
             Stage::Psd => Availability::Ready,
             Stage::Samples => Availability::Ready,
             Stage::Catenary => Availability::Ready,
-            Stage::Dynamics => Planned {
-                what: "Pantograph-catenary contact force at a chosen speed, validated against the EN 50318 reference ranges. The engine exists (`cwi simulate`, `cwi validate en50318` on the command line); its view does not.",
-                issue: None,
-            },
+            Stage::Dynamics => Availability::Ready,
             Stage::Campaign => Planned {
                 what: "Hundreds of irregular samples per speed in the workers; boxplots and PDFs of the contact-force statistics against the ideal catenary and the EN 50367 limits.",
                 issue: None,

@@ -3,6 +3,7 @@
 
 mod catenary_view;
 mod data_view;
+mod dynamics_view;
 mod eemd_run;
 mod eemd_view;
 mod envelope_view;
@@ -159,6 +160,7 @@ pub fn App() -> impl IntoView {
                         Stage::Psd => view! { <psd_view::PsdView /> }.into_any(),
                         Stage::Samples => view! { <samples_view::SamplesView /> }.into_any(),
                         Stage::Catenary => view! { <catenary_view::CatenaryView /> }.into_any(),
+                        Stage::Dynamics => view! { <dynamics_view::DynamicsView /> }.into_any(),
                         _ => view! { <data_view::DataView /> }.into_any(),
                     },
                     Availability::Planned { what, issue } => view! { <PlannedView stage=s what=what issue=issue /> }.into_any(),

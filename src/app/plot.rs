@@ -496,3 +496,65 @@ pub fn draw_profile(
     root.present().map_err(|e| e.to_string())?;
     Ok(axis)
 }
+
+/// A pantograph run's contact force against position over `window` (m; `None`: all of it): as computed (grey)
+/// and filtered (blue), the EN 50367 target mean (green), the analysis section between black lines.
+pub fn draw_force(
+    canvas: &HtmlCanvasElement,
+    run: &crate::dynamics::run::ForceRun,
+    window: Option<(f64, f64)>,
+) -> Result<LinearAxis, String> {
+    let root = blank(canvas)?;
+    let x = &run.position_m;
+    let extent = (x.first().copied().unwrap_or(0.0), x.last().copied().unwrap_or(1.0));
+    let (from, to) = window.unwrap_or(extent);
+    let shown: Vec<usize> = (0..x.len()).filter(|&i| x[i] >= from && x[i] <= to).collect();
+    let (lo, hi) = shown.iter().fold((0.0f64, run.target_mean_n), |(a, b), &i| {
+        (a.min(run.force_n[i]).min(run.filtered_n[i]), b.max(run.force_n[i]).max(run.filtered_n[i]))
+    });
+    let pad = (hi - lo) * 0.06 + 1.0;
+    let mut chart = ChartBuilder::on(&root)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .caption(
+            format!(
+                "Contact force at {} km/h: computed (grey), filtered (blue), EN 50367 target mean (green)",
+                run.request.speed_kmh
+            ),
+            ("sans-serif", 16),
+        )
+        .build_cartesian_2d(from..to, (lo - pad)..(hi + pad))
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("pantograph position from the first support (m)")
+        .y_desc("contact force (N)")
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    // Min and max per pixel column of the computed force keep every peak on a long run.
+    let columns = root.dim_in_pixel().0.max(100) as usize;
+    let i0 = shown.first().copied().unwrap_or(0);
+    let slice = &run.force_n[i0..i0 + shown.len()];
+    let dx = if shown.len() > 1 { (x[i0 + shown.len() - 1] - x[i0]) / (shown.len() - 1) as f64 } else { 1.0 };
+    let raw = min_max_decimate(x[i0], dx, slice, columns);
+    let grey = RGBColor(170, 170, 170);
+    chart
+        .draw_series(LineSeries::new(raw.iter().flat_map(|&(x, a, b)| [(x, a), (x, b)]), grey.stroke_width(1)))
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(LineSeries::new(shown.iter().map(|&i| (x[i], run.filtered_n[i])), BLUE.stroke_width(2)))
+        .map_err(|e| e.to_string())?;
+    let green = RGBColor(0, 140, 60);
+    chart
+        .draw_series(LineSeries::new([(from, run.target_mean_n), (to, run.target_mean_n)], green.stroke_width(1)))
+        .map_err(|e| e.to_string())?;
+    let (y0, y1) = (lo - pad, hi + pad);
+    for s in [run.section_m.0, run.section_m.1].into_iter().filter(|&s| s >= from && s <= to) {
+        chart.draw_series(LineSeries::new([(s, y0), (s, y1)], BLACK.stroke_width(1))).map_err(|e| e.to_string())?;
+    }
+    let axis = LinearAxis::of(&chart, (from, to), extent);
+    root.present().map_err(|e| e.to_string())?;
+    Ok(axis)
+}

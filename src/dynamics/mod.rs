@@ -15,6 +15,7 @@ pub mod integrator;
 pub mod model;
 pub mod newmark;
 pub mod pantograph;
+pub mod run;
 pub mod stats;
 pub mod validation;
 

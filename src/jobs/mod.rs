@@ -11,6 +11,7 @@ pub use queue::{Failure, JobQueue};
 use serde::{Deserialize, Serialize};
 
 use crate::catenary::ShapeProfile;
+use crate::dynamics::run::{force_run, ForceRun, RunRequest};
 use crate::io::{self, ImportSettings, Record};
 use crate::sampling::{sample_set, SampleRequest, SampleSet};
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
@@ -26,6 +27,8 @@ pub enum Job {
     Import { file: String, text: String, settings: ImportSettings },
     /// Sample histories from a PSD, summarised for the Samples view.
     Samples { request: Box<SampleRequest> },
+    /// One pantograph run over a catenary preset (the Dynamics view).
+    Simulate { request: Box<RunRequest> },
     /// TCUD shape-finding of a catenary preset, ideal or holding sample `seed` of `psd` (the Catenary view).
     Shape { catenary: String, psd: Option<PowerLawPsd>, seed: u64 },
     /// One block of EEMD trials of `signal` (see `ensemble`): the dashboard's EEMD split over its workers.
@@ -51,6 +54,9 @@ pub enum JobOutput {
     },
     Shape {
         profile: Box<ShapeProfile>,
+    },
+    Simulate {
+        run: Box<ForceRun>,
     },
     /// A block's sum of trial decompositions, row after row. Large: it travels outside the JSON text
     /// ([`split_payload`]).
@@ -102,6 +108,7 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
             Ok(JobOutput::EemdBlock { block, sum: ensemble::flatten(&sum) })
         }
         Job::Samples { request } => sample_set(&request).map(|set| JobOutput::Samples { set: Box::new(set) }),
+        Job::Simulate { request } => force_run(&request).map(|run| JobOutput::Simulate { run: Box::new(run) }),
         Job::Shape { catenary, psd, seed } => crate::catenary::shape_profile(&catenary, psd.as_ref(), seed)
             .map(|profile| JobOutput::Shape { profile: Box::new(profile) }),
         Job::BenchSimulate { speed_kmh } => {

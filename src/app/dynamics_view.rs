@@ -1,0 +1,197 @@
+//! The Dynamics view: one pantograph run over a catenary preset in a worker, ideal or with a sample of the
+//! fitted PSD (or Table 1); the contact force along the line and its statistics against EN 50367 (and the
+//! EN 50318 reference ranges for the reference case).
+
+use leptos::prelude::*;
+
+use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
+use super::{export, plot, Shared};
+use crate::catenary::PRESET_NAMES;
+use crate::dynamics::run::RunRequest;
+use crate::dynamics::PANTOGRAPH_PRESETS;
+use crate::jobs::{Job, JobOutput};
+use crate::signal::powerlaw::PowerLawPsd;
+
+#[component]
+pub fn DynamicsView() -> impl IntoView {
+    let shared = expect_context::<Shared>();
+    let session = shared.session;
+    let canvas = NodeRef::<leptos::html::Canvas>::new();
+    let zoom = ChainageZoom::new();
+    let has_fit = move || session.with(|s| s.fit.is_some());
+    let (catenary, set_catenary) = signal("en50318".to_owned());
+    let (pantograph, set_pantograph) = signal("en50318".to_owned());
+    let (speed, set_speed) = signal("300".to_owned());
+    let (source, set_source) = signal("none".to_owned());
+    let (seed, set_seed) = signal("0".to_owned());
+    let (uplift, set_uplift) = signal("preset".to_owned());
+    let (form_error, set_form_error) = signal(None::<String>);
+
+    Effect::new(move |_| {
+        shared.layout.track();
+        let w = zoom.window.get();
+        session.with(|s| {
+            if let (Some(r), Some(c)) = (s.run.as_ref(), canvas.get()) {
+                match plot::draw_force(&c, r, w) {
+                    Ok(a) => zoom.axis.set(Some(a)),
+                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
+                }
+            }
+        })
+    });
+    let readout = move || {
+        let x = zoom.hover.get()?;
+        session.with(|s| {
+            let r = s.run.as_ref()?;
+            let i = r.position_m.partition_point(|&v| v < x).min(r.position_m.len().checked_sub(1)?);
+            Some(format!(
+                "x = {:.2} m: contact force {:.1} N computed, {:.1} N filtered",
+                r.position_m[i], r.force_n[i], r.filtered_n[i]
+            ))
+        })
+    };
+
+    let run = move |_| {
+        let request = (|| -> Result<RunRequest, String> {
+            let speed_text = speed.get_untracked();
+            let speed_kmh = speed_text
+                .trim()
+                .parse::<f64>()
+                .map_err(|_| format!("speed: '{}' is not a number of km/h", speed_text.trim()))?;
+            let seed_text = seed.get_untracked();
+            let seed = seed_text
+                .trim()
+                .parse::<u64>()
+                .map_err(|_| format!("seed: '{}' is not a whole number of 0 or more", seed_text.trim()))?;
+            let psd = match source.get_untracked().as_str() {
+                "none" => None,
+                "fit" => Some(
+                    session
+                        .with_untracked(|s| s.fit.as_ref().map(|f| f.power_law()))
+                        .ok_or("no fitted PSD yet: fit one in the PSD view, or choose Table 1")?,
+                ),
+                _ => Some(PowerLawPsd::song2020()),
+            };
+            Ok(RunRequest {
+                catenary: catenary.get_untracked(),
+                pantograph: pantograph.get_untracked(),
+                speed_kmh,
+                psd,
+                seed,
+                target_force: uplift.get_untracked() == "target",
+            })
+        })();
+        let request = match request {
+            Ok(r) => r,
+            Err(e) => return set_form_error.set(Some(e)),
+        };
+        set_form_error.set(None);
+        session.update(|s| s.begin_run());
+        let pick = |o| match o {
+            JobOutput::Simulate { run } => Ok(*run),
+            other => Err(other),
+        };
+        let job = Job::Simulate { request: Box::new(request) };
+        super::run_job(shared, job, "a simulation job", pick, move |r| session.update(|s| s.finish_run(r)));
+    };
+    let csv = move |_| {
+        session.with_untracked(|s| {
+            if let Some(r) = s.run.as_ref() {
+                let mut text = String::from("position_m,force_n,filtered_n\n");
+                for i in 0..r.position_m.len() {
+                    text += &format!("{:.4},{:.3},{:.3}\n", r.position_m[i], r.force_n[i], r.filtered_n[i]);
+                }
+                if let Err(e) = export::download_text("contact-force.csv", "text/csv", &text) {
+                    web_sys::console::error_1(&e.into());
+                }
+            }
+        })
+    };
+    let section = move |_| {
+        if let Some((a, b)) = session.with_untracked(|s| s.run.as_ref().map(|r| r.section_m)) {
+            zoom.set(Some((a, b)));
+        }
+    };
+    let choice = |id: &'static str, set: WriteSignal<String>, names: &'static [&'static str]| {
+        view! {
+            <select data-testid=id on:change=move |ev| set.set(event_target_value(&ev))>
+                {names.iter().map(|&n| view! { <option value=n selected=n == "en50318">{n}</option> }).collect_view()}
+            </select>
+        }
+    };
+
+    view! {
+        <section class="view" data-testid="view-dynamics">
+            <h2>"Dynamics"</h2>
+            <div class="controls">
+                <label>"catenary " {choice("dynamics-catenary", set_catenary, &PRESET_NAMES)}</label>
+                <label>"pantograph " {choice("dynamics-pantograph", set_pantograph, &PANTOGRAPH_PRESETS)}</label>
+                <label>"speed (km/h) " <input type="text" size="5" data-testid="dynamics-speed" prop:value=speed on:change=move |ev| set_speed.set(event_target_value(&ev)) /></label>
+                <label>
+                    "irregularity "
+                    <select data-testid="dynamics-source" on:change=move |ev| set_source.set(event_target_value(&ev))>
+                        <option value="none" selected>"none (the ideal catenary)"</option>
+                        <option value="fit" disabled=move || !has_fit()>"a sample of the PSD view's fit"</option>
+                        <option value="song2020">"a sample of the paper's Table 1"</option>
+                    </select>
+                </label>
+                <label>"sample (seed) " <input type="text" size="5" data-testid="dynamics-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <label>
+                    "uplift "
+                    <select data-testid="dynamics-uplift" on:change=move |ev| set_uplift.set(event_target_value(&ev))>
+                        <option value="preset" selected>"the pantograph's"</option>
+                        <option value="target">"EN 50367 target mean (Eq. 13)"</option>
+                    </select>
+                </label>
+                <button data-testid="dynamics-run" on:click=run disabled=move || session.with(|s| s.running)>"Simulate in a worker"</button>
+            </div>
+            <p class="hint">"Both wires as tensioned beams about the TCUD shape, slack-capable droppers, penalty contact, Newmark with 1 ms steps, a 20 Hz filter; the same run as "<code>"cwi simulate"</code>" with the same settings."</p>
+            {move || form_error.get().or_else(|| session.with(|s| s.run_error.clone())).map(|e| view! {
+                <p class="error" role="alert" data-testid="dynamics-error">{e}</p>
+            })}
+            {move || session.with(|s| s.running).then(|| view! { <p class="status" data-testid="dynamics-status">"Simulating in a worker…"</p> })}
+            {move || session.with(|s| s.run.as_ref().map(|r| {
+                let rows = r.criteria.iter().map(|c| {
+                    let ok = c.ok();
+                    view! {
+                        <tr class:bad=!ok>
+                            <td>{c.name.clone()}</td>
+                            <td>{format!("{:.2} {}", c.value, c.unit)}</td>
+                            <td>{c.range()}</td>
+                            <td data-testid="dynamics-verdict">{if ok { "met" } else { "NOT met" }}</td>
+                        </tr>
+                    }
+                }).collect_view();
+                view! {
+                    <p data-testid="dynamics-summary">
+                        {format!(
+                            "{} km/h over {} with {}: over the analysis section {:.0}-{:.0} m, Fm {:.1} N (EN 50367 target {:.1} N), std {:.1} N, max {:.1} N, min {:.1} N, loss of contact {:.2} %, largest uplift {:.1} mm.",
+                            r.request.speed_kmh, r.request.catenary, r.request.pantograph, r.section_m.0, r.section_m.1,
+                            r.mean_n, r.target_mean_n, r.std_n, r.max_n, r.min_n, r.loss_of_contact_percent, r.max_uplift_mm
+                        )}
+                    </p>
+                    <table class="criteria" data-testid="dynamics-criteria">
+                        <tr><th>"criterion"</th><th>"value"</th><th>"admissible"</th><th>""</th></tr>
+                        {rows}
+                    </table>
+                }
+            }))}
+            <div class="controls" class:hidden=move || session.with(|s| s.run.is_none())>
+                <RangeInputs zoom=zoom testid="dynamics" />
+                <button data-testid="dynamics-whole" on:click=move |_| zoom.set(None)>"Whole run"</button>
+                <button data-testid="dynamics-section" on:click=section>"Analysis section"</button>
+                <button data-testid="dynamics-png" on:click=move |_| export::save_plot(canvas, "contact-force.png")>"Plot as PNG"</button>
+                <button data-testid="dynamics-csv" on:click=csv>"Force as CSV"</button>
+            </div>
+            <p class="readout" data-testid="dynamics-readout">{move || readout().unwrap_or_default()}</p>
+            <ZoomCanvas
+                zoom=zoom
+                canvas=canvas
+                testid="dynamics-plot"
+                width=1100
+                height=380
+                hidden=Signal::derive(move || session.with(|s| s.run.is_none()))
+            />
+        </section>
+    }
+}

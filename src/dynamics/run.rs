@@ -1,0 +1,197 @@
+//! One pantograph run as the dashboard shows it: the contact force along the line, its statistics over the
+//! analysis section, and the criteria they are judged by (EN 50367 always, the EN 50318 ranges for the
+//! reference case). Serialisable, so a worker can send it.
+
+use serde::{Deserialize, Serialize};
+
+use super::{en50367_target, simulate_design, validation, DynamicsSettings, Pantograph, Uplift};
+use crate::catenary::{CatenaryDesign, Irregularity, Layout};
+use crate::signal::powerlaw::PowerLawPsd;
+
+/// A quantity against its admissible range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Criterion {
+    /// What it is and where the range comes from.
+    pub name: String,
+    pub unit: String,
+    pub value: f64,
+    /// Bounds, inclusive; `None`: unbounded on that side. `strict` makes the lower bound exclusive.
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    #[serde(default)]
+    pub strict: bool,
+}
+
+impl Criterion {
+    fn within(name: &str, unit: &str, value: f64, min: f64, max: f64) -> Self {
+        Criterion { name: name.into(), unit: unit.into(), value, min: Some(min), max: Some(max), strict: false }
+    }
+
+    pub fn ok(&self) -> bool {
+        let above = self.min.is_none_or(|m| if self.strict { self.value > m } else { self.value >= m });
+        above && self.max.is_none_or(|m| self.value <= m)
+    }
+
+    /// The range as a person writes it: "110 to 120", "> 0", "at most 350".
+    pub fn range(&self) -> String {
+        // Whole numbers as they are, others to 0.01.
+        let f = |v: f64| if v.fract() == 0.0 { format!("{v}") } else { format!("{v:.2}") };
+        match (self.min, self.max) {
+            (Some(a), Some(b)) => format!("{} to {}", f(a), f(b)),
+            (Some(a), None) => format!("{} {}", if self.strict { ">" } else { ">=" }, f(a)),
+            (None, Some(b)) => format!("<= {}", f(b)),
+            (None, None) => "any".into(),
+        }
+    }
+}
+
+/// What a dashboard run asks for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRequest {
+    pub catenary: String,
+    pub pantograph: String,
+    pub speed_kmh: f64,
+    /// The irregularity: sample `seed` of this PSD (as `cwi simulate --psd ... --seed`), or none.
+    pub psd: Option<PowerLawPsd>,
+    pub seed: u64,
+    /// The EN 50367 target mean force as the constant uplift (the paper's Eq. 13) instead of the preset's.
+    pub target_force: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ForceRun {
+    pub request: RunRequest,
+    /// Pantograph position from the first support, m, and the contact force there, N (as computed, and
+    /// low-pass filtered), every time step.
+    pub position_m: Vec<f64>,
+    pub force_n: Vec<f64>,
+    pub filtered_n: Vec<f64>,
+    /// The analysis section, m.
+    pub section_m: (f64, f64),
+    /// Statistics of the filtered force over the section (EN 50318 quantities): mean, std, mean +- 3 std, max,
+    /// min (N), loss of contact (%), largest uplift at a registration (mm).
+    pub mean_n: f64,
+    pub std_n: f64,
+    pub max_n: f64,
+    pub min_n: f64,
+    pub loss_of_contact_percent: f64,
+    pub max_uplift_mm: f64,
+    /// The EN 50367 target mean force at this speed, N.
+    pub target_mean_n: f64,
+    pub criteria: Vec<Criterion>,
+}
+
+/// The EN 50367 acceptance criteria for AC lines (REFERENCE.md section 4): sigma at most 0.3 Fm, Fm - 3 sigma
+/// above zero, and above 200 km/h an actual maximum of at most 350 N.
+pub fn en50367(mean: f64, std: f64, max: f64, speed_kmh: f64) -> Vec<Criterion> {
+    let mut c = vec![
+        Criterion::within("EN 50367: std at most 0.3 Fm", "N", std, 0.0, 0.3 * mean),
+        Criterion {
+            name: "EN 50367: Fm - 3 std above 0".into(),
+            unit: "N".into(),
+            value: mean - 3.0 * std,
+            min: Some(0.0),
+            max: None,
+            strict: true,
+        },
+    ];
+    if speed_kmh > 200.0 {
+        let name = "EN 50367: max at most 350 N".into();
+        c.push(Criterion { name, unit: "N".into(), value: max, min: None, max: Some(350.0), strict: false });
+    }
+    c
+}
+
+/// Runs `request`: shape-finding, the linear model, the time integration, the statistics and the criteria.
+pub fn force_run(request: &RunRequest) -> Result<ForceRun, String> {
+    let design = CatenaryDesign::preset(&request.catenary).map_err(|e| e.to_string())?;
+    let pantograph = Pantograph::preset(&request.pantograph).map_err(|e| e.to_string())?;
+    if !(request.speed_kmh.is_finite() && request.speed_kmh > 0.0 && request.speed_kmh <= 500.0) {
+        return Err(format!("speed: {} km/h is not between 0 and 500 km/h", request.speed_kmh));
+    }
+    let irregularity = match &request.psd {
+        Some(psd) => Some(
+            Irregularity::sampled(&Layout::new(&design), design.length(), psd, request.seed)
+                .map_err(|e| e.to_string())?,
+        ),
+        None => None,
+    };
+    let settings = DynamicsSettings {
+        uplift: if request.target_force { Uplift::En50367Target } else { Uplift::Preset },
+        ..DynamicsSettings::default()
+    };
+    let v = request.speed_kmh / 3.6;
+    let r = simulate_design(&design, irregularity.as_ref(), &pantograph, v, &settings).map_err(|e| e.to_string())?;
+    let s = r.stats;
+    let mut criteria = en50367(s.mean, s.std, s.max, request.speed_kmh);
+    let reference_case = request.catenary == "en50318"
+        && request.pantograph == "en50318"
+        && request.psd.is_none()
+        && !request.target_force;
+    let whole_kmh = request.speed_kmh.round();
+    if reference_case && (request.speed_kmh - whole_kmh).abs() < 1e-9 {
+        for c in validation::check(&s, whole_kmh as u32).unwrap_or_default() {
+            criteria.push(Criterion::within(
+                &format!("EN 50318 reference range: {}", c.name),
+                c.unit,
+                c.value,
+                c.min,
+                c.max,
+            ));
+        }
+    }
+    Ok(ForceRun {
+        request: request.clone(),
+        position_m: r.position,
+        force_n: r.force,
+        filtered_n: r.filtered,
+        section_m: (r.info.section_start_m, r.info.section_end_m),
+        mean_n: s.mean,
+        std_n: s.std,
+        max_n: s.max,
+        min_n: s.min,
+        loss_of_contact_percent: s.loss_of_contact_percent,
+        max_uplift_mm: s.max_uplift * 1e3,
+        target_mean_n: en50367_target(v),
+        criteria,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_reference_case_meets_en50318_and_en50367_and_says_so() {
+        let request = RunRequest {
+            catenary: "en50318".into(),
+            pantograph: "en50318".into(),
+            speed_kmh: 250.0,
+            psd: None,
+            seed: 0,
+            target_force: false,
+        };
+        let run = force_run(&request).unwrap();
+        assert_eq!(run.criteria.len(), 3 + 8);
+        assert_eq!(run.criteria[1].range(), "> 0");
+        assert_eq!(run.criteria[3].range(), "110 to 120");
+        assert!(run.criteria.iter().all(Criterion::ok), "{:#?}", run.criteria);
+        assert_eq!(run.position_m.len(), run.filtered_n.len());
+        assert!(run.section_m.0 < run.section_m.1);
+        // The target-force run is no reference case; its mean follows the EN 50367 target.
+        let target = force_run(&RunRequest { target_force: true, ..request.clone() }).unwrap();
+        assert_eq!(target.criteria.len(), 3);
+        assert!((target.mean_n - target.target_mean_n).abs() < 0.05 * target.target_mean_n);
+        let back: ForceRun = serde_json::from_str(&serde_json::to_string(&run).unwrap()).unwrap();
+        assert_eq!(back, run);
+        assert!(force_run(&RunRequest { speed_kmh: -3.0, ..request }).unwrap_err().contains("speed"));
+    }
+
+    #[test]
+    fn en50367_flags_a_force_that_varies_too_much() {
+        let c = en50367(150.0, 60.0, 400.0, 300.0);
+        assert!(!c[0].ok() && !c[1].ok() && !c[2].ok());
+        assert!(en50367(150.0, 30.0, 300.0, 300.0).iter().all(Criterion::ok));
+        assert_eq!(en50367(100.0, 10.0, 400.0, 160.0).len(), 2, "no maximum below 200 km/h");
+    }
+}
