@@ -4,11 +4,11 @@
 
 use leptos::prelude::*;
 
+use super::irregularity::{Source, SourceSelect};
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
 use crate::catenary::PRESET_NAMES;
 use crate::jobs::{Job, JobOutput};
-use crate::signal::powerlaw::PowerLawPsd;
 
 #[component]
 pub fn CatenaryView() -> impl IntoView {
@@ -16,23 +16,13 @@ pub fn CatenaryView() -> impl IntoView {
     let session = shared.session;
     let canvas = NodeRef::<leptos::html::Canvas>::new();
     let zoom = ChainageZoom::new();
-    let has_fit = move || session.with(|s| s.fit.is_some());
     let (preset, set_preset) = signal("en50318".to_owned());
-    let (source, set_source) = signal("song2020".to_owned());
+    let (source, set_source) = signal(Source::Table1);
     let (seed, set_seed) = signal("0".to_owned());
     let (form_error, set_form_error) = signal(None::<String>);
 
-    Effect::new(move |_| {
-        shared.layout.track();
-        let w = zoom.window.get();
-        session.with(|s| {
-            if let (Some(p), Some(c)) = (s.shape.as_ref(), canvas.get()) {
-                match plot::draw_profile(&c, p, w) {
-                    Ok(a) => zoom.axis.set(Some(a)),
-                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
-                }
-            }
-        })
+    zoom.draw_with(shared.layout, canvas, move |c, w| {
+        session.with(|s| s.shape.as_ref().map(|p| plot::draw_profile(c, p, w)))
     });
     let readout = move || {
         let x = zoom.hover.get()?;
@@ -55,16 +45,9 @@ pub fn CatenaryView() -> impl IntoView {
     };
 
     let run = move |_| {
-        let psd = match source.get_untracked().as_str() {
-            "none" => None,
-            "fit" => match session.with_untracked(|s| s.fit.as_ref().map(|f| f.power_law())) {
-                Some(p) => Some(p),
-                None => {
-                    return set_form_error
-                        .set(Some("no fitted PSD yet: fit one in the PSD view, or choose Table 1".into()))
-                }
-            },
-            _ => Some(PowerLawPsd::song2020()),
+        let psd = match source.get_untracked().psd(shared) {
+            Ok(p) => p,
+            Err(e) => return set_form_error.set(Some(e)),
         };
         let seed = match seed.get_untracked().trim().parse::<u64>() {
             Ok(v) => v,
@@ -113,14 +96,7 @@ pub fn CatenaryView() -> impl IntoView {
                         {PRESET_NAMES.iter().map(|&n| view! { <option value=n selected=n == "en50318">{n}</option> }).collect_view()}
                     </select>
                 </label>
-                <label>
-                    "irregularity "
-                    <select data-testid="catenary-source" on:change=move |ev| set_source.set(event_target_value(&ev))>
-                        <option value="none">"none (the ideal catenary)"</option>
-                        <option value="fit" disabled=move || !has_fit()>"a sample of the PSD view's fit"</option>
-                        <option value="song2020" selected>"a sample of the paper's Table 1"</option>
-                    </select>
-                </label>
+                <SourceSelect testid="catenary-source" initial=Source::Table1 set=set_source />
                 <label>"sample (seed) " <input type="text" size="5" data-testid="catenary-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
                 <button data-testid="catenary-run" on:click=run disabled=move || session.with(|s| s.shaping)>"Shape-find in a worker"</button>
             </div>

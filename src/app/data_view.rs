@@ -34,17 +34,8 @@ pub fn DataView() -> impl IntoView {
         input.set_value("");
     };
 
-    Effect::new(move |_| {
-        shared.layout.track();
-        let w = zoom.window.get();
-        session.with(|s| {
-            if let (Some(record), Some(canvas)) = (s.record.as_ref(), canvas.get()) {
-                match plot::draw_record(&canvas, record, w) {
-                    Ok(a) => zoom.axis.set(Some(a)),
-                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
-                }
-            }
-        })
+    zoom.draw_with(shared.layout, canvas, move |c, w| {
+        session.with(|s| s.record.as_ref().map(|record| plot::draw_record(c, record, w)))
     });
     let readout = move || {
         let x = zoom.hover.get()?;

@@ -4,13 +4,13 @@
 
 use leptos::prelude::*;
 
+use super::irregularity::{Source, SourceSelect};
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
 use crate::catenary::PRESET_NAMES;
 use crate::dynamics::run::RunRequest;
 use crate::dynamics::PANTOGRAPH_PRESETS;
 use crate::jobs::{Job, JobOutput};
-use crate::signal::powerlaw::PowerLawPsd;
 
 #[component]
 pub fn DynamicsView() -> impl IntoView {
@@ -18,26 +18,16 @@ pub fn DynamicsView() -> impl IntoView {
     let session = shared.session;
     let canvas = NodeRef::<leptos::html::Canvas>::new();
     let zoom = ChainageZoom::new();
-    let has_fit = move || session.with(|s| s.fit.is_some());
     let (catenary, set_catenary) = signal("en50318".to_owned());
     let (pantograph, set_pantograph) = signal("en50318".to_owned());
     let (speed, set_speed) = signal("300".to_owned());
-    let (source, set_source) = signal("none".to_owned());
+    let (source, set_source) = signal(Source::Ideal);
     let (seed, set_seed) = signal("0".to_owned());
     let (uplift, set_uplift) = signal("preset".to_owned());
     let (form_error, set_form_error) = signal(None::<String>);
 
-    Effect::new(move |_| {
-        shared.layout.track();
-        let w = zoom.window.get();
-        session.with(|s| {
-            if let (Some(r), Some(c)) = (s.run.as_ref(), canvas.get()) {
-                match plot::draw_force(&c, r, w) {
-                    Ok(a) => zoom.axis.set(Some(a)),
-                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
-                }
-            }
-        })
+    zoom.draw_with(shared.layout, canvas, move |c, w| {
+        session.with(|s| s.run.as_ref().map(|r| plot::draw_force(c, r, w)))
     });
     let readout = move || {
         let x = zoom.hover.get()?;
@@ -63,15 +53,7 @@ pub fn DynamicsView() -> impl IntoView {
                 .trim()
                 .parse::<u64>()
                 .map_err(|_| format!("seed: '{}' is not a whole number of 0 or more", seed_text.trim()))?;
-            let psd = match source.get_untracked().as_str() {
-                "none" => None,
-                "fit" => Some(
-                    session
-                        .with_untracked(|s| s.fit.as_ref().map(|f| f.power_law()))
-                        .ok_or("no fitted PSD yet: fit one in the PSD view, or choose Table 1")?,
-                ),
-                _ => Some(PowerLawPsd::song2020()),
-            };
+            let psd = source.get_untracked().psd(shared)?;
             Ok(RunRequest {
                 catenary: catenary.get_untracked(),
                 pantograph: pantograph.get_untracked(),
@@ -127,14 +109,7 @@ pub fn DynamicsView() -> impl IntoView {
                 <label>"catenary " {choice("dynamics-catenary", set_catenary, &PRESET_NAMES)}</label>
                 <label>"pantograph " {choice("dynamics-pantograph", set_pantograph, &PANTOGRAPH_PRESETS)}</label>
                 <label>"speed (km/h) " <input type="text" size="5" data-testid="dynamics-speed" prop:value=speed on:change=move |ev| set_speed.set(event_target_value(&ev)) /></label>
-                <label>
-                    "irregularity "
-                    <select data-testid="dynamics-source" on:change=move |ev| set_source.set(event_target_value(&ev))>
-                        <option value="none" selected>"none (the ideal catenary)"</option>
-                        <option value="fit" disabled=move || !has_fit()>"a sample of the PSD view's fit"</option>
-                        <option value="song2020">"a sample of the paper's Table 1"</option>
-                    </select>
-                </label>
+                <SourceSelect testid="dynamics-source" initial=Source::Ideal set=set_source />
                 <label>"sample (seed) " <input type="text" size="5" data-testid="dynamics-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
                 <label>
                     "uplift "

@@ -8,6 +8,7 @@ use leptos::prelude::*;
 
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
+use crate::io::Record;
 use crate::signal::clean::{spliced_to_record, CleanSettings, Cleaned};
 use crate::signal::emd::SiftStop;
 
@@ -183,40 +184,22 @@ fn Reconstruction() -> impl IntoView {
     let (with_canvas, without_canvas) =
         (NodeRef::<leptos::html::Canvas>::new(), NodeRef::<leptos::html::Canvas>::new());
     let (with_zoom, without_zoom) = (ChainageZoom::new(), ChainageZoom::new());
-    Effect::new(move |_| {
-        layout.track();
-        let w = with_zoom.window.get();
-        session.track();
-        // Drawn in a task of its own: a finished EEMD run already fills the task that brings its result.
-        let Some(canvas) = with_canvas.get() else { return };
-        super::next_task(move || {
-            session.with_untracked(|s| {
-                if let (Some(r), Some(c)) = (s.record.as_ref(), s.cleaned.as_ref()) {
-                    match plot::draw_reconstruction(&canvas, r, c, w) {
-                        Ok(a) => with_zoom.axis.set(Some(a)),
-                        Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
-                    }
-                }
-            })
+    // Drawn in tasks of their own: a finished EEMD run already fills the task that brings its result.
+    type Draw =
+        fn(&web_sys::HtmlCanvasElement, &Record, &Cleaned, Option<(f64, f64)>) -> Result<plot::LinearAxis, String>;
+    let draw_later = move |zoom: ChainageZoom, canvas: NodeRef<leptos::html::Canvas>, draw: Draw| {
+        Effect::new(move |_| {
+            layout.track();
+            session.track();
+            let w = zoom.window.get();
+            let Some(c) = canvas.get() else { return };
+            super::next_task(move || {
+                zoom.drawn(session.with_untracked(|s| Some(draw(&c, s.record.as_ref()?, s.cleaned.as_ref()?, w))))
+            });
         });
-    });
-    Effect::new(move |_| {
-        layout.track();
-        let w = without_zoom.window.get();
-        session.track();
-        // Drawn in a task of its own: a finished EEMD run already fills the task that brings its result.
-        let Some(canvas) = without_canvas.get() else { return };
-        super::next_task(move || {
-            session.with_untracked(|s| {
-                if let (Some(r), Some(c)) = (s.record.as_ref(), s.cleaned.as_ref()) {
-                    match plot::draw_without_overlaps(&canvas, r, c, w) {
-                        Ok(a) => without_zoom.axis.set(Some(a)),
-                        Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
-                    }
-                }
-            })
-        });
-    });
+    };
+    draw_later(with_zoom, with_canvas, plot::draw_reconstruction);
+    draw_later(without_zoom, without_canvas, plot::draw_without_overlaps);
     let with_readout = move || {
         let x = with_zoom.hover.get()?;
         session.with(|s| {

@@ -49,17 +49,8 @@ pub fn EnvelopeView() -> impl IntoView {
     let canvas = NodeRef::<leptos::html::Canvas>::new();
     let zoom = ChainageZoom::new();
 
-    Effect::new(move |_| {
-        shared.layout.track();
-        let w = zoom.window.get();
-        session.with(|s| {
-            if let (Some(record), Some(cleaned), Some(canvas)) = (s.record.as_ref(), s.cleaned.as_ref(), canvas.get()) {
-                match plot::draw_cleaned(&canvas, record, cleaned, w) {
-                    Ok(a) => zoom.axis.set(Some(a)),
-                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
-                }
-            }
-        })
+    zoom.draw_with(shared.layout, canvas, move |c, w| {
+        session.with(|s| Some(plot::draw_cleaned(c, s.record.as_ref()?, s.cleaned.as_ref()?, w)))
     });
     let readout = move || {
         let x = zoom.hover.get()?;

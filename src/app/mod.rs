@@ -8,6 +8,7 @@ mod eemd_run;
 mod eemd_view;
 mod envelope_view;
 mod export;
+mod irregularity;
 mod persist;
 mod plot;
 mod pool;

@@ -137,15 +137,27 @@ pub fn draw_record(
 /// and max per pixel column.
 fn draw_series(
     canvas: &HtmlCanvasElement,
+    series: (f64, f64, &[f64]),
+    window: Option<(f64, f64)>,
+    labels: (&str, &str),
+) -> Result<LinearAxis, String> {
+    draw_series_under(canvas, series, window, labels, |_, _| Ok(()))
+}
+
+/// [`draw_series`] with `overlay` drawn over the series (it gets the chart and the chainage range shown).
+fn draw_series_under(
+    canvas: &HtmlCanvasElement,
     (x0, dx, y): (f64, f64, &[f64]),
     window: Option<(f64, f64)>,
     labels: (&str, &str),
+    overlay: impl FnOnce(&mut MmChart, (f64, f64)) -> Result<(), String>,
 ) -> Result<LinearAxis, String> {
     let root = blank(canvas)?;
     let extent = (x0, x0 + (y.len().max(2) - 1) as f64 * dx);
     let (i0, i1) = window_indices(x0, dx, y.len(), window);
     let range = window.unwrap_or(extent);
-    let chart = chainage_chart(&root, labels, range, (x0 + i0 as f64 * dx, dx, &y[i0..=i1]), 0.05)?;
+    let mut chart = chainage_chart(&root, labels, range, (x0 + i0 as f64 * dx, dx, &y[i0..=i1]), 0.05)?;
+    overlay(&mut chart, range)?;
     let axis = LinearAxis::of(&chart, range, extent);
     root.present().map_err(|e| e.to_string())?;
     Ok(axis)
@@ -158,25 +170,16 @@ pub fn draw_reconstruction(
     cleaned: &Cleaned,
     window: Option<(f64, f64)>,
 ) -> Result<LinearAxis, String> {
-    let root = blank(canvas)?;
-    let (x0, dx, y) = (record.x0_m, record.dx_m, cleaned.cleaned_m.as_slice());
-    let extent = (x0, x0 + (y.len().max(2) - 1) as f64 * dx);
-    let (i0, i1) = window_indices(x0, dx, y.len(), window);
-    let range = window.unwrap_or(extent);
     let labels = ("Reconstruction from the kept IMFs, with the overlaps (shaded)", "chainage (m)");
-    let mut chart = chainage_chart(&root, labels, range, (x0 + i0 as f64 * dx, dx, &y[i0..=i1]), 0.05)?;
-    let (y_lo, y_hi) = (chart.y_range().start, chart.y_range().end);
-    let shade = RGBColor(220, 60, 60).mix(0.15);
-    chart
-        .draw_series(
-            cleaned.overlaps.iter().filter(|o| o.end_m >= range.0 && o.start_m <= range.1).map(|o| {
-                Rectangle::new([(o.start_m.max(range.0), y_lo), (o.end_m.min(range.1), y_hi)], shade.filled())
-            }),
-        )
-        .map_err(|e| e.to_string())?;
-    let axis = LinearAxis::of(&chart, range, extent);
-    root.present().map_err(|e| e.to_string())?;
-    Ok(axis)
+    let series = (record.x0_m, record.dx_m, cleaned.cleaned_m.as_slice());
+    draw_series_under(canvas, series, window, labels, |chart, (from, to)| {
+        let (y_lo, y_hi) = (chart.y_range().start, chart.y_range().end);
+        let shade = RGBColor(220, 60, 60).mix(0.15);
+        let shown = cleaned.overlaps.iter().filter(|o| o.end_m >= from && o.start_m <= to);
+        let boxes =
+            shown.map(|o| Rectangle::new([(o.start_m.max(from), y_lo), (o.end_m.min(to), y_hi)], shade.filled()));
+        chart.draw_series(boxes).map(|_| ()).map_err(|e| e.to_string())
+    })
 }
 
 /// The reconstruction with the overlaps cut out and the segments joined (Fig. 6 b), against distance along

@@ -27,17 +27,8 @@ pub fn SamplesView() -> impl IntoView {
     let (psd_axis, set_psd_axis) = signal(None::<plot::LogAxis>);
     let (psd_hover, set_psd_hover) = signal(None::<f64>);
 
-    Effect::new(move |_| {
-        shared.layout.track();
-        let w = zoom.window.get();
-        session.with(|s| {
-            if let (Some(set), Some(h)) = (s.samples.as_ref(), history_canvas.get()) {
-                match plot::draw_history(&h, &set.first, set.request.settings.dx_m, w) {
-                    Ok(a) => zoom.axis.set(Some(a)),
-                    Err(e) => web_sys::console::error_1(&format!("plot: {e}").into()),
-                }
-            }
-        })
+    zoom.draw_with(shared.layout, history_canvas, move |c, w| {
+        session.with(|s| s.samples.as_ref().map(|set| plot::draw_history(c, &set.first, set.request.settings.dx_m, w)))
     });
     Effect::new(move |_| {
         shared.layout.track();

@@ -93,6 +93,34 @@ impl ChainageZoom {
     }
 }
 
+impl ChainageZoom {
+    /// Draws on `canvas` now and whenever the window, the page layout or whatever `draw` reads changes;
+    /// `draw` gets the window and returns `None` when there is nothing to draw.
+    pub fn draw_with(
+        &self,
+        layout: RwSignal<u32>,
+        canvas: NodeRef<leptos::html::Canvas>,
+        draw: impl Fn(&HtmlCanvasElement, Option<(f64, f64)>) -> Option<Result<LinearAxis, String>> + 'static,
+    ) {
+        let zoom = *self;
+        Effect::new(move |_| {
+            layout.track();
+            let w = zoom.window.get();
+            let Some(c) = canvas.get() else { return };
+            zoom.drawn(draw(&c, w));
+        });
+    }
+
+    /// Takes a drawing's outcome: its axis, or its error on the console.
+    pub fn drawn(&self, outcome: Option<Result<LinearAxis, String>>) {
+        match outcome {
+            Some(Ok(a)) => self.axis.set(Some(a)),
+            Some(Err(e)) => web_sys::console::error_1(&format!("plot: {e}").into()),
+            None => {}
+        }
+    }
+}
+
 /// The event's x in the canvas's own pixels (it may be drawn scaled).
 fn canvas_x(ev: &MouseEvent, canvas: &HtmlCanvasElement) -> f64 {
     ev.offset_x() as f64 * canvas.width() as f64 / canvas.client_width().max(1) as f64
