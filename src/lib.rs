@@ -20,6 +20,7 @@
 //! Stages land one by one; [`stage::Stage`] lists all of them with what exists today.
 //! The web app (`src/app`, wasm32 only) and the CLI (`src/bin/cwi.rs`) are thin shells over these functions.
 
+pub mod campaign;
 pub mod catenary;
 pub mod dynamics;
 pub mod fitting;

@@ -78,10 +78,7 @@ impl Stage {
             Stage::Samples => Availability::Ready,
             Stage::Catenary => Availability::Ready,
             Stage::Dynamics => Availability::Ready,
-            Stage::Campaign => Planned {
-                what: "Hundreds of irregular samples per speed in the workers; boxplots and PDFs of the contact-force statistics against the ideal catenary and the EN 50367 limits.",
-                issue: None,
-            },
+            Stage::Campaign => Availability::Ready,
             Stage::Residual => Planned {
                 what: "The residual between model and measurement, traced to the effect the model lacks, with the error before and after adding it.",
                 issue: None,

@@ -1,6 +1,7 @@
 //! The dashboard (wasm32 only): Leptos components over the engine. Domain state lives in
 //! [`crate::session::Session`]; effects only talk to the outside world (canvas, workers).
 
+mod campaign_view;
 mod catenary_view;
 mod data_view;
 mod dynamics_view;
@@ -84,6 +85,8 @@ pub struct Shared {
     pub pool: StoredValue<Result<WorkerPool, String>, LocalStorage>,
     /// The EEMD run on the workers (one at a time, from any view).
     pub eemd: eemd_run::EemdRuns,
+    /// The Monte Carlo campaign on the workers.
+    pub campaign: campaign_view::CampaignRuns,
     /// Changes when the window has been resized (settled for 150 ms): plots track it to redraw at their new
     /// width.
     pub layout: RwSignal<u32>,
@@ -96,6 +99,7 @@ pub fn App() -> impl IntoView {
         pool: StoredValue::new_local(WorkerPool::with_hardware_concurrency()),
         eemd: eemd_run::EemdRuns::new(),
         layout: RwSignal::new(0),
+        campaign: campaign_view::CampaignRuns::new(),
     };
     provide_context(shared);
     redraw_on_resize(shared.layout);
@@ -162,6 +166,7 @@ pub fn App() -> impl IntoView {
                         Stage::Samples => view! { <samples_view::SamplesView /> }.into_any(),
                         Stage::Catenary => view! { <catenary_view::CatenaryView /> }.into_any(),
                         Stage::Dynamics => view! { <dynamics_view::DynamicsView /> }.into_any(),
+                        Stage::Campaign => view! { <campaign_view::CampaignView /> }.into_any(),
                         _ => view! { <data_view::DataView /> }.into_any(),
                     },
                     Availability::Planned { what, issue } => view! { <PlannedView stage=s what=what issue=issue /> }.into_any(),

@@ -10,6 +10,7 @@ pub use queue::{Failure, JobQueue};
 
 use serde::{Deserialize, Serialize};
 
+use crate::campaign::RunStats;
 use crate::catenary::ShapeProfile;
 use crate::dynamics::run::{force_run, ForceRun, RunRequest};
 use crate::io::{self, ImportSettings, Record};
@@ -29,6 +30,8 @@ pub enum Job {
     Samples { request: Box<SampleRequest> },
     /// One pantograph run over a catenary preset (the Dynamics view).
     Simulate { request: Box<RunRequest> },
+    /// The same run reduced to its statistics (one run of a campaign).
+    SimulateStats { request: Box<RunRequest> },
     /// TCUD shape-finding of a catenary preset, ideal or holding sample `seed` of `psd` (the Catenary view).
     Shape { catenary: String, psd: Option<PowerLawPsd>, seed: u64 },
     /// One block of EEMD trials of `signal` (see `ensemble`): the dashboard's EEMD split over its workers.
@@ -57,6 +60,9 @@ pub enum JobOutput {
     },
     Simulate {
         run: Box<ForceRun>,
+    },
+    SimulateStats {
+        stats: RunStats,
     },
     /// A block's sum of trial decompositions, row after row. Large: it travels outside the JSON text
     /// ([`split_payload`]).
@@ -109,6 +115,9 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
         }
         Job::Samples { request } => sample_set(&request).map(|set| JobOutput::Samples { set: Box::new(set) }),
         Job::Simulate { request } => force_run(&request).map(|run| JobOutput::Simulate { run: Box::new(run) }),
+        Job::SimulateStats { request } => {
+            force_run(&request).map(|run| JobOutput::SimulateStats { stats: RunStats::of(&run) })
+        }
         Job::Shape { catenary, psd, seed } => crate::catenary::shape_profile(&catenary, psd.as_ref(), seed)
             .map(|profile| JobOutput::Shape { profile: Box::new(profile) }),
         Job::BenchSimulate { speed_kmh } => {

@@ -4,7 +4,7 @@ import assert from 'node:assert/strict';
 import { useDashboard } from '../lib/fixture.mjs';
 
 const open = useDashboard();
-const PLANNED = ['campaign', 'residual'];
+const PLANNED = ['residual'];
 
 test('every planned stage states that it is not built yet', async () => {
   const d = await open();

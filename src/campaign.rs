@@ -1,0 +1,202 @@
+//! The Monte Carlo campaign (the paper's section V): at each speed, the ideal catenary and `samples` irregular
+//! ones (sample `first_seed + k` of a PSD), each run reduced to its contact-force statistics, summarised per
+//! speed as boxplots and PDFs beside the ideal catenary's value and the EN 50367 criteria.
+
+use serde::{Deserialize, Serialize};
+
+use crate::dynamics::run::{en50367, Criterion, ForceRun, RunRequest};
+use crate::signal::powerlaw::PowerLawPsd;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampaignPlan {
+    pub catenary: String,
+    pub pantograph: String,
+    pub speeds_kmh: Vec<f64>,
+    /// Irregular catenaries per speed.
+    pub samples: usize,
+    pub psd: PowerLawPsd,
+    pub first_seed: u64,
+    pub target_force: bool,
+}
+
+/// One run of a campaign: its speed (index into the plan's speeds) and sample (`None`: the ideal catenary).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RunKey {
+    pub speed: usize,
+    pub sample: Option<usize>,
+}
+
+impl CampaignPlan {
+    /// Every run, speed by speed, the ideal catenary first.
+    pub fn runs(&self) -> Vec<(RunKey, RunRequest)> {
+        let mut out = Vec::with_capacity(self.speeds_kmh.len() * (self.samples + 1));
+        for (s, &speed_kmh) in self.speeds_kmh.iter().enumerate() {
+            for sample in std::iter::once(None).chain((0..self.samples).map(Some)) {
+                let request = RunRequest {
+                    catenary: self.catenary.clone(),
+                    pantograph: self.pantograph.clone(),
+                    speed_kmh,
+                    psd: sample.map(|_| self.psd.clone()),
+                    seed: self.first_seed + sample.unwrap_or(0) as u64,
+                    target_force: self.target_force,
+                };
+                out.push((RunKey { speed: s, sample }, request));
+            }
+        }
+        out
+    }
+}
+
+/// A run's contact-force statistics over the analysis section (N, %, mm).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RunStats {
+    pub mean_n: f64,
+    pub std_n: f64,
+    pub max_n: f64,
+    pub min_n: f64,
+    pub loss_of_contact_percent: f64,
+    pub max_uplift_mm: f64,
+}
+
+impl RunStats {
+    pub fn of(run: &ForceRun) -> Self {
+        RunStats {
+            mean_n: run.mean_n,
+            std_n: run.std_n,
+            max_n: run.max_n,
+            min_n: run.min_n,
+            loss_of_contact_percent: run.loss_of_contact_percent,
+            max_uplift_mm: run.max_uplift_mm,
+        }
+    }
+
+    /// The EN 50367 criteria at `speed_kmh`.
+    pub fn criteria(&self, speed_kmh: f64) -> Vec<Criterion> {
+        en50367(self.mean_n, self.std_n, self.max_n, speed_kmh)
+    }
+}
+
+/// Tukey's boxplot: quartiles by linear interpolation between order statistics (numpy's and MATLAB's
+/// `prctile` default for this definition: position `p (n - 1)`), whiskers at the furthest values within 1.5
+/// IQR of the box, the rest as outliers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Boxplot {
+    pub q1: f64,
+    pub median: f64,
+    pub q3: f64,
+    pub whisker_lo: f64,
+    pub whisker_hi: f64,
+    pub outliers: Vec<f64>,
+}
+
+/// The `p` quantile (0..=1) of sorted `v` by linear interpolation at position `p (n - 1)`.
+pub fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let pos = p.clamp(0.0, 1.0) * (sorted.len() - 1) as f64;
+    let (i, frac) = (pos.floor() as usize, pos.fract());
+    if i + 1 < sorted.len() {
+        sorted[i] + frac * (sorted[i + 1] - sorted[i])
+    } else {
+        sorted[i]
+    }
+}
+
+pub fn boxplot(values: &[f64]) -> Option<Boxplot> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let (q1, median, q3) = (quantile(&v, 0.25), quantile(&v, 0.5), quantile(&v, 0.75));
+    let (lo, hi) = (q1 - 1.5 * (q3 - q1), q3 + 1.5 * (q3 - q1));
+    let inside = v.iter().copied().filter(|&x| x >= lo && x <= hi);
+    let whisker_lo = inside.clone().fold(f64::INFINITY, f64::min);
+    let whisker_hi = inside.fold(f64::NEG_INFINITY, f64::max);
+    let outliers = v.iter().copied().filter(|&x| x < lo || x > hi).collect();
+    Some(Boxplot { q1, median, q3, whisker_lo, whisker_hi, outliers })
+}
+
+/// A histogram estimate of the PDF of `values` on `bins` equal bins over their range: (bin centre, density),
+/// the densities integrating to 1.
+pub fn histogram_pdf(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    if v.is_empty() || bins == 0 {
+        return Vec::new();
+    }
+    let width = if hi > lo { (hi - lo) / bins as f64 } else { 1.0 };
+    let mut counts = vec![0usize; bins];
+    for &x in &v {
+        counts[(((x - lo) / width) as usize).min(bins - 1)] += 1;
+    }
+    let n = v.len() as f64;
+    counts.iter().enumerate().map(|(k, &c)| (lo + (k as f64 + 0.5) * width, c as f64 / (n * width))).collect()
+}
+
+/// What a campaign found at one speed.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SpeedResult {
+    pub speed_kmh: f64,
+    pub ideal: Option<RunStats>,
+    pub samples: Vec<RunStats>,
+}
+
+impl SpeedResult {
+    pub fn std_boxplot(&self) -> Option<Boxplot> {
+        boxplot(&self.samples.iter().map(|s| s.std_n).collect::<Vec<_>>())
+    }
+
+    /// Share of the irregular samples that meet every EN 50367 criterion, 0..=1.
+    pub fn share_meeting_en50367(&self) -> f64 {
+        let ok = self.samples.iter().filter(|s| s.criteria(self.speed_kmh).iter().all(Criterion::ok)).count();
+        ok as f64 / self.samples.len().max(1) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quartiles_follow_the_linear_interpolation_definition() {
+        // numpy.percentile([1, 2, 3, 4], [25, 50, 75]) = 1.75, 2.5, 3.25.
+        let b = boxplot(&[4.0, 1.0, 3.0, 2.0]).unwrap();
+        assert_eq!((b.q1, b.median, b.q3), (1.75, 2.5, 3.25));
+        assert_eq!((b.whisker_lo, b.whisker_hi), (1.0, 4.0));
+        assert!(b.outliers.is_empty());
+        // An outlier beyond 1.5 IQR is listed and the whisker stops at the last value inside.
+        let b = boxplot(&[1.0, 2.0, 3.0, 4.0, 5.0, 100.0]).unwrap();
+        assert_eq!(b.outliers, vec![100.0]);
+        assert_eq!(b.whisker_hi, 5.0);
+        assert_eq!(boxplot(&[]), None);
+    }
+
+    #[test]
+    fn the_histogram_pdf_integrates_to_one() {
+        let v: Vec<f64> = (0..1000).map(|i| ((i * 7919) % 1000) as f64 / 10.0).collect();
+        let pdf = histogram_pdf(&v, 20);
+        let width = pdf[1].0 - pdf[0].0;
+        let area: f64 = pdf.iter().map(|p| p.1 * width).sum();
+        assert!((area - 1.0).abs() < 1e-12, "{area}");
+        // Uniform values: every bin near 1 / range.
+        assert!(pdf.iter().all(|p| (p.1 - 1.0 / 99.9).abs() < 0.002), "{pdf:?}");
+    }
+
+    #[test]
+    fn a_plan_runs_the_ideal_catenary_then_each_sample_at_every_speed() {
+        let plan = CampaignPlan {
+            catenary: "en50318".into(),
+            pantograph: "en50318".into(),
+            speeds_kmh: vec![250.0, 300.0],
+            samples: 3,
+            psd: PowerLawPsd::song2020(),
+            first_seed: 10,
+            target_force: false,
+        };
+        let runs = plan.runs();
+        assert_eq!(runs.len(), 2 * 4);
+        assert_eq!(runs[0].0, RunKey { speed: 0, sample: None });
+        assert!(runs[0].1.psd.is_none());
+        assert_eq!((runs[3].0.sample, runs[3].1.seed), (Some(2), 12));
+        assert_eq!(runs[4].1.speed_kmh, 300.0);
+    }
+}

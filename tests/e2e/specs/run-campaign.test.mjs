@@ -1,0 +1,61 @@
+// A person runs a small Monte Carlo campaign on all workers (the ideal catenary and Table 1 samples at two
+// speeds), reads the boxplots, PDFs and table, exports the runs, and cancels a long campaign.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFile } from 'node:fs/promises';
+import { useDashboard } from '../lib/fixture.mjs';
+
+const open = useDashboard();
+const text = async (d, id) => (await d.testid(id).textContent()).trim();
+
+test('a campaign runs every sample at every speed and shows their spread against the ideal catenary', async () => {
+  const d = await open();
+  await d.testid('nav-campaign').click();
+  await d.testid('campaign-speeds').fill('250, fast');
+  await d.testid('campaign-speeds').press('Enter');
+  await d.testid('campaign-run').click();
+  assert.match(await text(d, 'campaign-error'), /speeds: 'fast' is not a speed from 0 to 500 km\/h/);
+  await d.testid('campaign-speeds').fill('250, 300');
+  await d.testid('campaign-speeds').press('Enter');
+  await d.testid('campaign-samples').fill('4');
+  await d.testid('campaign-samples').press('Enter');
+  await d.testid('campaign-run').click();
+  await d.page.waitForFunction(() => document.querySelector('[data-testid=campaign-progress-text]')?.textContent === '10 of 10 runs', null, { timeout: 120000 });
+  const rows = await d.page.locator('[data-testid=campaign-table] tr').allTextContents();
+  assert.equal(rows.length, 3, rows.join(' | '));
+  assert.match(rows[1], /^2504/, 'four samples at 250 km/h');
+  assert.match(rows[2], /^3004/, 'four samples at 300 km/h');
+  const box = await d.plotInk('campaign-boxplots');
+  assert.ok(box.blue > 0.001 && box.red > 0.0002, `boxes and ideal markers: ${JSON.stringify(box)}`);
+  const pdf = await d.plotInk('campaign-pdfs');
+  assert.ok(pdf.ink > 0.02, `PDFs drawn: ${JSON.stringify(pdf)}`);
+  const [csv] = await Promise.all([d.page.waitForEvent('download'), d.testid('campaign-csv').click()]);
+  const lines = (await readFile(await csv.path(), 'utf8')).trim().split('\n');
+  assert.equal(lines[0], 'speed_kmh,sample,mean_n,std_n,max_n,min_n,loss_of_contact_percent,max_uplift_mm');
+  assert.equal(lines.length, 1 + 2 * 5);
+  // With the EN 50367 target uplift the mean force follows 0.00097 v^2 + 70 N at every run.
+  for (const line of lines.slice(1)) {
+    const [v, , mean] = line.split(',').map(Number);
+    const target = 0.00097 * v * v + 70;
+    assert.ok(Math.abs(mean - target) < 0.08 * target, `${line}: mean against ${target}`);
+  }
+  await d.screenshot('campaign-view');
+  assert.deepEqual(d.consoleErrors, []);
+});
+
+test('Cancel stops a long campaign and keeps what it had', async () => {
+  const d = await open();
+  await d.testid('nav-campaign').click();
+  await d.testid('campaign-samples').fill('500');
+  await d.testid('campaign-samples').press('Enter');
+  await d.testid('campaign-run').click();
+  await d.page.waitForFunction(() => /^[1-9]\d* of 1002 runs$/.test(document.querySelector('[data-testid=campaign-progress-text]')?.textContent ?? ''), null, { timeout: 60000 });
+  await d.testid('campaign-cancel').click();
+  const stopped = await text(d, 'campaign-progress-text');
+  const m = stopped.match(/^(\d+) of (\d+) runs$/);
+  assert.ok(m && m[1] === m[2] && Number(m[1]) < 1002, stopped);
+  await d.page.waitForTimeout(1500);
+  assert.equal(await text(d, 'campaign-progress-text'), stopped, 'no run lands after Cancel');
+  assert.equal(await d.testid('campaign-run').isEnabled(), true);
+  assert.deepEqual(d.consoleErrors, []);
+});
