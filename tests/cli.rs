@@ -189,3 +189,29 @@ fn shape_reads_a_design_file_with_a_stitch_wire() {
     let (ok, _, stderr) = cwi(&["shape", "--catenary", path.to_str().unwrap()]);
     assert!(!ok && stderr.contains("stitch wire length (m) is 70"), "{stderr}");
 }
+
+#[test]
+fn a_campaign_runs_the_same_runs_as_simulate_and_summarises_them() {
+    let (ok, out, err) =
+        cwi(&["campaign", "--speeds", "250", "--samples", "2", "--seed", "5", "--threads", "2", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let speed = &v["speeds"][0];
+    assert_eq!(speed["samples"].as_array().unwrap().len(), 2);
+    // The ideal run and sample 1 (seed 6) are what `cwi simulate` gives with the target uplift.
+    let std_of = |args: &[&str]| -> f64 {
+        let (ok, out, err) = cwi(args);
+        assert!(ok, "{err}");
+        serde_json::from_str::<serde_json::Value>(&out).unwrap()["stats"]["std"].as_f64().unwrap()
+    };
+    let ideal = std_of(&["simulate", "--speed", "250", "--target-force", "--json"]);
+    assert_eq!(speed["ideal"]["std_n"].as_f64().unwrap(), ideal);
+    let sample =
+        std_of(&["simulate", "--speed", "250", "--target-force", "--psd", "song2020", "--seed", "6", "--json"]);
+    assert_eq!(speed["samples"][1]["std_n"].as_f64().unwrap(), sample);
+    let b = &speed["std_boxplot_n"];
+    assert!(b["q1"].as_f64().unwrap() <= b["median"].as_f64().unwrap());
+    // A bad speed list is refused by name.
+    let (ok, _, err) = cwi(&["campaign", "--speeds", "250,fast"]);
+    assert!(!ok && err.contains("fast"), "{err}");
+}

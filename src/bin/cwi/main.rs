@@ -4,6 +4,8 @@
 #[cfg(not(target_arch = "wasm32"))]
 mod bench;
 #[cfg(not(target_arch = "wasm32"))]
+mod campaign;
+#[cfg(not(target_arch = "wasm32"))]
 mod clean;
 #[cfg(not(target_arch = "wasm32"))]
 mod psd;
@@ -26,7 +28,7 @@ pub mod cli {
     use cwi_lab::signal::survey::{survey, Survey};
     use cwi_lab::signal::synth::{expected_variance, history, SynthSettings};
 
-    use super::{bench, clean, psd, shape, simulate};
+    use super::{bench, campaign, clean, psd, shape, simulate};
 
     #[derive(Parser)]
     #[command(
@@ -136,6 +138,9 @@ pub mod cli {
         Simulate(simulate::SimulateArgs),
         /// Validation cases: `en50318` prints each quantity beside its reference range.
         Validate(simulate::ValidateArgs),
+        /// Monte Carlo campaign: the ideal catenary and PSD samples at several speeds; the contact-force std per
+        /// speed (median, IQR) and the share of samples meeting EN 50367.
+        Campaign(campaign::CampaignArgs),
         /// Benchmarks of the engine (see docs/perf.md).
         Bench {
             #[command(subcommand)]
@@ -255,6 +260,7 @@ pub mod cli {
             }
             Command::Simulate(args) => simulate::run_simulate(&args),
             Command::Validate(args) => simulate::run_validate(&args),
+            Command::Campaign(args) => campaign::run(&args),
             Command::Psd { file, import, psd } => psd::run(&file, &import.settings(), &psd),
             Command::Generate { psd, length, dx, min_wavelength, max_wavelength, rayleigh, seed, count, out, json } => {
                 let settings = SynthSettings {

@@ -1,0 +1,133 @@
+//! `cwi campaign`: the Monte Carlo campaign of the Campaign view on the command line, runs in parallel over
+//! threads (each run's result depends only on its speed and seed).
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use cwi_lab::campaign::{CampaignPlan, RunStats, SpeedResult};
+use cwi_lab::dynamics::run::force_run;
+use rayon::prelude::*;
+
+#[derive(Args)]
+pub struct CampaignArgs {
+    /// Catenary preset (en50318, benchmark2015, china350).
+    #[arg(long, default_value = "en50318")]
+    catenary: String,
+    /// Pantograph preset (en50318, benchmark2015, dsa380).
+    #[arg(long, default_value = "en50318")]
+    pantograph: String,
+    /// Speeds, km/h, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "250,300")]
+    speeds: Vec<f64>,
+    /// Irregular catenaries per speed (the ideal one runs too).
+    #[arg(long, default_value_t = 100)]
+    samples: usize,
+    /// `song2020` (Table 1) or a fit JSON from `cwi psd --json`.
+    #[arg(long, default_value = "song2020")]
+    psd: String,
+    /// Seed of the first sample; sample k uses seed + k (as `cwi simulate --seed`).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Keep the pantograph's own uplift instead of the EN 50367 target mean force (Eq. 13).
+    #[arg(long)]
+    preset_uplift: bool,
+    /// Threads (default: all).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write every run's statistics as CSV (the Campaign view's export).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: &CampaignArgs) -> Result<(), String> {
+    let plan = CampaignPlan {
+        catenary: args.catenary.clone(),
+        pantograph: args.pantograph.clone(),
+        speeds_kmh: args.speeds.clone(),
+        samples: args.samples,
+        psd: super::cli::load_psd(&args.psd)?,
+        first_seed: args.seed,
+        target_force: !args.preset_uplift,
+    };
+    let runs = plan.runs();
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0)).build().map_err(|e| e.to_string())?;
+    let results: Vec<Result<RunStats, String>> = pool.install(|| {
+        runs.par_iter()
+            .map(|(_, request)| {
+                force_run(request)
+                    .map(|r| RunStats::of(&r))
+                    .map_err(|e| format!("{} km/h, seed {}: {e}", request.speed_kmh, request.seed))
+            })
+            .collect()
+    });
+    let mut speeds: Vec<SpeedResult> =
+        plan.speeds_kmh.iter().map(|&v| SpeedResult { speed_kmh: v, ..SpeedResult::default() }).collect();
+    for ((key, _), result) in runs.iter().zip(results) {
+        let stats = result?;
+        match key.sample {
+            None => speeds[key.speed].ideal = Some(stats),
+            Some(_) => speeds[key.speed].samples.push(stats),
+        }
+    }
+    if let Some(path) = &args.out {
+        write_csv(path, &speeds)?;
+    }
+    if args.json {
+        let summary: Vec<_> = speeds
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "speed_kmh": r.speed_kmh,
+                    "ideal": r.ideal,
+                    "std_boxplot_n": r.std_boxplot(),
+                    "share_meeting_en50367": r.share_meeting_en50367(),
+                    "samples": r.samples,
+                })
+            })
+            .collect();
+        println!("{}", serde_json::json!({ "plan": plan, "speeds": summary }));
+    } else {
+        println!(
+            "{} over {}: the ideal catenary and {} samples of {} per speed, uplift {}",
+            plan.pantograph,
+            plan.catenary,
+            plan.samples,
+            args.psd,
+            if plan.target_force { "the EN 50367 target mean force" } else { "the pantograph's" }
+        );
+        println!("speed (km/h)  ideal std (N)  median std (N)  IQR (N)        meeting EN 50367");
+        for r in &speeds {
+            let b = r.std_boxplot();
+            println!(
+                "{:>12}  {:>13}  {:>14}  {:<13}  {:>5.0} %",
+                r.speed_kmh,
+                r.ideal.map_or("-".into(), |i| format!("{:.2}", i.std_n)),
+                b.as_ref().map_or("-".into(), |b| format!("{:.2}", b.median)),
+                b.as_ref().map_or("-".into(), |b| format!("{:.2}-{:.2}", b.q1, b.q3)),
+                100.0 * r.share_meeting_en50367()
+            );
+        }
+    }
+    Ok(())
+}
+
+fn write_csv(path: &Path, speeds: &[SpeedResult]) -> Result<(), String> {
+    let mut text = String::from("speed_kmh,sample,mean_n,std_n,max_n,min_n,loss_of_contact_percent,max_uplift_mm\n");
+    for r in speeds {
+        let rows = r
+            .ideal
+            .iter()
+            .map(|s| ("ideal".to_owned(), s))
+            .chain(r.samples.iter().enumerate().map(|(k, s)| (k.to_string(), s)));
+        for (name, s) in rows {
+            text += &format!(
+                "{},{name},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}\n",
+                r.speed_kmh, s.mean_n, s.std_n, s.max_n, s.min_n, s.loss_of_contact_percent, s.max_uplift_mm
+            );
+        }
+    }
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
