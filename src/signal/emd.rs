@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::extrema::{knots_into, zero_crossings, EndRule, Extrema};
+use super::extrema::{knots_into, EndRule, Extrema};
 use super::spline::SplineWorkspace;
 
 /// When to stop sifting one IMF.
@@ -140,7 +140,9 @@ pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace)
     let mut stable = 0u32;
     // As libeemd: the counts before the first sifting are the first to compare with.
     let mut previous_counts = match settings.stop {
-        SiftStop::SNumber { .. } => Some((ws.extrema.maxima().len(), ws.extrema.minima().len(), zero_crossings(h))),
+        SiftStop::SNumber { .. } => {
+            Some((ws.extrema.maxima().len(), ws.extrema.minima().len(), ws.extrema.zero_crossings()))
+        }
         _ => None,
     };
     for iteration in 1..=max_siftings {
@@ -168,7 +170,7 @@ pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace)
         match settings.stop {
             SiftStop::Fixed { .. } => {}
             SiftStop::SNumber { s, .. } => {
-                let counts = (ws.extrema.maxima().len(), ws.extrema.minima().len(), zero_crossings(h));
+                let counts = (ws.extrema.maxima().len(), ws.extrema.minima().len(), ws.extrema.zero_crossings());
                 let change = previous_counts.map_or(usize::MAX, |p: (usize, usize, usize)| {
                     p.0.abs_diff(counts.0) + p.1.abs_diff(counts.1) + p.2.abs_diff(counts.2)
                 });
