@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::extrema::{knots_into, EndRule, Extrema};
-use super::spline::SplineWorkspace;
+use super::spline::{SplineWorkspace, SLACK};
 
 /// When to stop sifting one IMF.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -83,7 +83,9 @@ pub struct EmdWorkspace {
     extrema: Extrema,
     upper_knots: (Vec<f64>, Vec<f64>),
     lower_knots: (Vec<f64>, Vec<f64>),
+    /// The envelopes' samples, with [`SLACK`] scratch entries at the end.
     upper: Vec<f64>,
+    lower: Vec<f64>,
     previous: Vec<f64>,
     upper_spline: SplineWorkspace,
     lower_spline: SplineWorkspace,
@@ -127,7 +129,8 @@ pub fn emd_into(signal: &[f64], settings: &EmdSettings, out: &mut [Vec<f64>], ws
 /// sift, i.e. it is a trend.
 pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> bool {
     let n = h.len();
-    ws.upper.resize(n, 0.0);
+    ws.upper.resize(n + SLACK, 0.0);
+    ws.lower.resize(n + SLACK, 0.0);
     ws.extrema.scan(h);
     if !has_envelopes(ws.extrema.maxima(), ws.extrema.minima()) {
         return false;
@@ -159,10 +162,11 @@ pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace)
             ws.previous.extend_from_slice(h);
         }
         let (upper, lower) = SplineWorkspace::fit_pair(&mut ws.upper_spline, &mut ws.lower_spline, (ux, uy), (lx, ly));
-        let upper_values = &mut ws.upper;
-        upper.for_each_sample(n, |t, u| upper_values[t] = u);
-        // Evaluate the lower envelope and subtract the mean envelope in one pass.
-        lower.for_each_sample(n, |t, l| h[t] -= 0.5 * (upper_values[t] + l));
+        upper.write_samples(&mut ws.upper);
+        lower.write_samples(&mut ws.lower);
+        for ((v, u), l) in h.iter_mut().zip(&ws.upper).zip(&ws.lower) {
+            *v -= 0.5 * (u + l);
+        }
         if iteration == max_siftings {
             break;
         }

@@ -32,6 +32,9 @@ struct Piece {
     end: usize,
 }
 
+/// Scratch samples that [`Pieces::write_samples`] needs past the end of its output.
+pub const SLACK: usize = 8;
+
 /// A piecewise cubic on the sample grid.
 #[derive(Debug, Default, Clone)]
 pub struct Pieces {
@@ -64,6 +67,33 @@ impl Pieces {
                 f(t, p.y + u * (p.b + u * (p.c + u * p.d)));
                 t += 1;
             }
+        }
+    }
+
+    /// Writes the value at `t` into `out[t]` for `t = 0, 1, ..., out.len() - SLACK - 1`; the last `SLACK`
+    /// entries of `out` are scratch.
+    ///
+    /// Each piece is written in whole blocks of `SLACK` samples, the last block running past the piece's end
+    /// into samples that the next piece then overwrites: a piece of up to `SLACK` samples costs no loop exit
+    /// that depends on its length (dense knots, 2-5 samples a piece, mispredicted that exit about once a
+    /// piece). Every sample still takes the value of its own piece, computed as in [`Self::for_each_sample`].
+    #[inline]
+    pub fn write_samples(&self, out: &mut [f64]) {
+        let n = out.len() - SLACK;
+        let last = self.pieces.len() - 1;
+        let mut t = 0usize;
+        for (i, p) in self.pieces.iter().enumerate() {
+            let end = if i == last { n } else { p.end.min(n) };
+            while t < end {
+                let base = t as f64;
+                let block: [f64; SLACK] = std::array::from_fn(|j| {
+                    let u = (base + j as f64) - p.x;
+                    p.y + u * (p.b + u * (p.c + u * p.d))
+                });
+                out[t..t + SLACK].copy_from_slice(&block);
+                t += SLACK;
+            }
+            t = end;
         }
     }
 
