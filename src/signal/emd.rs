@@ -127,7 +127,29 @@ pub fn emd_into(signal: &[f64], settings: &EmdSettings, out: &mut [Vec<f64>], ws
 
 /// Sifts `h` in place into an IMF. Returns `false` (leaving `h` unchanged) when `h` has too few extrema to
 /// sift, i.e. it is a trend.
+///
+/// On x86-64 processors with AVX2 the same code runs compiled for AVX2 (chosen at run time, so the binary
+/// still runs on any x86-64): its loops then work on four samples at a time instead of two. AVX2 only, not
+/// FMA, and Rust never fuses or reorders floating-point operations, so the results are bit for bit those of
+/// the baseline build and of WebAssembly.
 pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: `sift_avx2` only needs AVX2, which the processor has (checked just above).
+        return unsafe { sift_avx2(h, settings, ws) };
+    }
+    sift_inline(h, settings, ws)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn sift_avx2(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> bool {
+    sift_inline(h, settings, ws)
+}
+
+/// The sifting itself; inlined (with its kernels) into each compiled form of [`sift`].
+#[inline(always)]
+fn sift_inline(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> bool {
     let n = h.len();
     ws.upper.resize(n + SLACK, 0.0);
     ws.lower.resize(n + SLACK, 0.0);

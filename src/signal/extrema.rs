@@ -61,6 +61,7 @@ impl Extrema {
     /// plateau, or NaN) the masks do not say where the extremum's centre is, and the plain scan decides; where a
     /// value is zero (or NaN), the plain count does. (A branch-free form of the plain scan, writing candidates
     /// unconditionally, was slower: see docs/perf.md.)
+    #[inline(always)]
     pub fn scan(&mut self, s: &[f64]) {
         self.max.clear();
         self.min.clear();
@@ -114,6 +115,7 @@ impl Extrema {
     }
 
     /// The plain scan, sample by sample: plateaus count once, at their centre.
+    #[inline(never)]
     fn scan_plateaus(&mut self, s: &[f64]) {
         self.max.clear();
         self.min.clear();
@@ -152,6 +154,7 @@ pub fn zero_crossings(s: &[f64]) -> usize {
 
 /// Envelope knots (positions in samples, values) for the maxima (`upper = true`) or minima of `s`.
 /// Needs at least one maximum and one minimum.
+#[inline(always)]
 pub fn knots_into(
     s: &[f64],
     maxima: &[usize],
@@ -169,6 +172,7 @@ pub fn knots_into(
     }
 }
 
+#[inline(always)]
 fn extrapolated_knots(s: &[f64], ext: &[usize], upper: bool, kx: &mut Vec<f64>, ky: &mut Vec<f64>) {
     let n = s.len();
     let last = (n - 1) as f64;
