@@ -31,39 +31,51 @@ impl Table {
 #[cfg(not(target_arch = "wasm32"))]
 const PARALLEL_BYTES: usize = 1 << 20;
 
-/// Reads the chosen columns. Natively, a long text without quotes is split at a line break into chunks read
-/// on separate threads (each by its own csv reader); the rows and line numbers come out as from one reader.
+/// Reads the chosen columns. Natively, a long text is split at line breaks into chunks read on separate
+/// threads (each by its own csv reader); the rows and line numbers come out as from one reader. A chunk with a
+/// double quote (a quoted field may hold a line break, so the split may be wrong) sends the whole text to one
+/// reader. Each chunk also counts its own comment lines.
 pub(crate) fn read_columns(file: &str, text: &str, detected: &Detected) -> Result<Table, ImportError> {
     #[cfg(not(target_arch = "wasm32"))]
-    if text.len() >= PARALLEL_BYTES && memchr::memchr(b'"', text.as_bytes()).is_none() {
+    if text.len() >= PARALLEL_BYTES {
         let threads = rayon::current_num_threads().clamp(1, 8);
         let chunks = split_at_lines(text, threads);
         let header_in_first = detected.header.is_some();
-        let parts: Vec<Result<Table, ImportError>> = {
+        let parts: Vec<Option<Result<Table, ImportError>>> = {
             use rayon::prelude::*;
             chunks
                 .par_iter()
                 .enumerate()
                 .map(|(k, &(start, line_offset))| {
                     let end = chunks.get(k + 1).map_or(text.len(), |c| c.0);
+                    let chunk = &text[start..end];
+                    if memchr::memchr(b'"', chunk.as_bytes()).is_some() {
+                        return None;
+                    }
                     // The first chunk's columns are reserved for the whole file: the others append to them.
-                    let rows = if k == 0 { estimate_rows(text) } else { estimate_rows(&text[start..end]) };
-                    read_chunk(file, &text[start..end], detected, header_in_first && k == 0, line_offset, rows)
+                    let rows = if k == 0 { estimate_rows(text) } else { estimate_rows(chunk) };
+                    Some(
+                        read_chunk(file, chunk, detected, header_in_first && k == 0, line_offset, rows)
+                            .map(|t| Table { comment_lines: comment_lines(chunk), ..t }),
+                    )
                 })
                 .collect()
         };
-        let mut parts = parts.into_iter();
-        let mut table = parts.next().expect("at least one chunk")?;
-        for part in parts {
-            let part = part?;
-            table.line.extend_from_slice(&part.line);
-            table.chainage.extend_from_slice(&part.chainage);
-            table.height.extend_from_slice(&part.height);
+        if parts.iter().all(Option::is_some) {
+            let mut parts = parts.into_iter().flatten();
+            let mut table = parts.next().expect("at least one chunk")?;
+            for part in parts {
+                let part = part?;
+                table.line.extend_from_slice(&part.line);
+                table.chainage.extend_from_slice(&part.chainage);
+                table.height.extend_from_slice(&part.height);
+                table.comment_lines += part.comment_lines;
+            }
+            return finish(file, table);
         }
-        return finish(file, text, table);
     }
     let table = read_chunk(file, text, detected, detected.header.is_some(), 0, estimate_rows(text))?;
-    finish(file, text, table)
+    finish(file, Table { comment_lines: comment_lines(text), ..table })
 }
 
 /// Rows estimated from the second line's length (the first may be a header).
@@ -83,32 +95,80 @@ fn split_at_lines(text: &str, parts: usize) -> Vec<(usize, u32)> {
         if target <= from {
             continue;
         }
-        let Some(nl) = bytes[target..].iter().position(|&b| b == b'\n') else { break };
+        let Some(nl) = memchr::memchr(b'\n', &bytes[target..]) else { break };
         let start = target + nl + 1;
         if start >= bytes.len() {
             break;
         }
-        lines_before += bytes[from..start].iter().filter(|&&b| b == b'\n').count() as u32;
+        lines_before += memchr::memchr_iter(b'\n', &bytes[from..start]).count() as u32;
         starts.push((start, lines_before));
         from = start;
     }
     starts
 }
 
-fn finish(file: &str, text: &str, mut table: Table) -> Result<Table, ImportError> {
-    // memchr first: most files have no comment marker at all, and scanning lines costs more than parsing.
-    table.comment_lines = if memchr::memchr2(b'#', b'%', text.as_bytes()).is_some() {
+/// Comment lines (`#` or `%` first) in `text`; memchr first: most files have no comment marker at all, and
+/// scanning lines costs more than parsing.
+fn comment_lines(text: &str) -> usize {
+    if memchr::memchr2(b'#', b'%', text.as_bytes()).is_some() {
         text.lines().filter(|l| is_comment(l)).count()
     } else {
         0
-    };
+    }
+}
+
+fn finish(file: &str, table: Table) -> Result<Table, ImportError> {
     if table.chainage.is_empty() {
         return Err(ImportError::NoData { file: file.to_owned() });
     }
     Ok(table)
 }
 
-/// Reads one chunk; `line_offset` lines precede it in the file.
+/// What a record's fields say, as the column reader needs it.
+struct Fields<'a> {
+    first: &'a [u8],
+    x: Option<&'a [u8]>,
+    z: Option<&'a [u8]>,
+    count: usize,
+    blank: bool,
+}
+
+/// The fields of one record, trimmed; with the whitespace delimiter, runs of spaces are collapsed (empty
+/// fields dropped). Field `i` is `out[ends[i - 1]..ends[i]]`.
+#[inline(always)]
+fn fields<'a>(out: &'a [u8], ends: &[usize], whitespace: bool, xc: usize, zc: usize) -> Fields<'a> {
+    let field = |i: usize| trim(&out[if i == 0 { 0 } else { ends[i - 1] }..ends[i]]);
+    let n = ends.len();
+    if !whitespace {
+        let first = if n > 0 { field(0) } else { b"" };
+        let (x, z) = ((xc < n).then(|| field(xc)), (zc < n).then(|| field(zc)));
+        // Blank when every field is empty; the fields already at hand usually settle it.
+        let blank = first.is_empty()
+            && x.is_none_or(<[u8]>::is_empty)
+            && z.is_none_or(<[u8]>::is_empty)
+            && (0..n).all(|i| field(i).is_empty());
+        return Fields { first, x, z, count: n, blank };
+    }
+    let mut f = Fields { first: b"", x: None, z: None, count: 0, blank: true };
+    for value in (0..n).map(field).filter(|v| !v.is_empty()) {
+        if f.count == 0 {
+            f.first = value;
+        }
+        if f.count == xc {
+            f.x = Some(value);
+        }
+        if f.count == zc {
+            f.z = Some(value);
+        }
+        f.blank = false;
+        f.count += 1;
+    }
+    f
+}
+
+/// Reads one chunk; `line_offset` lines precede it in the file. Records come from `csv-core`, the `csv`
+/// crate's parser, directly: the `csv` crate's reader on top of it copied each record into a `ByteRecord`
+/// through an 8 KiB buffer and kept a position per record.
 fn read_chunk(
     file: &str,
     text: &str,
@@ -117,12 +177,8 @@ fn read_chunk(
     line_offset: u32,
     rows: usize,
 ) -> Result<Table, ImportError> {
-    let mut reader = csv::ReaderBuilder::new()
-        .delimiter(detected.delimiter.byte())
-        .has_headers(false)
-        .flexible(true)
-        .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
+    use csv_core::ReadRecordResult;
+    let mut reader = csv_core::ReaderBuilder::new().delimiter(detected.delimiter.byte()).comment(Some(b'#')).build();
     let whitespace = detected.delimiter == Delimiter::Whitespace;
     let (xc, zc) = (detected.chainage_column, detected.height_column);
     let needed = xc.max(zc) + 1;
@@ -130,47 +186,42 @@ fn read_chunk(
     table.line.reserve(rows);
     table.chainage.reserve(rows);
     table.height.reserve(rows);
-    let mut record = csv::ByteRecord::new();
+    let (mut out, mut ends) = (vec![0u8; 1024], vec![0usize; 32]);
+    let mut input = text.as_bytes();
     let mut header_pending = skip_header;
     loop {
-        match reader.read_byte_record(&mut record) {
-            Ok(true) => {}
-            Ok(false) => break,
-            Err(e) => {
-                let line = e.position().map_or(0, |p| p.line() as usize) + line_offset as usize;
-                return Err(ImportError::Malformed { file: file.to_owned(), line, message: e.to_string() });
+        // As the csv crate numbered a record: the line the reader stood on when the record began.
+        let line = reader.line() as usize + line_offset as usize;
+        let (mut out_len, mut ends_len) = (0, 0);
+        let more = loop {
+            let (result, nin, nout, nend) = reader.read_record(input, &mut out[out_len..], &mut ends[ends_len..]);
+            input = &input[nin..];
+            out_len += nout;
+            ends_len += nend;
+            match result {
+                ReadRecordResult::InputEmpty => {}
+                ReadRecordResult::OutputFull => out.resize(2 * out.len(), 0),
+                ReadRecordResult::OutputEndsFull => ends.resize(2 * ends.len(), 0),
+                ReadRecordResult::Record => break true,
+                ReadRecordResult::End => break false,
             }
+        };
+        if !more {
+            break;
         }
-        let line = record.position().map_or(0, |p| p.line() as usize) + line_offset as usize;
-        // The row's fields, trimmed (runs of spaces collapsed when the delimiter is whitespace).
-        let fields = record.iter().map(trim).filter(|f| !(whitespace && f.is_empty()));
-        let (mut x_field, mut z_field, mut count, mut blank) = (None, None, 0, true);
-        let mut first: &[u8] = b"";
-        for (i, f) in fields.enumerate() {
-            if i == 0 {
-                first = f;
-            }
-            if i == xc {
-                x_field = Some(f);
-            }
-            if i == zc {
-                z_field = Some(f);
-            }
-            blank &= f.is_empty();
-            count += 1;
-        }
-        if blank || matches!(first.first(), Some(b'#' | b'%')) {
+        let f = fields(&out[..out_len], &ends[..ends_len], whitespace, xc, zc);
+        if f.blank || matches!(f.first.first(), Some(b'#' | b'%')) {
             continue;
         }
         if header_pending {
             header_pending = false;
             continue;
         }
-        let (Some(xf), Some(zf)) = (x_field, z_field) else {
+        let (Some(xf), Some(zf)) = (f.x, f.z) else {
             return Err(ImportError::TooFewColumns {
                 file: file.to_owned(),
                 line,
-                found: count,
+                found: f.count,
                 expected: needed,
                 delimiter: detected.delimiter.name().to_owned(),
             });
@@ -313,7 +364,41 @@ fn unquote(field: &[u8]) -> &[u8] {
 
 #[cfg(test)]
 mod tests {
-    use super::plain_decimal;
+    use super::{plain_decimal, read_chunk, read_columns};
+    use crate::io::detect::detect;
+    use crate::io::ImportSettings;
+
+    /// A text long enough to be read in chunks, with comment lines, blank lines and (optionally) a quoted
+    /// field holding a line break.
+    fn long_text(quoted: bool) -> String {
+        let mut text = String::from("# a comment\nchainage_m,height_mm\n");
+        for i in 0..120_000 {
+            text.push_str(&format!("{:.2},{:.2}\n", i as f64 * 0.25, 5300.0 + (i % 97) as f64 * 0.01));
+            if i % 10_000 == 5 {
+                text.push_str("% another comment\n\n");
+            }
+            if quoted && i == 90_000 {
+                text.push_str("\"22500.30\",\"5300.00\n\"\n");
+            }
+        }
+        text
+    }
+
+    #[test]
+    fn chunked_reading_equals_one_reader() {
+        for quoted in [false, true] {
+            let text = long_text(quoted);
+            assert!(text.len() > 1 << 20, "long enough for chunks");
+            let detected = detect("t.csv", &text, &ImportSettings::default()).unwrap();
+            let chunked = read_columns("t.csv", &text, &detected).unwrap();
+            let one = read_chunk("t.csv", &text, &detected, true, 0, 16).unwrap();
+            assert_eq!(chunked.line, one.line, "quoted={quoted}");
+            assert_eq!(chunked.chainage, one.chainage);
+            assert_eq!(chunked.height, one.height);
+            assert_eq!(chunked.comment_lines, 13);
+            assert_eq!(chunked.chainage.len(), 120_000 + usize::from(quoted));
+        }
+    }
 
     #[test]
     fn the_fast_path_equals_the_standard_parser_bit_for_bit() {
