@@ -330,10 +330,18 @@ fn median_abs_step(x: &[f64]) -> f64 {
 
 /// Median by selection, O(n); 0 for an empty slice.
 pub(crate) fn median(values: &[f64]) -> f64 {
+    median_in(values, Vec::new())
+}
+
+/// [`median`], copying the values into `scratch`'s buffer (a fresh buffer of a million values costs as much
+/// in first-touch page faults as the selection).
+pub(crate) fn median_in(values: &[f64], mut scratch: Vec<f64>) -> f64 {
     if values.is_empty() {
         return 0.0;
     }
-    let mut v = values.to_vec();
+    scratch.clear();
+    scratch.extend_from_slice(values);
+    let mut v = scratch;
     let mid = v.len() / 2;
     let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
     let upper = *m;

@@ -192,11 +192,13 @@ fn regular(table: &mut Table, units: (LengthUnit, LengthUnit), settings: &Import
     if first == 0.0 || !first.is_finite() {
         return None;
     }
+    // Plain comparisons (they vectorise; `f64::min` with its NaN rule does not): the chainage is finite, so
+    // are the steps.
     let (mut lo, mut hi) = (first, first);
     for w in c.windows(2) {
         let step = w[1] - w[0];
-        lo = lo.min(step);
-        hi = hi.max(step);
+        lo = if step < lo { step } else { lo };
+        hi = if step > hi { step } else { hi };
     }
     // Same sign throughout, and no step more than the tolerance from the others.
     if lo * hi <= 0.0 || (hi - lo).abs() > UNIFORM_TOLERANCE * first.abs() {
@@ -204,7 +206,7 @@ fn regular(table: &mut Table, units: (LengthUnit, LengthUnit), settings: &Import
     }
     let (xu, zu) = (units.0.to_m(), units.1.to_m());
     let reversed = first < 0.0;
-    if table.height.iter().any(|z| z.is_nan()) {
+    if table.height.iter().fold(false, |nan, z| nan | z.is_nan()) {
         return None;
     }
     let mut z_m = std::mem::take(&mut table.height);

@@ -27,7 +27,7 @@ pub fn import_text(file: &str, text: &str, settings: &ImportSettings) -> Result<
     let mut table = table::read_columns(file, text, &detected)?;
     let (chainage_unit, height_unit, kind) = detect::resolve_units(&mut detected, &table);
     let gridded = grid::to_uniform_grid(file, &mut table, (chainage_unit, height_unit), settings)?;
-    Ok(record::finish(file, &detected, &table, gridded, kind, settings))
+    Ok(record::finish(file, &detected, &mut table, gridded, kind, settings))
 }
 
 /// Reads a file from disk and imports it (native only: the browser hands over text).

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::detect::{median, Detected};
+use super::detect::{median_in, Detected};
 use super::grid::{Gap, Gridded};
 use super::settings::{ColumnKind, ImportSettings, LengthUnit, NominalHeight};
 use super::table::Table;
@@ -67,7 +67,7 @@ pub struct ImportReport {
 pub(crate) fn finish(
     file: &str,
     detected: &Detected,
-    table: &Table,
+    table: &mut Table,
     gridded: Gridded,
     kind: ColumnKind,
     settings: &ImportSettings,
@@ -75,7 +75,8 @@ pub(crate) fn finish(
     let nominal_height_m = match (kind, settings.nominal_height) {
         (ColumnKind::Irregularity, _) => 0.0,
         (ColumnKind::Height, NominalHeight::Given(h)) => h,
-        (ColumnKind::Height, NominalHeight::Median) => median(&gridded.z_m),
+        // The chainage column is no longer needed: its buffer (already in memory) holds the median's copy.
+        (ColumnKind::Height, NominalHeight::Median) => median_in(&gridded.z_m, std::mem::take(&mut table.chainage)),
     };
     let mut cwi_m = gridded.z_m;
     for z in cwi_m.iter_mut() {
@@ -112,7 +113,7 @@ pub(crate) fn finish(
         nominal_height_m,
         report: ImportReport {
             file: file.to_owned(),
-            rows: table.chainage.len(),
+            rows: table.line.len(),
             samples,
             dx_m: gridded.dx_m,
             length_m,
