@@ -49,14 +49,16 @@ pub(crate) fn read_columns(file: &str, text: &str, detected: &Detected) -> Resul
                 .map(|(k, &(start, line_offset))| {
                     let end = chunks.get(k + 1).map_or(text.len(), |c| c.0);
                     let chunk = &text[start..end];
-                    if memchr::memchr(b'"', chunk.as_bytes()).is_some() {
+                    // One scan for all three marks: most files have none of them.
+                    let marked = memchr::memchr3(b'"', b'#', b'%', chunk.as_bytes()).is_some();
+                    if marked && memchr::memchr(b'"', chunk.as_bytes()).is_some() {
                         return None;
                     }
                     // The first chunk's columns are reserved for the whole file: the others append to them.
                     let rows = if k == 0 { estimate_rows(text) } else { estimate_rows(chunk) };
                     Some(
                         read_chunk(file, chunk, detected, header_in_first && k == 0, line_offset, rows)
-                            .map(|t| Table { comment_lines: comment_lines(chunk), ..t }),
+                            .map(|t| Table { comment_lines: if marked { comment_lines(chunk) } else { 0 }, ..t }),
                     )
                 })
                 .collect()
@@ -308,23 +310,31 @@ fn plain_decimal(field: &[u8]) -> Option<f64> {
         b'+' => (false, &field[1..]),
         _ => (false, field),
     };
+    // The integer digits, then (after a point) the fraction digits: two simple loops instead of one that
+    // decides per byte between digit, point and anything else.
     let mut mantissa = 0u64;
-    let mut count = 0usize;
-    let mut fraction: Option<usize> = None;
-    for (i, &b) in digits.iter().enumerate() {
-        match b {
-            b'0'..=b'9' => {
-                mantissa = mantissa * 10 + u64::from(b - b'0');
-                count += 1;
-            }
-            b'.' if fraction.is_none() => fraction = Some(digits.len() - i - 1),
-            _ => return None,
-        }
+    let mut i = 0;
+    while let Some(d) = digits.get(i).map(|b| b.wrapping_sub(b'0')).filter(|&d| d < 10) {
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
     }
-    if count == 0 || count > 15 {
+    let integer_digits = i;
+    let mut fraction = 0;
+    if digits.get(i) == Some(&b'.') {
+        i += 1;
+        while let Some(d) = digits.get(i).map(|b| b.wrapping_sub(b'0')).filter(|&d| d < 10) {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+            i += 1;
+        }
+        fraction = i - integer_digits - 1;
+    }
+    // The whole field read, 1 to 15 digits (so the mantissa, under 10^15 < 2^53, never wrapped and converts
+    // exactly, by the signed conversion: one instruction, where the unsigned one is a branchy sequence).
+    let count = integer_digits + fraction;
+    if i != digits.len() || count == 0 || count > 15 {
         return None;
     }
-    let value = mantissa as f64 / POW10[fraction.unwrap_or(0)];
+    let value = mantissa as i64 as f64 / POW10[fraction];
     Some(if negative { -value } else { value })
 }
 
