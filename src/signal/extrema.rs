@@ -88,15 +88,16 @@ impl Extrema {
                 mx |= u64::from(rise & next_fall) << j;
                 mn |= u64::from(fall & next_rise) << j;
                 flat |= u64::from(!(rise | fall));
-                unsigned |= u64::from(!(a.abs() > 0.0));
+                unsigned |= u64::from(unsigned_value(a));
                 changes += u64::from((a > 0.0) != (b > 0.0));
             }
             self.max_bits.push(mx);
             self.min_bits.push(mn);
         }
         let (y, z) = (s[n - 2], s[n - 1]);
-        flat |= u64::from(!(z > y || z < y));
-        unsigned |= u64::from(!(y.abs() > 0.0)) | u64::from(!(z.abs() > 0.0));
+        let (last_rise, last_fall) = (z > y, z < y);
+        flat |= u64::from(!(last_rise | last_fall));
+        unsigned |= u64::from(unsigned_value(y)) | u64::from(unsigned_value(z));
         changes += u64::from((y > 0.0) != (z > 0.0));
         self.crossings = if unsigned == 0 { changes as usize } else { zero_crossings(s) };
         if flat != 0 {
@@ -138,6 +139,12 @@ impl Extrema {
             }
         }
     }
+}
+
+/// Zero or NaN: a value without a sign for [`zero_crossings`].
+#[inline(always)]
+fn unsigned_value(v: f64) -> bool {
+    v == 0.0 || v.is_nan()
 }
 
 /// Sign changes of `s` (zeros are skipped, so `+ 0 -` counts once).
