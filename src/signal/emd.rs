@@ -6,8 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::extrema::{knots_into, EndRule, Extrema};
-use super::spline::{SplineWorkspace, SLACK};
+use super::extrema::{knots_into, zero_crossings, EndRule, Extrema};
+use super::spline::SplineWorkspace;
 
 /// When to stop sifting one IMF.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -83,9 +83,7 @@ pub struct EmdWorkspace {
     extrema: Extrema,
     upper_knots: (Vec<f64>, Vec<f64>),
     lower_knots: (Vec<f64>, Vec<f64>),
-    /// The envelopes' samples, with [`SLACK`] scratch entries at the end.
     upper: Vec<f64>,
-    lower: Vec<f64>,
     previous: Vec<f64>,
     upper_spline: SplineWorkspace,
     lower_spline: SplineWorkspace,
@@ -127,32 +125,9 @@ pub fn emd_into(signal: &[f64], settings: &EmdSettings, out: &mut [Vec<f64>], ws
 
 /// Sifts `h` in place into an IMF. Returns `false` (leaving `h` unchanged) when `h` has too few extrema to
 /// sift, i.e. it is a trend.
-///
-/// On x86-64 processors with AVX2 the same code runs compiled for AVX2 (chosen at run time, so the binary
-/// still runs on any x86-64): its loops then work on four samples at a time instead of two. AVX2 only, not
-/// FMA, and Rust never fuses or reorders floating-point operations, so the results are bit for bit those of
-/// the baseline build and of WebAssembly.
 pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: `sift_avx2` only needs AVX2, which the processor has (checked just above).
-        return unsafe { sift_avx2(h, settings, ws) };
-    }
-    sift_inline(h, settings, ws)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn sift_avx2(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> bool {
-    sift_inline(h, settings, ws)
-}
-
-/// The sifting itself; inlined (with its kernels) into each compiled form of [`sift`].
-#[inline(always)]
-fn sift_inline(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> bool {
     let n = h.len();
-    ws.upper.resize(n + SLACK, 0.0);
-    ws.lower.resize(n + SLACK, 0.0);
+    ws.upper.resize(n, 0.0);
     ws.extrema.scan(h);
     if !has_envelopes(ws.extrema.maxima(), ws.extrema.minima()) {
         return false;
@@ -165,9 +140,7 @@ fn sift_inline(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> 
     let mut stable = 0u32;
     // As libeemd: the counts before the first sifting are the first to compare with.
     let mut previous_counts = match settings.stop {
-        SiftStop::SNumber { .. } => {
-            Some((ws.extrema.maxima().len(), ws.extrema.minima().len(), ws.extrema.zero_crossings()))
-        }
+        SiftStop::SNumber { .. } => Some((ws.extrema.maxima().len(), ws.extrema.minima().len(), zero_crossings(h))),
         _ => None,
     };
     for iteration in 1..=max_siftings {
@@ -184,11 +157,10 @@ fn sift_inline(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> 
             ws.previous.extend_from_slice(h);
         }
         let (upper, lower) = SplineWorkspace::fit_pair(&mut ws.upper_spline, &mut ws.lower_spline, (ux, uy), (lx, ly));
-        upper.write_samples(&mut ws.upper);
-        lower.write_samples(&mut ws.lower);
-        for ((v, u), l) in h.iter_mut().zip(&ws.upper).zip(&ws.lower) {
-            *v -= 0.5 * (u + l);
-        }
+        let upper_values = &mut ws.upper;
+        upper.for_each_sample(n, |t, u| upper_values[t] = u);
+        // Evaluate the lower envelope and subtract the mean envelope in one pass.
+        lower.for_each_sample(n, |t, l| h[t] -= 0.5 * (upper_values[t] + l));
         if iteration == max_siftings {
             break;
         }
@@ -196,7 +168,7 @@ fn sift_inline(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace) -> 
         match settings.stop {
             SiftStop::Fixed { .. } => {}
             SiftStop::SNumber { s, .. } => {
-                let counts = (ws.extrema.maxima().len(), ws.extrema.minima().len(), ws.extrema.zero_crossings());
+                let counts = (ws.extrema.maxima().len(), ws.extrema.minima().len(), zero_crossings(h));
                 let change = previous_counts.map_or(usize::MAX, |p: (usize, usize, usize)| {
                     p.0.abs_diff(counts.0) + p.1.abs_diff(counts.1) + p.2.abs_diff(counts.2)
                 });

@@ -27,16 +27,11 @@ pub fn find_extrema_into(s: &[f64], maxima: &mut Vec<usize>, minima: &mut Vec<us
     minima.extend_from_slice(buffer.minima());
 }
 
-/// Extrema of one signal, in buffers that keep their size between calls (the sifting hot path), and its zero
-/// crossings, counted in the same pass.
+/// Extrema of one signal, in buffers that keep their size between calls (the sifting hot path).
 #[derive(Debug, Default, Clone)]
 pub struct Extrema {
     max: Vec<usize>,
     min: Vec<usize>,
-    /// Bit masks of strict maxima and minima, 64 candidates a word (candidate `j` is sample `j + 1`).
-    max_bits: Vec<u64>,
-    min_bits: Vec<u64>,
-    crossings: usize,
 }
 
 impl Extrema {
@@ -48,76 +43,9 @@ impl Extrema {
         &self.min
     }
 
-    /// Zero crossings of the signal last scanned, as [`zero_crossings`] counts them.
-    pub fn zero_crossings(&self) -> usize {
-        self.crossings
-    }
-
-    /// Finds the extrema and counts the zero crossings of `s`.
-    ///
-    /// One branch-free pass marks strict maxima and minima in bit masks and counts sign changes; the extrema
-    /// are then read from the masks a set bit at a time. A branchy scan sample by sample mispredicts about once
-    /// an extremum, and the first IMFs have an extremum every 1-2 samples. Where neighbours are equal (a
-    /// plateau, or NaN) the masks do not say where the extremum's centre is, and the plain scan decides; where a
-    /// value is zero (or NaN), the plain count does. (A branch-free form of the plain scan, writing candidates
-    /// unconditionally, was slower: see docs/perf.md.)
-    #[inline(always)]
+    /// Finds the extrema of `s`. (A branch-free form, writing candidates unconditionally, measured slower
+    /// in EEMD: see docs/perf.md.)
     pub fn scan(&mut self, s: &[f64]) {
-        self.max.clear();
-        self.min.clear();
-        let n = s.len();
-        if n < 3 {
-            self.crossings = zero_crossings(s);
-            return;
-        }
-        self.max_bits.clear();
-        self.min_bits.clear();
-        // Candidates are the samples 1..=n-2; pair (a, b) below is (s[i-1], s[i]), (b, c) is (s[i], s[i+1]).
-        let candidates = n - 2;
-        let (mut flat, mut unsigned, mut changes) = (0u64, 0u64, 0u64);
-        for base in (0..candidates).step_by(64) {
-            let len = (candidates - base).min(64);
-            let a = &s[base..base + len];
-            let b = &s[base + 1..base + 1 + len];
-            let c = &s[base + 2..base + 2 + len];
-            let (mut mx, mut mn) = (0u64, 0u64);
-            for j in 0..len {
-                let (a, b, c) = (a[j], b[j], c[j]);
-                let (rise, fall) = (b > a, b < a);
-                let (next_rise, next_fall) = (c > b, c < b);
-                mx |= u64::from(rise & next_fall) << j;
-                mn |= u64::from(fall & next_rise) << j;
-                flat |= u64::from(!(rise | fall));
-                unsigned |= u64::from(unsigned_value(a));
-                changes += u64::from((a > 0.0) != (b > 0.0));
-            }
-            self.max_bits.push(mx);
-            self.min_bits.push(mn);
-        }
-        let (y, z) = (s[n - 2], s[n - 1]);
-        let (last_rise, last_fall) = (z > y, z < y);
-        flat |= u64::from(!(last_rise | last_fall));
-        unsigned |= u64::from(unsigned_value(y)) | u64::from(unsigned_value(z));
-        changes += u64::from((y > 0.0) != (z > 0.0));
-        self.crossings = if unsigned == 0 { changes as usize } else { zero_crossings(s) };
-        if flat != 0 {
-            self.scan_plateaus(s);
-            return;
-        }
-        for (bits, out) in [(&self.max_bits, &mut self.max), (&self.min_bits, &mut self.min)] {
-            for (w, &word) in bits.iter().enumerate() {
-                let mut m = word;
-                while m != 0 {
-                    out.push(w * 64 + 1 + m.trailing_zeros() as usize);
-                    m &= m - 1;
-                }
-            }
-        }
-    }
-
-    /// The plain scan, sample by sample: plateaus count once, at their centre.
-    #[inline(never)]
-    fn scan_plateaus(&mut self, s: &[f64]) {
         self.max.clear();
         self.min.clear();
         let mut direction = 0i8;
@@ -141,12 +69,6 @@ impl Extrema {
     }
 }
 
-/// Zero or NaN: a value without a sign for [`zero_crossings`].
-#[inline(always)]
-fn unsigned_value(v: f64) -> bool {
-    v == 0.0 || v.is_nan()
-}
-
 /// Sign changes of `s` (zeros are skipped, so `+ 0 -` counts once).
 pub fn zero_crossings(s: &[f64]) -> usize {
     let mut last = 0i8;
@@ -161,7 +83,6 @@ pub fn zero_crossings(s: &[f64]) -> usize {
 
 /// Envelope knots (positions in samples, values) for the maxima (`upper = true`) or minima of `s`.
 /// Needs at least one maximum and one minimum.
-#[inline(always)]
 pub fn knots_into(
     s: &[f64],
     maxima: &[usize],
@@ -179,7 +100,6 @@ pub fn knots_into(
     }
 }
 
-#[inline(always)]
 fn extrapolated_knots(s: &[f64], ext: &[usize], upper: bool, kx: &mut Vec<f64>, ky: &mut Vec<f64>) {
     let n = s.len();
     let last = (n - 1) as f64;
@@ -314,36 +234,6 @@ mod tests {
         assert_eq!(extrema(&[0.0, 1.0, 1.0, 2.0, 3.0]), (vec![], vec![]), "a shelf on a rise is no extremum");
         assert_eq!(extrema(&[1.0, 1.0, 0.0, 1.0, 1.0]), (vec![], vec![2]), "end plateaus are not extrema");
         assert_eq!(extrema(&[]), (vec![], vec![]));
-    }
-
-    #[test]
-    fn the_mask_scan_agrees_with_the_plain_scan() {
-        // Noise (no plateaus: the masks decide), quantised noise (plateaus: the plain scan decides), zeros.
-        let mut state = 12345u64;
-        let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
-        for n in [0, 1, 2, 3, 4, 5, 63, 64, 65, 66, 67, 128, 129, 130, 1000] {
-            for quantum in [0.0, 0.25] {
-                let s: Vec<f64> = (0..n)
-                    .map(|_| {
-                        let v = next();
-                        if quantum > 0.0 {
-                            (v / quantum).round() * quantum
-                        } else {
-                            v
-                        }
-                    })
-                    .collect();
-                let mut fast = Extrema::default();
-                fast.scan(&s);
-                let mut plain = Extrema::default();
-                plain.scan_plateaus(&s);
-                assert_eq!((fast.maxima(), fast.minima()), (plain.maxima(), plain.minima()), "n={n} q={quantum}");
-                assert_eq!(fast.zero_crossings(), zero_crossings(&s), "n={n} q={quantum}");
-            }
-        }
     }
 
     #[test]
