@@ -152,6 +152,22 @@ impl SpeedResult {
     }
 }
 
+/// Every run's statistics as CSV: speed_kmh, sample (`ideal` or 0, 1, ...), mean_n, std_n, max_n, min_n,
+/// loss_of_contact_percent, max_uplift_mm.
+pub fn runs_csv(speeds: &[SpeedResult]) -> String {
+    let mut text = String::from("speed_kmh,sample,mean_n,std_n,max_n,min_n,loss_of_contact_percent,max_uplift_mm\n");
+    for r in speeds {
+        let ideal = r.ideal.iter().map(|s| ("ideal".to_owned(), s));
+        for (name, s) in ideal.chain(r.samples.iter().enumerate().map(|(k, s)| (k.to_string(), s))) {
+            text += &format!(
+                "{},{name},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}\n",
+                r.speed_kmh, s.mean_n, s.std_n, s.max_n, s.min_n, s.loss_of_contact_percent, s.max_uplift_mm
+            );
+        }
+    }
+    text
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,6 +195,24 @@ mod tests {
         assert!((area - 1.0).abs() < 1e-12, "{area}");
         // Uniform values: every bin near 1 / range.
         assert!(pdf.iter().all(|p| (p.1 - 1.0 / 99.9).abs() < 0.002), "{pdf:?}");
+    }
+
+    #[test]
+    fn the_runs_csv_has_the_ideal_run_then_each_sample() {
+        let st = RunStats {
+            mean_n: 1.0,
+            std_n: 2.0,
+            max_n: 3.0,
+            min_n: 0.5,
+            loss_of_contact_percent: 0.0,
+            max_uplift_mm: 9.0,
+        };
+        let r = SpeedResult { speed_kmh: 300.0, ideal: Some(st), samples: vec![st, st] };
+        let csv = runs_csv(&[r]);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 4);
+        assert_eq!(lines[1], "300,ideal,1.000,2.000,3.000,0.500,0.000,9.000");
+        assert!(lines[3].starts_with("300,1,"));
     }
 
     #[test]

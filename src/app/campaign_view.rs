@@ -5,8 +5,9 @@
 use leptos::prelude::*;
 
 use super::irregularity::{Source, SourceSelect};
+use super::presets::PresetSelect;
 use super::{export, plot, Shared};
-use crate::campaign::{CampaignPlan, SpeedResult};
+use crate::campaign::{runs_csv, CampaignPlan, SpeedResult};
 use crate::catenary::PRESET_NAMES;
 use crate::dynamics::PANTOGRAPH_PRESETS;
 use crate::jobs::{Job, JobOutput};
@@ -176,46 +177,19 @@ pub fn CampaignView() -> impl IntoView {
     };
     let csv = move |_| {
         runs.state.with_untracked(|s| {
-            let mut text =
-                String::from("speed_kmh,sample,mean_n,std_n,max_n,min_n,loss_of_contact_percent,max_uplift_mm\n");
-            for r in &s.speeds {
-                let rows = r
-                    .ideal
-                    .iter()
-                    .map(|st| ("ideal".to_owned(), st))
-                    .chain(r.samples.iter().enumerate().map(|(k, st)| (k.to_string(), st)));
-                for (name, st) in rows {
-                    text += &format!(
-                        "{},{name},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}\n",
-                        r.speed_kmh,
-                        st.mean_n,
-                        st.std_n,
-                        st.max_n,
-                        st.min_n,
-                        st.loss_of_contact_percent,
-                        st.max_uplift_mm
-                    );
-                }
-            }
+            let text = runs_csv(&s.speeds);
             if let Err(e) = export::download_text("campaign.csv", "text/csv", &text) {
                 web_sys::console::error_1(&e.into());
             }
         })
-    };
-    let choice = |id: &'static str, set: WriteSignal<String>, names: &'static [&'static str]| {
-        view! {
-            <select data-testid=id on:change=move |ev| set.set(event_target_value(&ev))>
-                {names.iter().map(|&n| view! { <option value=n selected=n == "en50318">{n}</option> }).collect_view()}
-            </select>
-        }
     };
 
     view! {
         <section class="view" data-testid="view-campaign">
             <h2>"Campaign"</h2>
             <div class="controls">
-                <label>"catenary " {choice("campaign-catenary", set_catenary, &PRESET_NAMES)}</label>
-                <label>"pantograph " {choice("campaign-pantograph", set_pantograph, &PANTOGRAPH_PRESETS)}</label>
+                <label>"catenary " <PresetSelect testid="campaign-catenary" names=&PRESET_NAMES set=set_catenary /></label>
+                <label>"pantograph " <PresetSelect testid="campaign-pantograph" names=&PANTOGRAPH_PRESETS set=set_pantograph /></label>
                 <label>"speeds (km/h) " <input type="text" size="14" data-testid="campaign-speeds" prop:value=speeds on:change=move |ev| set_speeds.set(event_target_value(&ev)) /></label>
                 <label>"samples per speed " <input type="text" size="5" data-testid="campaign-samples" prop:value=samples on:change=move |ev| set_samples.set(event_target_value(&ev)) /></label>
                 <SourceSelect testid="campaign-source" initial=Source::Table1 set=set_source />

@@ -5,6 +5,7 @@
 use leptos::prelude::*;
 
 use super::irregularity::{Source, SourceSelect};
+use super::presets::PresetSelect;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
 use crate::catenary::PRESET_NAMES;
@@ -92,9 +93,7 @@ pub fn CatenaryView() -> impl IntoView {
             <div class="controls">
                 <label>
                     "design "
-                    <select data-testid="catenary-preset" on:change=move |ev| set_preset.set(event_target_value(&ev))>
-                        {PRESET_NAMES.iter().map(|&n| view! { <option value=n selected=n == "en50318">{n}</option> }).collect_view()}
-                    </select>
+                    <PresetSelect testid="catenary-preset" names=&PRESET_NAMES set=set_preset />
                 </label>
                 <SourceSelect testid="catenary-source" initial=Source::Table1 set=set_source />
                 <label>"sample (seed) " <input type="text" size="5" data-testid="catenary-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>

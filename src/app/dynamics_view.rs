@@ -5,6 +5,7 @@
 use leptos::prelude::*;
 
 use super::irregularity::{Source, SourceSelect};
+use super::presets::PresetSelect;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
 use crate::catenary::PRESET_NAMES;
@@ -94,20 +95,13 @@ pub fn DynamicsView() -> impl IntoView {
             zoom.set(Some((a, b)));
         }
     };
-    let choice = |id: &'static str, set: WriteSignal<String>, names: &'static [&'static str]| {
-        view! {
-            <select data-testid=id on:change=move |ev| set.set(event_target_value(&ev))>
-                {names.iter().map(|&n| view! { <option value=n selected=n == "en50318">{n}</option> }).collect_view()}
-            </select>
-        }
-    };
 
     view! {
         <section class="view" data-testid="view-dynamics">
             <h2>"Dynamics"</h2>
             <div class="controls">
-                <label>"catenary " {choice("dynamics-catenary", set_catenary, &PRESET_NAMES)}</label>
-                <label>"pantograph " {choice("dynamics-pantograph", set_pantograph, &PANTOGRAPH_PRESETS)}</label>
+                <label>"catenary " <PresetSelect testid="dynamics-catenary" names=&PRESET_NAMES set=set_catenary /></label>
+                <label>"pantograph " <PresetSelect testid="dynamics-pantograph" names=&PANTOGRAPH_PRESETS set=set_pantograph /></label>
                 <label>"speed (km/h) " <input type="text" size="5" data-testid="dynamics-speed" prop:value=speed on:change=move |ev| set_speed.set(event_target_value(&ev)) /></label>
                 <SourceSelect testid="dynamics-source" initial=Source::Ideal set=set_source />
                 <label>"sample (seed) " <input type="text" size="5" data-testid="dynamics-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>

@@ -13,6 +13,7 @@ mod irregularity;
 mod persist;
 mod plot;
 mod pool;
+mod presets;
 mod psd_view;
 mod samples_view;
 pub mod worker;

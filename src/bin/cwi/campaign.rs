@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use cwi_lab::campaign::{CampaignPlan, RunStats, SpeedResult};
+use cwi_lab::campaign::{runs_csv, CampaignPlan, RunStats, SpeedResult};
 use cwi_lab::dynamics::run::force_run;
 use rayon::prelude::*;
 
@@ -115,19 +115,5 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
 }
 
 fn write_csv(path: &Path, speeds: &[SpeedResult]) -> Result<(), String> {
-    let mut text = String::from("speed_kmh,sample,mean_n,std_n,max_n,min_n,loss_of_contact_percent,max_uplift_mm\n");
-    for r in speeds {
-        let rows = r
-            .ideal
-            .iter()
-            .map(|s| ("ideal".to_owned(), s))
-            .chain(r.samples.iter().enumerate().map(|(k, s)| (k.to_string(), s)));
-        for (name, s) in rows {
-            text += &format!(
-                "{},{name},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}\n",
-                r.speed_kmh, s.mean_n, s.std_n, s.max_n, s.min_n, s.loss_of_contact_percent, s.max_uplift_mm
-            );
-        }
-    }
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+    std::fs::write(path, runs_csv(speeds)).map_err(|e| format!("{}: {e}", path.display()))
 }
