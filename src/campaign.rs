@@ -4,7 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::run::{en50367, Criterion, ForceRun, RunRequest};
+pub use crate::dynamics::run::RunStats;
+use crate::dynamics::run::{Criterion, RunRequest};
 use crate::signal::powerlaw::PowerLawPsd;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,35 +45,6 @@ impl CampaignPlan {
             }
         }
         out
-    }
-}
-
-/// A run's contact-force statistics over the analysis section (N, %, mm).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct RunStats {
-    pub mean_n: f64,
-    pub std_n: f64,
-    pub max_n: f64,
-    pub min_n: f64,
-    pub loss_of_contact_percent: f64,
-    pub max_uplift_mm: f64,
-}
-
-impl RunStats {
-    pub fn of(run: &ForceRun) -> Self {
-        RunStats {
-            mean_n: run.mean_n,
-            std_n: run.std_n,
-            max_n: run.max_n,
-            min_n: run.min_n,
-            loss_of_contact_percent: run.loss_of_contact_percent,
-            max_uplift_mm: run.max_uplift_mm,
-        }
-    }
-
-    /// The EN 50367 criteria at `speed_kmh`.
-    pub fn criteria(&self, speed_kmh: f64) -> Vec<Criterion> {
-        en50367(self.mean_n, self.std_n, self.max_n, speed_kmh)
     }
 }
 

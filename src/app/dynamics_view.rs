@@ -136,7 +136,7 @@ pub fn DynamicsView() -> impl IntoView {
                         {format!(
                             "{} km/h over {} with {}: over the analysis section {:.0}-{:.0} m, Fm {:.1} N (EN 50367 target {:.1} N), std {:.1} N, max {:.1} N, min {:.1} N, loss of contact {:.2} %, largest uplift {:.1} mm.",
                             r.request.speed_kmh, r.request.catenary, r.request.pantograph, r.section_m.0, r.section_m.1,
-                            r.mean_n, r.target_mean_n, r.std_n, r.max_n, r.min_n, r.loss_of_contact_percent, r.max_uplift_mm
+                            r.stats.mean_n, r.target_mean_n, r.stats.std_n, r.stats.max_n, r.stats.min_n, r.stats.loss_of_contact_percent, r.stats.max_uplift_mm
                         )}
                     </p>
                     <table class="criteria" data-testid="dynamics-criteria">

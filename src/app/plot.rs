@@ -269,6 +269,33 @@ impl LogAxis {
     }
 }
 
+type PsdChart<'a> = ChartContext<
+    'a,
+    CanvasBackend,
+    Cartesian2d<plotters::coord::combinators::LogCoord<f64>, plotters::coord::combinators::LogCoord<f64>>,
+>;
+
+/// Log-log axes of PSD (m^2/(1/m)) against spatial frequency (1/m) over `f` and `y`, with their labels.
+fn psd_chart<'a>(root: &'a Root, caption: &str, f: (f64, f64), y: (f64, f64)) -> Result<PsdChart<'a>, String> {
+    let mut chart = ChartBuilder::on(root)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .caption(caption, ("sans-serif", 16))
+        .build_cartesian_2d((f.0..f.1).log_scale(), (y.0..y.1).log_scale())
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("spatial frequency (1/m)")
+        .y_desc("PSD (m^2/(1/m))")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .x_label_formatter(&|v| format!("{v:.3}"))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
 /// The CUE's PSD on log-log axes: the AR estimate (blue), Welch (grey), the fitted bands (red), Table 1 for
 /// comparison (green), band edges as vertical lines.
 pub fn draw_psd(
@@ -288,28 +315,11 @@ pub fn draw_psd(
     let (lo, hi) =
         ar.iter().chain(&welch).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
     let (y0, y1) = (lo.max(hi * 1e-16) / 3.0, hi * 3.0);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(80)
-        .caption(
-            format!(
-                "PSD of the CUE: {:?} order {} (blue), Welch (grey), fit (red), Table 1 (green)",
-                spectra.ar_settings.method, spectra.ar_settings.order
-            ),
-            ("sans-serif", 16),
-        )
-        .build_cartesian_2d((f0..f1).log_scale(), (y0..y1).log_scale())
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc("spatial frequency (1/m)")
-        .y_desc("PSD (m^2/(1/m))")
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .x_label_formatter(&|v| format!("{v:.3}"))
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    let caption = format!(
+        "PSD of the CUE: {:?} order {} (blue), Welch (grey), fit (red), Table 1 (green)",
+        spectra.ar_settings.method, spectra.ar_settings.order
+    );
+    let mut chart = psd_chart(&root, &caption, (f0, f1), (y0, y1))?;
     let grey = RGBColor(150, 150, 150);
     chart.draw_series(LineSeries::new(welch, grey.stroke_width(1))).map_err(|e| e.to_string())?;
     chart.draw_series(LineSeries::new(ar, BLUE.stroke_width(2))).map_err(|e| e.to_string())?;
@@ -363,25 +373,8 @@ pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::Sample
     let (f0, f1) = (both.first().map_or(1e-3, |p| p.0), both.last().map_or(2.0, |p| p.0));
     let (lo, hi) =
         both.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1.min(p.2)), b.max(p.1.max(p.2))));
-    let mut chart = ChartBuilder::on(&root)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(80)
-        .caption(
-            format!("Mean Welch PSD of {} samples (blue) and the target (red)", set.rms_m.len()),
-            ("sans-serif", 16),
-        )
-        .build_cartesian_2d((f0..f1).log_scale(), (lo / 3.0..hi * 3.0).log_scale())
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc("spatial frequency (1/m)")
-        .y_desc("PSD (m^2/(1/m))")
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .x_label_formatter(&|v| format!("{v:.3}"))
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    let caption = format!("Mean Welch PSD of {} samples (blue) and the target (red)", set.rms_m.len());
+    let mut chart = psd_chart(&root, &caption, (f0, f1), (lo / 3.0, hi * 3.0))?;
     chart
         .draw_series(LineSeries::new(both.iter().map(|p| (p.0, p.1)), BLUE.stroke_width(2)))
         .map_err(|e| e.to_string())?;

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{en50367_target, simulate_design, validation, DynamicsSettings, Pantograph, Uplift};
+use super::{en50367_target, simulate_design, validation, DynamicsSettings, ForceStats, Pantograph, Uplift};
 use crate::catenary::{CatenaryDesign, Irregularity, Layout};
 use crate::signal::powerlaw::PowerLawPsd;
 
@@ -45,6 +45,35 @@ impl Criterion {
     }
 }
 
+/// A run's contact-force statistics over the analysis section (N, %, mm): what a campaign keeps of each run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RunStats {
+    pub mean_n: f64,
+    pub std_n: f64,
+    pub max_n: f64,
+    pub min_n: f64,
+    pub loss_of_contact_percent: f64,
+    pub max_uplift_mm: f64,
+}
+
+impl RunStats {
+    pub fn of(s: &ForceStats) -> Self {
+        RunStats {
+            mean_n: s.mean,
+            std_n: s.std,
+            max_n: s.max,
+            min_n: s.min,
+            loss_of_contact_percent: s.loss_of_contact_percent,
+            max_uplift_mm: s.max_uplift * 1e3,
+        }
+    }
+
+    /// The EN 50367 criteria at `speed_kmh`.
+    pub fn criteria(&self, speed_kmh: f64) -> Vec<Criterion> {
+        en50367(self.mean_n, self.std_n, self.max_n, speed_kmh)
+    }
+}
+
 /// What a dashboard run asks for.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRequest {
@@ -68,14 +97,8 @@ pub struct ForceRun {
     pub filtered_n: Vec<f64>,
     /// The analysis section, m.
     pub section_m: (f64, f64),
-    /// Statistics of the filtered force over the section (EN 50318 quantities): mean, std, mean +- 3 std, max,
-    /// min (N), loss of contact (%), largest uplift at a registration (mm).
-    pub mean_n: f64,
-    pub std_n: f64,
-    pub max_n: f64,
-    pub min_n: f64,
-    pub loss_of_contact_percent: f64,
-    pub max_uplift_mm: f64,
+    /// Statistics of the filtered force over the section.
+    pub stats: RunStats,
     /// The EN 50367 target mean force at this speed, N.
     pub target_mean_n: f64,
     pub criteria: Vec<Criterion>,
@@ -123,7 +146,7 @@ pub fn force_run(request: &RunRequest) -> Result<ForceRun, String> {
     let v = request.speed_kmh / 3.6;
     let r = simulate_design(&design, irregularity.as_ref(), &pantograph, v, &settings).map_err(|e| e.to_string())?;
     let s = r.stats;
-    let mut criteria = en50367(s.mean, s.std, s.max, request.speed_kmh);
+    let mut criteria = RunStats::of(&s).criteria(request.speed_kmh);
     let reference_case = request.catenary == "en50318"
         && request.pantograph == "en50318"
         && request.psd.is_none()
@@ -146,12 +169,7 @@ pub fn force_run(request: &RunRequest) -> Result<ForceRun, String> {
         force_n: r.force,
         filtered_n: r.filtered,
         section_m: (r.info.section_start_m, r.info.section_end_m),
-        mean_n: s.mean,
-        std_n: s.std,
-        max_n: s.max,
-        min_n: s.min,
-        loss_of_contact_percent: s.loss_of_contact_percent,
-        max_uplift_mm: s.max_uplift * 1e3,
+        stats: RunStats::of(&s),
         target_mean_n: en50367_target(v),
         criteria,
     })
@@ -181,7 +199,7 @@ mod tests {
         // The target-force run is no reference case; its mean follows the EN 50367 target.
         let target = force_run(&RunRequest { target_force: true, ..request.clone() }).unwrap();
         assert_eq!(target.criteria.len(), 3);
-        assert!((target.mean_n - target.target_mean_n).abs() < 0.05 * target.target_mean_n);
+        assert!((target.stats.mean_n - target.target_mean_n).abs() < 0.05 * target.target_mean_n);
         let back: ForceRun = serde_json::from_str(&serde_json::to_string(&run).unwrap()).unwrap();
         assert_eq!(back, run);
         assert!(force_run(&RunRequest { speed_kmh: -3.0, ..request }).unwrap_err().contains("speed"));

@@ -115,9 +115,7 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
         }
         Job::Samples { request } => sample_set(&request).map(|set| JobOutput::Samples { set: Box::new(set) }),
         Job::Simulate { request } => force_run(&request).map(|run| JobOutput::Simulate { run: Box::new(run) }),
-        Job::SimulateStats { request } => {
-            force_run(&request).map(|run| JobOutput::SimulateStats { stats: RunStats::of(&run) })
-        }
+        Job::SimulateStats { request } => force_run(&request).map(|run| JobOutput::SimulateStats { stats: run.stats }),
         Job::Shape { catenary, psd, seed } => crate::catenary::shape_profile(&catenary, psd.as_ref(), seed)
             .map(|profile| JobOutput::Shape { profile: Box::new(profile) }),
         Job::BenchSimulate { speed_kmh } => {

@@ -58,7 +58,7 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
         runs.par_iter()
             .map(|(_, request)| {
                 force_run(request)
-                    .map(|r| RunStats::of(&r))
+                    .map(|r| r.stats)
                     .map_err(|e| format!("{} km/h, seed {}: {e}", request.speed_kmh, request.seed))
             })
             .collect()
