@@ -128,7 +128,7 @@ impl WorkerPool {
                 // [json, Float64Array]: a reply whose large payload travelled as a transferred array.
                 let parts: js_sys::Array = data.unchecked_into();
                 let text = parts.get(0).as_string().unwrap_or_default();
-                let numbers = js_sys::Float64Array::new(&parts.get(1)).to_vec();
+                let numbers = parts.get(1).unchecked_into::<js_sys::Float64Array>().to_vec();
                 pool.on_message(w, &text, Some(numbers));
             }
         });

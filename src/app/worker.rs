@@ -21,7 +21,7 @@ pub fn start() {
             None if js_sys::Array::is_array(&data) => {
                 let parts: js_sys::Array = data.unchecked_into();
                 let text = parts.get(0).as_string().unwrap_or_else(|| "not a job".to_owned());
-                (text, Some(js_sys::Float64Array::new(&parts.get(1)).to_vec()))
+                (text, Some(parts.get(1).unchecked_into::<js_sys::Float64Array>().to_vec()))
             }
             None => ("not a job".to_owned(), None),
         };
@@ -45,5 +45,20 @@ pub fn start() {
     });
     scope.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
     on_message.forget();
+    warm_up();
     let _ = scope.post_message(&JsValue::from_str(READY));
 }
+
+/// One small EEMD trial before the first job. The browser first runs WebAssembly from a quick baseline
+/// compilation and optimises a function only once it has run for a while, so without this the page's first
+/// EEMD ran its first blocks unoptimised (the first 100-trial run took 1.15 s, later ones 0.83-0.92 s). A few
+/// milliseconds here, while the page loads, let the optimised sifting be ready when the user runs it.
+fn warm_up() {
+    use crate::signal::eemd::{block_sum, EemdSettings};
+    let signal = crate::workload::cwi_like(WARM_UP_SAMPLES);
+    let settings = EemdSettings { trials: 1, ..EemdSettings::default() };
+    std::hint::black_box(block_sum(&signal, &settings, 0));
+}
+
+/// Samples of the warm-up signal (1 km at 0.25 m).
+const WARM_UP_SAMPLES: usize = 4000;
