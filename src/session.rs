@@ -22,6 +22,9 @@ pub struct Session {
     pub error: Option<String>,
     /// The cleaning stage's result for `record` (EEMD, overlaps, upper envelope).
     pub cleaned: Option<Cleaned>,
+    /// Counts the values `cleaned` has taken (every assignment to it adds one), so that a view drawing it can
+    /// redraw when it changes rather than on every change of the session (a run starting, a fit edited).
+    pub cleaned_revision: u64,
     /// Whether a cleaning job is running, and the last one's error.
     pub cleaning: bool,
     pub clean_error: Option<String>,
@@ -139,6 +142,7 @@ impl Session {
                 self.record = Some(record);
                 self.error = None;
                 self.cleaned = None;
+                self.cleaned_revision += 1;
                 self.clean_error = None;
                 self.spectra = None;
                 self.fit = None;
@@ -215,6 +219,7 @@ impl Session {
                     fit.restore(&s.ar, saved);
                 }
                 self.cleaned = Some(c);
+                self.cleaned_revision += 1;
                 self.spectra = Some(s);
                 self.fit = Some(fit);
             }

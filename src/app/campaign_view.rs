@@ -199,12 +199,16 @@ pub fn CampaignView() -> impl IntoView {
             </div>
             <p class="hint">"Each speed runs the ideal catenary and the samples (seed, seed + 1, ...) with the EN 50367 target mean force as uplift (the paper's Eq. 13), one job a run, spread over the workers."</p>
             {move || form_error.get().map(|e| view! { <p class="error" role="alert" data-testid="campaign-error">{e}</p> })}
-            {move || runs.state.with(|s| (s.total > 0).then(|| view! {
+            <Show when=move || runs.state.with(|s| s.total > 0)>
                 <div class="progress">
-                    <progress data-testid="campaign-progress" max=s.total value=s.done></progress>
-                    <span data-testid="campaign-progress-text">{format!("{} of {} runs", s.done, s.total)}</span>
+                    <progress
+                        data-testid="campaign-progress"
+                        max=move || runs.state.with(|s| s.total)
+                        value=move || runs.state.with(|s| s.done)
+                    ></progress>
+                    <span data-testid="campaign-progress-text">{move || runs.state.with(|s| format!("{} of {} runs", s.done, s.total))}</span>
                 </div>
-            }))}
+            </Show>
             {move || runs.state.with(|s| (!s.failures.is_empty()).then(|| view! {
                 <p class="error" role="alert" data-testid="campaign-failures">{format!("{} runs failed; the first: {}", s.failures.len(), s.failures[0])}</p>
             }))}

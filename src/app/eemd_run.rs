@@ -37,6 +37,9 @@ impl Progress {
     }
 }
 
+/// The shortest time between two progress updates, ms.
+const PROGRESS_INTERVAL_MS: f64 = 100.0;
+
 fn now_ms() -> f64 {
     web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now())
 }
@@ -108,12 +111,18 @@ impl EemdRuns {
                     if let Err(e) = added {
                         return runs.fail(shared, e);
                     }
+                    // The bar and its ETA move at most ten times a second (each move is a frame to lay out
+                    // and paint on a main thread that shares the cores with the workers), and at the end.
                     let (done, total) = assembly.borrow().progress();
-                    runs.progress.update(|p| {
-                        if let Some(p) = p {
-                            (p.done, p.total, p.now_ms) = (done, total, now_ms());
-                        }
-                    });
+                    let now = now_ms();
+                    let shown = runs.progress.with_untracked(|p| p.map_or(0.0, |p| p.now_ms));
+                    if done == total || now - shown >= PROGRESS_INTERVAL_MS {
+                        runs.progress.update(|p| {
+                            if let Some(p) = p {
+                                (p.done, p.total, p.now_ms) = (done, total, now);
+                            }
+                        });
+                    }
                     let Some(decomposition) = assembly.borrow_mut().finish() else { return };
                     next_task(move || {
                         let spikes = Rc::unwrap_or_clone(spikes);

@@ -10,6 +10,7 @@ use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
 use crate::io::Record;
 use crate::signal::clean::{spliced_to_record, CleanSettings, Cleaned};
+use crate::signal::eemd::BLOCK;
 use crate::signal::emd::SiftStop;
 
 #[component]
@@ -80,16 +81,30 @@ pub fn EemdView() -> impl IntoView {
                     <button data-testid="eemd-run" on:click=start disabled=running>"Run EEMD on all workers"</button>
                     <button data-testid="eemd-cancel" on:click=cancel disabled=move || !running()>"Cancel"</button>
                 </div>
-                <p class="hint">"Spikes replaced first; trials in blocks of 4 over the workers: the same IMFs as cwi envelope with the same settings, bit for bit."</p>
-                {move || runs.progress.get().map(|p| view! {
+                <p class="hint">{format!("Spikes replaced first; trials in blocks of {BLOCK} over the workers: the same IMFs as cwi envelope with the same settings, bit for bit.")}</p>
+                // The same elements for the whole run, their attributes and text updated in place (rebuilding
+                // them for every block cost the main thread about a millisecond each time).
+                <Show when=move || runs.progress.with(Option::is_some)>
                     <div class="progress">
-                        <progress data-testid="eemd-progress" max=p.total value=p.done></progress>
-                        <span data-testid="eemd-progress-text">{p.describe()}</span>
+                        <progress
+                            data-testid="eemd-progress"
+                            max=move || runs.progress.get().map_or(1, |p| p.total)
+                            value=move || runs.progress.get().map_or(0, |p| p.done)
+                        ></progress>
+                        <span
+                            data-testid="eemd-progress-text"
+                            data-elapsed-ms=move || runs.progress.get().map(|p| format!("{:.1}", p.now_ms - p.started_ms))
+                        >
+                            {move || runs.progress.get().map(|p| p.describe())}
+                        </span>
                     </div>
-                })}
+                </Show>
                 {move || status.get().map(|s| view! { <p class="status" data-testid="eemd-status">{s}</p> })}
                 {move || session.with(|s| s.clean_error.clone()).map(|e| view! { <p class="error" role="alert" data-testid="eemd-error">{e}</p> })}
-                {move || session.with(|s| s.cleaned.as_ref().map(|c| imf_list(shared, c)))}
+                {move || {
+                    shared.cleaned_revision.get();
+                    session.with_untracked(|s| s.cleaned.as_ref().map(|c| imf_list(shared, c)))
+                }}
                 <Show when=move || session.with(|s| s.cleaned.is_some())>
                     <Reconstruction />
                 </Show>
@@ -180,7 +195,7 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
 /// paper's Fig. 6 a and b); each zooms and pans and reads out the value under the mouse.
 #[component]
 fn Reconstruction() -> impl IntoView {
-    let Shared { session, layout, .. } = expect_context::<Shared>();
+    let Shared { session, layout, cleaned_revision, .. } = expect_context::<Shared>();
     let (with_canvas, without_canvas) =
         (NodeRef::<leptos::html::Canvas>::new(), NodeRef::<leptos::html::Canvas>::new());
     let (with_zoom, without_zoom) = (ChainageZoom::new(), ChainageZoom::new());
@@ -190,7 +205,7 @@ fn Reconstruction() -> impl IntoView {
     let draw_later = move |zoom: ChainageZoom, canvas: NodeRef<leptos::html::Canvas>, draw: Draw| {
         Effect::new(move |_| {
             layout.track();
-            session.track();
+            cleaned_revision.get();
             let w = zoom.window.get();
             let Some(c) = canvas.get() else { return };
             super::next_task(move || {

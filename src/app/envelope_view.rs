@@ -50,7 +50,8 @@ pub fn EnvelopeView() -> impl IntoView {
     let zoom = ChainageZoom::new();
 
     zoom.draw_with(shared.layout, canvas, move |c, w| {
-        session.with(|s| Some(plot::draw_cleaned(c, s.record.as_ref()?, s.cleaned.as_ref()?, w)))
+        shared.cleaned_revision.get();
+        session.with_untracked(|s| Some(plot::draw_cleaned(c, s.record.as_ref()?, s.cleaned.as_ref()?, w)))
     });
     let readout = move || {
         let x = zoom.hover.get()?;

@@ -88,6 +88,8 @@ pub struct Shared {
     pub eemd: eemd_run::EemdRuns,
     /// The Monte Carlo campaign on the workers.
     pub campaign: campaign_view::CampaignRuns,
+    /// The session's `cleaned_revision`: views that draw the cleaning stage's result track this, not the session.
+    pub cleaned_revision: Memo<u64>,
     /// Changes when the window has been resized (settled for 150 ms): plots track it to redraw at their new
     /// width.
     pub layout: RwSignal<u32>,
@@ -95,8 +97,10 @@ pub struct Shared {
 
 #[component]
 pub fn App() -> impl IntoView {
+    let session = RwSignal::new(Session::default());
     let shared = Shared {
-        session: RwSignal::new(Session::default()),
+        session,
+        cleaned_revision: Memo::new(move |_| session.with(|s| s.cleaned_revision)),
         pool: StoredValue::new_local(WorkerPool::with_hardware_concurrency()),
         eemd: eemd_run::EemdRuns::new(),
         layout: RwSignal::new(0),

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::signal::eemd::{blocks, Accumulator, EemdSettings, BLOCK};
+use crate::signal::eemd::{block_trials, blocks, Accumulator, EemdSettings};
 use crate::signal::emd::Decomposition;
 
 /// Block sums received so far, and the ordered sum of those that can be added.
@@ -59,8 +59,10 @@ impl EnsembleAssembly {
 
     /// Trials whose blocks have arrived, and the total.
     pub fn progress(&self) -> (usize, usize) {
-        let arrived = self.next + self.waiting.len();
-        ((arrived * BLOCK).min(self.settings.trials), self.settings.trials)
+        let trials = self.settings.trials;
+        let added: usize = (0..self.next).map(|b| block_trials(b, trials)).sum();
+        let waiting: usize = self.waiting.keys().map(|&b| block_trials(b, trials)).sum();
+        (added + waiting, trials)
     }
 
     pub fn complete(&self) -> bool {
@@ -90,16 +92,17 @@ mod tests {
     #[test]
     fn blocks_in_any_order_give_the_cli_ensemble_bit_for_bit() {
         let signal = cwi_like(1500);
-        let settings = EemdSettings { trials: 18, ..EemdSettings::default() };
+        let settings = EemdSettings { trials: 23, ..EemdSettings::default() };
         let reference = eemd(&signal, &settings, &RunControl::default()).unwrap();
         let mut assembly = EnsembleAssembly::new(&settings, signal.len());
+        // Blocks of 5, 5, 5, 5 and 3 trials; the short one arrives third.
         let order: Vec<usize> = vec![3, 0, 4, 2, 1];
+        let done_after = [5, 10, 13, 18, 23];
         assert_eq!(assembly.blocks().len(), order.len());
-        for (i, &b) in order.iter().enumerate() {
+        for (&b, &done) in order.iter().zip(&done_after) {
             assert!(assembly.finish().is_none());
             assembly.add(b, flatten(&block_sum(&signal, &settings, b))).unwrap();
-            let done = if i < 4 { (i + 1) * BLOCK } else { 18 };
-            assert_eq!(assembly.progress(), (done, 18));
+            assert_eq!(assembly.progress(), (done, 23));
         }
         assert_eq!(assembly.finish().unwrap(), reference);
         let mut other = EnsembleAssembly::new(&settings, signal.len());

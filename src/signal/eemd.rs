@@ -12,8 +12,10 @@ use super::emd::{emd_into, Decomposition, EmdSettings, EmdWorkspace};
 use super::noise::standard_normal_into;
 use super::parallel::for_each_block_in_order;
 
-/// Trials per block: the unit of parallel work and of the fixed summation order.
-pub const BLOCK: usize = 4;
+/// Trials per block: the unit of parallel work and of the fixed summation order. With 5, the default 100 trials
+/// make 20 blocks, an equal share for 1, 2, 4 or 5 workers (with 4 a trial, 25 blocks left one of two workers a
+/// whole block to run alone at the end); a larger block would make progress and cancelling coarser.
+pub const BLOCK: usize = 5;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -59,6 +61,11 @@ pub enum EemdError {
 /// Number of blocks for `trials` trials.
 pub fn blocks(trials: usize) -> usize {
     trials.div_ceil(BLOCK)
+}
+
+/// Trials in block `block` of `trials` (the last block may be short).
+pub fn block_trials(block: usize, trials: usize) -> usize {
+    trials.saturating_sub(block * BLOCK).min(BLOCK)
 }
 
 /// Checks the signal and settings once, before any work.

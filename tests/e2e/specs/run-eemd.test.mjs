@@ -51,7 +51,7 @@ test('a long EEMD run stops promptly on Cancel and the page stays usable', async
   const t0 = Date.now();
   await d.testid('eemd-cancel').click();
   assert.match(await text(d, 'eemd-status'), /^Cancelled after \d+ trials/);
-  // The workers finish at most the block each is on (4 trials), then take new work at once.
+  // The workers finish at most the block each is on (5 trials), then take new work at once.
   await d.testid('eemd-trials').fill('8');
   await d.testid('eemd-trials').press('Enter');
   await d.testid('eemd-run').click();
