@@ -70,7 +70,26 @@ impl Extrema {
 }
 
 /// Sign changes of `s` (zeros are skipped, so `+ 0 -` counts once).
+///
+/// Where no value is zero (or NaN), as after a sifting almost always, a crossing is a pair of neighbours on
+/// opposite sides of zero: each pair is counted on its own, in one pass the compiler vectorises. The sign carried
+/// from value to value across zeros ([`zero_crossings_skipping_zeros`]) is a chain of dependent steps that took
+/// a sixth of the S-number sifting; it counts only signals with a zero.
 pub fn zero_crossings(s: &[f64]) -> usize {
+    let (mut changes, mut unsigned) = (0usize, false);
+    for (&a, &b) in s.iter().zip(s.iter().skip(1)) {
+        changes += usize::from((a > 0.0) != (b > 0.0));
+        unsigned |= !(b.abs() > 0.0);
+    }
+    if unsigned || s.first().is_some_and(|v| !(v.abs() > 0.0)) {
+        zero_crossings_skipping_zeros(s)
+    } else {
+        changes
+    }
+}
+
+/// [`zero_crossings`] for any signal: the last nonzero sign carried from value to value.
+fn zero_crossings_skipping_zeros(s: &[f64]) -> usize {
     let mut last = 0i8;
     let mut count = 0;
     for &v in s {
@@ -234,6 +253,33 @@ mod tests {
         assert_eq!(extrema(&[0.0, 1.0, 1.0, 2.0, 3.0]), (vec![], vec![]), "a shelf on a rise is no extremum");
         assert_eq!(extrema(&[1.0, 1.0, 0.0, 1.0, 1.0]), (vec![], vec![2]), "end plateaus are not extrema");
         assert_eq!(extrema(&[]), (vec![], vec![]));
+    }
+
+    #[test]
+    fn the_pairwise_count_agrees_with_the_carried_sign() {
+        let mut state = 99u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for n in [0, 1, 2, 3, 17, 1000] {
+            for zeros in [0.0, 0.05, 0.5] {
+                let s: Vec<f64> = (0..n)
+                    .map(|_| {
+                        let v = next();
+                        if v.abs() < zeros / 2.0 {
+                            0.0
+                        } else {
+                            v
+                        }
+                    })
+                    .collect();
+                assert_eq!(zero_crossings(&s), zero_crossings_skipping_zeros(&s), "n={n} zeros={zeros}");
+            }
+        }
+        assert_eq!(zero_crossings(&[1.0, f64::NAN, -1.0]), 1);
+        assert_eq!(zero_crossings(&[0.0, 1.0, -1.0]), 1);
+        assert_eq!(zero_crossings(&[-0.0, 1.0, -1.0, 2.0]), 2);
     }
 
     #[test]
