@@ -79,13 +79,18 @@ pub fn zero_crossings(s: &[f64]) -> usize {
     let (mut changes, mut unsigned) = (0usize, false);
     for (&a, &b) in s.iter().zip(s.iter().skip(1)) {
         changes += usize::from((a > 0.0) != (b > 0.0));
-        unsigned |= !(b.abs() > 0.0);
+        unsigned |= zero_or_nan(b);
     }
-    if unsigned || s.first().is_some_and(|v| !(v.abs() > 0.0)) {
+    if unsigned || s.first().copied().is_some_and(zero_or_nan) {
         zero_crossings_skipping_zeros(s)
     } else {
         changes
     }
+}
+
+/// A value with no sign (zero of either sign, or NaN).
+fn zero_or_nan(v: f64) -> bool {
+    (v == 0.0) | v.is_nan()
 }
 
 /// [`zero_crossings`] for any signal: the last nonzero sign carried from value to value.
