@@ -9,14 +9,17 @@
 /// Scratch space and the fitted pieces, reused across calls so the hot loop does not allocate.
 #[derive(Debug, Default, Clone)]
 pub struct SplineWorkspace {
-    inv_h: Vec<f64>,
-    delta: Vec<f64>,
-    sub: Vec<f64>,
-    diag: Vec<f64>,
-    sup: Vec<f64>,
-    rhs: Vec<f64>,
-    moments: Vec<f64>,
+    rows: Vec<Row>,
     pieces: Pieces,
+}
+
+/// A row of the moments' tridiagonal system after the forward sweep: the reciprocal of its diagonal, its
+/// right-hand side and its super-diagonal.
+#[derive(Debug, Default, Clone, Copy)]
+struct Row {
+    inv_diag: f64,
+    rhs: f64,
+    sup: f64,
 }
 
 /// One cubic piece: `y + b u + c u^2 + d u^3` with `u = t - x`, for `x <= t < end` (the first piece also
@@ -39,7 +42,7 @@ pub struct Pieces {
 }
 
 /// The first whole sample at or after `x` (no `ceil`: on baseline x86-64 that is a library call).
-#[inline]
+#[inline(always)]
 fn first_sample_at_or_after(x: f64) -> usize {
     if x <= 0.0 {
         return 0;
@@ -74,11 +77,21 @@ impl Pieces {
 
 impl SplineWorkspace {
     /// Fits the spline through `(x[i], y[i])` (strictly increasing `x`, at least one knot).
+    #[inline(always)]
     pub fn fit(&mut self, x: &[f64], y: &[f64]) -> &Pieces {
         if x.len() >= 4 {
-            self.setup(x, y);
-            self.solve();
-            self.make_pieces(x, y);
+            self.start(x, y);
+            let m = self.rows.len();
+            let mut row = self.forward_first(x, y);
+            for r in 1..m - 1 {
+                row = self.forward_row(x, y, r, row, false);
+            }
+            self.forward_row(x, y, m - 1, row, true);
+            let mut state = self.backward_first(x);
+            for r in (0..m - 2).rev() {
+                state = self.backward_row(x, r, state);
+            }
+            self.backward_last(x, state);
         } else {
             self.fit_few(x, y);
         }
@@ -87,6 +100,7 @@ impl SplineWorkspace {
 
     /// Fits two splines at once. The tridiagonal solves are chains of dependent divisions; running two
     /// independent chains side by side lets the processor overlap them (the upper and lower envelopes).
+    #[inline(always)]
     pub fn fit_pair<'a>(
         a: &'a mut SplineWorkspace,
         b: &'a mut SplineWorkspace,
@@ -98,15 +112,45 @@ impl SplineWorkspace {
             b.fit(xb, yb);
             return (&a.pieces, &b.pieces);
         }
-        a.setup(xa, ya);
-        b.setup(xb, yb);
-        solve_pair(a, b);
-        a.make_pieces(xa, ya);
-        b.make_pieces(xb, yb);
+        a.start(xa, ya);
+        b.start(xb, yb);
+        let (ma, mb) = (a.rows.len(), b.rows.len());
+        let common = ma.min(mb);
+        // Forward sweeps: rows 1 .. m-2 are plain, row m-1 holds the last not-a-knot condition.
+        let mut row_a = a.forward_first(xa, ya);
+        let mut row_b = b.forward_first(xb, yb);
+        for r in 1..common - 1 {
+            row_a = a.forward_row(xa, ya, r, row_a, false);
+            row_b = b.forward_row(xb, yb, r, row_b, false);
+        }
+        for r in common - 1..ma - 1 {
+            row_a = a.forward_row(xa, ya, r, row_a, false);
+        }
+        for r in common - 1..mb - 1 {
+            row_b = b.forward_row(xb, yb, r, row_b, false);
+        }
+        a.forward_row(xa, ya, ma - 1, row_a, true);
+        b.forward_row(xb, yb, mb - 1, row_b, true);
+        // Back substitutions, each from its own last row, finishing the pieces on the way.
+        let mut state_a = a.backward_first(xa);
+        let mut state_b = b.backward_first(xb);
+        for j in 0..common - 2 {
+            state_a = a.backward_row(xa, ma - 3 - j, state_a);
+            state_b = b.backward_row(xb, mb - 3 - j, state_b);
+        }
+        for r in (0..ma - common).rev() {
+            state_a = a.backward_row(xa, r, state_a);
+        }
+        for r in (0..mb - common).rev() {
+            state_b = b.backward_row(xb, r, state_b);
+        }
+        a.backward_last(xa, state_a);
+        b.backward_last(xb, state_b);
         (&a.pieces, &b.pieces)
     }
 
     /// Lines and parabolas: what the not-a-knot condition leaves for fewer than four knots.
+    #[inline(always)]
     fn fit_few(&mut self, x: &[f64], y: &[f64]) {
         debug_assert_eq!(x.len(), y.len());
         let p = &mut self.pieces;
@@ -125,134 +169,113 @@ impl SplineWorkspace {
         }
     }
 
-    /// The tridiagonal system for the moments M_1 .. M_{k-2} (k >= 4 knots).
-    fn setup(&mut self, x: &[f64], y: &[f64]) {
+    // The moments M_0 .. M_{k-1} (second derivatives at the knots) of k >= 4 knots solve the tridiagonal
+    // system of rows r = 0 .. m-1 (m = k - 2, row r for moment r + 1), with h_i = x[i+1] - x[i] and the
+    // slopes delta_i = (y[i+1] - y[i]) / h_i:
+    //     h_r M_r + 2 (h_r + h_{r+1}) M_{r+1} + h_{r+1} M_{r+2} = 6 (delta_{r+1} - delta_r),
+    // where the not-a-knot conditions M_0 = ((h0 + h1) M_1 - h0 M_2) / h1 and
+    // M_{k-1} = ((a + b) M_{k-2} - b M_{k-3}) / a (a = h_{k-3}, b = h_{k-2}) are folded into rows 0 and m-1.
+    // The Thomas algorithm solves it; each row's coefficients are formed inside the forward sweep and each
+    // piece is finished inside the back substitution, so that this independent work fills the time the
+    // sweeps' chains of dependent operations leave idle. Until the back substitution finishes piece i, its
+    // `b` holds delta_i and its `d` 1 / h_i.
+
+    /// Sizes the rows and pieces for `x.len()` knots (k >= 4); every entry is overwritten by the sweeps.
+    #[inline(always)]
+    fn start(&mut self, x: &[f64], y: &[f64]) {
         debug_assert_eq!(x.len(), y.len());
         debug_assert!(x.windows(2).all(|w| w[1] > w[0]), "knots must increase");
         let k = x.len();
-        self.inv_h.clear();
-        self.inv_h.extend(x.windows(2).map(|w| 1.0 / (w[1] - w[0])));
-        self.delta.clear();
-        self.delta.extend(y.windows(2).zip(&self.inv_h).map(|(w, inv)| (w[1] - w[0]) * inv));
-        let h = |i: usize| x[i + 1] - x[i];
-        let d = &self.delta;
-        // Row i is h[i-1] M_{i-1} + 2 (h[i-1] + h[i]) M_i + h[i] M_{i+1} = 6 (d[i] - d[i-1]).
-        let m = k - 2;
-        self.sub.clear();
-        self.sub.extend((1..=m).map(|i| h(i - 1)));
-        self.sup.clear();
-        self.sup.extend((1..=m).map(h));
-        self.diag.clear();
-        self.diag.extend((1..=m).map(|i| 2.0 * (h(i - 1) + h(i))));
-        self.rhs.clear();
-        self.rhs.extend((1..=m).map(|i| 6.0 * (d[i] - d[i - 1])));
-        // Not-a-knot at x_1: M_0 = ((h0 + h1) M_1 - h0 M_2) / h1, folded into row 1.
-        let (h0, h1) = (h(0), h(1));
-        self.diag[0] += h0 * (h0 + h1) / h1;
-        self.sup[0] -= h0 * h0 / h1;
-        // Not-a-knot at x_{k-2}: M_{k-1} = ((a + b) M_{k-2} - b M_{k-3}) / a with a = h[k-3], b = h[k-2].
-        let (a, b) = (h(k - 3), h(k - 2));
-        self.diag[m - 1] += b * (a + b) / a;
-        self.sub[m - 1] -= b * b / a;
-        self.moments.clear();
-        self.moments.resize(k, 0.0);
+        self.rows.resize(k - 2, Row::default());
+        self.pieces.pieces.resize(k - 1, Piece::default());
     }
 
-    /// Thomas algorithm, forward sweep for row `r` (>= 1); `diag` becomes its reciprocal.
+    /// Interval `i`: its piece's knot, end, slope and 1 / h_i.
     #[inline(always)]
-    fn forward(&mut self, r: usize) {
-        let w = self.sub[r] * self.diag[r - 1];
-        self.diag[r] = 1.0 / (self.diag[r] - w * self.sup[r - 1]);
-        self.rhs[r] -= w * self.rhs[r - 1];
+    fn interval(&mut self, x: &[f64], y: &[f64], i: usize) -> (f64, f64) {
+        let h = x[i + 1] - x[i];
+        let inv_h = 1.0 / h;
+        let delta = (y[i + 1] - y[i]) * inv_h;
+        self.pieces.pieces[i] =
+            Piece { x: x[i], y: y[i], b: delta, c: 0.0, d: inv_h, end: first_sample_at_or_after(x[i + 1]) };
+        (h, delta)
     }
 
-    /// Back substitution for row `r` (moment `r + 1`), from the last row down.
+    /// Row 0 (with the first not-a-knot condition), its diagonal already inverted.
     #[inline(always)]
-    fn backward(&mut self, r: usize) {
-        self.moments[r + 1] = (self.rhs[r] - self.sup[r] * self.moments[r + 2]) * self.diag[r];
+    fn forward_first(&mut self, x: &[f64], y: &[f64]) -> Row {
+        let (h0, delta0) = self.interval(x, y, 0);
+        let (h1, delta1) = self.interval(x, y, 1);
+        let diag = 2.0 * (h0 + h1) + h0 * (h0 + h1) / h1;
+        let row = Row { inv_diag: 1.0 / diag, rhs: 6.0 * (delta1 - delta0), sup: h1 - h0 * h0 / h1 };
+        self.rows[0] = row;
+        row
     }
 
-    fn rows(&self) -> usize {
-        self.diag.len()
-    }
-
-    fn start_sweeps(&mut self) {
-        self.diag[0] = 1.0 / self.diag[0];
-    }
-
-    /// Moments 0 and k-1 from the not-a-knot conditions.
-    fn finish_sweeps(&mut self, x: &[f64]) {
-        let k = self.moments.len();
-        let h = |i: usize| x[i + 1] - x[i];
-        let (h0, h1, a, b) = (h(0), h(1), h(k - 3), h(k - 2));
-        let mo = &mut self.moments;
-        mo[0] = ((h0 + h1) * mo[1] - h0 * mo[2]) / h1;
-        mo[k - 1] = ((a + b) * mo[k - 2] - b * mo[k - 3]) / a;
-    }
-
-    fn last_moment(&mut self) {
-        let m = self.rows();
-        self.moments[m] = self.rhs[m - 1] * self.diag[m - 1];
-    }
-
-    fn solve(&mut self) {
-        let m = self.rows();
-        self.start_sweeps();
-        for r in 1..m {
-            self.forward(r);
+    /// Forward sweep for row `r` >= 1, given row `r - 1` as swept; `last` is row m-1.
+    #[inline(always)]
+    fn forward_row(&mut self, x: &[f64], y: &[f64], r: usize, previous: Row, last: bool) -> Row {
+        let h = x[r + 1] - x[r];
+        let delta = self.pieces.pieces[r].b;
+        let (h_next, delta_next) = self.interval(x, y, r + 1);
+        let (mut sub, mut diag) = (h, 2.0 * (h + h_next));
+        if last {
+            let (a, b) = (h, h_next);
+            diag += b * (a + b) / a;
+            sub -= b * b / a;
         }
-        self.last_moment();
-        for r in (0..m - 1).rev() {
-            self.backward(r);
-        }
+        let w = sub * previous.inv_diag;
+        let row = Row {
+            inv_diag: 1.0 / (diag - w * previous.sup),
+            rhs: 6.0 * (delta_next - delta) - w * previous.rhs,
+            sup: h_next,
+        };
+        self.rows[r] = row;
+        row
     }
 
-    fn make_pieces(&mut self, x: &[f64], y: &[f64]) {
-        self.finish_sweeps(x);
-        let (m, inv_h, delta) = (&self.moments, &self.inv_h, &self.delta);
-        self.pieces.pieces.clear();
-        self.pieces.pieces.extend((0..x.len() - 1).map(|i| {
-            let h = x[i + 1] - x[i];
-            Piece {
-                x: x[i],
-                y: y[i],
-                b: delta[i] - h * (2.0 * m[i] + m[i + 1]) * (1.0 / 6.0),
-                c: 0.5 * m[i],
-                d: (m[i + 1] - m[i]) * inv_h[i] * (1.0 / 6.0),
-                end: first_sample_at_or_after(x[i + 1]),
-            }
-        }));
+    /// Piece `i` from its two moments.
+    #[inline(always)]
+    fn finish_piece(&mut self, x: &[f64], i: usize, m: f64, m_next: f64) {
+        let h = x[i + 1] - x[i];
+        let p = &mut self.pieces.pieces[i];
+        let (delta, inv_h) = (p.b, p.d);
+        p.b = delta - h * (2.0 * m + m_next) * (1.0 / 6.0);
+        p.c = 0.5 * m;
+        p.d = (m_next - m) * inv_h * (1.0 / 6.0);
     }
-}
 
-/// Both Thomas solves, interleaved row by row over their common length.
-fn solve_pair(a: &mut SplineWorkspace, b: &mut SplineWorkspace) {
-    let (ma, mb) = (a.rows(), b.rows());
-    let common = ma.min(mb);
-    a.start_sweeps();
-    b.start_sweeps();
-    for r in 1..common {
-        a.forward(r);
-        b.forward(r);
+    /// The last two rows of the back substitution, M_{k-1} from the not-a-knot condition, and the last two
+    /// pieces. Returns (M_{m-1}, M_m).
+    #[inline(always)]
+    fn backward_first(&mut self, x: &[f64]) -> (f64, f64) {
+        let m = self.rows.len();
+        let last = self.rows[m - 1];
+        let m_m = last.rhs * last.inv_diag;
+        let row = self.rows[m - 2];
+        let m_m1 = (row.rhs - row.sup * m_m) * row.inv_diag;
+        let (a, b) = (x[m] - x[m - 1], x[m + 1] - x[m]);
+        let m_end = ((a + b) * m_m - b * m_m1) / a;
+        self.finish_piece(x, m, m_m, m_end);
+        self.finish_piece(x, m - 1, m_m1, m_m);
+        (m_m1, m_m)
     }
-    for r in common.max(1)..ma {
-        a.forward(r);
+
+    /// Back substitution for row `r` (moment r + 1), given (M_{r+2}, M_{r+3}); finishes piece r + 1.
+    #[inline(always)]
+    fn backward_row(&mut self, x: &[f64], r: usize, (m_2, _): (f64, f64)) -> (f64, f64) {
+        let row = self.rows[r];
+        let m_1 = (row.rhs - row.sup * m_2) * row.inv_diag;
+        self.finish_piece(x, r + 1, m_1, m_2);
+        (m_1, m_2)
     }
-    for r in common.max(1)..mb {
-        b.forward(r);
-    }
-    a.last_moment();
-    b.last_moment();
-    // Back substitution runs from each system's own last row.
-    for j in 0..common - 1 {
-        a.backward(ma - 2 - j);
-        b.backward(mb - 2 - j);
-    }
-    for r in (0..ma - common).rev() {
-        a.backward(r);
-    }
-    for r in (0..mb - common).rev() {
-        b.backward(r);
+
+    /// M_0 from the first not-a-knot condition, given (M_1, M_2), and piece 0.
+    #[inline(always)]
+    fn backward_last(&mut self, x: &[f64], (m_1, m_2): (f64, f64)) {
+        let (h0, h1) = (x[1] - x[0], x[2] - x[1]);
+        let m_0 = ((h0 + h1) * m_1 - h0 * m_2) / h1;
+        self.finish_piece(x, 0, m_0, m_1);
     }
 }
 
@@ -338,10 +361,13 @@ mod tests {
         }
         let dense: Vec<f64> = (0..k).map(|i| a[i][k] / a[i][i]).collect();
         let mut ws = SplineWorkspace::default();
-        ws.setup(&x, &y);
-        ws.solve();
-        ws.finish_sweeps(&x);
-        for (m, e) in ws.moments.iter().zip(&dense) {
+        let pieces = &ws.fit(&x, &y).pieces;
+        // Piece i's c is M_i / 2; the last moment follows from the last piece's d = (M_{k-1} - M_{k-2}) / (6 h).
+        let last = pieces[k - 2];
+        let moments: Vec<f64> =
+            pieces.iter().map(|p| 2.0 * p.c).chain([2.0 * last.c + 6.0 * last.d * (x[k - 1] - x[k - 2])]).collect();
+        assert_eq!(moments.len(), k);
+        for (m, e) in moments.iter().zip(&dense) {
             assert!((m - e).abs() < 1e-12 * (1.0 + e.abs()), "{m} vs {e}");
         }
     }
