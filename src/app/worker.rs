@@ -51,8 +51,9 @@ pub fn start() {
 
 /// One small EEMD trial before the first job. The browser first runs WebAssembly from a quick baseline
 /// compilation and optimises a function only once it has run for a while, so without this the page's first
-/// EEMD ran its first blocks unoptimised (the first 100-trial run took 1.15 s, later ones 0.83-0.92 s). A few
-/// milliseconds here, while the page loads, let the optimised sifting be ready when the user runs it.
+/// EEMD ran its first blocks unoptimised (the first 100-trial run took 1.15 s, later ones 0.83-0.92 s). It takes
+/// 3.5-14 ms per worker, while the page loads (measured with a console timer around it in headless Chromium),
+/// and the optimised sifting is ready when the user runs it.
 fn warm_up() {
     use crate::signal::eemd::{block_sum, EemdSettings};
     let signal = crate::workload::cwi_like(WARM_UP_SAMPLES);
