@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::extrema::{knots_into, zero_crossings, EndRule, Extrema};
-use super::spline::SplineWorkspace;
+use super::spline::{for_each_sample_pair, SplineWorkspace};
 
 /// When to stop sifting one IMF.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -84,6 +84,8 @@ pub struct EmdWorkspace {
     upper_knots: (Vec<f64>, Vec<f64>),
     lower_knots: (Vec<f64>, Vec<f64>),
     upper: Vec<f64>,
+    /// Scratch for [`for_each_sample_pair`].
+    piece_ends: (Vec<u32>, Vec<u32>),
     previous: Vec<f64>,
     upper_spline: SplineWorkspace,
     lower_spline: SplineWorkspace,
@@ -140,7 +142,7 @@ pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace)
     let mut stable = 0u32;
     // As libeemd: the counts before the first sifting are the first to compare with.
     let mut previous_counts = match settings.stop {
-        SiftStop::SNumber { .. } => Some((ws.extrema.maxima().len(), ws.extrema.minima().len(), zero_crossings(h))),
+        SiftStop::SNumber { .. } => Some(counts(&ws.extrema, h)),
         _ => None,
     };
     for iteration in 1..=max_siftings {
@@ -157,10 +159,14 @@ pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace)
             ws.previous.extend_from_slice(h);
         }
         let (upper, lower) = SplineWorkspace::fit_pair(&mut ws.upper_spline, &mut ws.lower_spline, (ux, uy), (lx, ly));
-        let upper_values = &mut ws.upper;
-        upper.for_each_sample(n, |t, u| upper_values[t] = u);
-        // Evaluate the lower envelope and subtract the mean envelope in one pass.
-        lower.for_each_sample(n, |t, l| h[t] -= 0.5 * (upper_values[t] + l));
+        if upper.dense_on(n) || lower.dense_on(n) {
+            for_each_sample_pair(upper, lower, n, &mut ws.piece_ends, |t, u, l| h[t] -= 0.5 * (u + l));
+        } else {
+            let upper_values = &mut ws.upper;
+            upper.for_each_sample(n, |t, u| upper_values[t] = u);
+            // Evaluate the lower envelope and subtract the mean envelope in one pass.
+            lower.for_each_sample(n, |t, l| h[t] -= 0.5 * (upper_values[t] + l));
+        }
         if iteration == max_siftings {
             break;
         }
@@ -168,7 +174,7 @@ pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace)
         match settings.stop {
             SiftStop::Fixed { .. } => {}
             SiftStop::SNumber { s, .. } => {
-                let counts = (ws.extrema.maxima().len(), ws.extrema.minima().len(), zero_crossings(h));
+                let counts = counts(&ws.extrema, h);
                 let change = previous_counts.map_or(usize::MAX, |p: (usize, usize, usize)| {
                     p.0.abs_diff(counts.0) + p.1.abs_diff(counts.1) + p.2.abs_diff(counts.2)
                 });
@@ -191,6 +197,12 @@ pub(crate) fn sift(h: &mut [f64], settings: &EmdSettings, ws: &mut EmdWorkspace)
         }
     }
     true
+}
+
+/// Numbers of maxima, minima and zero crossings of `h`, whose extrema `extrema` holds.
+fn counts(extrema: &Extrema, h: &[f64]) -> (usize, usize, usize) {
+    let crossings = extrema.zero_crossings().unwrap_or_else(|| zero_crossings(h));
+    (extrema.maxima().len(), extrema.minima().len(), crossings)
 }
 
 /// Envelopes need a maximum and a minimum, and three extrema in all.

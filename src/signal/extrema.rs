@@ -27,64 +27,140 @@ pub fn find_extrema_into(s: &[f64], maxima: &mut Vec<usize>, minima: &mut Vec<us
     minima.extend_from_slice(buffer.minima());
 }
 
-/// Extrema of one signal, in buffers that keep their size between calls (the sifting hot path).
+/// The branch-free scan runs when the last signal scanned had an extremum at least every this many samples.
+const DENSE_SPACING: usize = 8;
+
+/// Extrema of one signal, in buffers that keep their size between calls (the sifting hot path), and, when the
+/// scan counted them on the way, its zero crossings.
 #[derive(Debug, Default, Clone)]
 pub struct Extrema {
+    /// Positions of the maxima in `max[..maxima]`, of the minima in `min[..minima]`; the buffers stay as long
+    /// as the longest signal scanned (the branch-free scan writes a candidate at every sample).
     max: Vec<usize>,
     min: Vec<usize>,
+    maxima: usize,
+    minima: usize,
+    crossings: Option<usize>,
 }
 
 impl Extrema {
     pub fn maxima(&self) -> &[usize] {
-        &self.max
+        &self.max[..self.maxima]
     }
 
     pub fn minima(&self) -> &[usize] {
-        &self.min
+        &self.min[..self.minima]
     }
 
-    /// Finds the extrema of `s`. (A branch-free form, writing candidates unconditionally, measured slower
-    /// in EEMD: see docs/perf.md.)
+    /// Zero crossings of the signal last scanned, as [`zero_crossings`] counts them, when the scan counted
+    /// them (the branch-free scan does, at almost no cost); `None` after the plain scan.
+    pub fn zero_crossings(&self) -> Option<usize> {
+        self.crossings
+    }
+
+    /// Finds the extrema of `s`, by whichever scan is faster for it; both give the same extrema.
+    ///
+    /// The plain scan, sample by sample, mispredicts a branch about once an extremum; the branch-free scan
+    /// ([`Self::scan_strict`]) costs the same for every sample however many extrema there are. So the
+    /// branch-free scan pays where extrema are dense (the first IMFs, an extremum every 2-3 samples) and the
+    /// plain scan wins where they are sparse. The last signal scanned decides, since successive siftings of one
+    /// IMF have about the same extrema.
     pub fn scan(&mut self, s: &[f64]) {
-        self.max.clear();
-        self.min.clear();
+        if self.max.len() < s.len() {
+            self.max.resize(s.len(), 0);
+            self.min.resize(s.len(), 0);
+        }
+        let dense = (self.maxima + self.minima) * DENSE_SPACING >= s.len();
+        if !(dense && self.scan_strict(s)) {
+            self.crossings = None;
+            self.scan_plateaus(s);
+        }
+    }
+
+    /// The branch-free scan: strict extrema (greater or less than both neighbours) and the zero crossings, in
+    /// one pass that writes every sample as a candidate and advances a count by 0 or 1. Returns `false`
+    /// (leaving no result) where two neighbours are equal or a value is NaN: there a plateau's centre is
+    /// wanted, which only the plain scan finds.
+    fn scan_strict(&mut self, s: &[f64]) -> bool {
+        let n = s.len();
+        if n < 3 {
+            return false;
+        }
+        let (max, min) = (&mut self.max[..n], &mut self.min[..n]);
+        let (mut maxima, mut minima) = (0usize, 0usize);
+        let (mut flat, mut unsigned) = (false, zero_or_nan(s[0]));
+        let mut changes = 0u64;
+        for (i, w) in s.windows(3).enumerate() {
+            let (a, b, c) = (w[0], w[1], w[2]);
+            let (rise, fall) = (b > a, b < a);
+            let (next_rise, next_fall) = (c > b, c < b);
+            max[maxima] = i + 1;
+            maxima += usize::from(rise & next_fall);
+            min[minima] = i + 1;
+            minima += usize::from(fall & next_rise);
+            flat |= !(rise | fall);
+            unsigned |= zero_or_nan(b);
+            changes += (a.to_bits() ^ b.to_bits()) >> 63;
+        }
+        let (y, z) = (s[n - 2], s[n - 1]);
+        flat |= !((z > y) | (z < y));
+        if flat {
+            return false;
+        }
+        unsigned |= zero_or_nan(z);
+        changes += (y.to_bits() ^ z.to_bits()) >> 63;
+        (self.maxima, self.minima) = (maxima, minima);
+        self.crossings = Some(if unsigned { zero_crossings_skipping_zeros(s) } else { changes as usize });
+        true
+    }
+
+    /// The plain scan, sample by sample: plateaus count once, at their centre.
+    fn scan_plateaus(&mut self, s: &[f64]) {
+        let (mut maxima, mut minima) = (0usize, 0usize);
         let mut direction = 0i8;
         let mut run_start = 0usize;
         for i in 1..s.len() {
             let (a, b) = (s[i - 1], s[i]);
             if b > a {
                 if direction < 0 {
-                    self.min.push((run_start + i - 1) / 2);
+                    self.min[minima] = (run_start + i - 1) / 2;
+                    minima += 1;
                 }
                 direction = 1;
                 run_start = i;
             } else if b < a {
                 if direction > 0 {
-                    self.max.push((run_start + i - 1) / 2);
+                    self.max[maxima] = (run_start + i - 1) / 2;
+                    maxima += 1;
                 }
                 direction = -1;
                 run_start = i;
             }
         }
+        (self.maxima, self.minima) = (maxima, minima);
     }
 }
 
 /// Sign changes of `s` (zeros are skipped, so `+ 0 -` counts once).
 ///
 /// Where no value is zero (or NaN), as after a sifting almost always, a crossing is a pair of neighbours on
-/// opposite sides of zero: each pair is counted on its own, in one pass the compiler vectorises. The sign carried
-/// from value to value across zeros ([`zero_crossings_skipping_zeros`]) is a chain of dependent steps that took
-/// a sixth of the S-number sifting; it counts only signals with a zero.
+/// opposite sides of zero, i.e. with different sign bits: each pair is counted on its own, in one pass the
+/// compiler vectorises. (Comparing `a > 0.0` with `b > 0.0` took twice as long as the sign bits' exclusive or,
+/// 15 against 6.6 us for 20 000 values.) The sign carried from value to value across zeros
+/// ([`zero_crossings_skipping_zeros`]) is a chain of dependent steps that took a sixth of the S-number sifting;
+/// it counts only signals with a zero.
 pub fn zero_crossings(s: &[f64]) -> usize {
-    let (mut changes, mut unsigned) = (0usize, false);
-    for (&a, &b) in s.iter().zip(s.iter().skip(1)) {
-        changes += usize::from((a > 0.0) != (b > 0.0));
-        unsigned |= zero_or_nan(b);
+    let (mut changes, mut unsigned) = (0u64, false);
+    if let (Some(head), Some(tail)) = (s.get(..s.len().saturating_sub(1)), s.get(1..)) {
+        for (a, b) in head.iter().zip(tail) {
+            changes += (a.to_bits() ^ b.to_bits()) >> 63;
+            unsigned |= zero_or_nan(*b);
+        }
     }
     if unsigned || s.first().copied().is_some_and(zero_or_nan) {
         zero_crossings_skipping_zeros(s)
     } else {
-        changes
+        changes as usize
     }
 }
 
@@ -285,6 +361,53 @@ mod tests {
         assert_eq!(zero_crossings(&[1.0, f64::NAN, -1.0]), 1);
         assert_eq!(zero_crossings(&[0.0, 1.0, -1.0]), 1);
         assert_eq!(zero_crossings(&[-0.0, 1.0, -1.0, 2.0]), 2);
+    }
+
+    #[test]
+    fn the_branch_free_scan_agrees_with_the_plain_scan() {
+        // Noise (no plateaus: the branch-free scan decides), quantised noise (plateaus: the plain scan
+        // decides), values with zeros, and a NaN.
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for n in [0, 1, 2, 3, 4, 5, 63, 64, 65, 1000] {
+            for quantum in [0.0, 0.25, 1.0] {
+                let mut s: Vec<f64> = (0..n)
+                    .map(|_| {
+                        let v = next();
+                        if quantum > 0.0 {
+                            (v / quantum).round() * quantum
+                        } else {
+                            v
+                        }
+                    })
+                    .collect();
+                if n == 65 && quantum == 1.0 {
+                    s[30] = f64::NAN;
+                }
+                let mut fast = Extrema::default();
+                fast.max.resize(n, 0);
+                fast.min.resize(n, 0);
+                let strict = fast.scan_strict(&s);
+                let mut plain = Extrema::default();
+                plain.max.resize(n, 0);
+                plain.min.resize(n, 0);
+                plain.scan_plateaus(&s);
+                let flat = s.windows(2).any(|w| !((w[1] > w[0]) | (w[1] < w[0])));
+                assert_eq!(strict, n >= 3 && !flat, "n={n} q={quantum}");
+                if strict {
+                    assert_eq!((fast.maxima(), fast.minima()), (plain.maxima(), plain.minima()), "n={n} q={quantum}");
+                    assert_eq!(fast.zero_crossings(), Some(zero_crossings(&s)), "n={n} q={quantum}");
+                }
+                // And through `scan`, which picks the branch-free scan after a dense signal.
+                let mut picked = Extrema::default();
+                picked.scan(&s);
+                picked.scan(&s);
+                assert_eq!((picked.maxima(), picked.minima()), (plain.maxima(), plain.minima()), "n={n} q={quantum}");
+            }
+        }
     }
 
     #[test]

@@ -35,6 +35,9 @@ struct Piece {
     end: usize,
 }
 
+/// Mean piece length (samples) under which walking by a running count of piece ends beats a loop per piece.
+pub const DENSE_PIECE: usize = 10;
+
 /// A piecewise cubic on the sample grid.
 #[derive(Debug, Default, Clone)]
 pub struct Pieces {
@@ -70,8 +73,70 @@ impl Pieces {
         }
     }
 
+    /// Whether [`for_each_sample_pair`] walks `n` samples of these pieces faster than [`Self::for_each_sample`]:
+    /// when they are under [`DENSE_PIECE`] samples long on average.
+    pub fn dense_on(&self, n: usize) -> bool {
+        self.pieces.len() * DENSE_PIECE >= n
+    }
+
+    /// Pieces in all.
+    pub fn len(&self) -> usize {
+        self.pieces.len()
+    }
+
+    /// Whether there are no pieces (never after a fit).
+    pub fn is_empty(&self) -> bool {
+        self.pieces.is_empty()
+    }
+
+    /// The value of piece `i` at `t`, as [`Self::for_each_sample`] computes it.
+    #[inline(always)]
+    fn value(&self, i: usize, t: usize) -> f64 {
+        let p = &self.pieces[i];
+        let u = t as f64 - p.x;
+        p.y + u * (p.b + u * (p.c + u * p.d))
+    }
+
+    /// Sets `ends[t]` to the number of pieces that end just before sample `t`, for `t < n`: the piece of
+    /// sample `t` is then the running sum of `ends[0..=t]`.
+    fn mark_ends(&self, n: usize, ends: &mut Vec<u32>) {
+        ends.clear();
+        ends.resize(n, 0);
+        for p in &self.pieces[..self.pieces.len() - 1] {
+            if let Some(e) = ends.get_mut(p.end) {
+                *e += 1;
+            }
+        }
+    }
+
     fn push(&mut self, x: f64, y: f64, b: f64, c: f64, d: f64, next_knot: f64) {
         self.pieces.push(Piece { x, y, b, c, d, end: first_sample_at_or_after(next_knot) });
+    }
+}
+
+/// Calls `f(t, a(t), b(t))` for `t = 0, 1, ..., n-1` in order: two piecewise cubics walked side by side, the
+/// values as [`Pieces::for_each_sample`] computes them.
+///
+/// Each sample finds its piece by a running count of piece ends (`ends`, scratch), not by a loop per piece:
+/// where pieces are a few samples long (the first IMFs' envelopes), that loop's exit, which depends on the
+/// piece's length, is mispredicted about once a piece, and a mispredicted branch costs more than a sample's
+/// arithmetic. The count is a chain of one addition a sample; the pieces' coefficients are loaded off it. For
+/// long pieces the loop per piece is faster (it has no per-sample loads): see [`Pieces::dense_on`].
+#[inline(always)]
+pub fn for_each_sample_pair(
+    a: &Pieces,
+    b: &Pieces,
+    n: usize,
+    ends: &mut (Vec<u32>, Vec<u32>),
+    mut f: impl FnMut(usize, f64, f64),
+) {
+    a.mark_ends(n, &mut ends.0);
+    b.mark_ends(n, &mut ends.1);
+    let (mut i, mut j) = (0usize, 0usize);
+    for (t, (&ea, &eb)) in ends.0.iter().zip(&ends.1).enumerate() {
+        i += ea as usize;
+        j += eb as usize;
+        f(t, a.value(i, t), b.value(j, t));
     }
 }
 
