@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::ImportError;
+use super::median::median;
 use super::settings::{ColumnKind, ImportSettings, LengthUnit};
 use super::table::Table;
 
@@ -326,29 +327,4 @@ fn kind_in_name(name: &str) -> Option<ColumnKind> {
 fn median_abs_step(x: &[f64]) -> f64 {
     let steps: Vec<f64> = x.windows(2).map(|w| (w[1] - w[0]).abs()).filter(|s| *s > 0.0).collect();
     median(&steps)
-}
-
-/// Median by selection, O(n); 0 for an empty slice.
-pub(crate) fn median(values: &[f64]) -> f64 {
-    median_in(values, Vec::new())
-}
-
-/// [`median`], copying the values into `scratch`'s buffer (a fresh buffer of a million values costs as much
-/// in first-touch page faults as the selection).
-pub(crate) fn median_in(values: &[f64], mut scratch: Vec<f64>) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    scratch.clear();
-    scratch.extend_from_slice(values);
-    let mut v = scratch;
-    let mid = v.len() / 2;
-    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
-    let upper = *m;
-    if v.len() % 2 == 1 {
-        upper
-    } else {
-        let lower = v[..mid].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        0.5 * (lower + upper)
-    }
 }

@@ -2,10 +2,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::detect::median;
 use super::error::ImportError;
+use super::median::median;
 use super::settings::{ImportSettings, LengthUnit};
 use super::table::Table;
+use super::threads::map_in_place;
 
 /// A stretch without valid samples that was filled by linear interpolation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -192,27 +193,16 @@ fn regular(table: &mut Table, units: (LengthUnit, LengthUnit), settings: &Import
     if first == 0.0 || !first.is_finite() {
         return None;
     }
-    // Plain comparisons (they vectorise; `f64::min` with its NaN rule does not): the chainage is finite, so
-    // are the steps.
-    let (mut lo, mut hi) = (first, first);
-    for w in c.windows(2) {
-        let step = w[1] - w[0];
-        lo = if step < lo { step } else { lo };
-        hi = if step > hi { step } else { hi };
-    }
-    // Same sign throughout, and no step more than the tolerance from the others.
-    if lo * hi <= 0.0 || (hi - lo).abs() > UNIFORM_TOLERANCE * first.abs() {
+    // The steps' range was taken while reading; the chainage is finite, so are the steps. Same sign
+    // throughout, and no step more than the tolerance from the others.
+    let (lo, hi) = table.step_range;
+    if lo * hi <= 0.0 || (hi - lo).abs() > UNIFORM_TOLERANCE * first.abs() || table.missing > 0 {
         return None;
     }
     let (xu, zu) = (units.0.to_m(), units.1.to_m());
     let reversed = first < 0.0;
-    if table.height.iter().fold(false, |nan, z| nan | z.is_nan()) {
-        return None;
-    }
     let mut z_m = std::mem::take(&mut table.height);
-    for z in z_m.iter_mut() {
-        *z *= zu;
-    }
+    map_in_place(&mut z_m, |z| z * zu);
     if reversed {
         z_m.reverse();
     }

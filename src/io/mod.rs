@@ -9,9 +9,11 @@
 mod detect;
 mod error;
 mod grid;
+mod median;
 mod record;
 mod settings;
 mod table;
+mod threads;
 
 pub use detect::{Delimiter, Detected};
 pub use error::ImportError;

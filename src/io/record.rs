@@ -2,10 +2,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::detect::{median_in, Detected};
+use super::detect::Detected;
 use super::grid::{Gap, Gridded};
+use super::median::median_in;
 use super::settings::{ColumnKind, ImportSettings, LengthUnit, NominalHeight};
 use super::table::Table;
+use super::threads::map_in_place;
 
 /// A contact-wire irregularity record on a uniform, increasing chainage grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -79,9 +81,7 @@ pub(crate) fn finish(
         (ColumnKind::Height, NominalHeight::Median) => median_in(&gridded.z_m, std::mem::take(&mut table.chainage)),
     };
     let mut cwi_m = gridded.z_m;
-    for z in cwi_m.iter_mut() {
-        *z -= nominal_height_m;
-    }
+    map_in_place(&mut cwi_m, |z| z - nominal_height_m);
     let mut warnings = Vec::new();
     if gridded.reversed {
         warnings.push("chainage decreases along the file: the record was reversed".to_owned());

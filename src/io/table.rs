@@ -13,6 +13,22 @@ pub(crate) struct Table {
     pub height: Vec<f64>,
     /// Lines skipped as comments or blank.
     pub comment_lines: usize,
+    /// Least and greatest step `chainage[i + 1] - chainage[i]` (infinite with fewer than two rows), counted
+    /// while reading so that the grid need not pass over the column again.
+    pub step_range: (f64, f64),
+    /// Rows without a height (NaN in `height`).
+    pub missing: usize,
+    /// Line breaks read (the chunk's lines, for the line numbers of the chunks after it).
+    newlines: u32,
+}
+
+/// No steps yet.
+const NO_STEPS: (f64, f64) = (f64::INFINITY, f64::NEG_INFINITY);
+
+/// `range` widened to take in `step`. (Plain comparisons: `f64::min` with its NaN rule is slower.)
+#[inline(always)]
+fn widen((lo, hi): (f64, f64), step: f64) -> (f64, f64) {
+    (if step < lo { step } else { lo }, if step > hi { step } else { hi })
 }
 
 impl Table {
@@ -38,41 +54,7 @@ const PARALLEL_BYTES: usize = 1 << 20;
 pub(crate) fn read_columns(file: &str, text: &str, detected: &Detected) -> Result<Table, ImportError> {
     #[cfg(not(target_arch = "wasm32"))]
     if text.len() >= PARALLEL_BYTES {
-        let threads = rayon::current_num_threads().clamp(1, 8);
-        let chunks = split_at_lines(text, threads);
-        let header_in_first = detected.header.is_some();
-        let parts: Vec<Option<Result<Table, ImportError>>> = {
-            use rayon::prelude::*;
-            chunks
-                .par_iter()
-                .enumerate()
-                .map(|(k, &(start, line_offset))| {
-                    let end = chunks.get(k + 1).map_or(text.len(), |c| c.0);
-                    let chunk = &text[start..end];
-                    // One scan for all three marks: most files have none of them.
-                    let marked = memchr::memchr3(b'"', b'#', b'%', chunk.as_bytes()).is_some();
-                    if marked && memchr::memchr(b'"', chunk.as_bytes()).is_some() {
-                        return None;
-                    }
-                    // The first chunk's columns are reserved for the whole file: the others append to them.
-                    let rows = if k == 0 { estimate_rows(text) } else { estimate_rows(chunk) };
-                    Some(
-                        read_chunk(file, chunk, detected, header_in_first && k == 0, line_offset, rows)
-                            .map(|t| Table { comment_lines: if marked { comment_lines(chunk) } else { 0 }, ..t }),
-                    )
-                })
-                .collect()
-        };
-        if parts.iter().all(Option::is_some) {
-            let mut parts = parts.into_iter().flatten();
-            let mut table = parts.next().expect("at least one chunk")?;
-            for part in parts {
-                let part = part?;
-                table.line.extend_from_slice(&part.line);
-                table.chainage.extend_from_slice(&part.chainage);
-                table.height.extend_from_slice(&part.height);
-                table.comment_lines += part.comment_lines;
-            }
+        if let Some(table) = read_in_chunks(file, text, detected)? {
             return finish(file, table);
         }
     }
@@ -80,17 +62,87 @@ pub(crate) fn read_columns(file: &str, text: &str, detected: &Detected) -> Resul
     finish(file, Table { comment_lines: comment_lines(text), ..table })
 }
 
+/// The chunked read on threads; `None` if a chunk has a double quote. Each chunk numbers its lines from 1
+/// (counting the line breaks before it would be a pass over the text on one thread); the numbers are shifted
+/// while the chunks are copied into one table, on the same threads.
+#[cfg(not(target_arch = "wasm32"))]
+fn read_in_chunks(file: &str, text: &str, detected: &Detected) -> Result<Option<Table>, ImportError> {
+    use rayon::prelude::*;
+    let threads = rayon::current_num_threads().clamp(1, 8);
+    let starts = split_at_lines(text, threads);
+    let chunk = |k: usize| &text[starts[k]..starts.get(k + 1).copied().unwrap_or(text.len())];
+    let header_in_first = detected.header.is_some();
+    let parts: Vec<Option<Result<Table, ImportError>>> = (0..starts.len())
+        .into_par_iter()
+        .map(|k| {
+            let chunk = chunk(k);
+            // One scan for all three marks: most files have none of them.
+            let marked = memchr::memchr3(b'"', b'#', b'%', chunk.as_bytes()).is_some();
+            if marked && memchr::memchr(b'"', chunk.as_bytes()).is_some() {
+                return None;
+            }
+            // The first chunk's columns are reserved for the whole text: the others are appended to them.
+            let rows = if k == 0 { estimate_rows(text) } else { estimate_rows(chunk) };
+            Some(
+                read_chunk(file, chunk, detected, header_in_first && k == 0, 0, rows)
+                    .map(|t| Table { comment_lines: if marked { comment_lines(chunk) } else { 0 }, ..t }),
+            )
+        })
+        .collect();
+    let Some(parts) = parts.into_iter().collect::<Option<Vec<_>>>() else { return Ok(None) };
+    // Lines before each chunk; a chunk's error is read again with its true line numbers (errors are rare).
+    let mut offsets = Vec::with_capacity(parts.len());
+    let mut tables = Vec::with_capacity(parts.len());
+    let mut before = 0u32;
+    for (k, part) in parts.into_iter().enumerate() {
+        match part {
+            Ok(t) => {
+                offsets.push(before);
+                before += t.newlines;
+                tables.push(t);
+            }
+            Err(e) if k == 0 => return Err(e),
+            // The same chunk and settings fail the same way; the relative line is only a fallback.
+            Err(relative) => {
+                return Err(read_chunk(file, chunk(k), detected, false, before, 16).err().unwrap_or(relative))
+            }
+        }
+    }
+    Ok(Some(concatenate(tables, &offsets)))
+}
+
+/// The chunks' tables as one, chunk `k`'s line numbers shifted by `offsets[k]`. The first chunk's columns
+/// were reserved for the whole text, and the others are appended to them: copying into fresh columns, even
+/// on threads, took 4-6 ms against 1.2 ms, in first-touch page faults.
+#[cfg(not(target_arch = "wasm32"))]
+fn concatenate(tables: Vec<Table>, offsets: &[u32]) -> Table {
+    let mut tables = tables.into_iter();
+    let mut table = tables.next().expect("at least one chunk");
+    for (part, &offset) in tables.zip(&offsets[1..]) {
+        if let (Some(x), Some(y)) = (table.chainage.last(), part.chainage.first()) {
+            table.step_range = widen(table.step_range, y - x);
+        }
+        table.step_range = (table.step_range.0.min(part.step_range.0), table.step_range.1.max(part.step_range.1));
+        table.line.extend(part.line.iter().map(|line| line + offset));
+        table.chainage.extend_from_slice(&part.chainage);
+        table.height.extend_from_slice(&part.height);
+        table.comment_lines += part.comment_lines;
+        table.missing += part.missing;
+        table.newlines += part.newlines;
+    }
+    table
+}
+
 /// Rows estimated from the second line's length (the first may be a header).
 fn estimate_rows(text: &str) -> usize {
     text.len() / text.lines().nth(1).map_or(16, |l| l.len() + 1).max(4) + 16
 }
 
-/// Chunk starts (byte offset, lines before it) splitting `text` into about `parts` pieces at line breaks.
+/// Chunk starts (byte offsets) splitting `text` into about `parts` pieces at line breaks.
 #[cfg(not(target_arch = "wasm32"))]
-fn split_at_lines(text: &str, parts: usize) -> Vec<(usize, u32)> {
+fn split_at_lines(text: &str, parts: usize) -> Vec<usize> {
     let bytes = text.as_bytes();
-    let mut starts = vec![(0usize, 0u32)];
-    let mut lines_before = 0u32;
+    let mut starts = vec![0usize];
     let mut from = 0;
     for k in 1..parts {
         let target = k * bytes.len() / parts;
@@ -102,8 +154,7 @@ fn split_at_lines(text: &str, parts: usize) -> Vec<(usize, u32)> {
         if start >= bytes.len() {
             break;
         }
-        lines_before += memchr::memchr_iter(b'\n', &bytes[from..start]).count() as u32;
-        starts.push((start, lines_before));
+        starts.push(start);
         from = start;
     }
     starts
@@ -184,7 +235,7 @@ fn read_chunk(
     let whitespace = detected.delimiter == Delimiter::Whitespace;
     let (xc, zc) = (detected.chainage_column, detected.height_column);
     let needed = xc.max(zc) + 1;
-    let mut table = Table::default();
+    let mut table = Table { step_range: NO_STEPS, ..Table::default() };
     table.line.reserve(rows);
     table.chainage.reserve(rows);
     table.height.reserve(rows);
@@ -244,10 +295,15 @@ fn read_chunk(
             expected: "a chainage (every row needs one)".to_owned(),
         })?;
         let z = number(zf, &at(zc, "a height", "5301.25"))?;
+        if let Some(&previous) = table.chainage.last() {
+            table.step_range = widen(table.step_range, x - previous);
+        }
+        table.missing += usize::from(z.is_none());
         table.line.push(line as u32);
         table.chainage.push(x);
         table.height.push(z.unwrap_or(f64::NAN));
     }
+    table.newlines = (reader.line() - 1) as u32;
     Ok(table)
 }
 
@@ -408,6 +464,33 @@ mod tests {
             assert_eq!(chunked.comment_lines, 13);
             assert_eq!(chunked.chainage.len(), 120_000 + usize::from(quoted));
         }
+    }
+
+    #[test]
+    fn an_error_late_in_a_chunked_text_names_its_line() {
+        let mut text = long_text(false);
+        let at = text.len() - 1000;
+        let line_start = at + text[at..].find('\n').unwrap() + 1;
+        let line = 1 + text[..line_start].matches('\n').count();
+        text.insert_str(line_start, "12.5,abc\n");
+        let detected = detect("t.csv", &text, &ImportSettings::default()).unwrap();
+        let chunked = read_columns("t.csv", &text, &detected).unwrap_err();
+        let one = read_chunk("t.csv", &text, &detected, true, 0, 16).unwrap_err();
+        assert_eq!(chunked.to_string(), one.to_string());
+        assert!(chunked.to_string().contains(&format!("line {line}")), "{chunked}");
+    }
+
+    #[test]
+    fn the_steps_range_and_missing_heights_are_counted_across_chunks() {
+        let text = long_text(false).replacen("5300.05\n", "\n", 1).replace("\n20000.00,", "\n20000.10,");
+        let detected = detect("t.csv", &text, &ImportSettings::default()).unwrap();
+        let table = read_columns("t.csv", &text, &detected).unwrap();
+        let steps = table.chainage.windows(2).map(|w| w[1] - w[0]);
+        let range = steps.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| (lo.min(s), hi.max(s)));
+        assert_eq!(table.step_range, range);
+        assert!((range.1 - 0.35).abs() < 1e-9 && (range.0 - 0.15).abs() < 1e-9, "{range:?}");
+        assert!(table.missing > 0);
+        assert_eq!(table.missing, table.height.iter().filter(|z| z.is_nan()).count());
     }
 
     #[test]
