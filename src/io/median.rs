@@ -98,7 +98,9 @@ fn narrowed(values: &[f64], (lower, upper): (usize, usize)) -> Option<f64> {
     if n < NARROWED_FROM {
         return None;
     }
-    let mut sample: Vec<i64> = (0..SAMPLE).map(|k| order_key(values[k * n / SAMPLE])).collect();
+    // In 64 bits: `k * n` overflows a 32-bit usize (WebAssembly) from 4 million values.
+    let at = |k: usize| (k as u64 * n as u64 / SAMPLE as u64) as usize;
+    let mut sample: Vec<i64> = (0..SAMPLE).map(|k| order_key(values[at(k)])).collect();
     sample.sort_unstable();
     let pivots = (sample[SAMPLE / 2 - PIVOT_RANKS], sample[SAMPLE / 2 + PIVOT_RANKS]);
     let parts = narrow_in_parts(values, pivots);

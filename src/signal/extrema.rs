@@ -70,7 +70,7 @@ impl Extrema {
             self.max.resize(s.len(), 0);
             self.min.resize(s.len(), 0);
         }
-        let dense = (self.maxima + self.minima) * DENSE_SPACING >= s.len();
+        let dense = (self.maxima + self.minima).saturating_mul(DENSE_SPACING) >= s.len();
         if !(dense && self.scan_strict(s)) {
             self.crossings = None;
             self.scan_plateaus(s);

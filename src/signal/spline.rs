@@ -76,7 +76,7 @@ impl Pieces {
     /// Whether [`for_each_sample_pair`] walks `n` samples of these pieces faster than [`Self::for_each_sample`]:
     /// when they are under [`DENSE_PIECE`] samples long on average.
     pub fn dense_on(&self, n: usize) -> bool {
-        self.pieces.len() * DENSE_PIECE >= n
+        self.pieces.len().saturating_mul(DENSE_PIECE) >= n
     }
 
     /// Pieces in all.
