@@ -327,6 +327,15 @@ mod tests {
         (a, b)
     }
 
+    /// A reproducible stream of values uniform in [-0.5, 0.5) (a 64-bit linear congruential generator).
+    fn centred_uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        }
+    }
+
     #[test]
     fn plateaus_count_once_at_their_centre() {
         assert_eq!(extrema(&[0.0, 1.0, 0.0, -1.0, 0.0]), (vec![1], vec![3]));
@@ -338,11 +347,7 @@ mod tests {
 
     #[test]
     fn the_pairwise_count_agrees_with_the_carried_sign() {
-        let mut state = 99u64;
-        let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
+        let mut next = centred_uniform(99);
         for n in [0, 1, 2, 3, 17, 1000] {
             for zeros in [0.0, 0.05, 0.5] {
                 let s: Vec<f64> = (0..n)
@@ -367,11 +372,7 @@ mod tests {
     fn the_branch_free_scan_agrees_with_the_plain_scan() {
         // Noise (no plateaus: the branch-free scan decides), quantised noise (plateaus: the plain scan
         // decides), values with zeros, and a NaN.
-        let mut state = 12345u64;
-        let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
+        let mut next = centred_uniform(12345);
         for n in [0, 1, 2, 3, 4, 5, 63, 64, 65, 1000] {
             for quantum in [0.0, 0.25, 1.0] {
                 let mut s: Vec<f64> = (0..n)
