@@ -35,6 +35,15 @@ struct Piece {
     end: usize,
 }
 
+impl Piece {
+    /// The piece's value at sample `t`, in Horner form.
+    #[inline(always)]
+    fn at(&self, t: usize) -> f64 {
+        let u = t as f64 - self.x;
+        self.y + u * (self.b + u * (self.c + u * self.d))
+    }
+}
+
 /// Mean piece length (samples) under which walking by a running count of piece ends beats a loop per piece.
 pub const DENSE_PIECE: usize = 10;
 
@@ -66,8 +75,7 @@ impl Pieces {
         for (i, p) in self.pieces.iter().enumerate() {
             let end = if i == last { n } else { p.end.min(n) };
             while t < end {
-                let u = t as f64 - p.x;
-                f(t, p.y + u * (p.b + u * (p.c + u * p.d)));
+                f(t, p.at(t));
                 t += 1;
             }
         }
@@ -77,24 +85,6 @@ impl Pieces {
     /// when they are under [`DENSE_PIECE`] samples long on average.
     pub fn dense_on(&self, n: usize) -> bool {
         self.pieces.len().saturating_mul(DENSE_PIECE) >= n
-    }
-
-    /// Pieces in all.
-    pub fn len(&self) -> usize {
-        self.pieces.len()
-    }
-
-    /// Whether there are no pieces (never after a fit).
-    pub fn is_empty(&self) -> bool {
-        self.pieces.is_empty()
-    }
-
-    /// The value of piece `i` at `t`, as [`Self::for_each_sample`] computes it.
-    #[inline(always)]
-    fn value(&self, i: usize, t: usize) -> f64 {
-        let p = &self.pieces[i];
-        let u = t as f64 - p.x;
-        p.y + u * (p.b + u * (p.c + u * p.d))
     }
 
     /// Sets `ends[t]` to the number of pieces that end just before sample `t`, for `t < n`: the piece of
@@ -136,7 +126,7 @@ pub fn for_each_sample_pair(
     for (t, (&ea, &eb)) in ends.0.iter().zip(&ends.1).enumerate() {
         i += ea as usize;
         j += eb as usize;
-        f(t, a.value(i, t), b.value(j, t));
+        f(t, a.pieces[i].at(t), b.pieces[j].at(t));
     }
 }
 
