@@ -63,8 +63,8 @@ pub(crate) fn read_columns(file: &str, text: &str, detected: &Detected) -> Resul
 }
 
 /// The chunked read on threads; `None` if a chunk has a double quote. Each chunk numbers its lines from 1
-/// (counting the line breaks before it would be a pass over the text on one thread); the numbers are shifted
-/// while the chunks are copied into one table, on the same threads.
+/// (counting the line breaks before it would be a pass over the text on one thread) and reports its line
+/// breaks; the numbers are shifted as the chunks are joined into one table.
 #[cfg(not(target_arch = "wasm32"))]
 fn read_in_chunks(file: &str, text: &str, detected: &Detected) -> Result<Option<Table>, ImportError> {
     use rayon::prelude::*;
