@@ -49,10 +49,15 @@ fn mean_of(lower: f64, upper: f64) -> f64 {
 }
 
 /// The median by selection on a copy of all the values.
-fn selected(values: &[f64], (lower, upper): (usize, usize), mut scratch: Vec<f64>) -> f64 {
+fn selected(values: &[f64], ranks: (usize, usize), mut scratch: Vec<f64>) -> f64 {
     scratch.clear();
     scratch.extend_from_slice(values);
-    let (below, &mut value, _) = scratch.select_nth_unstable_by(upper, f64::total_cmp);
+    select_median(&mut scratch, ranks)
+}
+
+/// The mean of the values of ranks `lower` and `upper` of `values`, found by selection (which reorders them).
+fn select_median(values: &mut [f64], (lower, upper): (usize, usize)) -> f64 {
+    let (below, &mut value, _) = values.select_nth_unstable_by(upper, f64::total_cmp);
     let lower_value =
         if lower == upper { value } else { *below.iter().max_by(|a, b| a.total_cmp(b)).expect("two values") };
     mean_of(lower_value, value)
@@ -113,11 +118,7 @@ fn narrowed(values: &[f64], (lower, upper): (usize, usize)) -> Option<f64> {
     for p in &parts {
         between.extend_from_slice(&p.between);
     }
-    let (lower, upper) = (lower - below, upper - below);
-    let (under, &mut value, _) = between.select_nth_unstable_by(upper, f64::total_cmp);
-    let lower_value =
-        if lower == upper { value } else { *under.iter().max_by(|a, b| a.total_cmp(b)).expect("two values") };
-    Some(mean_of(lower_value, value))
+    Some(select_median(&mut between, (lower - below, upper - below)))
 }
 
 /// [`narrow`] over the values, in halves on two threads natively.

@@ -146,7 +146,7 @@ impl Extrema {
 /// Where no value is zero (or NaN), as after a sifting almost always, a crossing is a pair of neighbours on
 /// opposite sides of zero, i.e. with different sign bits: each pair is counted on its own, in one pass the
 /// compiler vectorises. (Comparing `a > 0.0` with `b > 0.0` took twice as long as the sign bits' exclusive or,
-/// 15 against 6.6 us for 20 000 values.) The sign carried from value to value across zeros
+/// 15 against 6.6 us for 20 000 values in a scratch timing; docs/perf.md.) The sign carried from value to value across zeros
 /// ([`zero_crossings_skipping_zeros`]) is a chain of dependent steps that took a sixth of the S-number sifting;
 /// it counts only signals with a zero.
 pub fn zero_crossings(s: &[f64]) -> usize {

@@ -352,6 +352,41 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_paired_walk_gives_what_the_loop_per_piece_gives_bit_for_bit() {
+        // Dense knots (pieces of 1-4 samples), knots before the first sample and past the last (as mirrored
+        // ends give), and a sparse spline beside a dense one.
+        let n = 500;
+        let mut state = 3u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) as f64 / (1u64 << 31) as f64
+        };
+        let mut dense_x = vec![-7.0, -3.0];
+        while *dense_x.last().unwrap() < n as f64 + 5.0 {
+            dense_x.push(dense_x.last().unwrap() + (1.0 + (4.0 * next()).floor()));
+        }
+        let sparse_x: Vec<f64> = (0..12).map(|k| k as f64 * 45.0).collect();
+        let dense_y: Vec<f64> = dense_x.iter().map(|_| next() - 0.5).collect();
+        let sparse_y: Vec<f64> = sparse_x.iter().map(|x| (x * 0.02).sin()).collect();
+        let (mut a, mut b) = (SplineWorkspace::default(), SplineWorkspace::default());
+        let (dense, sparse) = (a.fit(&dense_x, &dense_y).clone(), b.fit(&sparse_x, &sparse_y).clone());
+        assert!(dense.dense_on(n) && !sparse.dense_on(n));
+        for (p, q) in [(&dense, &sparse), (&sparse, &dense), (&dense, &dense)] {
+            let (mut expected_p, mut expected_q) = (vec![0.0; n], vec![0.0; n]);
+            p.for_each_sample(n, |t, v| expected_p[t] = v);
+            q.for_each_sample(n, |t, v| expected_q[t] = v);
+            let mut ends = (Vec::new(), Vec::new());
+            let mut seen = 0;
+            for_each_sample_pair(p, q, n, &mut ends, |t, u, l| {
+                assert_eq!((u.to_bits(), l.to_bits()), (expected_p[t].to_bits(), expected_q[t].to_bits()), "t={t}");
+                assert_eq!(t, seen);
+                seen += 1;
+            });
+            assert_eq!(seen, n);
+        }
+    }
+
+    #[test]
     fn cubics_are_reproduced_exactly_by_not_a_knot() {
         // A not-a-knot spline reproduces any cubic: the closed form is the oracle.
         let f = |t: f64| 0.3 - 1.2 * t + 0.05 * t * t - 0.002 * t * t * t;
