@@ -260,9 +260,8 @@ mod tests {
 
     #[test]
     fn cleaning_brings_the_spectrum_and_a_fit_and_a_failure_keeps_them() {
-        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/line_b.tsv"));
-        let Ok(text) = text else { return eprintln!("shared sample data not present; skipped") };
-        let record = import_text("line_b.tsv", &text, &ImportSettings::default()).unwrap();
+        let text = include_str!("../assets/samples/line_b.tsv");
+        let record = import_text("line_b.tsv", text, &ImportSettings::default()).unwrap();
         let mut s = Session::default();
         s.finish_load(Ok(record.clone()));
         s.begin_clean();

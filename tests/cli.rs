@@ -20,7 +20,7 @@ fn json(args: &[&str]) -> serde_json::Value {
 
 #[test]
 fn inspect_json_has_the_fields_the_issue_names() {
-    let v = json(&["inspect", "../shared/data/line_a.csv", "--json"]);
+    let v = json(&["inspect", "assets/samples/line_a.csv", "--json"]);
     for key in ["rows", "dx_m", "length_m", "units", "gaps", "spikes", "overlaps_m", "warnings"] {
         assert!(v.get(key).is_some(), "missing {key}: {v}");
     }
@@ -51,7 +51,7 @@ fn a_malformed_file_exits_non_zero_with_the_typed_message() {
 
 #[test]
 fn envelope_finds_the_dropper_pattern_of_the_sample_line() {
-    let v = json(&["envelope", "../shared/data/line_a.csv", "--trials", "20", "--json"]);
+    let v = json(&["envelope", "assets/samples/line_a.csv", "--trials", "20", "--json"]);
     let interval = v["dropper_interval_m"].as_f64().unwrap();
     let span = v["span_m"].as_f64().unwrap();
     // Made with 8.25 m dropper spacing and 50 m spans (shared/data/README.md).
@@ -68,7 +68,7 @@ fn eemd_writes_the_same_imfs_for_any_thread_count() {
     for (threads, out) in [("1", &a), ("2", &b)] {
         let v = json(&[
             "eemd",
-            "../shared/data/line_b.tsv",
+            "assets/samples/line_b.tsv",
             "--trials",
             "8",
             "--threads",

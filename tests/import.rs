@@ -23,11 +23,11 @@ fn assert_cwi_mm(record: &cwi_lab::io::Record, expected_mm: &[f64]) {
 
 #[test]
 fn the_shared_samples_import_with_their_declared_units() {
-    let a = import_file("../shared/data/line_a.csv".as_ref(), &ImportSettings::default()).unwrap();
+    let a = import_file("assets/samples/line_a.csv".as_ref(), &ImportSettings::default()).unwrap();
     assert_eq!((a.report.rows, a.report.samples, a.dx_m), (16000, 16000, 0.25));
     assert_eq!((a.report.chainage_unit, a.report.height_unit), (LengthUnit::M, LengthUnit::Mm));
     assert!((a.length_m() - 3999.75).abs() < 1e-9);
-    let b = import_file("../shared/data/line_b.tsv".as_ref(), &ImportSettings::default()).unwrap();
+    let b = import_file("assets/samples/line_b.tsv".as_ref(), &ImportSettings::default()).unwrap();
     assert_eq!(b.report.detected.delimiter, Delimiter::Tab);
     assert_eq!((b.report.chainage_unit, b.report.height_unit), (LengthUnit::Km, LengthUnit::M));
     assert_eq!(b.report.samples, 12000);

@@ -6,7 +6,7 @@
 import { join } from 'node:path';
 import { launch } from '../lib/browser.mjs';
 import { serve } from '../lib/server.mjs';
-import { dist, sharedData } from '../lib/paths.mjs';
+import { dist, samples } from '../lib/paths.mjs';
 import { Dashboard } from '../pages/dashboard.mjs';
 
 const server = await serve(dist);
@@ -14,7 +14,7 @@ const browser = await launch();
 const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
 const d = new Dashboard(page, server.url);
 await d.open();
-await d.dropFile(join(sharedData, 'line_a.csv'));
+await d.dropFile(join(samples, 'line_a.csv'));
 await d.waitForReport('line_a.csv');
 await d.testid('nav-envelope').click();
 await d.testid('clean-run').click();

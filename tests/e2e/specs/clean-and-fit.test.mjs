@@ -5,12 +5,12 @@ import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
-import { sharedData } from '../lib/paths.mjs';
+import { samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 
 async function cleanLineA(d) {
-  await d.dropFile(join(sharedData, 'line_a.csv'));
+  await d.dropFile(join(samples, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
   await d.testid('nav-envelope').click();
   await d.testid('clean-run').click();
@@ -24,7 +24,7 @@ test('cleaning line_a on the workers finds its overlaps, dropper interval and sp
   await d.testid('nav-envelope').click();
   assert.match(await text(d, 'envelope-no-record'), /Load a record/);
   await d.testid('nav-data').click();
-  await d.dropFile(join(sharedData, 'line_a.csv'));
+  await d.dropFile(join(samples, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
   await d.testid('nav-envelope').click();
   await d.testid('clean-run').click();

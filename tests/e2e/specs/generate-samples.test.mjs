@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
-import { sharedData } from '../lib/paths.mjs';
+import { samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 const text = async (d, id) => (await d.testid(id).textContent()).trim();
@@ -55,7 +55,7 @@ test('Table 1 samples have the PSD RMS, are drawn, and export as a CSV the CLI r
 
 test('samples from the fit of a cleaned line', async () => {
   const d = await open();
-  await d.dropFile(join(sharedData, 'line_b.tsv'));
+  await d.dropFile(join(samples, 'line_b.tsv'));
   await d.waitForReport('line_b.tsv');
   await d.testid('nav-envelope').click();
   await d.testid('clean-run').click();

@@ -3,13 +3,13 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
-import { sharedData } from '../lib/paths.mjs';
+import { samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 
 test('a malformed file shows its error and keeps the previous record', async () => {
   const d = await open();
-  await d.dropFile(join(sharedData, 'line_a.csv'));
+  await d.dropFile(join(samples, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
   const before = await d.plotInk();
 

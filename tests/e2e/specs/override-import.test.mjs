@@ -4,13 +4,13 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
-import { sharedData } from '../lib/paths.mjs';
+import { samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 
 test('overrides read the same file again; a bad one keeps the record', async () => {
   const d = await open();
-  await d.dropFile(join(sharedData, 'line_a.csv'));
+  await d.dropFile(join(samples, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
   assert.equal(await d.reportValue('nominal-height-removed'), '5298.1 mm');
   await d.page.locator('[data-testid=import-overrides] summary').click();

@@ -3,13 +3,13 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
-import { sharedData } from '../lib/paths.mjs';
+import { samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 
 test('picking line_b.tsv imports the km and m columns', async () => {
   const d = await open();
-  await d.pickFile(join(sharedData, 'line_b.tsv'));
+  await d.pickFile(join(samples, 'line_b.tsv'));
   await d.waitForReport('line_b.tsv');
   assert.equal(await d.reportValue('rows-read'), '12000');
   assert.equal(await d.reportValue('spacing'), '0.25 m');

@@ -4,14 +4,14 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
-import { sharedData } from '../lib/paths.mjs';
+import { samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 const text = async (d, id) => (await d.testid(id).textContent()).trim();
 
 test('the reconstruction shows its overlaps, the joined record leaves them out, IMFs read out under the mouse', async () => {
   const d = await open();
-  await d.dropFile(join(sharedData, 'line_a.csv'));
+  await d.dropFile(join(samples, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
   await d.testid('nav-eemd').click();
   await d.testid('eemd-trials').fill('8');

@@ -3,12 +3,12 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
-import { sharedData } from '../lib/paths.mjs';
+import { samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 
 async function cleanAndEdit(d) {
-  await d.dropFile(join(sharedData, 'line_b.tsv'));
+  await d.dropFile(join(samples, 'line_b.tsv'));
   await d.waitForReport('line_b.tsv');
   await d.testid('nav-envelope').click();
   await d.testid('clean-run').click();

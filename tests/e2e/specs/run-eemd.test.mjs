@@ -5,14 +5,14 @@ import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
-import { repo, sharedData } from '../lib/paths.mjs';
+import { repo, samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 const cli = JSON.parse(await readFile(join(repo, 'tests/e2e/fixtures/line_a_eemd40.json'), 'utf8'));
 const text = async (d, id) => (await d.testid(id).textContent()).trim();
 
 async function loadLineA(d) {
-  await d.dropFile(join(sharedData, 'line_a.csv'));
+  await d.dropFile(join(samples, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
   await d.testid('nav-eemd').click();
 }

@@ -4,7 +4,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
-import { sharedData } from '../lib/paths.mjs';
+import { samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 const value = async (d, id) => Number(await d.testid(id).inputValue());
@@ -12,7 +12,7 @@ const text = async (d, id) => (await d.testid(id).textContent()).trim();
 
 test('wheel zooms the record about the mouse, a drag pans it, a double click shows it whole', async () => {
   const d = await open();
-  await d.dropFile(join(sharedData, 'line_a.csv'));
+  await d.dropFile(join(samples, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
   await d.testid('record-plot').scrollIntoViewIfNeeded();
   const box = await d.testid('record-plot').boundingBox();
@@ -56,7 +56,7 @@ test('wheel zooms the record about the mouse, a drag pans it, a double click sho
 
 test('the envelope zooms and reads out the cleaned record, the CUE and the nearest dropper point', async () => {
   const d = await open();
-  await d.dropFile(join(sharedData, 'line_a.csv'));
+  await d.dropFile(join(samples, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
   await d.testid('nav-envelope').click();
   await d.testid('clean-run').click();
