@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::catenary::ShapeProfile;
 use crate::dynamics::run::ForceRun;
 use crate::fitting::{spectra, FitState, Spectra};
-use crate::io::Record;
+use crate::io::{ColumnQuestion, ImportSettings, Record};
 use crate::sampling::SampleSet;
 use crate::signal::clean::Cleaned;
 use crate::signal::fit::FitSettings;
@@ -49,6 +49,10 @@ pub struct Session {
     pub envelope_window_m: Option<f64>,
     /// The last measurement file read (name and text), so that it can be read again with overrides.
     pub source: Option<(String, String)>,
+    /// The settings of the last import of `source`, so that an answer to a question keeps the other choices.
+    pub import_settings: ImportSettings,
+    /// The last import's question (which column is the height?), shown until it is answered.
+    pub question: Option<ColumnQuestion>,
 }
 
 /// What a project file (and the copy kept across reloads) holds: the record and the user's choices. Results are
@@ -137,6 +141,7 @@ impl Session {
     /// A finished import: success replaces the record and clears the error; failure keeps the record.
     pub fn finish_load(&mut self, result: Result<Record, String>) {
         self.loading = None;
+        self.question = None;
         match result {
             Ok(record) => {
                 self.record = Some(record);
@@ -150,6 +155,13 @@ impl Session {
             }
             Err(message) => self.error = Some(message),
         }
+    }
+
+    /// An import that stopped to ask which column is the height: the record stays, the question is shown.
+    pub fn ask(&mut self, question: ColumnQuestion) {
+        self.loading = None;
+        self.error = None;
+        self.question = Some(question);
     }
 
     pub fn begin_samples(&mut self) {

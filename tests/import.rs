@@ -3,7 +3,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use cwi_lab::io::{
-    import_file, import_text, ColumnKind, Delimiter, ImportError, ImportSettings, LengthUnit, NominalHeight,
+    import_file, import_text, ColumnKind, ColumnRef, Delimiter, ImportError, ImportSettings, LengthUnit, NominalHeight,
 };
 
 fn import(text: &str) -> Result<cwi_lab::io::Record, ImportError> {
@@ -111,8 +111,8 @@ fn duplicate_chainage_is_averaged_and_uneven_chainage_resampled() {
 fn overrides_replace_every_guess() {
     let text = "a;b;c\n1;0,0;5300\n2;0,5;5301\n3;1,0;5302\n4;1,5;5303\n";
     let settings = ImportSettings {
-        chainage_column: Some(1),
-        height_column: Some(2),
+        chainage_column: Some(ColumnRef::Index(1)),
+        height_column: Some(ColumnRef::Index(2)),
         height_unit: Some(LengthUnit::Mm),
         nominal_height: NominalHeight::Given(5.3),
         ..ImportSettings::default()
@@ -164,7 +164,11 @@ fn malformed_files_name_file_line_column_and_value() {
 #[test]
 fn contradictory_settings_are_refused() {
     let text = "x,z\n0,1\n1,2\n2,3\n3,4\n";
-    let same = ImportSettings { chainage_column: Some(1), height_column: Some(1), ..Default::default() };
+    let same = ImportSettings {
+        chainage_column: Some(ColumnRef::Index(1)),
+        height_column: Some(ColumnRef::Index(1)),
+        ..Default::default()
+    };
     let e = import_text("s.csv", text, &same).unwrap_err().to_string();
     assert!(e.contains("chainage and height both column 2"), "{e}");
     let negative_gap = ImportSettings { max_gap_m: -1.0, ..Default::default() };
@@ -177,7 +181,7 @@ fn bad_settings_and_bad_bytes_are_refused_with_reasons() {
     let e = import_text(
         "s.csv",
         "x,z\n0,1\n1,2\n2,3\n3,4\n",
-        &ImportSettings { height_column: Some(5), ..Default::default() },
+        &ImportSettings { height_column: Some(ColumnRef::Index(5)), ..Default::default() },
     );
     assert!(matches!(e, Err(ImportError::NoSuchColumn { column: 6, available: 2, .. })), "{e:?}");
     let e =

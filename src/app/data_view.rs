@@ -7,7 +7,9 @@ use web_sys::{DragEvent, File, HtmlInputElement};
 
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{plot, Shared};
-use crate::io::{decode_text, ColumnKind, ImportSettings, LengthUnit, NominalHeight, Record};
+use crate::io::{
+    decode_text, ColumnKind, ColumnQuestion, ColumnRef, ImportSettings, LengthUnit, NominalHeight, Record,
+};
 use crate::jobs::{Job, JobOutput};
 use crate::session::Project;
 
@@ -85,6 +87,7 @@ pub fn DataView() -> impl IntoView {
             {move || session.with(|s| s.error.clone()).map(|e| view! {
                 <p class="error" role="alert" data-testid="import-error">{e}</p>
             })}
+            {move || session.with(|s| s.question.clone()).map(|q| view! { <ColumnPicker question=q /> })}
             {move || session.with(|s| s.record.as_ref().map(report_view))}
             <Show when=move || session.with(|s| s.source.is_some())>
                 <Overrides />
@@ -131,6 +134,57 @@ fn report_view(record: &Record) -> impl IntoView {
             ),
         ),
     ];
+    let mut rows = rows;
+    let column = |c: usize| {
+        let name = r.detected.header.as_ref().and_then(|h| h.get(c)).map_or(String::new(), |n| format!(" '{n}'"));
+        format!("{}{name}", c + 1)
+    };
+    rows.push(("Chainage column", column(r.detected.chainage_column)));
+    rows.push(("Height column", column(r.detected.height_column)));
+    if r.sections.len() > 1 {
+        rows.push((
+            "Sections",
+            format!("{} (the chainage restarts); section {} imported", r.sections.len(), r.section + 1),
+        ));
+    }
+    let metadata: Vec<(String, String)> = r
+        .detected
+        .preamble
+        .iter()
+        .map(|m| {
+            (
+                m.kind.clone().unwrap_or_else(|| if m.key.is_empty() { "note".to_owned() } else { m.key.clone() }),
+                m.value.clone(),
+            )
+        })
+        .collect();
+    let channels: Vec<(String, String, String)> = record
+        .channels
+        .iter()
+        .map(|c| {
+            let (scale, unit) = match c.unit.as_str() {
+                "m" => (1e3, "mm"),
+                "m/s" => (3.6, "km/h"),
+                _ => (1.0, ""),
+            };
+            let values = match (c.role.is_mark(), c.range()) {
+                (true, _) => format!("{} marks", c.present()),
+                (false, Some((lo, hi))) => {
+                    format!(
+                        "{:.1} to {:.1} {unit} ({} of {} samples)",
+                        lo * scale,
+                        hi * scale,
+                        c.present(),
+                        c.values.len()
+                    )
+                }
+                (false, None) => "no values".to_owned(),
+            };
+            (c.name.clone(), c.role.describe().to_owned(), values)
+        })
+        .collect();
+    let sections = (r.sections.len() > 1).then(|| r.sections.clone());
+    let columns = r.detected.columns.clone();
     let notes = r.detected.notes.clone();
     let warnings = r.warnings.clone();
     view! {
@@ -143,7 +197,36 @@ fn report_view(record: &Record) -> impl IntoView {
                         view! { <tr><th>{k}</th><td data-testid=id>{v}</td></tr> }
                     })
                     .collect_view()}
+                {metadata
+                    .into_iter()
+                    .map(|(k, v)| view! { <tr data-testid="report-metadata"><th>{k}</th><td>{v}</td></tr> })
+                    .collect_view()}
             </table>
+            {(!channels.is_empty()).then(|| view! {
+                <table class="channels" data-testid="report-channels">
+                    <tr><th>"side channel"</th><th>"holds"</th><th>"values"</th></tr>
+                    {channels.into_iter().map(|(n, role, v)| view! { <tr><td>{n}</td><td>{role}</td><td>{v}</td></tr> }).collect_view()}
+                </table>
+            })}
+            {sections.map(|sections| view! {
+                <table class="sections" data-testid="report-sections">
+                    <tr><th>"section"</th><th>"lines"</th><th>"chainage (m)"</th><th>"rows"</th></tr>
+                    {sections.into_iter().enumerate().map(|(k, s)| view! {
+                        <tr><td>{k + 1}</td><td>{format!("{}-{}", s.first_line, s.last_line)}</td><td>{format!("{:.2} to {:.2}", s.from_m, s.to_m)}</td><td>{s.rows}</td></tr>
+                    }).collect_view()}
+                </table>
+            })}
+            {(!columns.is_empty()).then(|| view! {
+                <details data-testid="report-columns">
+                    <summary>{format!("Columns of the file ({})", columns.len())}</summary>
+                    <table>
+                        <tr><th>"#"</th><th>"name"</th><th>"its name says"</th><th>"used as"</th></tr>
+                        {columns.into_iter().map(|c| view! {
+                            <tr><td>{c.column}</td><td>{c.name}</td><td>{c.role.describe()}</td><td>{c.used_as}</td></tr>
+                        }).collect_view()}
+                    </table>
+                </details>
+            })}
             <details>
                 <summary>"How the file was read"</summary>
                 <ul>{notes.into_iter().map(|n| view! { <li>{n}</li> }).collect_view()}</ul>
@@ -210,15 +293,86 @@ fn read_and_import(
     });
 }
 
-/// Imports `text` in a worker with `settings`; the session keeps its record until the import succeeds.
+/// Imports `text` in a worker with `settings`; the session keeps its record until the import succeeds. An
+/// import that cannot tell the height column asks (the column picker), and keeps the record too.
 fn import(shared: Shared, name: String, text: String, settings: ImportSettings) {
+    shared.session.update(|s| s.import_settings = settings.clone());
     let job = Job::Import { file: name, text, settings };
     let session = shared.session;
     let pick = |o| match o {
-        JobOutput::Import { record } => Ok(*record),
+        JobOutput::Import { record } => Ok(Ok(*record)),
+        JobOutput::ImportQuestion { question } => Ok(Err(question)),
         other => Err(other),
     };
-    super::run_job(shared, job, "an import", pick, move |r| session.update(|s| s.finish_load(r)));
+    super::run_job(shared, job, "an import", pick, move |r| {
+        session.update(|s| match r {
+            Ok(Ok(record)) => s.finish_load(Ok(record)),
+            Ok(Err(question)) => s.ask(question),
+            Err(message) => s.finish_load(Err(message)),
+        })
+    });
+}
+
+/// The import's question: which column is the contact-wire height? Each candidate with its name, unit, range
+/// and a sparkline of its first rows; a button reads the file again with that column.
+#[component]
+fn ColumnPicker(question: ColumnQuestion) -> impl IntoView {
+    let shared = expect_context::<Shared>();
+    let pick = move |column: usize| {
+        let Some((name, text)) = shared.session.with_untracked(|s| s.source.clone()) else { return };
+        let settings = ImportSettings {
+            height_column: Some(ColumnRef::Index(column - 1)),
+            ..shared.session.with_untracked(|s| s.import_settings.clone())
+        };
+        shared.session.update(|s| s.begin_load(&name));
+        import(shared, name, text, settings);
+    };
+    let rows = question
+        .candidates
+        .iter()
+        .map(|c| {
+            let column = c.column;
+            let unit = c.unit.clone().unwrap_or_default();
+            let range = if c.values == 0 { "no values".to_owned() } else { format!("{} to {} {unit}", c.min, c.max) };
+            view! {
+                <tr data-testid=format!("candidate-{column}")>
+                    <td>{column}</td>
+                    <td>{c.name.clone()}</td>
+                    <td>{unit.clone()}</td>
+                    <td>{range}</td>
+                    <td>{sparkline(&c.sparkline)}</td>
+                    <td><button data-testid=format!("pick-column-{column}") on:click=move |_| pick(column)>"Use as the height"</button></td>
+                </tr>
+            }
+        })
+        .collect_view();
+    view! {
+        <div class="question" role="alert" data-testid="column-question">
+            <p>{format!("{}: which column is the contact-wire height? {}. The import stops rather than guess; pick one:", question.file, question.reason)}</p>
+            <table>
+                <tr><th>"column"</th><th>"name"</th><th>"unit"</th><th>"range (first rows)"</th><th>"first rows"</th><th></th></tr>
+                {rows}
+            </table>
+        </div>
+    }
+}
+
+/// A small inline plot of `values` (an SVG polyline scaled to its own range).
+fn sparkline(values: &[f64]) -> impl IntoView {
+    let (w, h) = (160.0, 28.0);
+    let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let last = values.len().saturating_sub(1).max(1) as f64;
+    let points: String = values
+        .iter()
+        .enumerate()
+        .map(|(i, v)| format!("{:.1},{:.1} ", i as f64 / last * w, h - 2.0 - (v - lo) / span * (h - 4.0)))
+        .collect();
+    view! {
+        <svg width=w height=h viewBox=format!("0 0 {w} {h}") role="img" aria-label="sparkline">
+            <polyline points=points fill="none" stroke="#1f5fa8" stroke-width="1.2" />
+        </svg>
+    }
 }
 
 /// "Override what was detected": every guess of the importer as a control; the same file is read again.
@@ -234,18 +388,23 @@ fn Overrides() -> impl IntoView {
     let (comma, set_comma) = signal(String::new());
     let (header, set_header) = signal(String::new());
     let (nominal, set_nominal) = signal(String::new());
+    let (section, set_section) = signal(String::new());
     let reread = move |_| {
         let settings = (|| -> Result<ImportSettings, String> {
-            let column = |what: &str, t: String| -> Result<Option<usize>, String> {
+            let column = |what: &str, t: String| -> Result<Option<ColumnRef>, String> {
                 match t.trim() {
-                    "" => Ok(None),
-                    v => v
-                        .parse::<usize>()
-                        .ok()
-                        .filter(|&c| c >= 1)
-                        .map(|c| Some(c - 1))
-                        .ok_or(format!("{what}: '{v}' is not a column number (1, 2, ...)")),
+                    "0" => Err(format!("{what}: columns are numbered from 1")),
+                    v => Ok(ColumnRef::parse_user(v)),
                 }
+            };
+            let section = match section.get_untracked().trim() {
+                "" => None,
+                v => Some(
+                    v.parse::<usize>()
+                        .ok()
+                        .filter(|&k| k >= 1)
+                        .ok_or(format!("section: '{v}' is not a section number (1, 2, ...)"))?,
+                ),
             };
             let unit = |t: String| match t.as_str() {
                 "mm" => Some(LengthUnit::Mm),
@@ -277,6 +436,7 @@ fn Overrides() -> impl IntoView {
                 decimal_comma: yes_no(comma.get_untracked()),
                 has_header: yes_no(header.get_untracked()),
                 nominal_height,
+                section,
                 ..ImportSettings::default()
             })
         })();
@@ -301,8 +461,9 @@ fn Overrides() -> impl IntoView {
         <details class="overrides" data-testid="import-overrides">
             <summary>"Override what was detected"</summary>
             <div class="controls">
-                <label>"chainage column " <input type="text" size="3" placeholder="auto" data-testid="override-chainage-column" on:change=move |ev| set_chain_col.set(event_target_value(&ev)) /></label>
-                <label>"height column " <input type="text" size="3" placeholder="auto" data-testid="override-height-column" on:change=move |ev| set_height_col.set(event_target_value(&ev)) /></label>
+                <label title="a column number (1, 2, ...) or a header name">"chainage column " <input type="text" size="12" placeholder="auto: number or name" data-testid="override-chainage-column" on:change=move |ev| set_chain_col.set(event_target_value(&ev)) /></label>
+                <label title="a column number (1, 2, ...) or a header name">"height column " <input type="text" size="12" placeholder="auto: number or name" data-testid="override-height-column" on:change=move |ev| set_height_col.set(event_target_value(&ev)) /></label>
+                <label title="when the chainage restarts: which section to import">"section " <input type="text" size="3" placeholder="longest" data-testid="override-section" on:change=move |ev| set_section.set(event_target_value(&ev)) /></label>
                 <label>"chainage in " {choice("chainage-unit", set_chain_unit, &[("", "auto"), ("m", "m"), ("km", "km"), ("mm", "mm")])}</label>
                 <label>"heights in " {choice("height-unit", set_height_unit, &[("", "auto"), ("mm", "mm"), ("m", "m")])}</label>
                 <label>"column holds " {choice("kind", set_kind, &[("", "auto"), ("height", "heights"), ("irregularity", "irregularity")])}</label>

@@ -5,7 +5,7 @@ use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
 
 use crate::fitting::Spectra;
-use crate::io::Record;
+use crate::io::{ChannelRole, Record};
 use crate::plotdata::min_max_decimate;
 use crate::signal::clean::{spliced_to_record, Cleaned};
 use crate::signal::fit::BandFit;
@@ -59,14 +59,26 @@ fn fit_to_layout(canvas: &HtmlCanvasElement) {
 /// `dx`) drawn as its min and max per pixel column, the y range fitted to it with `pad` of its span either side.
 fn chainage_chart<'a>(
     root: &'a Root,
+    labels: (&str, &str),
+    x_range: (f64, f64),
+    series: (f64, f64, &[f64]),
+    pad: f64,
+) -> Result<MmChart<'a>, String> {
+    chainage_chart_including(root, labels, x_range, series, pad, (f64::INFINITY, f64::NEG_INFINITY))
+}
+
+/// [`chainage_chart`] whose y range also takes in `include` (m), for what an overlay will draw.
+fn chainage_chart_including<'a>(
+    root: &'a Root,
     (caption, x_desc): (&str, &str),
     x_range: (f64, f64),
     (x0, dx, y): (f64, f64, &[f64]),
     pad: f64,
+    include: (f64, f64),
 ) -> Result<MmChart<'a>, String> {
     let columns = root.dim_in_pixel().0.max(100) as usize;
     let points = min_max_decimate(x0, dx, y, columns);
-    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
+    let (lo, hi) = points.iter().fold(include, |(a, b), p| (a.min(p.1), b.max(p.2)));
     let pad = ((hi - lo) * pad).max(1e-5);
     let mut chart = ChartBuilder::on(root)
         .margin(12)
@@ -129,8 +141,46 @@ pub fn draw_record(
     record: &Record,
     window: Option<(f64, f64)>,
 ) -> Result<LinearAxis, String> {
-    let caption = format!("{} — CWI (nominal height removed)", record.report.file);
-    draw_series(canvas, (record.x0_m, record.dx_m, &record.cwi_m), window, (&caption, "chainage (m)"))
+    let second = record.channel(ChannelRole::SecondWire);
+    let supports = record.support_marks_m().unwrap_or_default();
+    let caption = match (second.is_some(), supports.is_empty()) {
+        (false, true) => format!("{} — CWI (nominal height removed)", record.report.file),
+        (true, true) => format!("{} — CWI (blue), second wire at overlaps (orange)", record.report.file),
+        (false, false) => format!("{} — CWI (blue), supports (grey)", record.report.file),
+        (true, false) => format!("{} — CWI (blue), second wire (orange), supports (grey)", record.report.file),
+    };
+    let (x0, dx, y) = (record.x0_m, record.dx_m, record.cwi_m.as_slice());
+    let root = blank(canvas)?;
+    let extent = (x0, x0 + (y.len().max(2) - 1) as f64 * dx);
+    let (i0, i1) = window_indices(x0, dx, y.len(), window);
+    let range = window.unwrap_or(extent);
+    let second_in_window: Vec<(f64, f64)> = second
+        .map(|c| (i0..=i1.min(c.values.len().saturating_sub(1))).map(|i| (record.x_m(i), c.values[i])).collect())
+        .unwrap_or_default();
+    let include = second_in_window
+        .iter()
+        .filter(|p| !p.1.is_nan())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let labels = (caption.as_str(), "chainage (m)");
+    let mut chart =
+        chainage_chart_including(&root, labels, range, (x0 + i0 as f64 * dx, dx, &y[i0..=i1]), 0.05, include)?;
+    // The second wire where it is in reach, one line per stretch (it is absent between overlaps).
+    let orange = RGBColor(230, 120, 20);
+    for run in second_in_window.split(|p| p.1.is_nan()).filter(|r| !r.is_empty()) {
+        let points = run.iter().map(|&(x, v)| (x, v * 1e3));
+        chart.draw_series(LineSeries::new(points, orange.stroke_width(1))).map_err(|e| e.to_string())?;
+    }
+    let (y_lo, y_hi) = (chart.y_range().start, chart.y_range().end);
+    let marks = supports.iter().filter(|&&x| x >= range.0 && x <= range.1);
+    let grey = RGBColor(120, 120, 120);
+    chart
+        .draw_series(
+            marks.map(|&x| PathElement::new(vec![(x, y_hi), (x, y_hi - 0.08 * (y_hi - y_lo))], grey.stroke_width(2))),
+        )
+        .map_err(|e| e.to_string())?;
+    let axis = LinearAxis::of(&chart, range, extent);
+    root.present().map_err(|e| e.to_string())?;
+    Ok(axis)
 }
 
 /// A long series in m on a uniform grid (`x0`, `dx` in m), drawn in mm over `window` (m; `None`: all) with min

@@ -6,9 +6,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::channels::ChannelSpec;
+use super::columns::{choose, evidence, resolve, summaries};
 use super::error::ImportError;
+use super::layout::{fields, find_table, is_data_row, sample_lines, Metadata};
 use super::median::median;
-use super::settings::{ColumnKind, ImportSettings, LengthUnit};
+use super::names::{ColumnName, NamedUnit, Role};
+use super::settings::{ColumnKind, ColumnRef, ImportSettings, LengthUnit};
 use super::table::Table;
 
 /// Field delimiter.
@@ -47,29 +51,68 @@ impl Delimiter {
 pub struct Detected {
     pub delimiter: Delimiter,
     pub decimal_comma: bool,
-    /// Header names when the first data line is a header.
+    /// Header names when the file has a header (with a units row's units added).
     pub header: Option<Vec<String>>,
     pub chainage_column: usize,
     pub height_column: usize,
     pub chainage_unit: Option<LengthUnit>,
     pub height_unit: Option<LengthUnit>,
     pub height_kind: Option<ColumnKind>,
+    /// The chainage is written as km+m (`194+0418.00`) and read in m.
+    #[serde(default)]
+    pub chainage_km_plus_m: bool,
+    /// Metadata lines before the header (an export's preamble), and values of track and line columns.
+    #[serde(default)]
+    pub preamble: Vec<Metadata>,
+    /// Every column of the header: its name, the role its name gives it, and what the import made of it.
+    #[serde(default)]
+    pub columns: Vec<ColumnInfo>,
+    /// Columns read as side channels.
+    #[serde(default)]
+    pub channels: Vec<ChannelSpec>,
+    /// 1-based line of the first data row.
+    #[serde(default)]
+    pub first_data_line: usize,
+    /// Why the height column was taken.
+    #[serde(default)]
+    pub height_because: String,
+    /// Byte offset of the first data row.
+    #[serde(default)]
+    pub data_offset: usize,
     /// How each guess was made, for the report.
     pub notes: Vec<String>,
 }
 
-/// How many data lines the structure is read from.
-const SAMPLE_LINES: usize = 64;
+/// One column of the header, for the report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ColumnInfo {
+    /// 1-based.
+    pub column: usize,
+    pub name: String,
+    pub unit: Option<String>,
+    pub role: Role,
+    /// `chainage`, `height`, `side channel` or `not used`.
+    pub used_as: String,
+}
+
+/// How many lines (neither blank nor comments) the structure is read from: enough for a long preamble.
+const SAMPLE_LINES: usize = 256;
+/// Rows read to show the candidates of an undecided height column.
+const QUESTION_ROWS: usize = 4000;
 
 pub(crate) fn detect(file: &str, text: &str, settings: &ImportSettings) -> Result<Detected, ImportError> {
     let mut notes = Vec::new();
-    let sample: Vec<&str> =
-        text.lines().map(str::trim).filter(|l| !l.is_empty() && !is_comment(l)).take(SAMPLE_LINES).collect();
+    let sample = sample_lines(text, SAMPLE_LINES);
     if sample.is_empty() {
         return Err(ImportError::NoData { file: file.to_owned() });
     }
-    // The first line may be a header; the rest decide the structure when there are enough of them.
-    let body: &[&str] = if sample.len() > 2 { &sample[1..] } else { &sample };
+    // The structure is decided on the later sample lines, past any preamble and header.
+    let texts: Vec<&str> = sample.iter().map(|l| l.text).collect();
+    let body: &[&str] = match texts.len() {
+        n if n > 8 => &texts[n / 2..],
+        n if n > 2 => &texts[1..],
+        _ => &texts,
+    };
 
     let (delimiter, how) = match settings.delimiter {
         Some(d) => (d, "as set"),
@@ -85,49 +128,117 @@ pub(crate) fn detect(file: &str, text: &str, settings: &ImportSettings) -> Resul
         notes.push("decimal comma: numbers like 5301,25 read as 5301.25".to_owned());
     }
 
-    let first: Vec<&str> = split(sample[0], delimiter).collect();
-    let has_header = match settings.has_header {
-        Some(h) => h,
-        None => first.iter().any(|f| parse_number(f, decimal_comma).is_none() && !is_missing(f)),
-    };
-    let header: Option<Vec<String>> = has_header.then(|| first.iter().map(|f| unquote(f).to_owned()).collect());
-    notes.push(match &header {
-        Some(h) => format!("header: {}", h.join(" | ")),
-        None => "header: none (first line is data)".to_owned(),
+    let table = find_table(&sample, delimiter, decimal_comma, settings.has_header)
+        .ok_or(ImportError::NoNumbers { file: file.to_owned(), lines: sample.len() })?;
+    let Some(first) = sample.get(table.first_data) else { return Err(ImportError::NoData { file: file.to_owned() }) };
+    if !table.preamble.is_empty() {
+        notes.push(format!("preamble: {} line(s) before the header kept as metadata", table.preamble.len()));
+    }
+    // A units row's units join the names that have none (`PK` over `(km)` reads as `PK [km]`).
+    let header: Option<Vec<String>> = table.header.as_ref().map(|h| {
+        h.iter()
+            .enumerate()
+            .map(|(i, raw)| {
+                let unit =
+                    table.units.as_ref().and_then(|u| u.get(i)).map(|u| u.trim_matches(['[', ']', '(', ')', ' ']));
+                match unit {
+                    Some(u) if !u.is_empty() && ColumnName::parse(raw).unit_text.is_none() => format!("{raw} [{u}]"),
+                    _ => raw.clone(),
+                }
+            })
+            .collect()
     });
+    let names: Option<Vec<ColumnName>> = header.as_ref().map(|h| h.iter().map(|n| ColumnName::parse(n)).collect());
+    notes.push(match &header {
+        Some(h) => format!("header (line {}): {}", first.line - 1 - usize::from(table.units.is_some()), h.join(" | ")),
+        None => "header: none (the first row is data)".to_owned(),
+    });
+    if table.units.is_some() {
+        notes.push("units row under the header: its units added to the names".to_owned());
+    }
 
-    let columns = header.as_ref().map_or(first.len(), Vec::len);
-    let named = header.as_deref().map(classify_header);
-    let chainage_column = settings.chainage_column.or(named.as_ref().and_then(|n| n.chainage)).unwrap_or(0);
-    let height_column = settings
-        .height_column
-        .or(named.as_ref().and_then(|n| n.height))
-        .unwrap_or(if chainage_column == 0 { 1 } else { 0 });
-    for column in [chainage_column, height_column] {
-        if column >= columns.max(2) {
-            return Err(ImportError::NoSuchColumn { file: file.to_owned(), column: column + 1, available: columns });
+    let rows: Vec<Vec<String>> = sample[table.first_data..].iter().map(|l| fields(l.text, delimiter)).collect();
+    let columns = rows.iter().map(Vec::len).max().unwrap_or(0).max(header.as_ref().map_or(0, Vec::len));
+    let evidence = evidence(&rows, columns, decimal_comma);
+    let resolve_set =
+        |c: &Option<ColumnRef>| c.as_ref().map(|c| resolve(file, names.as_deref(), columns.max(2), c)).transpose();
+    let (chainage_set, height_set) = (resolve_set(&settings.chainage_column)?, resolve_set(&settings.height_column)?);
+    let choice = match choose(file, names.as_deref(), &evidence, chainage_set, height_set)? {
+        Ok(choice) => choice,
+        Err(undecided) => {
+            let more: Vec<Vec<String>> = sample_lines(&text[first.start..], QUESTION_ROWS)
+                .iter()
+                .map(|l| fields(l.text, delimiter))
+                .filter(|f| is_data_row(f, decimal_comma))
+                .collect();
+            return Err(ImportError::AmbiguousHeight {
+                file: file.to_owned(),
+                reason: undecided.reason.to_owned(),
+                candidates: summaries(&undecided.candidates, names.as_deref(), &more, decimal_comma),
+            });
         }
-    }
-    if chainage_column == height_column {
-        return Err(ImportError::BadSetting {
-            file: file.to_owned(),
-            what: "column choice".to_owned(),
-            value: format!("chainage and height both column {}", chainage_column + 1),
-            expected: "two different columns".to_owned(),
-        });
-    }
-    let header_name = |c: usize| header.as_ref().and_then(|h| h.get(c));
-    let column_name = |c: usize| header_name(c).map_or(format!("column {}", c + 1), |h| format!("'{h}'"));
+    };
+    let (chainage_column, height_column) = (choice.chainage, choice.height);
+    let name = |c: usize| names.as_ref().and_then(|n| n.get(c));
+    let column_name = |c: usize| name(c).map_or(format!("column {}", c + 1), |n| format!("'{}'", n.raw));
     notes.push(format!(
-        "columns: chainage = {}, height = {}{}",
+        "columns: chainage = {} ({}), height = {} ({})",
         column_name(chainage_column),
+        choice.chainage_because,
         column_name(height_column),
-        if named.is_some() { " (from the header)" } else { " (first two columns)" }
+        choice.height_because
     ));
+    if choice.chainage_km_plus_m {
+        notes.push("chainage written as km+m (194+0418.00 is 194 418.00 m), read in m".to_owned());
+    }
+    for c in &choice.channels {
+        notes.push(format!("side channel: '{}' ({}, column {})", c.name, c.role.describe(), c.column + 1));
+    }
 
-    let chainage_unit = settings.chainage_unit.or(header_name(chainage_column).and_then(|n| unit_in_name(n)));
-    let height_unit = settings.height_unit.or(header_name(height_column).and_then(|n| unit_in_name(n)));
-    let height_kind = settings.height_kind.or(header_name(height_column).and_then(|n| kind_in_name(n)));
+    let mut preamble = table.preamble;
+    let length_unit = |c: usize| match name(c).and_then(|n| n.unit) {
+        Some(NamedUnit::Length(u)) => Some(u),
+        Some(NamedUnit::KmPlusM) => Some(LengthUnit::M),
+        _ => None,
+    };
+    let columns_info: Vec<ColumnInfo> = names
+        .iter()
+        .flatten()
+        .enumerate()
+        .map(|(c, n)| {
+            let used_as = if c == chainage_column {
+                "chainage".to_owned()
+            } else if c == height_column {
+                "height".to_owned()
+            } else if let Some(ch) = choice.channels.iter().find(|ch| ch.column == c) {
+                format!("side channel ({})", ch.role.describe())
+            } else {
+                "not used".to_owned()
+            };
+            if matches!(n.role, Role::Track | Role::Line) {
+                if let Some(value) = rows.first().and_then(|r| r.get(c)).filter(|v| !v.is_empty()) {
+                    let kind = if n.role == Role::Track { "track" } else { "line" };
+                    preamble.push(Metadata {
+                        key: n.raw.clone(),
+                        value: value.clone(),
+                        kind: Some(kind.to_owned()),
+                        line: first.line,
+                    });
+                }
+            }
+            ColumnInfo { column: c + 1, name: n.raw.clone(), unit: n.unit_text.clone(), role: n.role, used_as }
+        })
+        .collect();
+
+    let chainage_unit =
+        settings.chainage_unit.or(choice.chainage_km_plus_m.then_some(LengthUnit::M)).or(length_unit(chainage_column));
+    let height_unit = settings.height_unit.or(length_unit(height_column));
+    let height_kind = settings.height_kind.or(name(height_column).and_then(|n| match n.role {
+        Role::Irregularity => Some(ColumnKind::Irregularity),
+        // A bare `z` or `h` may hold either; magnitudes decide.
+        Role::Height if !n.weak_height() => Some(ColumnKind::Height),
+        _ => None,
+    }));
     Ok(Detected {
         delimiter,
         decimal_comma,
@@ -137,6 +248,13 @@ pub(crate) fn detect(file: &str, text: &str, settings: &ImportSettings) -> Resul
         chainage_unit,
         height_unit,
         height_kind,
+        chainage_km_plus_m: choice.chainage_km_plus_m,
+        preamble,
+        columns: columns_info,
+        channels: choice.channels,
+        first_data_line: first.line,
+        height_because: choice.height_because,
+        data_offset: first.start,
         notes,
     })
 }
@@ -277,51 +395,6 @@ pub(crate) fn parse_number(field: &str, decimal_comma: bool) -> Option<f64> {
 pub(crate) fn is_missing(field: &str) -> bool {
     let f = unquote(field);
     f.is_empty() || ["nan", "na", "n/a", "null", "-", "--"].iter().any(|m| f.eq_ignore_ascii_case(m))
-}
-
-struct NamedColumns {
-    chainage: Option<usize>,
-    height: Option<usize>,
-}
-
-fn words(name: &str) -> Vec<String> {
-    name.split(|c: char| !c.is_alphanumeric()).filter(|w| !w.is_empty()).map(str::to_lowercase).collect()
-}
-
-fn classify_header(names: &[String]) -> NamedColumns {
-    const CHAINAGE: [&str; 9] =
-        ["chainage", "distance", "dist", "position", "pos", "station", "kilometre", "kilometer", "x"];
-    const HEIGHT: [&str; 10] =
-        ["height", "wire", "cw", "z", "h", "cwi", "irregularity", "deviation", "elevation", "dev"];
-    let find = |keys: &[&str]| {
-        names.iter().position(|n| {
-            let w = words(n);
-            keys.iter().any(|k| w.iter().any(|x| x == k || (k.len() > 3 && x.starts_with(k))))
-        })
-    };
-    let chainage = find(&CHAINAGE);
-    let height = find(&HEIGHT).filter(|&h| Some(h) != chainage);
-    NamedColumns { chainage, height }
-}
-
-fn unit_in_name(name: &str) -> Option<LengthUnit> {
-    words(name).iter().rev().find_map(|w| match w.as_str() {
-        "mm" => Some(LengthUnit::Mm),
-        "m" => Some(LengthUnit::M),
-        "km" => Some(LengthUnit::Km),
-        _ => None,
-    })
-}
-
-fn kind_in_name(name: &str) -> Option<ColumnKind> {
-    let w = words(name);
-    if w.iter().any(|x| ["cwi", "irregularity", "deviation", "dev", "offset"].contains(&x.as_str())) {
-        Some(ColumnKind::Irregularity)
-    } else if w.iter().any(|x| x == "height" || x == "elevation") {
-        Some(ColumnKind::Height)
-    } else {
-        None
-    }
 }
 
 fn median_abs_step(x: &[f64]) -> f64 {

@@ -1,5 +1,7 @@
 //! Typed import errors: each names the file and, where there is one, the line, column and value.
 
+use super::columns::ColumnSummary;
+
 /// Why a measurement file could not be imported. Lines and columns are 1-based, as an editor shows them.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ImportError {
@@ -31,4 +33,43 @@ pub enum ImportError {
     Malformed { file: String, line: usize, message: String },
     #[error("{file}: {what} {value} is invalid: {expected}")]
     BadSetting { file: String, what: String, value: String, expected: String },
+    #[error("{file}: no data rows: no line of numbers in the first {lines} line(s); expected rows of chainage and height after any header")]
+    NoNumbers { file: String, lines: usize },
+    /// The import does not guess: the user picks the height column among `candidates`.
+    #[error("{file}: which column is the contact-wire height? {reason}; candidates: {}; choose one with --height-column NAME|NUMBER", list_candidates(.candidates))]
+    AmbiguousHeight { file: String, reason: String, candidates: Vec<ColumnSummary> },
+    /// A column taken as the height whose values cannot be one.
+    #[error("{0}")]
+    Implausible(Box<Implausible>),
+}
+
+/// What is wrong with a column taken as the height, and why it was taken.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: column {column} {name} was taken as the {what} ({because}), but its values (median {median}, from {min} to {max}{unit}) cannot be one: {expected}; choose the column with --height-column NAME|NUMBER or set its unit with --height-unit")]
+pub struct Implausible {
+    pub file: String,
+    /// 1-based.
+    pub column: usize,
+    pub name: String,
+    pub what: String,
+    pub because: String,
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+    pub unit: String,
+    pub expected: String,
+}
+
+fn list_candidates(candidates: &[ColumnSummary]) -> String {
+    if candidates.is_empty() {
+        return "none".to_owned();
+    }
+    candidates
+        .iter()
+        .map(|c| {
+            let unit = c.unit.as_deref().map_or(String::new(), |u| format!(" {u}"));
+            format!("{} '{}' ({} to {}{unit})", c.column, c.name, c.min, c.max)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }

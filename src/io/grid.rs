@@ -2,6 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::chainage::{sections, Section};
+use super::channels::to_grid;
+use super::detect::Detected;
 use super::error::ImportError;
 use super::median::median;
 use super::settings::{ImportSettings, LengthUnit};
@@ -32,6 +35,11 @@ pub(crate) struct Gridded {
     /// Largest relative deviation of a chainage step from `dx_m` before resampling.
     pub step_spread: f64,
     pub resampled: bool,
+    /// The file's sections (one unless its chainage restarts) and which one (0-based) is on the grid.
+    pub sections: Vec<Section>,
+    pub section: usize,
+    /// The side channels on the grid (SI units, NaN where missing), in `Detected::channels` order.
+    pub channels: Vec<Vec<f64>>,
 }
 
 /// Relative step deviation under which the chainage is taken as already uniform (rounding of printed values).
@@ -41,17 +49,103 @@ const GAP_FACTOR: f64 = 1.5;
 /// Fewest samples a record may have.
 pub(crate) const MIN_ROWS: usize = 4;
 
-/// Puts the table on a uniform grid; the regular case takes the table's heights over (no copy).
+/// Puts the table on a uniform grid; the regular case takes the table's heights over (no copy). A file
+/// whose chainage restarts is cut to one section first.
 pub(crate) fn to_uniform_grid(
+    file: &str,
+    table: &mut Table,
+    detected: &Detected,
+    units: (LengthUnit, LengthUnit),
+    settings: &ImportSettings,
+) -> Result<Gridded, ImportError> {
+    check_settings(file, settings)?;
+    let (sections, section) = keep_one_section(file, table, units.0.to_m(), settings)?;
+    let mut gridded = match regular(table, units, settings) {
+        Some(gridded) => gridded,
+        None => general(file, table, units, settings)?,
+    };
+    let grid = (gridded.x0_m, gridded.dx_m, gridded.z_m.len());
+    gridded.channels = detected
+        .channels
+        .iter()
+        .zip(&table.extra)
+        .map(|(spec, values)| to_grid(&table.chainage, units.0.to_m(), values, spec.role.is_mark(), grid))
+        .collect();
+    gridded.sections = sections;
+    gridded.section = section;
+    Ok(gridded)
+}
+
+/// The sections of the table; the table is cut to the chosen one (the longest unless the settings name
+/// one). Returns all sections and the chosen one's index.
+fn keep_one_section(
+    file: &str,
+    table: &mut Table,
+    to_m: f64,
+    settings: &ImportSettings,
+) -> Result<(Vec<Section>, usize), ImportError> {
+    let (lo, hi) = table.step_range;
+    // Only a file whose steps go both ways can restart.
+    let ranges = if lo < 0.0 && hi > 0.0 {
+        sections(&table.chainage, to_m)
+    } else {
+        std::iter::once(0..table.chainage.len()).collect()
+    };
+    let described: Vec<Section> = ranges
+        .iter()
+        .map(|r| Section {
+            first_line: table.line_at(r.start),
+            last_line: table.line_at(r.end - 1),
+            from_m: table.chainage[r.start] * to_m,
+            to_m: table.chainage[r.end - 1] * to_m,
+            rows: r.len(),
+        })
+        .collect();
+    let chosen = match settings.section {
+        Some(k) if (1..=ranges.len()).contains(&k) => k - 1,
+        Some(k) => {
+            return Err(ImportError::BadSetting {
+                file: file.to_owned(),
+                what: "section".to_owned(),
+                value: k.to_string(),
+                expected: format!(
+                    "a section from 1 to {} (the file's chainage restarts {} time(s))",
+                    ranges.len(),
+                    ranges.len() - 1
+                ),
+            })
+        }
+        None => (0..ranges.len()).max_by_key(|&k| (ranges[k].len(), std::cmp::Reverse(k))).unwrap_or(0),
+    };
+    if ranges.len() > 1 {
+        let r = ranges[chosen].clone();
+        let cut = |v: &mut Vec<f64>| {
+            v.truncate(r.end);
+            v.drain(..r.start);
+        };
+        cut(&mut table.chainage);
+        cut(&mut table.height);
+        for column in &mut table.extra {
+            cut(column);
+        }
+        table.line.truncate(r.end);
+        table.line.drain(..r.start);
+        table.missing = table.height.iter().filter(|z| z.is_nan()).count();
+        table.step_range = table.chainage.windows(2).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), w| {
+            let s = w[1] - w[0];
+            (lo.min(s), hi.max(s))
+        });
+    }
+    Ok((described, chosen))
+}
+
+/// Any table that [`regular`] does not take: reversed, folded, gapped or uneven chainage.
+fn general(
     file: &str,
     table: &mut Table,
     units: (LengthUnit, LengthUnit),
     settings: &ImportSettings,
 ) -> Result<Gridded, ImportError> {
-    check_settings(file, settings)?;
-    if let Some(gridded) = regular(table, units, settings) {
-        return Ok(gridded);
-    }
     let (xu, zu) = (units.0.to_m(), units.1.to_m());
     let n = table.chainage.len();
     let reversed = n > 1 && table.chainage[n - 1] < table.chainage[0];
@@ -114,7 +208,7 @@ pub(crate) fn to_uniform_grid(
         return Err(ImportError::ZeroLength { file: file.to_owned(), value: first });
     }
     let steps: Vec<f64> = xs.windows(2).map(|w| w[1] - w[0]).collect();
-    let dx = settings.dx_m.unwrap_or_else(|| median(&steps));
+    let dx = settings.dx_m.unwrap_or_else(|| snap(median(&steps)));
     // Gaps between consecutive valid samples: missing heights, or chainage jumps.
     let mut gaps = Vec::new();
     for w in valid.windows(2) {
@@ -156,6 +250,9 @@ pub(crate) fn to_uniform_grid(
         gaps,
         step_spread,
         resampled: !on_grid,
+        sections: Vec::new(),
+        section: 0,
+        channels: Vec::new(),
     })
 }
 
@@ -207,7 +304,7 @@ fn regular(table: &mut Table, units: (LengthUnit, LengthUnit), settings: &Import
         z_m.reverse();
     }
     let (x_first, x_last) = if reversed { (c[n - 1], c[0]) } else { (c[0], c[n - 1]) };
-    let dx = (x_last - x_first) * xu / (n - 1) as f64;
+    let dx = snap((x_last - x_first) * xu / (n - 1) as f64);
     let step_spread = (hi.abs() * xu - dx).abs().max((lo.abs() * xu - dx).abs()) / dx;
     Some(Gridded {
         x0_m: x_first * xu,
@@ -219,7 +316,21 @@ fn regular(table: &mut Table, units: (LengthUnit, LengthUnit), settings: &Import
         gaps: Vec::new(),
         step_spread,
         resampled: false,
+        sections: Vec::new(),
+        section: 0,
+        channels: Vec::new(),
     })
+}
+
+/// A step as printed (0.25 m from km chainage written to 5 decimals gives 0.24999999999999967): the nearest
+/// micrometre when it is that within a billionth.
+fn snap(dx: f64) -> f64 {
+    let micrometres = (dx * 1e6).round() / 1e6;
+    if (micrometres - dx).abs() <= 1e-9 * dx {
+        micrometres
+    } else {
+        dx
+    }
 }
 
 /// Linear interpolation of increasing `(x, z)` onto `x0 + k dx`, k < count. O(n + count).

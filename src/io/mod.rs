@@ -6,20 +6,31 @@
 //! everything it did in [`ImportReport`]. Bad input yields an [`ImportError`] that names the file, line,
 //! column and value; nothing panics.
 
+mod chainage;
+mod channels;
+mod columns;
 mod detect;
 mod error;
 mod grid;
+mod layout;
 mod median;
+pub mod missing;
+mod names;
 mod record;
 mod settings;
 mod table;
 mod threads;
 
-pub use detect::{Delimiter, Detected};
-pub use error::ImportError;
+pub use chainage::{km_plus_m, Section};
+pub use channels::{Channel, ChannelRole, ChannelSpec};
+pub use columns::{ColumnQuestion, ColumnSummary, SPARKLINE};
+pub use detect::{ColumnInfo, Delimiter, Detected};
+pub use error::{Implausible, ImportError};
 pub use grid::Gap;
+pub use layout::Metadata;
+pub use names::{ColumnName, NamedUnit, Role};
 pub use record::{ImportReport, Record};
-pub use settings::{ColumnKind, ImportSettings, LengthUnit, NominalHeight};
+pub use settings::{ColumnKind, ColumnRef, ImportSettings, LengthUnit, NominalHeight};
 
 /// Parses a measurement file's text into a uniform-grid [`Record`] of CWI in m.
 ///
@@ -28,8 +39,8 @@ pub fn import_text(file: &str, text: &str, settings: &ImportSettings) -> Result<
     let mut detected = detect::detect(file, text, settings)?;
     let mut table = table::read_columns(file, text, &detected)?;
     let (chainage_unit, height_unit, kind) = detect::resolve_units(&mut detected, &table);
-    let gridded = grid::to_uniform_grid(file, &mut table, (chainage_unit, height_unit), settings)?;
-    Ok(record::finish(file, &detected, &mut table, gridded, kind, settings))
+    let gridded = grid::to_uniform_grid(file, &mut table, &detected, (chainage_unit, height_unit), settings)?;
+    record::finish(file, &detected, &mut table, gridded, kind, settings)
 }
 
 /// Reads a file from disk and imports it (native only: the browser hands over text).

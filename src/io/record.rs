@@ -2,9 +2,14 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::chainage::Section;
+use super::channels::{Channel, ChannelRole};
+use super::columns::{REFUSE_HEIGHT_M, REFUSE_IRREGULARITY_M};
 use super::detect::Detected;
+use super::error::{Implausible, ImportError};
 use super::grid::{Gap, Gridded};
-use super::median::median_in;
+use super::median::{median, median_in};
+use super::names::Role;
 use super::settings::{ColumnKind, ImportSettings, LengthUnit, NominalHeight};
 use super::table::Table;
 use super::threads::map_in_place;
@@ -21,6 +26,9 @@ pub struct Record {
     /// The nominal height that was removed, m (0 for a ready irregularity column).
     pub nominal_height_m: f64,
     pub report: ImportReport,
+    /// Side channels on the same grid (second wire, stagger, wear, speed, support marks).
+    #[serde(default)]
+    pub channels: Vec<Channel>,
 }
 
 impl Record {
@@ -32,6 +40,17 @@ impl Record {
     /// Length from the first to the last sample, m.
     pub fn length_m(&self) -> f64 {
         self.cwi_m.len().saturating_sub(1) as f64 * self.dx_m
+    }
+
+    /// The first side channel with this role.
+    pub fn channel(&self, role: ChannelRole) -> Option<&Channel> {
+        self.channels.iter().find(|c| c.role == role)
+    }
+
+    /// Chainages of the support marks, m, when the file has a support column.
+    pub fn support_marks_m(&self) -> Option<Vec<f64>> {
+        let marks = self.channel(ChannelRole::Support)?;
+        Some(marks.values.iter().enumerate().filter(|(_, v)| !v.is_nan()).map(|(i, _)| self.x_m(i)).collect())
     }
 }
 
@@ -63,6 +82,12 @@ pub struct ImportReport {
     pub resampled: bool,
     /// Largest relative deviation of a chainage step from the sampling interval, before resampling.
     pub step_spread: f64,
+    /// The file's sections: more than one when its chainage restarts (each a record of its own).
+    #[serde(default)]
+    pub sections: Vec<Section>,
+    /// Which of them (0-based) this record is.
+    #[serde(default)]
+    pub section: usize,
     pub warnings: Vec<String>,
 }
 
@@ -73,13 +98,14 @@ pub(crate) fn finish(
     gridded: Gridded,
     kind: ColumnKind,
     settings: &ImportSettings,
-) -> Record {
+) -> Result<Record, ImportError> {
     let nominal_height_m = match (kind, settings.nominal_height) {
         (ColumnKind::Irregularity, _) => 0.0,
         (ColumnKind::Height, NominalHeight::Given(h)) => h,
         // The chainage column is no longer needed: its buffer (already in memory) holds the median's copy.
         (ColumnKind::Height, NominalHeight::Median) => median_in(&gridded.z_m, std::mem::take(&mut table.chainage)),
     };
+    check_plausible(file, detected, &gridded.z_m, kind, nominal_height_m)?;
     let mut cwi_m = gridded.z_m;
     map_in_place(&mut cwi_m, |z| z - nominal_height_m);
     let mut warnings = Vec::new();
@@ -105,9 +131,58 @@ pub(crate) fn finish(
             100.0 * gridded.step_spread
         ));
     }
+    if let Some(info) = detected.columns.iter().find(|c| c.column == detected.height_column + 1) {
+        if !matches!(info.role, Role::Height | Role::Irregularity | Role::Other) {
+            warnings.push(format!(
+                "the height column '{}' is named as a {}: check that it holds the contact wire's height",
+                info.name,
+                info.role.describe()
+            ));
+        }
+    }
+    if gridded.sections.len() > 1 {
+        let s = &gridded.sections[gridded.section];
+        warnings.push(format!(
+            "the chainage restarts: the file holds {} sections (each a record of its own, never joined); section {} \
+             (lines {}-{}, {:.2} to {:.2} m) was imported{}",
+            gridded.sections.len(),
+            gridded.section + 1,
+            s.first_line,
+            s.last_line,
+            s.from_m,
+            s.to_m,
+            if settings.section.is_some() { "" } else { ", the longest; choose another with --section K" }
+        ));
+    }
+    for (spec, (bad, first)) in detected.channels.iter().zip(&table.extra_bad) {
+        if let (n @ 1.., Some((line, value))) = (*bad, first) {
+            warnings.push(format!(
+                "side channel '{}': {n} value(s) are not numbers (first on line {line}: '{value}'), kept as missing",
+                spec.name
+            ));
+        }
+    }
+    let channels = detected
+        .channels
+        .iter()
+        .zip(gridded.channels)
+        .map(|(spec, mut values)| {
+            if spec.role == ChannelRole::SecondWire {
+                map_in_place(&mut values, |z| z - nominal_height_m);
+            }
+            Channel {
+                name: spec.name.clone(),
+                column: spec.column + 1,
+                role: spec.role,
+                wire: spec.wire,
+                unit: spec.role.si_unit().to_owned(),
+                values,
+            }
+        })
+        .collect();
     let samples = cwi_m.len();
     let length_m = samples.saturating_sub(1) as f64 * gridded.dx_m;
-    Record {
+    Ok(Record {
         x0_m: gridded.x0_m,
         dx_m: gridded.dx_m,
         nominal_height_m,
@@ -129,8 +204,64 @@ pub(crate) fn finish(
             gaps: gridded.gaps,
             resampled: gridded.resampled,
             step_spread: gridded.step_spread,
+            sections: gridded.sections,
+            section: gridded.section,
             warnings,
         },
         cwi_m,
+        channels,
+    })
+}
+
+/// A column taken as the height must hold a wire's heights: 3-8 m above the rail (as a height), or a
+/// deviation of at most a metre (as an irregularity). Anything else is refused, naming the column and why it
+/// was taken, rather than imported as a record of nonsense.
+fn check_plausible(
+    file: &str,
+    detected: &Detected,
+    z_m: &[f64],
+    kind: ColumnKind,
+    nominal_height_m: f64,
+) -> Result<(), ImportError> {
+    let center = match kind {
+        ColumnKind::Height => nominal_height_m,
+        ColumnKind::Irregularity => median(z_m),
+    };
+    let fine = match kind {
+        ColumnKind::Height => (REFUSE_HEIGHT_M.0..=REFUSE_HEIGHT_M.1).contains(&center),
+        ColumnKind::Irregularity => center.abs() <= REFUSE_IRREGULARITY_M,
+    };
+    if fine {
+        return Ok(());
     }
+    let unit = detected.height_unit.unwrap_or(LengthUnit::M);
+    let in_unit = |m: f64| (m / unit.to_m() * 1e6).round() / 1e6;
+    let (lo, hi) = z_m.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &z| (a.min(z), b.max(z)));
+    let c = detected.height_column;
+    Err(ImportError::Implausible(Box::new(Implausible {
+        file: file.to_owned(),
+        column: c + 1,
+        name: detected.header.as_ref().and_then(|h| h.get(c)).map_or(String::new(), |n| format!("'{n}'")),
+        what: match kind {
+            ColumnKind::Height => "contact-wire height".to_owned(),
+            ColumnKind::Irregularity => "contact-wire irregularity".to_owned(),
+        },
+        because: if detected.height_because.is_empty() {
+            "as detected".to_owned()
+        } else {
+            detected.height_because.clone()
+        },
+        median: in_unit(center),
+        min: in_unit(lo),
+        max: in_unit(hi),
+        unit: format!(" {}", unit.symbol()),
+        expected: match kind {
+            ColumnKind::Height => {
+                format!("a contact-wire height is {}-{} m above the rail", REFUSE_HEIGHT_M.0, REFUSE_HEIGHT_M.1)
+            }
+            ColumnKind::Irregularity => {
+                format!("an irregularity (deviation from the nominal height) stays within {REFUSE_IRREGULARITY_M} m")
+            }
+        },
+    })))
 }

@@ -53,16 +53,50 @@ pub enum NominalHeight {
     Given(f64),
 }
 
+/// A column chosen by the user: by its 0-based position or by its header name.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ColumnRef {
+    /// 0-based.
+    Index(usize),
+    /// A header name: matched whole (case and spaces aside), then without its group prefix and unit, then as
+    /// the one name that contains it.
+    Name(String),
+}
+
+impl ColumnRef {
+    /// What a user typed: a 1-based column number or a name.
+    pub fn parse_user(text: &str) -> Option<ColumnRef> {
+        let t = text.trim();
+        if t.is_empty() {
+            return None;
+        }
+        Some(match t.parse::<usize>() {
+            Ok(n) if n >= 1 => ColumnRef::Index(n - 1),
+            _ => ColumnRef::Name(t.to_owned()),
+        })
+    }
+}
+
+impl std::fmt::Display for ColumnRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ColumnRef::Index(i) => write!(f, "column {}", i + 1),
+            ColumnRef::Name(n) => write!(f, "column '{n}'"),
+        }
+    }
+}
+
 /// Import settings. `None` means "detect and report".
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct ImportSettings {
     pub delimiter: Option<Delimiter>,
     pub has_header: Option<bool>,
-    /// 0-based index of the chainage column.
-    pub chainage_column: Option<usize>,
-    /// 0-based index of the height (or irregularity) column.
-    pub height_column: Option<usize>,
+    /// The chainage column.
+    pub chainage_column: Option<ColumnRef>,
+    /// The height (or irregularity) column.
+    pub height_column: Option<ColumnRef>,
     pub chainage_unit: Option<LengthUnit>,
     pub height_unit: Option<LengthUnit>,
     pub height_kind: Option<ColumnKind>,
@@ -73,6 +107,8 @@ pub struct ImportSettings {
     pub dx_m: Option<f64>,
     /// Gaps up to this length (m) are filled by linear interpolation; longer gaps are refused.
     pub max_gap_m: f64,
+    /// Which section (1-based) of a file whose chainage restarts is imported; `None`: the longest.
+    pub section: Option<usize>,
 }
 
 impl Default for ImportSettings {
@@ -90,6 +126,7 @@ impl Default for ImportSettings {
             dx_m: None,
             // A dropper interval is about 5-10 m: a gap up to 2 m cannot hide a dropper point.
             max_gap_m: 2.0,
+            section: None,
         }
     }
 }

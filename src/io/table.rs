@@ -18,6 +18,11 @@ pub(crate) struct Table {
     pub step_range: (f64, f64),
     /// Rows without a height (NaN in `height`).
     pub missing: usize,
+    /// The side channels' columns (`Detected::channels`, in that order), as read: numbers in file units (NaN
+    /// where missing), marks as 1.
+    pub extra: Vec<Vec<f64>>,
+    /// Per side channel: fields that were neither numbers nor missing (kept as missing), and the first one.
+    pub extra_bad: Vec<(usize, Option<(u32, String)>)>,
     /// Line breaks read (the chunk's lines, for the line numbers of the chunks after it).
     newlines: u32,
 }
@@ -51,27 +56,37 @@ const PARALLEL_BYTES: usize = 1 << 20;
 /// threads (each by its own csv reader); the rows and line numbers come out as from one reader. A chunk with a
 /// double quote (a quoted field may hold a line break, so the split may be wrong) sends the whole text to one
 /// reader. Each chunk also counts its own comment lines.
+/// The rows start at the first data row (`Detected::data_offset`, after any preamble, header and units row).
 pub(crate) fn read_columns(file: &str, text: &str, detected: &Detected) -> Result<Table, ImportError> {
+    let data = &text[detected.data_offset..];
+    let lines_before = detected.first_data_line.saturating_sub(1) as u32;
+    // Comment lines among the preamble and header are counted too.
+    let before = comment_lines(&text[..detected.data_offset]);
     #[cfg(not(target_arch = "wasm32"))]
-    if text.len() >= PARALLEL_BYTES {
-        if let Some(table) = read_in_chunks(file, text, detected)? {
-            return finish(file, table);
+    if data.len() >= PARALLEL_BYTES {
+        if let Some(table) = read_in_chunks(file, data, detected, lines_before)? {
+            return finish(file, Table { comment_lines: before + table.comment_lines, ..table });
         }
     }
-    let table = read_chunk(file, text, detected, detected.header.is_some(), 0, estimate_rows(text))?;
-    finish(file, Table { comment_lines: comment_lines(text), ..table })
+    let table = read_chunk(file, data, detected, lines_before, estimate_rows(data))?;
+    finish(file, Table { comment_lines: before + comment_lines(data), ..table })
 }
 
 /// The chunked read on threads; `None` if a chunk has a double quote. Each chunk numbers its lines from 1
 /// (counting the line breaks before it would be a pass over the text on one thread) and reports its line
-/// breaks; the numbers are shifted as the chunks are joined into one table.
+/// breaks; the numbers are shifted as the chunks are joined into one table. `lines_before` lines precede
+/// `text` in the file.
 #[cfg(not(target_arch = "wasm32"))]
-fn read_in_chunks(file: &str, text: &str, detected: &Detected) -> Result<Option<Table>, ImportError> {
+fn read_in_chunks(
+    file: &str,
+    text: &str,
+    detected: &Detected,
+    lines_before: u32,
+) -> Result<Option<Table>, ImportError> {
     use rayon::prelude::*;
     let threads = rayon::current_num_threads().clamp(1, 8);
     let starts = split_at_lines(text, threads);
     let chunk = |k: usize| &text[starts[k]..starts.get(k + 1).copied().unwrap_or(text.len())];
-    let header_in_first = detected.header.is_some();
     let parts: Vec<Option<Result<Table, ImportError>>> = (0..starts.len())
         .into_par_iter()
         .map(|k| {
@@ -83,8 +98,9 @@ fn read_in_chunks(file: &str, text: &str, detected: &Detected) -> Result<Option<
             }
             // The first chunk's columns are reserved for the whole text: the others are appended to them.
             let rows = if k == 0 { estimate_rows(text) } else { estimate_rows(chunk) };
+            let offset = if k == 0 { lines_before } else { 0 };
             Some(
-                read_chunk(file, chunk, detected, header_in_first && k == 0, 0, rows)
+                read_chunk(file, chunk, detected, offset, rows)
                     .map(|t| Table { comment_lines: if marked { comment_lines(chunk) } else { 0 }, ..t }),
             )
         })
@@ -93,7 +109,7 @@ fn read_in_chunks(file: &str, text: &str, detected: &Detected) -> Result<Option<
     // Lines before each chunk; a chunk's error is read again with its true line numbers (errors are rare).
     let mut offsets = Vec::with_capacity(parts.len());
     let mut tables = Vec::with_capacity(parts.len());
-    let mut before = 0u32;
+    let mut before = lines_before;
     for (k, part) in parts.into_iter().enumerate() {
         match part {
             Ok(t) => {
@@ -103,9 +119,7 @@ fn read_in_chunks(file: &str, text: &str, detected: &Detected) -> Result<Option<
             }
             Err(e) if k == 0 => return Err(e),
             // The same chunk and settings fail the same way; the relative line is only a fallback.
-            Err(relative) => {
-                return Err(read_chunk(file, chunk(k), detected, false, before, 16).err().unwrap_or(relative))
-            }
+            Err(relative) => return Err(read_chunk(file, chunk(k), detected, before, 16).err().unwrap_or(relative)),
         }
     }
     Ok(Some(concatenate(tables, &offsets)))
@@ -128,6 +142,15 @@ fn concatenate(tables: Vec<Table>, offsets: &[u32]) -> Table {
         table.height.extend_from_slice(&part.height);
         table.comment_lines += part.comment_lines;
         table.missing += part.missing;
+        for (column, part_column) in table.extra.iter_mut().zip(&part.extra) {
+            column.extend_from_slice(part_column);
+        }
+        for (bad, part_bad) in table.extra_bad.iter_mut().zip(&part.extra_bad) {
+            bad.0 += part_bad.0;
+            if bad.1.is_none() {
+                bad.1 = part_bad.1.as_ref().map(|(line, v)| (line + offset, v.clone()));
+            }
+        }
         table.newlines += part.newlines;
     }
     table
@@ -226,7 +249,6 @@ fn read_chunk(
     file: &str,
     text: &str,
     detected: &Detected,
-    skip_header: bool,
     line_offset: u32,
     rows: usize,
 ) -> Result<Table, ImportError> {
@@ -239,12 +261,20 @@ fn read_chunk(
     table.line.reserve(rows);
     table.chainage.reserve(rows);
     table.height.reserve(rows);
+    let channels = detected.channels.as_slice();
+    let (km_plus_m, decimal_comma) = (detected.chainage_km_plus_m, detected.decimal_comma);
+    table.extra = channels.iter().map(|_| Vec::with_capacity(rows)).collect();
+    table.extra_bad = vec![(0, None); channels.len()];
     let (mut out, mut ends) = (vec![0u8; 1024], vec![0usize; 32]);
     let mut input = text.as_bytes();
-    let mut header_pending = skip_header;
     loop {
-        // As the csv crate numbered a record: the line the reader stood on when the record began.
-        let line = reader.line() as usize + line_offset as usize;
+        // The record's line: where the reader stands, plus the line breaks of what it will skip before the
+        // record (the `\n` of a CRLF whose `\r` ended the last record, blank lines, `#` comments). One test
+        // in the common case: the record starts right here.
+        let mut line = reader.line() as usize + line_offset as usize;
+        if matches!(input.first(), Some(b'\n' | b'\r' | b'#')) {
+            line += skipped_lines(input);
+        }
         let (mut out_len, mut ends_len) = (0, 0);
         let more = loop {
             let (result, nin, nout, nend) = reader.read_record(input, &mut out[out_len..], &mut ends[ends_len..]);
@@ -266,10 +296,6 @@ fn read_chunk(
         if f.blank || matches!(f.first.first(), Some(b'#' | b'%')) {
             continue;
         }
-        if header_pending {
-            header_pending = false;
-            continue;
-        }
         let (Some(xf), Some(zf)) = (f.x, f.z) else {
             return Err(ImportError::TooFewColumns {
                 file: file.to_owned(),
@@ -283,11 +309,16 @@ fn read_chunk(
             file,
             line,
             column,
-            decimal_comma: detected.decimal_comma,
+            decimal_comma,
             what,
             example,
         };
-        let x = number(xf, &at(xc, "a chainage", "1234.25"))?.ok_or_else(|| ImportError::NotANumber {
+        let x = if km_plus_m {
+            km_plus_m_field(xf, &at(xc, "a km+m chainage", "194+0418.00"))?
+        } else {
+            number(xf, &at(xc, "a chainage", "1234.25"))?
+        };
+        let x = x.ok_or_else(|| ImportError::NotANumber {
             file: file.to_owned(),
             line,
             column: xc + 1,
@@ -302,9 +333,101 @@ fn read_chunk(
         table.line.push(line as u32);
         table.chainage.push(x);
         table.height.push(z.unwrap_or(f64::NAN));
+        if !channels.is_empty() {
+            let record = (&out[..out_len], &ends[..ends_len]);
+            read_channels(&mut table, channels, record, whitespace, decimal_comma, line);
+        }
     }
     table.newlines = (reader.line() - 1) as u32;
     Ok(table)
+}
+
+/// Line breaks in the blank lines, line-break remainders and `#` comment lines that the reader skips at the
+/// start of `input` before its next record.
+#[cold]
+#[inline(never)]
+fn skipped_lines(input: &[u8]) -> usize {
+    let (mut lines, mut i) = (0, 0);
+    while let Some(&b) = input.get(i) {
+        match b {
+            b'\n' => lines += 1,
+            b'\r' => {}
+            b'#' => match memchr::memchr(b'\n', &input[i..]) {
+                Some(end) => {
+                    i += end;
+                    lines += 1;
+                }
+                None => return lines,
+            },
+            _ => return lines,
+        }
+        i += 1;
+    }
+    lines
+}
+
+/// The side channels of one record: a missing or unreadable number is NaN (an unreadable one counted), a
+/// mark is 1 wherever its field holds anything. Kept out of the row loop (`inline(never)`): inlined, it cost
+/// files without side channels 9 % more instructions per row.
+#[inline(never)]
+fn read_channels(
+    table: &mut Table,
+    channels: &[super::channels::ChannelSpec],
+    (out, ends): (&[u8], &[usize]),
+    whitespace: bool,
+    decimal_comma: bool,
+    line: usize,
+) {
+    let field = |i: usize| -> &[u8] {
+        if whitespace {
+            let mut k = 0;
+            for j in 0..ends.len() {
+                let f = trim(&out[if j == 0 { 0 } else { ends[j - 1] }..ends[j]]);
+                if !f.is_empty() {
+                    if k == i {
+                        return f;
+                    }
+                    k += 1;
+                }
+            }
+            b""
+        } else if i < ends.len() {
+            trim(&out[if i == 0 { 0 } else { ends[i - 1] }..ends[i]])
+        } else {
+            b""
+        }
+    };
+    for (k, spec) in channels.iter().enumerate() {
+        let raw = unquote(field(spec.column));
+        let text = String::from_utf8_lossy(raw);
+        let value = if spec.role.is_mark() {
+            if is_missing(&text) || text.trim() == "0" {
+                f64::NAN
+            } else {
+                1.0
+            }
+        } else if is_missing(&text) {
+            f64::NAN
+        } else if let Some(v) = parse(raw, decimal_comma).filter(|v| v.is_finite()) {
+            v * spec.scale
+        } else {
+            let bad = &mut table.extra_bad[k];
+            bad.0 += 1;
+            bad.1.get_or_insert((line as u32, text.into_owned()));
+            f64::NAN
+        };
+        table.extra[k].push(value);
+    }
+}
+
+/// A km+m chainage field (`194+0418.00`); a plain number is read as metres too.
+#[inline(never)]
+fn km_plus_m_field(field: &[u8], at: &FieldContext) -> Result<Option<f64>, ImportError> {
+    let text = String::from_utf8_lossy(unquote(field));
+    match super::chainage::km_plus_m(&text) {
+        Some(v) => Ok(Some(v)),
+        None => number(field, at),
+    }
 }
 
 fn trim(field: &[u8]) -> &[u8] {
@@ -457,7 +580,9 @@ mod tests {
             assert!(text.len() > 1 << 20, "long enough for chunks");
             let detected = detect("t.csv", &text, &ImportSettings::default()).unwrap();
             let chunked = read_columns("t.csv", &text, &detected).unwrap();
-            let one = read_chunk("t.csv", &text, &detected, true, 0, 16).unwrap();
+            let one =
+                read_chunk("t.csv", &text[detected.data_offset..], &detected, detected.first_data_line as u32 - 1, 16)
+                    .unwrap();
             assert_eq!(chunked.line, one.line, "quoted={quoted}");
             assert_eq!(chunked.chainage, one.chainage);
             assert_eq!(chunked.height, one.height);
@@ -475,7 +600,9 @@ mod tests {
         text.insert_str(line_start, "12.5,abc\n");
         let detected = detect("t.csv", &text, &ImportSettings::default()).unwrap();
         let chunked = read_columns("t.csv", &text, &detected).unwrap_err();
-        let one = read_chunk("t.csv", &text, &detected, true, 0, 16).unwrap_err();
+        let one =
+            read_chunk("t.csv", &text[detected.data_offset..], &detected, detected.first_data_line as u32 - 1, 16)
+                .unwrap_err();
         assert_eq!(chunked.to_string(), one.to_string());
         assert!(chunked.to_string().contains(&format!("line {line}")), "{chunked}");
     }

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::campaign::RunStats;
 use crate::catenary::ShapeProfile;
 use crate::dynamics::run::{force_run, ForceRun, RunRequest};
-use crate::io::{self, ImportSettings, Record};
+use crate::io::{self, ColumnQuestion, ImportSettings, Record};
 use crate::sampling::{sample_set, SampleRequest, SampleSet};
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
 use crate::signal::emd::{EmdSettings, SiftStop};
@@ -51,6 +51,10 @@ pub enum Job {
 pub enum JobOutput {
     Import {
         record: Box<Record>,
+    },
+    /// The import could not tell which column is the height, and asks.
+    ImportQuestion {
+        question: ColumnQuestion,
     },
     Samples {
         set: Box<SampleSet>,
@@ -105,9 +109,11 @@ pub struct JobReply {
 /// Runs one job.
 pub fn run(job: Job) -> Result<JobOutput, String> {
     match job {
-        Job::Import { file, text, settings } => io::import_text(&file, &text, &settings)
-            .map(|record| JobOutput::Import { record: Box::new(record) })
-            .map_err(|e| e.to_string()),
+        Job::Import { file, text, settings } => match io::import_text(&file, &text, &settings) {
+            Ok(record) => Ok(JobOutput::Import { record: Box::new(record) }),
+            // Not a failure: the user is asked which column is the height.
+            Err(e) => e.question().map(|question| JobOutput::ImportQuestion { question }).ok_or_else(|| e.to_string()),
+        },
         Job::EemdBlock { signal, settings, block } => {
             crate::signal::eemd::check(&signal, &settings).map_err(|e| e.to_string())?;
             let sum = crate::signal::eemd::block_sum(&signal, &settings, block);
@@ -253,6 +259,22 @@ mod tests {
         assert_eq!(record.report.rows, 5);
         assert_eq!(record.dx_m, 0.25);
         assert!((record.cwi_m[2] - 0.001).abs() < 1e-12);
+    }
+
+    #[test]
+    fn side_channels_with_holes_and_questions_cross_the_worker_boundary() {
+        // A second wire present on two rows only: its holes (NaN) travel as null and come back as NaN.
+        let text = "chainage_m,Height 1 [mm],Height 2 [mm]\n0,5300,\n0.25,5301,5500\n0.5,5302,5490\n0.75,5301,\n";
+        let reply: JobReply = serde_json::from_str(&handle_message(&request(text))).unwrap();
+        let Ok(JobOutput::Import { record }) = reply.result else { panic!("{:?}", reply.result) };
+        let direct = io::import_text("t.csv", text, &ImportSettings::default()).unwrap();
+        let (a, b) = (&record.channels[0].values, &direct.channels[0].values);
+        assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        assert!(a[0].is_nan() && (a[1] - (5.5 - record.nominal_height_m)).abs() < 1e-12);
+        let text = "x,h_a_mm,h_b_mm\n0,5300,5310\n0.25,5301,5311\n0.5,5302,5312\n0.75,5301,5311\n";
+        let reply: JobReply = serde_json::from_str(&handle_message(&request(text))).unwrap();
+        let Ok(JobOutput::ImportQuestion { question }) = reply.result else { panic!("{:?}", reply.result) };
+        assert_eq!(question.candidates.iter().map(|c| c.column).collect::<Vec<_>>(), [2, 3]);
     }
 
     #[test]

@@ -8,7 +8,7 @@ use super::eemd::{eemd, EemdError, EemdSettings, RunControl};
 use super::emd::{emd, Decomposition};
 use super::envelope::{cue_through_peaks, EnvelopeError, EnvelopeSettings, UpperEnvelope};
 use super::imf::{imf_stats, ImfSelection, ImfStats};
-use super::overlap::{clean_segments, find_overlaps, without_overlaps, Overlap, OverlapSettings};
+use super::overlap::{clean_segments, record_overlaps, without_overlaps, Overlap, OverlapSettings};
 use super::spikes::{despike, SpikeSettings};
 use crate::io::Record;
 
@@ -96,7 +96,7 @@ pub fn from_decomposition(
         return Err(CleanError::NothingKept { imfs: stats.len(), rule: format!("{:?}", settings.selection) });
     }
     let cleaned_m = decomposition.reconstruct(kept0.iter().copied(), true);
-    let overlaps = find_overlaps(record.x0_m, record.dx_m, &cleaned_m, &settings.overlaps);
+    let overlaps = record_overlaps(record, &cleaned_m, &settings.overlaps);
     let segments = clean_segments(cleaned_m.len(), &overlaps);
     let without_overlaps_m = without_overlaps(&cleaned_m, &overlaps);
     // The interval and span from the peaks' true chainages, so the cut-out overlaps do not shift the pattern.

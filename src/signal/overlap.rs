@@ -1,10 +1,13 @@
 //! Overlaps: where two tension sections meet, the measured wire rises by hundreds of mm over one or two spans
 //! while the pantograph runs on the other wire. They are found as long stretches well above a running median
-//! and cut out, so the rest describes only the dropper points (the paper's Fig. 6 b).
+//! and cut out, so the rest describes only the dropper points (the paper's Fig. 6 b). When the record carries
+//! the second wire's height (an export with a `... 2 [mm]` column), the overlaps are where that wire is in
+//! reach: known for certain, not inferred from the rise ([`record_overlaps`]).
 
 use serde::{Deserialize, Serialize};
 
 use super::median::{half_window, running_median};
+use crate::io::{ChannelRole, Record};
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -42,9 +45,83 @@ pub struct Overlap {
     pub end: usize,
     pub start_m: f64,
     pub end_m: f64,
-    /// Largest rise above the running median, m, and where it is.
+    /// Largest rise above the running median, m, and where it is (with a second wire's column: the largest
+    /// height difference between the two wires).
     pub rise_m: f64,
     pub peak_m: f64,
+    /// Found from the second wire's column (the measurement saw both wires), not from the rise.
+    #[serde(default)]
+    pub from_second_wire: bool,
+}
+
+/// The overlaps of `signal` (the record's CWI or a cleaned version of it, on the record's grid): from the
+/// record's second-wire column when it has one, else from the rise ([`find_overlaps`]).
+pub fn record_overlaps(record: &Record, signal: &[f64], settings: &OverlapSettings) -> Vec<Overlap> {
+    match record.channel(ChannelRole::SecondWire) {
+        Some(second) if second.values.len() == signal.len() => {
+            overlaps_from_second_wire(record.x0_m, record.dx_m, signal, &second.values, settings)
+        }
+        _ => find_overlaps(record.x0_m, record.dx_m, signal, settings),
+    }
+}
+
+/// Holes in the second wire's values up to this length are bridged (the wire lost for a few samples), m.
+const SECOND_WIRE_BRIDGE_M: f64 = 2.0;
+
+/// Stretches where `second` (the second wire's CWI, NaN where out of reach) holds values, holes up to
+/// [`SECOND_WIRE_BRIDGE_M`] bridged, each widened by the settings' margin and merged where they touch.
+pub fn overlaps_from_second_wire(
+    x0_m: f64,
+    dx_m: f64,
+    signal: &[f64],
+    second: &[f64],
+    settings: &OverlapSettings,
+) -> Vec<Overlap> {
+    let n = signal.len().min(second.len());
+    let samples = |m: f64| (m / dx_m).round().max(0.0) as usize;
+    let (bridge, margin) = (samples(SECOND_WIRE_BRIDGE_M), samples(settings.margin_m));
+    let diff = |k: usize| if second[k].is_nan() { f64::NEG_INFINITY } else { (second[k] - signal[k]).abs() };
+    let mut out: Vec<Overlap> = Vec::new();
+    let mut i = 0;
+    while i < n {
+        if second[i].is_nan() {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        let mut end = i + 1;
+        let mut j = end;
+        while j < n && j - end <= bridge {
+            if !second[j].is_nan() {
+                end = j + 1;
+            }
+            j += 1;
+        }
+        i = end;
+        let (a, b) = (start.saturating_sub(margin), (end + margin).min(n));
+        let peak = (start..end).max_by(|&p, &q| diff(p).total_cmp(&diff(q))).unwrap_or(start);
+        let overlap = Overlap {
+            start: a,
+            end: b,
+            start_m: x0_m + a as f64 * dx_m,
+            end_m: x0_m + b as f64 * dx_m,
+            rise_m: diff(peak),
+            peak_m: x0_m + peak as f64 * dx_m,
+            from_second_wire: true,
+        };
+        match out.last_mut() {
+            Some(last) if overlap.start <= last.end => {
+                last.end = overlap.end;
+                last.end_m = overlap.end_m;
+                if overlap.rise_m > last.rise_m {
+                    last.rise_m = overlap.rise_m;
+                    last.peak_m = overlap.peak_m;
+                }
+            }
+            _ => out.push(overlap),
+        }
+    }
+    out
 }
 
 /// Overlaps of `signal` (sampled every `dx_m` from chainage `x0_m`), in increasing order, not overlapping.
@@ -92,6 +169,7 @@ pub fn find_overlaps(x0_m: f64, dx_m: f64, signal: &[f64], settings: &OverlapSet
             end_m: x0_m + b as f64 * dx_m,
             rise_m: rise[peak],
             peak_m: x0_m + peak as f64 * dx_m,
+            from_second_wire: false,
         };
         match out.last_mut() {
             Some(last) if overlap.start <= last.end => {
@@ -157,5 +235,22 @@ mod tests {
         let segments = clean_segments(s.len(), &o);
         assert_eq!(segments, vec![(0, o[0].start), (o[0].end, 8000)]);
         assert_eq!(without_overlaps(&s, &o).len(), 8000 - (o[0].end - o[0].start));
+    }
+
+    #[test]
+    fn a_second_wire_marks_its_overlap_with_short_holes_bridged() {
+        let dx = 0.25;
+        let s = vec![0.0; 4000];
+        let mut second = vec![f64::NAN; 4000];
+        for (i, v) in second.iter_mut().enumerate().take(1400).skip(1200) {
+            *v = 0.3 + i as f64 * 1e-4;
+        }
+        second[1300] = f64::NAN; // lost for one sample
+        second[3000] = 0.2; // a lone reading far away: an overlap of its own
+        let o = overlaps_from_second_wire(100.0, dx, &s, &second, &OverlapSettings::default());
+        assert_eq!(o.len(), 2, "{o:?}");
+        assert_eq!((o[0].start, o[0].end), (1200 - 20, 1400 + 20));
+        assert!(o[0].from_second_wire && (o[0].start_m - (100.0 + 1180.0 * dx)).abs() < 1e-9);
+        assert!((o[0].rise_m - (0.3 + 1399e-4)).abs() < 1e-12);
     }
 }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::overlap::{find_overlaps, Overlap, OverlapSettings};
+use super::overlap::{record_overlaps, Overlap, OverlapSettings};
 use super::spikes::{despike, SpikeSettings};
 use crate::io::Record;
 
@@ -29,6 +29,6 @@ pub fn survey(record: &Record, spikes: &SpikeSettings, overlaps: &OverlapSetting
             .iter()
             .map(|&i| Spike { index: i, chainage_m: record.x_m(i), jump_m: record.cwi_m[i] - clean[i] })
             .collect(),
-        overlaps: find_overlaps(record.x0_m, record.dx_m, &clean, overlaps),
+        overlaps: record_overlaps(record, &clean, overlaps),
     }
 }

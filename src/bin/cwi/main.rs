@@ -20,7 +20,7 @@ pub mod cli {
     use std::process::ExitCode;
 
     use clap::{Args, Parser, Subcommand, ValueEnum};
-    use cwi_lab::io::{self, ColumnKind, Delimiter, ImportSettings, LengthUnit, NominalHeight, Record};
+    use cwi_lab::io::{self, ColumnKind, ColumnRef, Delimiter, ImportSettings, LengthUnit, NominalHeight, Record};
 
     use cwi_lab::signal::overlap::OverlapSettings;
     use cwi_lab::signal::powerlaw::PowerLawPsd;
@@ -159,12 +159,15 @@ pub mod cli {
         /// The first data line is data.
         #[arg(long)]
         no_header: bool,
-        /// 1-based column of the chainage.
+        /// The chainage column: its 1-based number or its header name (`"Location [km+m]"`, `Location`).
+        #[arg(long, value_name = "NAME|NUMBER", value_parser = column_ref)]
+        chainage_column: Option<ColumnRef>,
+        /// The height (or irregularity) column: its 1-based number or its header name.
+        #[arg(long, value_name = "NAME|NUMBER", value_parser = column_ref)]
+        height_column: Option<ColumnRef>,
+        /// Which section to import when the chainage restarts (1-based; default: the longest).
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-        chainage_column: Option<u32>,
-        /// 1-based column of the height or irregularity.
-        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-        height_column: Option<u32>,
+        section: Option<u32>,
         #[arg(long, value_enum)]
         chainage_unit: Option<UnitArg>,
         #[arg(long, value_enum)]
@@ -228,8 +231,8 @@ pub mod cli {
                 } else {
                     None
                 },
-                chainage_column: self.chainage_column.map(|c| c as usize - 1),
-                height_column: self.height_column.map(|c| c as usize - 1),
+                chainage_column: self.chainage_column.clone(),
+                height_column: self.height_column.clone(),
                 chainage_unit: self.chainage_unit.map(unit),
                 height_unit: self.height_unit.map(unit),
                 height_kind: self.kind.map(|k| match k {
@@ -240,8 +243,16 @@ pub mod cli {
                 nominal_height: self.nominal_height_m.map_or(NominalHeight::Median, NominalHeight::Given),
                 dx_m: self.dx_m,
                 max_gap_m: self.max_gap_m,
+                section: self.section.map(|k| k as usize),
             }
         }
+    }
+
+    fn column_ref(text: &str) -> Result<ColumnRef, String> {
+        if text.trim() == "0" {
+            return Err("columns are numbered from 1".to_owned());
+        }
+        ColumnRef::parse_user(text).ok_or_else(|| "expected a column number (1, 2, ...) or a header name".to_owned())
     }
 
     pub fn main() -> ExitCode {
@@ -320,6 +331,15 @@ pub mod cli {
             "spikes": survey.spikes.len(),
             "spikes_m": survey.spikes.iter().map(|s| s.chainage_m).collect::<Vec<_>>(),
             "overlaps_m": survey.overlaps.iter().map(|o| [o.start_m, o.end_m]).collect::<Vec<_>>(),
+            "chainage_km_plus_m": r.detected.chainage_km_plus_m,
+            "metadata": r.detected.preamble,
+            "column_roles": r.detected.columns,
+            "channels": record.channels.iter().map(|c| serde_json::json!({
+                "name": c.name, "column": c.column, "role": c.role, "wire": c.wire, "unit": c.unit,
+                "present": c.present(), "range": c.range(),
+            })).collect::<Vec<_>>(),
+            "sections": r.sections,
+            "section": r.section + 1,
             "notes": r.detected.notes,
             "warnings": r.warnings,
         })
@@ -338,8 +358,22 @@ pub mod cli {
             lo * 1e3,
             hi * 1e3
         );
+        for m in &r.detected.preamble {
+            let key = m.kind.as_deref().unwrap_or(&m.key);
+            s += &format!("{}: {} (line {})\n", if key.is_empty() { "note" } else { key }, m.value, m.line);
+        }
         for note in &r.detected.notes {
             s += &format!("  {note}\n");
+        }
+        for c in &record.channels {
+            let range = c.range().map_or("no values".to_owned(), |(lo, hi)| format!("{lo:.4} to {hi:.4} {}", c.unit));
+            s += &format!(
+                "side channel '{}' ({}): {} of {} samples, {range}\n",
+                c.name,
+                c.role.describe(),
+                c.present(),
+                c.values.len()
+            );
         }
         for w in &r.warnings {
             s += &format!("warning: {w}\n");

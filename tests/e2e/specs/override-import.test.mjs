@@ -18,14 +18,17 @@ test('overrides read the same file again; a bad one keeps the record', async () 
   await d.testid('override-nominal').press('Enter');
   await d.testid('override-reread').click();
   await d.page.waitForFunction(() => document.querySelector('[data-testid=report-nominal-height-removed]')?.textContent === '5300.0 mm');
-  // The height column read as a ready irregularity in m: nothing is removed.
+  // The heights read as a ready irregularity would be a 5.3 m deviation: refused with the reason, whatever
+  // the unit, and the record read with the given nominal height stays.
   await d.testid('override-nominal').fill('');
   await d.testid('override-nominal').press('Enter');
   await d.testid('override-kind').selectOption('irregularity');
+  await d.testid('override-reread').click();
+  assert.match(await d.waitForErrorText(/cannot be one/), /irregularity .* stays within 1 m/);
   await d.testid('override-height-unit').selectOption('m');
   await d.testid('override-reread').click();
-  await d.page.waitForFunction(() => /irregularity/.test(document.querySelector('[data-testid=report-units]')?.textContent ?? ''));
-  assert.equal(await d.reportValue('nominal-height-removed'), '0.0 mm');
+  await d.page.waitForFunction(() => /\d m\) cannot be one/.test(document.querySelector('[data-testid=import-error]')?.textContent ?? ''));
+  assert.equal(await d.reportValue('nominal-height-removed'), '5300.0 mm');
   // A column the file does not have.
   await d.testid('override-kind').selectOption('');
   await d.testid('override-height-unit').selectOption('');
@@ -35,11 +38,17 @@ test('overrides read the same file again; a bad one keeps the record', async () 
   const error = await d.waitForError();
   assert.match(error, /line_a\.csv/);
   assert.match(error, /column 7|7 columns|column/);
-  assert.match(await d.reportValue('units'), /irregularity/, 'the previous record stays');
+  assert.equal(await d.reportValue('nominal-height-removed'), '5300.0 mm', 'the previous record stays');
+  // Columns go by name too: a name the header does not have is named, with the names it has.
   await d.testid('override-height-column').fill('x');
   await d.testid('override-height-column').press('Enter');
   await d.testid('override-reread').click();
-  assert.match((await d.testid('override-error').textContent()).trim(), /height column: 'x' is not a column number/);
+  const named = await d.waitForErrorText(/no column named 'x'/);
+  assert.match(named, /'chainage_m', 'height_mm'/);
+  await d.testid('override-height-column').fill('0');
+  await d.testid('override-height-column').press('Enter');
+  await d.testid('override-reread').click();
+  assert.match((await d.testid('override-error').textContent()).trim(), /height column: columns are numbered from 1/);
   await d.screenshot('data-view-overrides');
   assert.deepEqual(d.consoleErrors, []);
 });
