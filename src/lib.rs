@@ -22,6 +22,7 @@
 
 pub mod campaign;
 pub mod catenary;
+pub mod diagnose;
 pub mod dynamics;
 pub mod fitting;
 pub mod io;

@@ -342,3 +342,35 @@ fn a_stitched_catenary_hangs_its_end_droppers_from_a_stitch_wire_that_is_a_strin
         eprintln!("stitch wires against string theory: largest difference {:.4} mm", worst * 1e3);
     }
 }
+
+/// The residual loop predicts the contact wire between its held points with the closed form of a string
+/// (`diagnose::wire`): TCUD's elastic catenary must agree with it, with a missing dropper (the wire free across
+/// two intervals) and a clamped mass (a point load) among an irregular catenary's points.
+#[test]
+fn between_its_held_points_the_contact_wire_is_the_string_of_the_residual_loop() {
+    use cwi_lab::catenary::{DropperRef, PointMass};
+    use cwi_lab::diagnose::wire::{heights, Held, Load};
+    let mut d = CatenaryDesign::preset("china350").unwrap();
+    d.missing_droppers = vec![DropperRef { span: 6, dropper: 3 }];
+    d.point_masses = vec![PointMass { x: 325.3, mass: 8.0, what: "section insulator".into() }];
+    d.validate().unwrap();
+    let layout = Layout::new(&d);
+    assert_eq!(layout.droppers.len(), 12 * 6 - 1, "the missing dropper is left out");
+    let irr = song2020_sample(&d, 4);
+    let shape = catenary::solve(&d, &irr, &TcudSettings::default()).unwrap();
+    let mut held: Vec<Held> = layout.supports.iter().map(|&k| Held { x: layout.x[k], z: shape.contact_z[k] }).collect();
+    held.extend(layout.droppers.iter().map(|s| Held { x: s.x, z: shape.contact_z[s.station] }));
+    held.sort_by(|a, b| a.x.total_cmp(&b.x));
+    let h = shape.contact.iter().map(|e| e.horizontal()).sum::<f64>() / shape.contact.len() as f64;
+    let loads = [Load { x: 325.3, force: 8.0 * GRAVITY }];
+    let closed = heights(&held, d.contact_wire.weight_per_length(), h, &loads, &layout.x);
+    let worst = closed.iter().zip(&shape.contact_z).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    eprintln!("TCUD against the string: {:.4} mm at most", worst * 1e3);
+    assert!(worst < 2e-4, "TCUD and the string differ by {:.3} mm at most", worst * 1e3);
+    // Across the missing dropper's two intervals the wire sags about four times one interval's sag.
+    let k = layout.x.iter().position(|&x| (x - (250.0 + 20.875)).abs() < 1e-9).unwrap();
+    let chord = 0.5 * (shape.contact_z[k - 33] + shape.contact_z[k + 33]);
+    let sag = chord - shape.contact_z[k];
+    let expected = d.contact_wire.weight_per_length() * 16.5f64.powi(2) / (8.0 * h);
+    assert!((sag - expected).abs() < 0.002, "sag {:.1} mm, string {:.1} mm", sag * 1e3, expected * 1e3);
+}

@@ -80,6 +80,24 @@ pub struct Stitch {
     pub wire: Wire,
 }
 
+/// A dropper of the pattern that is not there (missing or broken), by 1-based span and dropper in the span.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DropperRef {
+    pub span: usize,
+    pub dropper: usize,
+}
+
+/// A mass clamped to the contact wire (a section insulator, a feeder or connector clamp), at chainage `x` from
+/// the first support, m, in kg.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointMass {
+    pub x: f64,
+    pub mass: f64,
+    /// What it is (free text).
+    #[serde(default)]
+    pub what: String,
+}
+
 /// Everything that defines a simple (optionally stitched) catenary in the vertical plane.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CatenaryDesign {
@@ -111,6 +129,12 @@ pub struct CatenaryDesign {
     /// A stitch wire at each intermediate support (none: a simple catenary).
     #[serde(default)]
     pub stitch: Option<Stitch>,
+    /// Droppers of the pattern that are missing or broken (a line as found, not as designed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub missing_droppers: Vec<DropperRef>,
+    /// Masses on the contact wire.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub point_masses: Vec<PointMass>,
 }
 
 /// A design that cannot be built, with the offending value.
@@ -262,6 +286,21 @@ impl CatenaryDesign {
                     }
                 }
             }
+        }
+        for m in &self.missing_droppers {
+            if !(1..=self.spans.len()).contains(&m.span) || !(1..=self.droppers.len()).contains(&m.dropper) {
+                return bad(
+                    &format!("missing dropper (span {}, dropper {})", m.span, m.dropper),
+                    m.dropper as f64,
+                    "a span and a dropper of the pattern (both from 1)",
+                );
+            }
+        }
+        for (k, m) in self.point_masses.iter().enumerate() {
+            if !(m.x.is_finite() && m.x > 0.0 && m.x < self.length()) {
+                return bad(&format!("point mass {} position (m)", k + 1), m.x, "a chainage inside the catenary");
+            }
+            positive(&format!("point mass {} (kg)", k + 1), m.mass)?;
         }
         non_negative("Rayleigh alpha (1/s)", self.damping.alpha)?;
         non_negative("Rayleigh beta (s)", self.damping.beta)?;

@@ -49,6 +49,8 @@ pub struct Layout {
     pub droppers: Vec<DropperSite>,
     /// Stitch wires (none for a simple catenary), in order along the line.
     pub stitches: Vec<StitchSite>,
+    /// Masses on the contact wire: station and kg.
+    pub point_masses: Vec<(usize, f64)>,
 }
 
 impl Layout {
@@ -64,6 +66,9 @@ impl Layout {
             keys.push((start, support));
             let scale = span / design.dropper_span;
             for (j, &d) in design.droppers.iter().enumerate() {
+                if design.missing_droppers.iter().any(|m| m.span == s + 1 && m.dropper == j + 1) {
+                    continue;
+                }
                 droppers.push(DropperSite { span: s, index: j, station: 0, x: start + d * scale });
                 keys.push((start + d * scale, StationKind::Dropper { dropper: droppers.len() - 1 }));
             }
@@ -80,6 +85,12 @@ impl Layout {
             }
         }
         keys.extend(clamps.iter().flat_map(|&(_, a, b)| [(a, StationKind::Plain), (b, StationKind::Plain)]));
+        // A point mass needs a station; one at a dropper or support goes there.
+        for m in &design.point_masses {
+            if !keys.iter().any(|k| (k.0 - m.x).abs() < 1e-9) {
+                keys.push((m.x, StationKind::Plain));
+            }
+        }
         keys.sort_by(|a, b| a.0.total_cmp(&b.0));
 
         let mut x = Vec::new();
@@ -106,7 +117,9 @@ impl Layout {
             .iter()
             .map(|&(support, a, b)| StitchSite { support, first: station_at(a), last: station_at(b) })
             .collect();
-        Layout { x, kind, supports, droppers, stitches }
+        let near = |xs: f64| x.iter().position(|&v| (v - xs).abs() < 1e-9).expect("point masses are keys");
+        let point_masses = design.point_masses.iter().map(|m| (near(m.x), m.mass)).collect();
+        Layout { x, kind, supports, droppers, stitches, point_masses }
     }
 
     /// The stitch wire a dropper at `station` hangs from, if any.

@@ -13,7 +13,8 @@ pub mod tcud;
 pub mod truss;
 
 pub use design::{
-    CatenaryDesign, DesignError, DropperAxial, DropperSpec, Rayleigh, SteadyArm, Stitch, Wire, PRESET_NAMES,
+    CatenaryDesign, DesignError, DropperAxial, DropperRef, DropperSpec, PointMass, Rayleigh, SteadyArm, Stitch, Wire,
+    PRESET_NAMES,
 };
 pub use layout::{DropperSite, Layout, StationKind, StitchSite};
 pub use profile::{shape_profile, DropperRow, ShapeProfile};

@@ -239,6 +239,9 @@ impl<'a> Problem<'a> {
         for &k in &self.layout.supports {
             gz[num.cw[k]] -= self.design.steady_arm.mass * GRAVITY;
         }
+        for &(k, mass) in &self.layout.point_masses {
+            gz[num.cw[k]] -= mass * GRAVITY;
+        }
         let mut elements = Vec::with_capacity(num.elements.len());
         for (e, el) in num.elements.iter().enumerate() {
             let cable = self.cables[el.wire];

@@ -149,6 +149,7 @@ impl CatenaryModel {
                 }
             }
         }
+        masses.extend(layout.point_masses.iter().map(|&(k, mass)| (cw_w(k), mass)));
         let w = design.contact_wire.weight_per_length();
         let parts = ModelParts {
             x: layout.x.clone(),
