@@ -23,15 +23,25 @@ fn layout_of(spec: &RecordSpec) -> (cwi_lab::diagnose::layout::LineLayout, cwi_l
 
 #[test]
 fn spans_droppers_and_supports_are_found_where_they_were_made() {
-    for (seed, span, droppers, dx, osc) in [
-        (11, 55.0, 7, 0.25, false),
-        (1, 55.0, 7, 0.25, false),
-        (2, 48.0, 5, 0.1, false),
-        (3, 65.0, 9, 0.5, false),
-        (4, 60.0, 8, 0.25, true),
-        (5, 50.0, 6, 0.2, true),
+    // The 6 km record: the span found a few centimetres off drifts by metres over kilometres, which the
+    // supports must follow across the overlaps.
+    for (seed, span, droppers, dx, osc, length) in [
+        (11, 55.0, 7, 0.25, false, 3000.0),
+        (1, 55.0, 7, 0.25, false, 6000.0),
+        (2, 48.0, 5, 0.1, false, 3000.0),
+        (3, 65.0, 9, 0.5, false, 3000.0),
+        (4, 60.0, 8, 0.25, true, 3000.0),
+        (5, 50.0, 6, 0.2, true, 3000.0),
     ] {
-        let mut spec = RecordSpec { seed, span_m: span, droppers, dx_m: dx, length_m: 3000.0, ..Default::default() };
+        let mut spec = RecordSpec {
+            seed,
+            span_m: span,
+            droppers,
+            dx_m: dx,
+            length_m: length,
+            section_m: 1500.0,
+            ..Default::default()
+        };
         if seed == 11 {
             spec.noise_m = 0.0;
             spec.spikes_per_km = 0.0;

@@ -39,6 +39,28 @@ impl KinkFilter {
         }
     }
 
+    /// The filter with the wire's curvature known (`curvature` = `w / H`, 1/m, the string's between held
+    /// points): `a + b u + k |u|` fitted to the record less `curvature u^2 / 2`. Three parameters instead of
+    /// four make the kink some ten times less noisy over a window long enough to span most of a dropper
+    /// interval; a smooth wave, which the free curvature would have taken, now leaks into the kink, but
+    /// incommensurate with the span it averages out of a profile folded over many spans.
+    pub fn with_curvature(dx: f64, half_width_m: f64, curvature: f64) -> (Self, f64) {
+        let half = ((half_width_m / dx).round() as usize).max(4);
+        let us: Vec<f64> = (-(half as i64)..=half as i64).map(|j| j as f64 * dx).collect();
+        let x = DMatrix::from_fn(us.len(), 3, |i, j| match j {
+            0 => 1.0,
+            1 => us[i],
+            _ => us[i].abs(),
+        });
+        let pinv = x.pseudo_inverse(1e-12).expect("a window of at least 9 samples has full rank");
+        let n = us.len();
+        let slope: Vec<f64> = (0..n).map(|j| 2.0 * pinv[(2, j)]).collect();
+        let height: Vec<f64> = (0..n).map(|j| pinv[(0, j)]).collect();
+        // What the known curvature adds to the slope change estimate, to be taken off.
+        let offset = slope.iter().zip(&us).map(|(w, u)| w * 0.5 * curvature * u * u).sum();
+        (KinkFilter { half, dx, slope, height }, offset)
+    }
+
     /// Standard deviation of the slope change estimated from white noise of standard deviation `sigma`.
     pub fn slope_noise(&self, sigma: f64) -> f64 {
         sigma * self.slope.iter().map(|w| w * w).sum::<f64>().sqrt()
@@ -217,9 +239,5 @@ mod tests {
         let prof = profile(&smooth, &valid, &filter);
         let strongest = prof.slope_change.iter().filter(|v| v.is_finite()).fold(0.0_f64, |m, v| m.max(v.abs()));
         assert!(strongest < 0.25 * expected, "the wave's apparent kinks: {strongest} vs {expected}");
-        eprintln!(
-            "slope-change noise for 1 mm white noise: {:.2e} rad (a dropper's: {expected:.2e})",
-            filter.slope_noise(0.001)
-        );
     }
 }

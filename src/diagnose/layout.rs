@@ -26,13 +26,17 @@ use super::DiagnoseError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct LayoutSettings {
-    /// Half width of the kink filter, m.
+    /// Half width of the kink filter, m (with the wire's curvature known: under the shortest gap between held
+    /// points, about 4 m).
     pub kink_half_width_m: f64,
     /// Where a dropper interval and a span may lie, m.
     pub interval_range_m: (f64, f64),
     pub span_range_m: (f64, f64),
     /// Spans folded together in one block.
     pub block_spans: usize,
+    /// The least median over the pattern's places of the mean kink over its standard error for a layout to
+    /// stand (synthetic lines: 11-72 at 1-2 mm noise; white noise and a smooth wave: 1.0-2.1).
+    pub min_held_significance: f64,
     /// How far a support may stand from where the span before it puts it, m, and the prior's standard
     /// deviation of a span about the record's span.
     pub support_search_m: f64,
@@ -42,10 +46,11 @@ pub struct LayoutSettings {
 impl Default for LayoutSettings {
     fn default() -> Self {
         LayoutSettings {
-            kink_half_width_m: 2.5,
+            kink_half_width_m: 3.2,
             interval_range_m: (4.0, 15.0),
             span_range_m: (35.0, 90.0),
             block_spans: 8,
+            min_held_significance: 6.0,
             support_search_m: 2.0,
             span_sigma_m: 0.6,
         }
@@ -115,6 +120,36 @@ fn at(p: &[f64], valid: &[bool], dx: f64, u: f64) -> f64 {
     p[i] * (1.0 - t) + p[i + 1] * t
 }
 
+/// The median over the pattern's places (the support and each dropper) of the mean kink there over its
+/// standard error: how far the held points stand out of the kink profile's noise.
+fn held_significance(layout: &LineLayout, p: &[f64], ok: &[bool], x0: f64, dx: f64, noise: f64) -> f64 {
+    let places = layout.droppers_per_span + 1;
+    let (mut sum, mut count) = (vec![0.0; places], vec![0usize; places]);
+    for q in &layout.points {
+        let i = ((q.x_m - x0) / dx).round();
+        if i < 0.0 || i as usize >= p.len() || !ok[i as usize] {
+            continue;
+        }
+        let place = match q.kind {
+            PointKind::Support => 0,
+            PointKind::Dropper(j) => (j + 1).min(places - 1),
+        };
+        sum[place] += p[i as usize];
+        count[place] += 1;
+    }
+    let mut t: Vec<f64> = sum
+        .iter()
+        .zip(&count)
+        .filter(|(_, &c)| c > 0)
+        .map(|(s, &c)| s / c as f64 / (noise / (c as f64).sqrt()))
+        .collect();
+    if t.is_empty() {
+        return 0.0;
+    }
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
 /// The profile folded at `span` over samples `range`, in bins of `dx`, as a mean per bin.
 fn fold(p: &[f64], valid: &[bool], dx: f64, span: f64, range: std::ops::Range<usize>) -> Vec<f64> {
     let bins = (span / dx).round().max(1.0) as usize;
@@ -146,27 +181,44 @@ pub fn find_layout(
     if length < 2.5 * settings.span_range_m.0 {
         return Err(DiagnoseError::TooShort { length_m: length, needed_m: 2.5 * settings.span_range_m.0 });
     }
-    let filter = KinkFilter::new(dx, settings.kink_half_width_m);
-    let prof = profile(z, valid, &filter);
-    let ok: Vec<bool> = prof.slope_change.iter().map(|v| v.is_finite()).collect();
-    let p: Vec<f64> = prof.slope_change.iter().map(|v| if v.is_finite() { -v } else { 0.0 }).collect();
+    // Two kink profiles, held points positive, each less its mean (a constant weighs alike at every period):
+    // one with the curvature free (insensitive to a smooth wave, for the span, where a wave could fold into a
+    // multiple of its wavelength), one with the string's curvature known (ten times less noisy, for the
+    // pattern, folded at the span where an incommensurate wave averages out).
+    let kink_profile = |filter: &KinkFilter, offset: f64| -> (Vec<f64>, Vec<bool>) {
+        let prof = profile(z, valid, filter);
+        let ok: Vec<bool> = prof.slope_change.iter().map(|v| v.is_finite()).collect();
+        let held: Vec<f64> = prof.slope_change.iter().map(|v| if v.is_finite() { offset - v } else { 0.0 }).collect();
+        let count = ok.iter().filter(|v| **v).count().max(1) as f64;
+        let mean = held.iter().zip(&ok).filter(|(_, v)| **v).map(|(x, _)| x).sum::<f64>() / count;
+        (held.iter().zip(&ok).map(|(x, v)| if *v { x - mean } else { 0.0 }).collect(), ok)
+    };
+    let free = KinkFilter::new(dx, 2.5);
+    let (p_free, ok_free) = kink_profile(&free, 0.0);
+    let (filter, curvature_offset) = KinkFilter::with_curvature(dx, settings.kink_half_width_m, sag_per_m);
+    let (p, ok) = kink_profile(&filter, curvature_offset);
 
     // The span: the period at which the profile, folded block by block, keeps the most structure (mean
     // square of the folded profile less what noise alone leaves in it). Folding at a divisor of the span
-    // smears the pattern; at a multiple it keeps it but with more noise: the shortest period within 5 % of
-    // the best is taken.
-    let noise = filter.slope_noise(noise_level(z, valid).unwrap_or(1e-3)).max(1e-9);
+    // smears the pattern; at a multiple it keeps it but with more noise.
+    let sigma = noise_level(z, valid).unwrap_or(1e-3);
+    let free_noise = free.slope_noise(sigma).max(1e-9);
+    let noise = filter.slope_noise(sigma).max(1e-9);
     let scan_end = n.min((6000.0 / dx) as usize);
     let structure = |period: f64| -> f64 {
+        let (p, ok, noise) = (&p_free, &ok_free, free_noise);
         let block = ((settings.block_spans as f64 * period / dx) as usize).max(1);
         let (mut total, mut blocks) = (0.0, 0usize);
         let mut start = 0;
         while start + block / 2 < scan_end {
             let end = (start + block).min(scan_end);
-            let f = fold(&p, &ok, dx, period, start..end);
+            let f = fold(p, ok, dx, period, start..end);
             let periods = ((end - start) as f64 * dx / period).max(1.0);
-            let mean_square = f.iter().map(|v| v * v).sum::<f64>() / f.len() as f64;
-            total += mean_square - noise * noise / periods;
+            // The fold's variance across the span: a block's mean (a smooth wave, the sag of a long
+            // stretch) is alike at every period and carries no pattern.
+            let mean = f.iter().sum::<f64>() / f.len() as f64;
+            let variance = f.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / f.len() as f64;
+            total += variance - noise * noise / periods;
             blocks += 1;
             start = end;
         }
@@ -179,21 +231,32 @@ pub fn find_layout(
         .collect();
     let scores: Vec<f64> = periods.iter().map(|&s| structure(s)).collect();
     let best = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let span = periods
-        .iter()
-        .zip(&scores)
-        .enumerate()
-        .find(|&(i, (_, &v))| {
-            let local = (i == 0 || v >= scores[i - 1]) && (i + 1 == scores.len() || v >= scores[i + 1]);
-            local && v >= 0.95 * best
-        })
-        .map(|(_, (&s, _))| s)
-        .ok_or(DiagnoseError::NoPattern { what: "no span: the record's kinks do not repeat at 35-90 m" })?;
-    if std::env::var("CWI_DEBUG_LAYOUT").is_ok() {
-        for (s, v) in periods.iter().zip(&scores).step_by(4) {
-            eprintln!("fold {s:.2} {:.3e}", v / (noise * noise));
+    // The best period, unless half or a third of it (an exact divisor: the span when the best is a multiple)
+    // keeps nine tenths of its structure. Not the shortest of the good ones: with evenly spaced droppers the
+    // span plus or minus one dropper interval folds most of them together too.
+    let score_at = |period: f64| -> f64 {
+        let k = ((period - settings.span_range_m.0) / step).round();
+        if k < 0.0 || k as usize >= scores.len() {
+            return f64::NEG_INFINITY;
         }
-    }
+        // The best score within a step either side (the divisor of a best between grid points).
+        let k = k as usize;
+        scores[k.saturating_sub(1)..(k + 2).min(scores.len())].iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    };
+    let best_period = periods[(0..scores.len())
+        .max_by(|&a, &b| scores[a].total_cmp(&scores[b]))
+        .ok_or(DiagnoseError::NoPattern { what: "no span: the record's kinks do not repeat at 35-90 m" })?];
+    let span = [3.0, 2.0]
+        .iter()
+        .map(|k| best_period / k)
+        .find(|&p| score_at(p) >= 0.9 * best)
+        .map(|p| {
+            // Refined on the grid near the divisor.
+            let k = ((p - settings.span_range_m.0) / step).round() as usize;
+            let lo = k.saturating_sub(1);
+            (lo..(k + 2).min(scores.len())).max_by(|&a, &b| scores[a].total_cmp(&scores[b])).map_or(p, |j| periods[j])
+        })
+        .unwrap_or(best_period);
     // The pattern must stand out: its structure well above what noise leaves at other periods.
     let mut sorted = scores.clone();
     sorted.sort_by(f64::total_cmp);
@@ -203,42 +266,124 @@ pub fn find_layout(
             what: "no dropper pattern: the record's kinks do not repeat span after span",
         });
     }
+    // Candidate spans: the folds' strongest distinct periods (the span plus or minus a dropper interval folds
+    // evenly spaced droppers nearly as well as the span), each laid out in full and judged by the string fit:
+    // the one with the least Bayesian information criterion (the sum of squares against the heights it fits).
+    let mut order: Vec<usize> = (1..scores.len().saturating_sub(1))
+        .filter(|&i| scores[i] >= scores[i - 1] && scores[i] >= scores[i + 1] && scores[i] >= 0.8 * best)
+        .collect();
+    order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]));
+    let mut candidates: Vec<f64> = vec![span];
+    for i in order {
+        if candidates.len() >= 4 {
+            break;
+        }
+        if candidates.iter().all(|&c| (c - periods[i]).abs() > 2.0) {
+            candidates.push(periods[i]);
+        }
+    }
+    let valid_count = valid.iter().filter(|v| **v).count().max(1) as f64;
+    let mut best_layout: Option<(LineLayout, f64)> = None;
+    let mut last_error = None;
+    for candidate in candidates {
+        let result = layout_at(z, valid, x0, dx, marks, sag_per_m, settings, candidate, &p, &ok, noise, length);
+        match result {
+            Ok((layout, sse, knots)) => {
+                let bic =
+                    valid_count * (sse / valid_count).max(f64::MIN_POSITIVE).ln() + knots as f64 * valid_count.ln();
+                if best_layout.as_ref().is_none_or(|(_, b)| bic < *b) {
+                    best_layout = Some((layout, bic));
+                }
+            }
+            Err(e) => last_error = Some(e),
+        }
+    }
+    match (best_layout, last_error) {
+        (Some((layout, _)), _) => {
+            // The wire is held where the layout says: at each place of the pattern the kink, averaged over
+            // every span, stands well above its noise. A layout laid over noise or a smooth wave (which the
+            // string fit can follow with knots anywhere) has kinks of either sign there.
+            let t = held_significance(&layout, &p, &ok, x0, dx, noise);
+            if t < settings.min_held_significance {
+                return Err(DiagnoseError::NoPattern {
+                    what: "no dropper pattern: the kinks where the pattern places the droppers do not stand out of the noise",
+                });
+            }
+            Ok(layout)
+        }
+        (None, Some(e)) => Err(e),
+        (None, None) => Err(DiagnoseError::NoPattern { what: "no dropper pattern" }),
+    }
+}
+
+/// The layout with span `span`: the fold's pattern, its support, the supports by Viterbi, all refined by the
+/// string fit; with the fit's sum of squares and its number of heights.
+#[allow(clippy::too_many_arguments)]
+fn layout_at(
+    z: &[f64],
+    valid: &[bool],
+    x0: f64,
+    dx: f64,
+    marks: Option<&[f64]>,
+    sag_per_m: f64,
+    settings: &LayoutSettings,
+    span: f64,
+    p: &[f64],
+    ok: &[bool],
+    noise: f64,
+    length: f64,
+) -> Result<(LineLayout, f64, usize), DiagnoseError> {
+    let n = z.len();
     // Fold block by block, each block aligned to the sum of those before it (real spans drift).
     let block = ((settings.block_spans as f64 * span / dx) as usize).max(1);
     let bins = (span / dx).round() as usize;
     let mut folded = vec![0.0; bins];
-    let mut shifts = Vec::new();
+    // Each block's shift against the sum before it, unwrapped (bins; a span a little off drifts steadily, a
+    // few metres over kilometres), and allowed to move by a metre or two from one block to the next only.
+    let mut shifts: Vec<i64> = Vec::new();
     let mut start = 0;
     while start < n {
         let end = (start + block).min(n);
-        let f = fold(&p, &ok, dx, span, start..end);
+        let f = fold(p, ok, dx, span, start..end);
+        let previous = shifts.last().copied().unwrap_or(0);
         let shift = if shifts.is_empty() {
             0
         } else {
-            (0..bins)
+            let best = (0..bins)
                 .max_by(|&a, &b| {
                     let score = |s: usize| (0..bins).map(|k| folded[k] * f[(k + s) % bins]).sum::<f64>();
                     score(a).total_cmp(&score(b))
                 })
-                .unwrap_or(0)
+                .unwrap_or(0) as i64;
+            let wrapped = |d: i64| (d + bins as i64 / 2).rem_euclid(bins as i64) - bins as i64 / 2;
+            let step = wrapped(best - previous);
+            let limit = (settings.support_search_m / dx) as i64;
+            if step.abs() <= limit {
+                previous + step
+            } else {
+                previous
+            }
         };
-        // A block can drift by a metre or two only.
-        let limit = (settings.support_search_m / dx) as usize;
-        let shift = if shift.min(bins - shift) <= limit { shift } else { 0 };
+        let s = shift.rem_euclid(bins as i64) as usize;
         for k in 0..bins {
-            folded[k] += f[(k + shift) % bins];
+            folded[k] += f[(k + s) % bins];
         }
         shifts.push(shift);
         start = end;
     }
 
-    // The pattern: the folded profile's peaks.
+    // The pattern: the folded profile's peaks that stand 3.5 times over its noise (each bin sums one sample
+    // of every span, block by block) and over a tenth of the strongest (a strongly held support must not hide
+    // a weakly held first dropper, nor noise make a dropper).
     let top = folded.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let spans_per_block = settings.block_spans.max(1) as f64;
+    let folded_noise = noise * (shifts.len() as f64 / spans_per_block).sqrt();
+    let floor = (3.5 * folded_noise).max(0.1 * top);
     let separation = ((0.5 * settings.interval_range_m.0 / dx) as usize).max(1);
     let mut peaks: Vec<usize> = (0..bins)
         .filter(|&k| {
             let v = folded[k];
-            v > 0.3 * top && (1..=separation).all(|d| v >= folded[(k + d) % bins] && v > folded[(k + bins - d) % bins])
+            v > floor && (1..=separation).all(|d| v >= folded[(k + d) % bins] && v > folded[(k + bins - d) % bins])
         })
         .collect();
     peaks.sort_unstable();
@@ -252,54 +397,13 @@ pub fn find_layout(
         let delta = if den.abs() > 0.0 { (0.5 * (a - c) / den).clamp(-0.5, 0.5) } else { 0.0 };
         ((k as f64 + delta) * dx + span) % span
     };
-    if std::env::var("CWI_DEBUG_LAYOUT").is_ok() {
-        eprintln!("peaks {:?}", peaks.iter().map(|&k| (phase(k), folded[k] / top)).collect::<Vec<_>>());
-    }
 
     // Which peak is the support.
+    let phases: Vec<f64> = peaks.iter().map(|&k| phase(k)).collect();
+    let strengths: Vec<f64> = peaks.iter().map(|&k| folded[k]).collect();
+    let mark_phase = marks.filter(|m| !m.is_empty()).map(|m| ((m[0] - x0) % span + span) % span);
+    let (support_peak, _) = choose_support(&phases, &strengths, span, mark_phase);
     let m = peaks.len();
-    let gap = |i: usize| (phase(peaks[(i + 1) % m]) - phase(peaks[i]) + span) % span;
-    let mut gaps: Vec<f64> = (0..m).map(gap).collect();
-    gaps.sort_by(f64::total_cmp);
-    let typical = gaps[m / 2];
-    let (support_peak, evidence) = match marks.filter(|m| !m.is_empty()) {
-        Some(marks) => {
-            let folded_mark = |x: f64| ((x - x0) % span + span) % span;
-            let target = folded_mark(marks[0]);
-            let k = (0..m)
-                .min_by(|&a, &b| {
-                    let d = |i: usize| {
-                        let d = (phase(peaks[i]) - target).abs();
-                        d.min(span - d)
-                    };
-                    d(a).total_cmp(&d(b))
-                })
-                .unwrap_or(0);
-            (k, SupportEvidence::Marks)
-        }
-        None => {
-            // The support's two neighbouring gaps are both unlike the interval (and alike, the layout being
-            // symmetric): of the peaks whose gaps both differ from the interval by over 12 %, the one whose
-            // gaps differ least from each other.
-            let odd = |g: f64| (g - typical).abs() > 0.12 * typical;
-            let mut candidates: Vec<(usize, f64)> = (0..m)
-                .filter_map(|i| {
-                    let (before, after) = (gap((i + m - 1) % m), gap(i));
-                    let alike = (before - after).abs();
-                    (odd(before) && odd(after) && alike < 0.3 * typical).then_some((i, alike))
-                })
-                .collect();
-            candidates.sort_by(|a, b| a.1.total_cmp(&b.1));
-            match candidates.as_slice() {
-                [(one, _)] => (*one, SupportEvidence::Pattern),
-                [(one, a), (_, b), ..] if b - a > 0.1 * typical => (*one, SupportEvidence::Pattern),
-                _ => {
-                    let k = (0..m).max_by(|&a, &b| folded[peaks[a]].total_cmp(&folded[peaks[b]])).unwrap_or(0);
-                    (k, SupportEvidence::Ambiguous)
-                }
-            }
-        }
-    };
     let support_phase = phase(peaks[support_peak]);
     let mut pattern: Vec<f64> =
         (0..m).filter(|&i| i != support_peak).map(|i| (phase(peaks[i]) - support_phase + span) % span).collect();
@@ -314,14 +418,7 @@ pub fn find_layout(
         .map(|k| {
             let nominal = first + k as f64 * span;
             let b = ((nominal.max(0.0) / dx) as usize / block).min(shifts.len().saturating_sub(1));
-            let drift = shifts.get(b).map_or(0.0, |&s| {
-                let s = s as f64 * dx;
-                if s > span / 2.0 {
-                    s - span
-                } else {
-                    s
-                }
-            });
+            let drift = shifts.get(b).map_or(0.0, |&s| s as f64 * dx);
             // A block whose fold matched the sum shifted by `s` has its supports `s` later.
             let centre = nominal + drift;
             (-radius..=radius).map(|j| centre + j as f64 * dx).collect()
@@ -332,7 +429,7 @@ pub fn find_layout(
     // prior on the span length.
     let gain = top / (noise * noise);
     let emission = |a: f64, b: f64| -> f64 {
-        gain * (at(&p, &ok, dx, a) + u.iter().map(|&t| at(&p, &ok, dx, a + t * (b - a))).sum::<f64>())
+        gain * (at(p, ok, dx, a) + u.iter().map(|&t| at(p, ok, dx, a + t * (b - a))).sum::<f64>())
     };
     let prior = |a: f64, b: f64| -((b - a - span) / settings.span_sigma_m).powi(2) / 2.0;
     let score = |a: f64, b: f64| emission(a, b) + prior(a, b);
@@ -366,6 +463,31 @@ pub fn find_layout(
     let pattern = Pattern { span, offsets: pattern };
     let supports_rel =
         refine_supports(z, valid, dx, &pattern, supports_rel, sag_per_m, settings.support_search_m / 2.0);
+    // The pattern checked point by point against the string fit: a point whose removal costs less than the
+    // noise would is dropped, a place whose addition gains more is added (a kink filter's peaks miss a weakly
+    // held point beside a strongly held one, and can make one of a wave).
+    let sigma = noise_level(z, valid).unwrap_or(1e-3);
+    let pattern = clean_pattern(z, valid, dx, pattern, &supports_rel, sag_per_m, sigma);
+    // The support among the cleaned points, again; the supports moved if it is another.
+    let (supports_rel, pattern, evidence) = {
+        let phases: Vec<f64> = std::iter::once(0.0).chain(pattern.offsets.iter().copied()).collect();
+        let strengths: Vec<f64> =
+            held_shares(z, valid, dx, &supports_rel, &pattern, sag_per_m).iter().map(|s| s.0).collect();
+        let mark = mark_phase.map(|m| ((m - support_phase) % span + span) % span);
+        let (k, evidence) = choose_support(&phases, &strengths, span, mark);
+        if k == 0 {
+            (supports_rel, pattern, evidence)
+        } else {
+            let shift = phases[k];
+            let supports: Vec<f64> = supports_rel.iter().map(|s| s + shift).collect();
+            let mut offsets: Vec<f64> =
+                phases.iter().enumerate().filter(|&(i, _)| i != k).map(|(_, &p)| (p - shift + span) % span).collect();
+            offsets.sort_by(f64::total_cmp);
+            (supports, Pattern { span, offsets }, evidence)
+        }
+    };
+    let supports_rel =
+        refine_supports(z, valid, dx, &pattern, supports_rel, sag_per_m, settings.support_search_m / 2.0);
     let pattern = refine_pattern(z, valid, dx, pattern, &supports_rel, sag_per_m);
     let points = place_points(&supports_rel, &pattern, x0, length);
     let supports_m: Vec<f64> = supports_rel.iter().filter(|&&x| x >= 0.0 && x <= length).map(|x| x0 + x).collect();
@@ -374,16 +496,23 @@ pub fn find_layout(
     let mut dropper_gaps: Vec<f64> = pattern.offsets.windows(2).map(|w| w[1] - w[0]).collect();
     dropper_gaps.sort_by(f64::total_cmp);
     let dropper_interval_m = dropper_gaps.get(dropper_gaps.len() / 2).copied().unwrap_or(span);
+    let pattern_struct = pattern.clone();
     let pattern = pattern.offsets;
-    Ok(LineLayout {
-        span_m: mean_span,
-        dropper_interval_m,
-        droppers_per_span: pattern.len(),
-        pattern_m: pattern,
-        supports_m,
-        points,
-        support_evidence: evidence,
-    })
+    let knots = held_points(&supports_rel, &pattern_struct, 0, supports_rel.len() - 1);
+    let total = sse_after_best_line(z, valid, dx, &knots, sag_per_m, span);
+    Ok((
+        LineLayout {
+            span_m: mean_span,
+            dropper_interval_m,
+            droppers_per_span: pattern.len(),
+            pattern_m: pattern,
+            supports_m,
+            points,
+            support_evidence: evidence,
+        },
+        total,
+        knots.len(),
+    ))
 }
 
 /// The droppers' places in a span, as designers set them: the first and the last dropper at fixed distances
@@ -456,7 +585,7 @@ fn sse(z: &[f64], valid: &[bool], dx: f64, points: &[f64], sag_per_m: f64) -> f6
 }
 
 /// Golden-section minimum of `f` on `[a, b]`.
-fn golden(mut a: f64, mut b: f64, iterations: usize, f: impl Fn(f64) -> f64) -> f64 {
+pub(crate) fn golden(mut a: f64, mut b: f64, iterations: usize, f: impl Fn(f64) -> f64) -> f64 {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
     let (mut fc, mut fd) = (f(c), f(d));
@@ -544,4 +673,190 @@ fn refine_pattern(
         }
     }
     pattern
+}
+
+/// Which of a span's held points (`phases` in the span, m, with their `strengths`) is the support: the one at
+/// the record's support marks when it has them, else the one whose two neighbouring gaps both differ from the
+/// typical gap by over 12 % and least from each other (the first and last droppers stand closer to, or further
+/// from, their supports than to each other), else (every gap alike) the strongest, said to be ambiguous.
+fn choose_support(phases: &[f64], strengths: &[f64], span: f64, mark_phase: Option<f64>) -> (usize, SupportEvidence) {
+    let m = phases.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| phases[a].total_cmp(&phases[b]));
+    let gap = |i: usize| (phases[order[(i + 1) % m]] - phases[order[i]] + span) % span;
+    let mut gaps: Vec<f64> = (0..m).map(gap).collect();
+    gaps.sort_by(f64::total_cmp);
+    let typical = gaps[m / 2];
+    if let Some(target) = mark_phase {
+        let d = |i: usize| {
+            let d = (phases[i] - target).abs();
+            d.min(span - d)
+        };
+        return ((0..m).min_by(|&a, &b| d(a).total_cmp(&d(b))).unwrap_or(0), SupportEvidence::Marks);
+    }
+    let odd = |g: f64| (g - typical).abs() > 0.12 * typical;
+    let mut candidates: Vec<(usize, f64)> = (0..m)
+        .filter_map(|i| {
+            let (before, after) = (gap((i + m - 1) % m), gap(i));
+            let alike = (before - after).abs();
+            (odd(before) && odd(after) && alike < 0.3 * typical).then_some((order[i], alike))
+        })
+        .collect();
+    candidates.sort_by(|a, b| a.1.total_cmp(&b.1));
+    match candidates.as_slice() {
+        [(one, _)] => (*one, SupportEvidence::Pattern),
+        [(one, a), (_, b), ..] if b - a > 0.1 * typical => (*one, SupportEvidence::Pattern),
+        _ => ((0..m).max_by(|&a, &b| strengths[a].total_cmp(&strengths[b])).unwrap_or(0), SupportEvidence::Ambiguous),
+    }
+}
+
+/// Each pattern point's force (support first) as a share of the force that holds its two half intervals of
+/// wire (`w (L1 + L2) / 2`): the median over the spans (about 1 for a held point, about 0 where nothing holds
+/// the wire; a median, so that one span's anomaly does not make one) and the fraction of spans where it holds
+/// over a tenth (a held point does in all; a knot that only soaks up what a neighbour's misplaced kink leaves,
+/// or a wave's passing crest, in some).
+fn held_shares(
+    z: &[f64],
+    valid: &[bool],
+    dx: f64,
+    supports: &[f64],
+    pattern: &Pattern,
+    sag_per_m: f64,
+) -> Vec<(f64, f64)> {
+    let last = supports.len() - 1;
+    let points = held_points(supports, pattern, 0, last);
+    let fit = fit_heights(&Trace { z, valid, x0: 0.0, dx }, &points, sag_per_m).with_forces(sag_per_m, 1.0);
+    let per = pattern.offsets.len() + 1;
+    (0..per)
+        .map(|q| {
+            let mut shares: Vec<f64> = (q..points.len())
+                .step_by(per)
+                .filter(|&k| k > 0 && k + 1 < points.len() && fit.force_n[k].is_finite())
+                .map(|k| fit.force_n[k] / (sag_per_m * (points[k + 1] - points[k - 1]) / 2.0))
+                .collect();
+            if shares.is_empty() {
+                return (f64::NAN, 0.0);
+            }
+            let holding = shares.iter().filter(|&&v| v > 0.1).count() as f64 / shares.len() as f64;
+            let mid = shares.len() / 2;
+            (*shares.select_nth_unstable_by(mid, f64::total_cmp).1, holding)
+        })
+        .collect()
+}
+
+/// Drops pattern points that hold nothing and adds the places that hold the wire: a point stays if, over the
+/// record, it holds at least a tenth of its two half intervals' weight; a place is added if, put into the
+/// pattern, it holds at least 0.15 of theirs (a first dropper beside a steady arm set high may hold only a
+/// quarter), over a tenth in at least 60 % of the spans (a knot that only soaks up a neighbour's misplaced
+/// kink does in a tenth), and lowers the string fit's sum of squares by more than the noise would
+/// (`sigma^2 (K + 6 sqrt(2 K))`, `K` the heights it adds, one a span). Held by forces, not by the sum of
+/// squares alone: any knot lowers it a little where the model is not exact.
+fn clean_pattern(
+    z: &[f64],
+    valid: &[bool],
+    dx: f64,
+    mut pattern: Pattern,
+    supports: &[f64],
+    sag_per_m: f64,
+    sigma: f64,
+) -> Pattern {
+    let last = supports.len() - 1;
+    let k = last as f64;
+    let threshold = sigma * sigma * (k + 6.0 * (2.0 * k).sqrt());
+    let total = |p: &Pattern| sse(z, valid, dx, &held_points(supports, p, 0, last), sag_per_m);
+    for _ in 0..2 * (pattern.offsets.len() + 4) {
+        let shares: Vec<f64> = held_shares(z, valid, dx, supports, &pattern, sag_per_m).iter().map(|s| s.0).collect();
+        // Two points within 2.5 m of each other (or of the support) share one kink: the weaker goes.
+        let places: Vec<f64> = std::iter::once(0.0).chain(pattern.offsets.iter().copied()).collect();
+        let crowded = (1..places.len()).find_map(|q| {
+            let next = places.get(q + 1).copied().unwrap_or(pattern.span);
+            let near = if places[q] - places[q - 1] < 2.5 {
+                Some(q - 1)
+            } else if next - places[q] < 2.5 {
+                Some((q + 1) % places.len())
+            } else {
+                None
+            };
+            near.map(|other| if other != 0 && shares[other] < shares[q] { other } else { q })
+        });
+        if let Some(q) = crowded.filter(|&q| q > 0 && pattern.offsets.len() > 1) {
+            pattern.offsets.remove(q - 1);
+            continue;
+        }
+        // The weakest point, if it holds nothing.
+        let weakest =
+            (1..shares.len()).filter(|&q| shares[q].is_finite()).min_by(|&a, &b| shares[a].total_cmp(&shares[b]));
+        if let Some(q) = weakest.filter(|&q| shares[q] < 0.1 && pattern.offsets.len() > 1) {
+            pattern.offsets.remove(q - 1);
+            continue;
+        }
+        // The place that gains most, at least 2 m from the points there are, if it holds the wire.
+        let now = total(&pattern);
+        let taken: Vec<f64> =
+            std::iter::once(0.0).chain(pattern.offsets.iter().copied()).chain(std::iter::once(pattern.span)).collect();
+        let best = (0..)
+            .map(|i| 2.0 + i as f64 * dx)
+            .take_while(|&x| x < pattern.span - 2.0)
+            .filter(|&x| taken.iter().all(|&t| (t - x).abs() >= 2.0))
+            .map(|x| {
+                let mut p = pattern.clone();
+                p.offsets.push(x);
+                p.offsets.sort_by(f64::total_cmp);
+                let gain = now - total(&p);
+                (p, gain)
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let Some((mut candidate, gain)) = best else { break };
+        if gain <= threshold {
+            break;
+        }
+        // The new place refined to where the fit is best within a metre, before it is judged.
+        let added = candidate.offsets.iter().position(|x| !pattern.offsets.contains(x)).map(|j| j + 1);
+        if let Some(q) = added {
+            let (lo, hi) = (candidate.offsets[q - 1] - 1.0, candidate.offsets[q - 1] + 1.0);
+            let place = golden(lo.max(0.5), hi.min(pattern.span - 0.5), 16, |x| {
+                let mut p = candidate.clone();
+                p.offsets[q - 1] = x;
+                total(&p)
+            });
+            candidate.offsets[q - 1] = place;
+        }
+        let shares = held_shares(z, valid, dx, supports, &candidate, sag_per_m);
+        match added {
+            Some(q) if shares[q].0 >= 0.15 && shares[q].1 >= 0.6 => pattern = candidate,
+            _ => break,
+        }
+    }
+    pattern
+}
+
+/// The string fit's sum of squares over `knots`, less what the record's strongest line (a measuring
+/// platform's oscillation) takes of its residual: candidate layouts are compared on what they explain of the
+/// wire, not on how many knots they can put on a wave's crests.
+fn sse_after_best_line(z: &[f64], valid: &[bool], dx: f64, knots: &[f64], sag_per_m: f64, span: f64) -> f64 {
+    let trace = Trace { z, valid, x0: 0.0, dx };
+    let sag = super::line::sag_at_samples(&trace, knots);
+    let y: Vec<f64> = z.iter().zip(&sag).map(|(z, s)| z + sag_per_m * s).collect();
+    let (_, fitted, _) = super::line::fit_hats(&trace, knots, &y);
+    let residual: Vec<f64> =
+        (0..z.len()).map(|i| if valid[i] && fitted[i].is_finite() { y[i] - fitted[i] } else { f64::NAN }).collect();
+    let plain: f64 = residual.iter().filter(|v| v.is_finite()).map(|v| v * v).sum();
+    let lines = super::effects::platform_oscillation::record_lines(z, valid, dx, span, 30.0, 3);
+    let project = |g: Vec<f64>| -> Vec<f64> {
+        let (_, f, _) = super::line::fit_hats(&trace, knots, &g);
+        g.iter().zip(&f).map(|(a, b)| a - b).collect()
+    };
+    lines
+        .into_iter()
+        .filter_map(|w| {
+            let k = 2.0 * std::f64::consts::PI / w;
+            let s = project((0..z.len()).map(|i| libm::sin(k * i as f64 * dx)).collect());
+            let c = project((0..z.len()).map(|i| libm::cos(k * i as f64 * dx)).collect());
+            let rows: Vec<usize> =
+                (0..z.len()).filter(|&i| residual[i].is_finite() && s[i].is_finite() && c[i].is_finite()).collect();
+            let columns = vec![rows.iter().map(|&i| s[i]).collect(), rows.iter().map(|&i| c[i]).collect()];
+            let y: Vec<f64> = rows.iter().map(|&i| residual[i]).collect();
+            super::lsq::fit(&columns, &y, None).ok().map(|f| f.sse)
+        })
+        .fold(plain, f64::min)
 }

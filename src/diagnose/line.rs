@@ -54,30 +54,64 @@ impl Trace<'_> {
 
 /// Fits the heights at `points` (increasing chainage). `sag_per_m`: `w / H`, 1/m.
 pub fn fit_heights(trace: &Trace, points: &[f64], sag_per_m: f64) -> HeldFit {
-    let Trace { z, valid, x0, dx } = *trace;
-    let k = points.len();
-    let n = z.len();
+    // Only the samples between the first and last point matter: work on that window.
+    let window = match (points.first(), points.last()) {
+        (Some(&a), Some(&b)) => trace.between(a, b),
+        _ => 0..0,
+    };
+    let trace = &Trace {
+        z: &trace.z[window.clone()],
+        valid: &trace.valid[window.clone()],
+        x0: trace.x(window.start),
+        dx: trace.dx,
+    };
+    let sag = sag_at_samples(trace, points);
+    let y: Vec<f64> = trace.z.iter().zip(&sag).map(|(z, s)| z + sag_per_m * s).collect();
+    let (h, fitted, used) = fit_hats(trace, points, &y);
+    let sse = y
+        .iter()
+        .zip(&fitted)
+        .zip(trace.valid)
+        .filter(|((_, f), v)| **v && f.is_finite())
+        .map(|((y, f), _)| (y - f) * (y - f))
+        .sum();
+    HeldFit { x: points.to_vec(), h, force_n: vec![f64::NAN; points.len()], samples: used, sse }
+}
+
+/// `sag_shape` at every sample between consecutive `knots` (0 at the knots; NaN outside them), m^2.
+pub fn sag_at_samples(trace: &Trace, knots: &[f64]) -> Vec<f64> {
+    let mut out = vec![f64::NAN; trace.z.len()];
+    for w in knots.windows(2) {
+        for i in trace.between(w[0], w[1]) {
+            out[i] = sag_shape(w[0], w[1], trace.x(i));
+        }
+    }
+    out
+}
+
+/// The least-squares fit of `y` (valid samples between the first and last knot) by the hat functions of
+/// `knots` (piecewise linear through a height at each knot): the heights (NaN at a knot without samples on
+/// either side), the fitted values at every sample (NaN outside the knots) and the samples used.
+pub fn fit_hats(trace: &Trace, knots: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>, usize) {
+    let k = knots.len();
     let (mut diag, mut off, mut rhs) = (vec![0.0; k], vec![0.0; k.saturating_sub(1)], vec![0.0; k]);
     let mut used = 0;
     for j in 0..k.saturating_sub(1) {
-        let (a, b) = (points[j], points[j + 1]);
-        for i in interval_samples(x0, dx, n, a, b) {
-            if !valid[i] {
+        let (a, b) = (knots[j], knots[j + 1]);
+        for i in trace.between(a, b) {
+            if !trace.valid[i] || !y[i].is_finite() {
                 continue;
             }
-            let x = x0 + i as f64 * dx;
-            let t = (x - a) / (b - a);
-            let y = z[i] + sag_per_m * sag_shape(a, b, x);
+            let t = (trace.x(i) - a) / (b - a);
             diag[j] += (1.0 - t) * (1.0 - t);
             off[j] += t * (1.0 - t);
             diag[j + 1] += t * t;
-            rhs[j] += (1.0 - t) * y;
-            rhs[j + 1] += t * y;
+            rhs[j] += (1.0 - t) * y[i];
+            rhs[j + 1] += t * y[i];
             used += 1;
         }
     }
-    // Points without data get a weak tie to their neighbours' mean so that the system stays solvable;
-    // they are marked NaN afterwards.
+    // A knot without data gets a weak tie so that the system stays solvable; it is marked NaN afterwards.
     let empty: Vec<bool> = diag.iter().map(|&d| d < 1e-9).collect();
     for j in 0..k {
         if empty[j] {
@@ -86,23 +120,15 @@ pub fn fit_heights(trace: &Trace, points: &[f64], sag_per_m: f64) -> HeldFit {
     }
     let h = thomas(&diag, &off, &rhs);
     let h: Vec<f64> = h.iter().zip(&empty).map(|(&v, &e)| if e { f64::NAN } else { v }).collect();
-    let mut sse = 0.0;
+    let mut fitted = vec![f64::NAN; y.len()];
     for j in 0..k.saturating_sub(1) {
-        let (a, b) = (points[j], points[j + 1]);
-        if h[j].is_nan() || h[j + 1].is_nan() {
-            continue;
-        }
-        for i in interval_samples(x0, dx, n, a, b) {
-            if valid[i] {
-                let x = x0 + i as f64 * dx;
-                let t = (x - a) / (b - a);
-                let r = z[i] - (h[j] * (1.0 - t) + h[j + 1] * t - sag_per_m * sag_shape(a, b, x));
-                sse += r * r;
-            }
+        let (a, b) = (knots[j], knots[j + 1]);
+        for i in trace.between(a, b) {
+            let t = (trace.x(i) - a) / (b - a);
+            fitted[i] = h[j] * (1.0 - t) + h[j + 1] * t;
         }
     }
-    let force_n = vec![f64::NAN; k];
-    HeldFit { x: points.to_vec(), h, force_n, samples: used, sse }
+    (h, fitted, used)
 }
 
 impl HeldFit {

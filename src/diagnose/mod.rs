@@ -2,13 +2,44 @@
 //! predict the record with the model, find the residual at three levels (between the dropper points, at the
 //! dropper points, in the spectrum), trace it to physical effects the model lacks, add them, and report the
 //! error before and after, naming as unexplained what no effect explains.
+//!
+//! The stages, one file each: [`prepare`] (despike, overlaps, tension sections, noise), [`layout`] (span,
+//! dropper pattern and every point, found in the record), [`line`] and [`geometry`] (the base model's
+//! prediction between the points and the effects' regressors), [`points`] (the dropper-point level),
+//! [`spectrum`] (the spectrum level), [`effects`] (the catalogue), [`select`] (what is claimed and why),
+//! [`structure`] (what stays unexplained), [`model`] (the corrected model as a file), [`report`].
+//! [`synth`] makes the measured records the tests diagnose.
 
+pub mod effects;
+pub mod geometry;
 pub mod kinks;
 pub mod layout;
+pub mod line;
 pub mod lsq;
+pub mod model;
 pub mod noise;
+pub mod points;
+pub mod prepare;
+pub mod report;
+pub mod select;
+pub mod spectrum;
+pub mod structure;
 pub mod synth;
 pub mod wire;
+
+use serde::{Deserialize, Serialize};
+
+use crate::catenary::CatenaryDesign;
+use crate::dynamics::{simulate_design, DynamicsSettings, Pantograph, Uplift};
+use crate::io::Record;
+use effects::{Found, Kind, Level};
+use geometry::Geometry;
+use layout::{find_layout, LayoutSettings, LineLayout, PointKind};
+use line::{fit_heights, Trace};
+use model::{corrected_design, declared_presag_at, CorrectedModel, Deterministic, MeasurementCorrection};
+use points::{select_points, PointHeights};
+use report::{ForceComparison, ForceFigures, LayoutReport, LevelError, Report};
+use select::{select_geometry, SelectSettings, Selection, Site};
 
 /// Why a record cannot be diagnosed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -17,5 +48,483 @@ pub enum DiagnoseError {
     TooShort { length_m: f64, needed_m: f64 },
     #[error("{what}")]
     NoPattern { what: &'static str },
+    #[error("the design does not fit the record: {what}")]
+    Design { what: String },
 }
-pub mod line;
+
+/// Settings of a diagnosis; `Default` is what `cwi diagnose` does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DiagnoseSettings {
+    pub layout: LayoutSettings,
+    pub select: SelectSettings,
+    /// The pantograph and speeds of the contact-force comparison; none when `contact_force` is false.
+    pub pantograph: String,
+    pub speeds_kmh: Vec<f64>,
+    pub contact_force: bool,
+}
+
+impl Default for DiagnoseSettings {
+    fn default() -> Self {
+        DiagnoseSettings {
+            layout: LayoutSettings::default(),
+            select: SelectSettings::default(),
+            pantograph: "dsa380".to_owned(),
+            speeds_kmh: vec![300.0, 350.0],
+            contact_force: true,
+        }
+    }
+}
+
+/// A diagnosis: the report and the corrected model.
+#[derive(Debug, Clone)]
+pub struct Diagnosis {
+    pub report: Report,
+    pub model: CorrectedModel,
+}
+
+/// The points the record shows the wire held at: every layout point unless its force is far below what its
+/// position in the pattern holds elsewhere (under 0.35 of that position's median force and more than five
+/// robust deviations below it): a missing dropper's force is about zero; a platform's oscillation spreads
+/// every position's forces widely and so keeps them all held until it is taken out.
+fn held_points(forces: &[f64], positions: &[usize]) -> Vec<bool> {
+    let p = positions.iter().copied().max().map_or(0, |m| m + 1);
+    let stats: Vec<(f64, f64)> = (0..p)
+        .map(|q| {
+            let mut v: Vec<f64> =
+                forces.iter().zip(positions).filter(|(f, &pp)| pp == q && f.is_finite()).map(|(f, _)| *f).collect();
+            if v.is_empty() {
+                return (f64::NAN, f64::NAN);
+            }
+            v.sort_by(f64::total_cmp);
+            let median = v[v.len() / 2];
+            let mut dev: Vec<f64> = v.iter().map(|x| (x - median).abs()).collect();
+            dev.sort_by(f64::total_cmp);
+            (median, 1.4826 * dev[dev.len() / 2])
+        })
+        .collect();
+    forces
+        .iter()
+        .zip(positions)
+        .map(|(&f, &q)| {
+            let (median, spread) = stats[q];
+            !(f.is_finite() && median.is_finite() && f < 0.35 * median && f < median - 5.0 * spread)
+        })
+        .collect()
+}
+
+/// One pass of the geometry level over `z` (the record, or the record less what the measurement added).
+struct Pass {
+    layout: LineLayout,
+    knots: Vec<f64>,
+    kinds: Vec<PointKind>,
+    held: Vec<bool>,
+}
+
+fn layout_pass(
+    z: &[f64],
+    p: &prepare::Prepared,
+    marks: Option<&[f64]>,
+    w: f64,
+    tension: f64,
+    settings: &DiagnoseSettings,
+) -> Result<Pass, DiagnoseError> {
+    let layout = find_layout(z, &p.valid, p.x0, p.dx, marks, w / tension, &settings.layout)?;
+    let knots: Vec<f64> = layout.points.iter().map(|q| q.x_m).collect();
+    let kinds: Vec<PointKind> = layout.points.iter().map(|q| q.kind).collect();
+    let trace = Trace { z, valid: &p.valid, x0: p.x0, dx: p.dx };
+    let forces = fit_heights(&trace, &knots, w / tension).with_forces(w, tension).force_n;
+    let positions: Vec<usize> = kinds.iter().map(|&k| PointHeights::position_of(k)).collect();
+    let mut held = held_points(&forces, &positions);
+    // The record's first and last points have no force estimate: held.
+    if let Some(h) = held.first_mut() {
+        *h = true;
+    }
+    if let Some(h) = held.last_mut() {
+        *h = true;
+    }
+    Ok(Pass { layout, knots, kinds, held })
+}
+
+fn rms(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.filter(|x| x.is_finite()).fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    if n > 0 {
+        (s / n as f64).sqrt()
+    } else {
+        f64::NAN
+    }
+}
+
+/// The sections' claimed tensions, averaged over the record by length, or the declared one.
+fn record_tension(sel: &Selection, g: &Geometry) -> f64 {
+    let n = g.trace.z.len() as f64;
+    let claimed: Vec<(f64, f64)> = sel
+        .terms
+        .iter()
+        .zip(&sel.coefs)
+        .filter(|(t, _)| t.kind == Kind::Tension)
+        .map(|(t, c)| (t.reach.len() as f64, g.tension / (1.0 + c[0])))
+        .collect();
+    let covered: f64 = claimed.iter().map(|c| c.0).sum();
+    (claimed.iter().map(|(l, t)| l * t).sum::<f64>() + (n - covered).max(0.0) * g.tension) / n.max(1.0)
+}
+
+/// The oscillation the measurement added, per sample (zeros if none claimed).
+fn oscillation_of(sel: &Selection, g: &Geometry) -> Option<(Vec<f64>, MeasurementCorrection)> {
+    sel.terms.iter().zip(&sel.coefs).find(|(t, _)| t.kind == Kind::PlatformOscillation).map(|(t, c)| {
+        let Site::Wavelength(w) = t.site else { unreachable!("an oscillation term is at a wavelength") };
+        let values: Vec<f64> = (0..g.trace.z.len()).map(|i| c[0] * t.columns[0][i] + c[1] * t.columns[1][i]).collect();
+        (
+            values,
+            MeasurementCorrection::PlatformOscillation {
+                wavelength_m: w,
+                amplitude_m: c[0].hypot(c[1]),
+                phase_rad: libm::atan2(c[1], c[0]),
+            },
+        )
+    })
+}
+
+/// Diagnoses `record` against the declared `design`.
+pub fn diagnose(
+    record: &Record,
+    design: &CatenaryDesign,
+    settings: &DiagnoseSettings,
+) -> Result<Diagnosis, DiagnoseError> {
+    let p = prepare::prepare(record);
+    let w = design.contact_wire.weight_per_length();
+    let declared_tension = design.contact_wire.tension;
+    let marks = record.support_marks_m();
+    let marks = marks.as_deref().filter(|m| m.len() >= 2);
+
+    // The geometry level in passes: each pass lays the record out again with what the last one found (the
+    // tension for the sag, the platform's oscillation taken out), until the claims stop changing.
+    let mut z_for_layout = p.z.clone();
+    let mut layout_tension = declared_tension;
+    let mut first_base: Option<(Vec<f64>, Pass)> = None;
+    let mut last: Option<(Pass, Selection)> = None;
+    let mut last_amplitude: Option<f64> = None;
+    for _ in 0..3 {
+        let pass = layout_pass(&z_for_layout, &p, marks, w, layout_tension, settings)?;
+        let trace = Trace { z: &p.z, valid: &p.valid, x0: p.x0, dx: p.dx };
+        let g =
+            Geometry::new(trace, pass.knots.clone(), pass.held.clone(), w, declared_tension, &pass.layout.supports_m);
+        let systematic = structure::Systematic::new(p.z.len(), p.dx, p.noise_m, |noise| g.project(noise));
+        let sel =
+            select_geometry(&g, &pass.kinds, &p.sections, p.noise_m, pass.layout.span_m, &systematic, &settings.select);
+        if first_base.is_none() {
+            let base = g.predict(&[], &[]).residual;
+            first_base = Some((
+                base,
+                Pass {
+                    layout: pass.layout.clone(),
+                    knots: pass.knots.clone(),
+                    kinds: pass.kinds.clone(),
+                    held: pass.held.clone(),
+                },
+            ));
+        }
+        let tension_now = record_tension(&sel, &g);
+        let oscillation = oscillation_of(&sel, &g);
+        let next_z = match &oscillation {
+            Some((o, _)) => p.z.iter().zip(o).map(|(z, o)| z - o).collect(),
+            None => p.z.clone(),
+        };
+        // The oscillation's amplitude, when one is claimed: a layout laid over it takes part of it into the
+        // held points' places, so the next pass (laid out with it taken out) sees more of it.
+        let amplitude = oscillation
+            .as_ref()
+            .map(|(_, MeasurementCorrection::PlatformOscillation { amplitude_m, .. })| *amplitude_m);
+        let changed = (tension_now - layout_tension).abs() > 0.005 * declared_tension
+            || match (amplitude, last_amplitude) {
+                (Some(a), Some(b)) => (a - b).abs() > 0.05 * b,
+                (a, b) => a.is_some() != b.is_some(),
+            };
+        last_amplitude = amplitude;
+        last = Some((pass, sel));
+        // The next pass would lay the record out from the same tension and record: the same pass again.
+        if !changed {
+            break;
+        }
+        layout_tension = tension_now;
+        z_for_layout = next_z;
+    }
+    let (pass, sel) = last.expect("at least one pass");
+    let (base_residual, base_pass) = first_base.expect("at least one pass");
+    let trace = Trace { z: &p.z, valid: &p.valid, x0: p.x0, dx: p.dx };
+    let g = Geometry::new(trace, pass.knots.clone(), pass.held.clone(), w, declared_tension, &pass.layout.supports_m);
+    let columns: Vec<Vec<f64>> = sel.terms.iter().flat_map(|t| t.columns.clone()).collect();
+    let coefs: Vec<f64> = sel.coefs.iter().flatten().copied().collect();
+    let final_prediction = g.predict(&columns, &coefs);
+    let oscillation = oscillation_of(&sel, &g);
+    let systematic = structure::Systematic::new(p.z.len(), p.dx, p.noise_m, |noise| g.project(noise));
+
+    // The dropper-point level, on the final heights at the held points (less the measurement's oscillation).
+    let held_idx: Vec<usize> = (0..pass.knots.len()).filter(|&k| pass.held[k]).collect();
+    let osc_at = |x: f64| -> f64 {
+        oscillation.as_ref().map_or(0.0, |(o, _)| {
+            let i = (((x - p.x0) / p.dx).round().max(0.0) as usize).min(o.len().saturating_sub(1));
+            o[i]
+        })
+    };
+    let heights: Vec<f64> =
+        final_prediction.heights.iter().zip(&held_idx).map(|(h, &k)| h - osc_at(pass.knots[k])).collect();
+    let points = PointHeights {
+        x: held_idx.iter().map(|&k| pass.knots[k]).collect(),
+        h: heights.clone(),
+        position: held_idx.iter().map(|&k| PointHeights::position_of(pass.kinds[k])).collect(),
+        in_span: held_idx.iter().map(|&k| pass.layout.points[k].in_span).collect(),
+        span: held_idx.iter().map(|&k| pass.layout.points[k].span).collect(),
+        positions: pass.layout.droppers_per_span + 1,
+        span_m: pass.layout.span_m,
+    };
+    let declared_heights: Vec<f64> = points
+        .in_span
+        .iter()
+        .zip(&points.position)
+        .map(|(&u, &q)| if q == 0 { 0.0 } else { -declared_presag_at(design, u) })
+        .collect();
+    let point_sel = select_points(&points, &declared_heights, &settings.select);
+
+    // The spectrum level: the CUE from the base model's heights, and from the final heights less the
+    // deterministic profile.
+    let base_heights: Vec<(f64, f64)> = {
+        let g0 = Geometry::new(
+            trace,
+            base_pass.knots.clone(),
+            base_pass.held.clone(),
+            w,
+            declared_tension,
+            &base_pass.layout.supports_m,
+        );
+        let h = g0.predict(&[], &[]).heights;
+        base_pass.knots.iter().zip(&base_pass.held).filter(|(_, h)| **h).map(|(x, _)| *x).zip(h).collect()
+    };
+    let profile = |u: f64, q: usize| -> f64 {
+        let presag = -point_sel.presag_m * 4.0 * u * (1.0 - u);
+        let registration = if q == 0 { point_sel.registration_m } else { 0.0 };
+        presag + registration
+    };
+    let final_heights: Vec<(f64, f64)> = (0..points.x.len())
+        .map(|k| (points.x[k], points.h[k] - profile(points.in_span[k], points.position[k]) - declared_heights[k]))
+        .collect();
+    let spectrum_before = spectrum::spectrum_level(
+        &spectrum::cue(p.x0, p.dx, &base_heights, &p.sections),
+        p.dx,
+        pass.layout.span_m,
+        pass.layout.dropper_interval_m,
+    );
+    let spectrum_after = spectrum::spectrum_level(
+        &spectrum::cue(p.x0, p.dx, &final_heights, &p.sections),
+        p.dx,
+        pass.layout.span_m,
+        pass.layout.dropper_interval_m,
+    );
+
+    // What stays unexplained.
+    let inflation = {
+        let r = &final_prediction.residual;
+        let (mut num, mut den) = (0.0, 0.0);
+        for w in r.windows(2) {
+            if w[0].is_finite() && w[1].is_finite() {
+                num += w[0] * w[1];
+                den += w[0] * w[0];
+            }
+        }
+        let rho = if den > 0.0 { (num / den).clamp(0.0, 0.9) } else { 0.0 };
+        (1.0 + rho) / (1.0 - rho)
+    };
+    let mut unexplained = structure::anomalies(&final_prediction.residual, p.x0, p.dx, p.noise_m, inflation, 4.0, 5e-4);
+    if point_sel.after.p_value < 1e-4 && point_sel.after.excess_rms_m > 1e-3 {
+        unexplained.push(structure::Unexplained {
+            level: Level::DropperPoints,
+            locations_m: Vec::new(),
+            peak_mm: 1e3 * point_sel.after.mean_m.iter().copied().filter(|v| v.is_finite()).fold(0.0, |m: f64, v| if v.abs() > m.abs() { v } else { m }),
+            peak_at_m: f64::NAN,
+            rms_mm: 1e3 * point_sel.after.excess_rms_m,
+            wavelength_m: Some(pass.layout.span_m),
+            shape: "span_periodic_profile".to_owned(),
+            note: format!(
+                "the dropper points' heights by position in the span (support first) stay {:?} mm, chi-square p = {:.1e}",
+                point_sel.after.mean_m.iter().map(|v| (v * 1e4).round() / 10.0).collect::<Vec<_>>(),
+                point_sel.after.p_value
+            ),
+        });
+    }
+    if let Some(after) = &spectrum_after {
+        for line in after.lines.iter().filter(|l| l.tied_to == "none").take(3) {
+            unexplained.push(structure::Unexplained {
+                level: Level::Spectrum,
+                locations_m: Vec::new(),
+                peak_mm: f64::NAN,
+                peak_at_m: f64::NAN,
+                rms_mm: f64::NAN,
+                wavelength_m: Some(line.wavelength_m),
+                shape: "spectral_line".to_owned(),
+                note: format!(
+                    "a line at {:.2} m standing {:.0} times over the band fit, tied to no span or dropper interval",
+                    line.wavelength_m, line.ratio
+                ),
+            });
+        }
+    }
+
+    // Errors at the three levels. Geometry: the residual's systematic RMS (its running mean over two metres,
+    // less the noise's share).
+    let (raw_before, raw_after) = (rms(base_residual.iter().copied()), rms(final_prediction.residual.iter().copied()));
+    let whole = 0..p.z.len();
+    let geometry_error = LevelError {
+        measure: "systematic RMS of the residual (2 m mean, noise out)".to_owned(),
+        before: 1e3 * systematic.rms(&base_residual, whole.clone()),
+        after: 1e3 * systematic.rms(&final_prediction.residual, whole),
+        unit: "mm".to_owned(),
+    };
+    let points_error = LevelError {
+        measure: "RMS of the folded point heights over their noise".to_owned(),
+        before: point_sel.before.excess_rms_m * 1e3,
+        after: point_sel.after.excess_rms_m * 1e3,
+        unit: "mm".to_owned(),
+    };
+    let spectrum_error = LevelError {
+        measure: "mean over the bands of RMS log10(Welch / fit)".to_owned(),
+        before: spectrum_before.as_ref().map_or(f64::NAN, |s| s.log10_rms),
+        after: spectrum_after.as_ref().map_or(f64::NAN, |s| s.log10_rms),
+        unit: "decades".to_owned(),
+    };
+    let mut effects: Vec<Found> = sel.found.clone();
+    effects.extend(point_sel.found.iter().cloned());
+    let primary_level = effects
+        .iter()
+        .max_by(|a, b| {
+            (a.local_error_before_mm - a.local_error_after_mm)
+                .total_cmp(&(b.local_error_before_mm - b.local_error_after_mm))
+        })
+        .map_or(Level::Geometry, |f| f.level);
+    let (rms_before_mm, rms_after_mm) = match primary_level {
+        Level::DropperPoints => (points_error.before, points_error.after),
+        _ => (geometry_error.before, geometry_error.after),
+    };
+
+    // The corrected model.
+    let tension_n = record_tension(&sel, &g);
+    let deterministic =
+        Deterministic { presag_mid_span_m: point_sel.presag_m, registration_offset_m: point_sel.registration_m };
+    let layout = &pass.layout;
+    let dropper_of = |x: f64| -> Option<usize> {
+        layout.points.iter().find(|q| (q.x_m - x).abs() < 1e-6).and_then(|q| match q.kind {
+            PointKind::Dropper(j) => Some(j),
+            PointKind::Support => None,
+        })
+    };
+    let in_span_of = |x: f64| -> f64 {
+        let s = layout.supports_m.iter().rposition(|&s| s <= x);
+        match s {
+            Some(k) if k + 1 < layout.supports_m.len() => {
+                (x - layout.supports_m[k]) / (layout.supports_m[k + 1] - layout.supports_m[k])
+            }
+            _ => ((x - layout.supports_m.first().copied().unwrap_or(0.0)) / layout.span_m).rem_euclid(1.0),
+        }
+    };
+    let corrected = corrected_design(design, layout, &effects, tension_n, &deterministic, dropper_of, in_span_of);
+    corrected.validate().map_err(|e| DiagnoseError::Design { what: e.to_string() })?;
+    let psd = spectrum_after.as_ref().map(|s| crate::signal::powerlaw::PowerLawPsd {
+        bands: s
+            .fits
+            .iter()
+            .map(|b| crate::signal::powerlaw::PowerLawBand { f_lo: b.f_lo, f_hi: b.f_hi, a: b.a, b: b.b })
+            .collect(),
+    });
+    let model = CorrectedModel {
+        cwi_lab_model: CorrectedModel::VERSION,
+        record: record.report.file.clone(),
+        declared: design.name.clone(),
+        design: corrected,
+        psd,
+        deterministic,
+        measurement: oscillation.map(|o| o.1).into_iter().collect(),
+        effects: effects.clone(),
+    };
+
+    let contact_force =
+        if settings.contact_force { contact_force(design, &model.design, settings) } else { Vec::new() };
+    let mut considered = sel.considered.clone();
+    considered.extend(point_sel.considered.iter().cloned());
+    let report = Report {
+        file: record.report.file.clone(),
+        catenary: design.name.clone(),
+        length_m: record.length_m(),
+        noise_mm: p.noise_m * 1e3,
+        spikes: p.spikes.len(),
+        overlaps_m: p.overlaps.iter().map(|o| (o.start_m, o.end_m)).collect(),
+        layout: LayoutReport {
+            span_m: layout.span_m,
+            dropper_interval_m: layout.dropper_interval_m,
+            droppers_per_span: layout.droppers_per_span,
+            pattern_m: layout.pattern_m.clone(),
+            supports: layout.supports_m.len(),
+            support_evidence: layout.support_evidence,
+            points_not_held_m: pass.knots.iter().zip(&pass.held).filter(|(_, h)| !**h).map(|(x, _)| *x).collect(),
+        },
+        primary_level,
+        rms_before_mm,
+        rms_after_mm,
+        geometry: geometry_error,
+        dropper_points: points_error,
+        spectrum: spectrum_error,
+        geometry_raw_rms_mm: (raw_before * 1e3, raw_after * 1e3),
+        residual_per_span: structure::rms_per_span(&final_prediction.residual, p.x0, p.dx, &layout.supports_m),
+        folded_before: point_sel.before.clone(),
+        folded_after: point_sel.after.clone(),
+        spectrum_before,
+        spectrum_after,
+        effects,
+        unexplained,
+        considered,
+        contact_force,
+    };
+    Ok(Diagnosis { report, model })
+}
+
+/// The ideal catenary's contact force, declared design against corrected, at each speed.
+pub fn contact_force(
+    base: &CatenaryDesign,
+    corrected: &CatenaryDesign,
+    settings: &DiagnoseSettings,
+) -> Vec<ForceComparison> {
+    let pantograph = match Pantograph::preset(&settings.pantograph) {
+        Ok(p) => p,
+        Err(e) => {
+            return settings
+                .speeds_kmh
+                .iter()
+                .map(|&v| ForceComparison { speed_kmh: v, base: None, corrected: None, note: Some(e.to_string()) })
+                .collect()
+        }
+    };
+    let dynamics = DynamicsSettings { uplift: Uplift::En50367Target, ..DynamicsSettings::default() };
+    let run = |d: &CatenaryDesign, v: f64| -> Result<ForceFigures, String> {
+        let c = d.wave_speed();
+        if v / 3.6 >= 0.95 * c {
+            return Err(format!("{v:.0} km/h is at or above 0.95 of {}'s wave speed ({:.0} km/h)", d.name, c * 3.6));
+        }
+        let r = simulate_design(d, None, &pantograph, v / 3.6, &dynamics).map_err(|e| e.to_string())?;
+        Ok(ForceFigures {
+            sigma_n: r.stats.std,
+            fmax_n: r.stats.max,
+            fsmax_n: r.stats.stat_max,
+            fsmin_n: r.stats.stat_min,
+        })
+    };
+    settings
+        .speeds_kmh
+        .iter()
+        .map(|&v| {
+            let (b, c) = (run(base, v), run(corrected, v));
+            let note = match (&b, &c) {
+                (Err(e), _) | (_, Err(e)) => Some(e.clone()),
+                _ => None,
+            };
+            ForceComparison { speed_kmh: v, base: b.ok(), corrected: c.ok(), note }
+        })
+        .collect()
+}

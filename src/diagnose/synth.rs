@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::wire::{heights, Held, Load};
 use crate::catenary::design::GRAVITY;
+use crate::catenary::{CatenaryDesign, DropperRef, PointMass};
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::synth::{at_points, history, SynthSettings};
 
@@ -320,6 +321,61 @@ pub fn synth_record(spec: &RecordSpec) -> Result<SynthRecord, SynthRecordError> 
         wire_m: wire,
     };
     Ok(SynthRecord { text, truth })
+}
+
+/// The line a record was made from, as a design for the dynamics (the true line of the contact-force
+/// comparison): `declared`'s wires and number of spans, with the record's span, droppers and declared
+/// tension; then the effects on the line: the tension factor (a section's factor when it is one section's),
+/// pre-sag and registration offset as pre-sag, and the local effects (a missing dropper, a mass) in the middle
+/// span at their place in their span, where the corrected model puts what it finds so that the two compare.
+/// The platform's oscillation is the measurement's and changes nothing here.
+pub fn true_design(declared: &CatenaryDesign, spec: &RecordSpec, truth: &Truth) -> CatenaryDesign {
+    let mut d = declared.clone();
+    let span = spec.span_m;
+    d.name = format!("{}-true", declared.name);
+    d.spans = vec![span; declared.spans.len()];
+    d.dropper_span = span;
+    let interval = (span - 2.0 * spec.first_dropper_m) / (spec.droppers - 1) as f64;
+    d.droppers = (0..spec.droppers).map(|j| spec.first_dropper_m + j as f64 * interval).collect();
+    d.contact_wire.tension = spec.tension_n;
+    d.contact_wire.mass_per_length = spec.mass_per_length;
+    let (mut presag, mut registration) = (0.0, 0.0);
+    for e in &spec.effects {
+        match *e {
+            Effect::Tension { factor, .. } => d.contact_wire.tension = spec.tension_n * factor,
+            Effect::SpanPeriodicPresag { mid_span_m } => presag += mid_span_m,
+            Effect::RegistrationOffset { offset_m } => registration += offset_m,
+            _ => {}
+        }
+    }
+    d.presag = d.droppers.iter().map(|&x| presag * 4.0 * (x / span) * (1.0 - x / span) + registration).collect();
+    if d.presag.iter().all(|p| p.abs() < 1e-12) {
+        d.presag.clear();
+    }
+    let middle = declared.spans.len() / 2;
+    // Where `x` (record chainage) sits in its span, 0..1.
+    let in_span = |x: f64| -> f64 {
+        let k = truth.supports_m.partition_point(|&s| s <= x).saturating_sub(1);
+        match (truth.supports_m.get(k), truth.supports_m.get(k + 1)) {
+            (Some(a), Some(b)) => (x - a) / (b - a),
+            _ => 0.5,
+        }
+    };
+    for &x in &truth.missing_droppers_m {
+        let j = ((in_span(x) * span - spec.first_dropper_m) / interval).round().clamp(0.0, (spec.droppers - 1) as f64)
+            as usize;
+        d.missing_droppers.push(DropperRef { span: middle + 1, dropper: j + 1 });
+    }
+    for e in &spec.effects {
+        if let Effect::ConcentratedMass { x_m, mass_kg } = *e {
+            d.point_masses.push(PointMass {
+                x: middle as f64 * span + in_span(x_m) * span,
+                mass: mass_kg,
+                what: "the record's true mass".to_owned(),
+            });
+        }
+    }
+    d
 }
 
 fn check(spec: &RecordSpec) -> Result<(), SynthRecordError> {

@@ -1,4 +1,5 @@
-//! Student's t quantiles for confidence bounds, from the regularized incomplete beta function.
+//! Student's t quantiles for confidence bounds, from the regularized incomplete beta function; chi-square tail
+//! probabilities from the regularized incomplete gamma function.
 
 /// ln Gamma(x) for x > 0 (Lanczos, g = 7, n = 9; relative error about 1e-15).
 fn ln_gamma(x: f64) -> f64 {
@@ -57,6 +58,49 @@ fn incomplete_beta(x: f64, a: f64, b: f64) -> f64 {
         }
     }
     front * h / a
+}
+
+/// P(X > x) for a chi-square variable with `k` degrees of freedom: the regularized upper incomplete gamma
+/// `Q(k/2, x/2)`, by its series below `a + 1` and Lentz's continued fraction above (Numerical Recipes 6.2).
+pub fn chi_square_sf(x: f64, k: usize) -> f64 {
+    let (a, x) = (0.5 * k as f64, 0.5 * x);
+    // x NaN or at most 0: no mass above it.
+    if x.is_nan() || x <= 0.0 || k == 0 {
+        return 1.0;
+    }
+    let front = libm::exp(-x + a * libm::log(x) - ln_gamma(a));
+    if x < a + 1.0 {
+        let (mut term, mut sum, mut ap) = (1.0 / a, 1.0 / a, a);
+        for _ in 0..1000 {
+            ap += 1.0;
+            term *= x / ap;
+            sum += term;
+            if term.abs() < sum.abs() * 1e-16 {
+                break;
+            }
+        }
+        (1.0 - front * sum).clamp(0.0, 1.0)
+    } else {
+        const TINY: f64 = 1e-300;
+        let mut b = x + 1.0 - a;
+        let (mut c, mut d) = (1.0 / TINY, 1.0 / b);
+        let mut h = d;
+        for i in 1..1000 {
+            let an = -(i as f64) * (i as f64 - a);
+            b += 2.0;
+            d = an * d + b;
+            d = if d.abs() < TINY { TINY } else { d };
+            c = b + an / c;
+            c = if c.abs() < TINY { TINY } else { c };
+            d = 1.0 / d;
+            let del = d * c;
+            h *= del;
+            if (del - 1.0).abs() < 1e-16 {
+                break;
+            }
+        }
+        (front * h).clamp(0.0, 1.0)
+    }
 }
 
 /// P(T <= t) for Student's t with `nu` degrees of freedom.
@@ -135,6 +179,22 @@ fn compute_quantile(p: f64, nu: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn chi_square_tails_match_the_tables() {
+        // Upper 5 % and 0.1 % points (any statistics table; scipy.stats.chi2.isf).
+        for (x, k, p) in [
+            (3.841459, 1, 0.05),
+            (5.991465, 2, 0.05),
+            (18.307038, 10, 0.05),
+            (10.827566, 1, 0.001),
+            (29.588298, 10, 0.001),
+        ] {
+            assert!((chi_square_sf(x, k) - p).abs() < 1e-6 * p.max(1e-3), "{x} {k}: {}", chi_square_sf(x, k));
+        }
+        assert_eq!(chi_square_sf(0.0, 3), 1.0);
+        assert!(chi_square_sf(400.0, 2) < 1e-80);
+    }
 
     #[test]
     fn t_quantiles_match_published_tables() {

@@ -1,0 +1,62 @@
+//! The record as the diagnosis reads it: despiked (spikes belong to the sensor), overlaps cut out (another
+//! wire is in contact there) with a generous margin, split into tension sections at the overlaps, and its
+//! noise level.
+
+use crate::io::Record;
+use crate::signal::overlap::{record_overlaps, Overlap, OverlapSettings};
+use crate::signal::spikes::{despike, SpikeSettings};
+
+use super::noise::noise_level;
+
+/// The prepared record.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub x0: f64,
+    pub dx: f64,
+    /// Despiked CWI, m.
+    pub z: Vec<f64>,
+    /// False inside overlaps.
+    pub valid: Vec<bool>,
+    pub spikes: Vec<usize>,
+    pub overlaps: Vec<Overlap>,
+    /// Sample ranges of the tension sections (between overlaps).
+    pub sections: Vec<std::ops::Range<usize>>,
+    /// Sensor noise, m.
+    pub noise_m: f64,
+}
+
+/// Extra length cut either side of an overlap, m.
+pub const OVERLAP_MARGIN_M: f64 = 15.0;
+
+pub fn prepare(record: &Record) -> Prepared {
+    let (z, spikes) = despike(&record.cwi_m, record.dx_m, &SpikeSettings::default());
+    let overlaps = record_overlaps(record, &z, &OverlapSettings::default());
+    let n = z.len();
+    let mut valid = vec![true; n];
+    // An overlap's wire leaves contact gently: the cut is widened by 15 m either side, past where the rise
+    // is still a few millimetres.
+    let widen = (OVERLAP_MARGIN_M / record.dx_m).round() as usize;
+    let overlaps: Vec<Overlap> = overlaps
+        .into_iter()
+        .map(|o| {
+            let (start, end) = (o.start.saturating_sub(widen), (o.end + widen).min(n));
+            Overlap { start, end, start_m: record.x_m(start), end_m: record.x_m(end.min(n.saturating_sub(1))), ..o }
+        })
+        .collect();
+    for o in &overlaps {
+        valid[o.start.min(n)..o.end.min(n)].iter_mut().for_each(|v| *v = false);
+    }
+    let mut sections = Vec::new();
+    let mut start = 0;
+    for o in &overlaps {
+        if o.start > start {
+            sections.push(start..o.start);
+        }
+        start = start.max(o.end);
+    }
+    if start < n {
+        sections.push(start..n);
+    }
+    let noise_m = noise_level(&z, &valid).unwrap_or(0.0);
+    Prepared { x0: record.x0_m, dx: record.dx_m, z, valid, spikes, overlaps, sections, noise_m }
+}

@@ -1,0 +1,182 @@
+//! The diagnosis as a report: the errors at the three levels before and after, the effects found with their
+//! parameters, bounds and places, what stays unexplained with its signature, what was tested and why it was or
+//! was not claimed, and what the corrected model changes in the ideal catenary's contact force.
+
+use serde::{Deserialize, Serialize};
+
+use super::effects::{Found, Level};
+use super::layout::SupportEvidence;
+use super::points::Folded;
+use super::select::Considered;
+use super::spectrum::SpectrumLevel;
+use super::structure::{SpanRms, Unexplained};
+
+/// The layout the record shows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LayoutReport {
+    pub span_m: f64,
+    pub dropper_interval_m: f64,
+    pub droppers_per_span: usize,
+    /// Dropper places from the span's first support, m.
+    pub pattern_m: Vec<f64>,
+    pub supports: usize,
+    pub support_evidence: SupportEvidence,
+    /// Layout points where the record shows no held wire, m.
+    pub points_not_held_m: Vec<f64>,
+}
+
+/// One level's error, before and after.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LevelError {
+    /// What the error is, in words.
+    pub measure: String,
+    pub before: f64,
+    pub after: f64,
+    pub unit: String,
+}
+
+/// A contact-force statistic of the ideal catenary, base model against corrected model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ForceComparison {
+    pub speed_kmh: f64,
+    pub base: Option<ForceFigures>,
+    pub corrected: Option<ForceFigures>,
+    /// Why a run could not be made.
+    pub note: Option<String>,
+}
+
+/// Sigma, Fmax, Fsmax = Fm + 3 sigma, Fsmin = Fm - 3 sigma, N.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ForceFigures {
+    pub sigma_n: f64,
+    pub fmax_n: f64,
+    pub fsmax_n: f64,
+    pub fsmin_n: f64,
+}
+
+/// Everything `cwi diagnose --json` prints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub file: String,
+    pub catenary: String,
+    pub length_m: f64,
+    pub noise_mm: f64,
+    pub spikes: usize,
+    pub overlaps_m: Vec<(f64, f64)>,
+    pub layout: LayoutReport,
+    /// The level of the effect that explains the most (geometry when none is found), and its error over the
+    /// whole record before and after.
+    pub primary_level: Level,
+    pub rms_before_mm: f64,
+    pub rms_after_mm: f64,
+    pub geometry: LevelError,
+    pub dropper_points: LevelError,
+    pub spectrum: LevelError,
+    /// The geometry residual's RMS as measured (noise in), before and after, mm.
+    pub geometry_raw_rms_mm: (f64, f64),
+    pub residual_per_span: Vec<SpanRms>,
+    pub folded_before: Folded,
+    pub folded_after: Folded,
+    pub spectrum_before: Option<SpectrumLevel>,
+    pub spectrum_after: Option<SpectrumLevel>,
+    pub effects: Vec<Found>,
+    pub unexplained: Vec<Unexplained>,
+    pub considered: Vec<Considered>,
+    pub contact_force: Vec<ForceComparison>,
+}
+
+impl Report {
+    /// The human summary.
+    pub fn summary(&self) -> String {
+        let mut s = format!(
+            "{}: {:.0} m against {}; noise {:.2} mm, {} spike(s), {} overlap(s)\n",
+            self.file,
+            self.length_m,
+            self.catenary,
+            self.noise_mm,
+            self.spikes,
+            self.overlaps_m.len()
+        );
+        let l = &self.layout;
+        s += &format!(
+            "layout: span {:.2} m, {} droppers a span ({:.2} m apart), {} supports ({}){}\n",
+            l.span_m,
+            l.droppers_per_span,
+            l.dropper_interval_m,
+            l.supports,
+            match l.support_evidence {
+                SupportEvidence::Marks => "from the support marks",
+                SupportEvidence::Pattern => "from the dropper pattern",
+                SupportEvidence::Ambiguous => "ambiguous: every gap alike",
+            },
+            if l.points_not_held_m.is_empty() {
+                String::new()
+            } else {
+                format!("; {} point(s) not held", l.points_not_held_m.len())
+            }
+        );
+        s += "level            error                                         before      after\n";
+        for (name, e) in
+            [("geometry", &self.geometry), ("dropper points", &self.dropper_points), ("spectrum", &self.spectrum)]
+        {
+            s += &format!("{name:<16} {:<44} {:>9.3} {:>9.3} {}\n", e.measure, e.before, e.after, e.unit);
+        }
+        s += &format!(
+            "primary level {:?}: {:.3} mm before, {:.3} mm after\n",
+            self.primary_level, self.rms_before_mm, self.rms_after_mm
+        );
+        if self.effects.is_empty() {
+            s += "effects: none claimed\n";
+        }
+        for f in &self.effects {
+            let params: Vec<String> = f
+                .params
+                .iter()
+                .filter(|p| p.name != "chainage" && p.name != "holding_force")
+                .map(|p| format!("{} {} [{}, {}] {}", p.name, fmt(p.value), fmt(p.lo), fmt(p.hi), p.unit))
+                .collect();
+            s += &format!(
+                "effect {} ({:?}): {}; at {}; local error {:.2} -> {:.2} mm; {}\n",
+                f.kind.name(),
+                f.level,
+                params.join(", "),
+                f.locations_m.iter().map(|x| format!("{x:.2} m")).collect::<Vec<_>>().join(" to "),
+                f.local_error_before_mm,
+                f.local_error_after_mm,
+                f.evidence
+            );
+        }
+        for u in &self.unexplained {
+            s += &format!(
+                "unexplained ({:?}) {}: {} {}{}\n",
+                u.level,
+                u.locations_m.iter().map(|x| format!("{x:.2} m")).collect::<Vec<_>>().join(" to "),
+                u.shape,
+                u.note,
+                u.wavelength_m.map_or(String::new(), |w| format!(", wavelength {w:.2} m"))
+            );
+        }
+        for c in &self.contact_force {
+            match (&c.base, &c.corrected) {
+                (Some(b), Some(a)) => {
+                    s += &format!(
+                        "ideal catenary at {:.0} km/h: sigma {:.2} -> {:.2} N, Fmax {:.1} -> {:.1} N, Fsmax {:.1} -> {:.1} N, Fsmin {:.1} -> {:.1} N (base -> corrected)\n",
+                        c.speed_kmh, b.sigma_n, a.sigma_n, b.fmax_n, a.fmax_n, b.fsmax_n, a.fsmax_n, b.fsmin_n, a.fsmin_n
+                    )
+                }
+                _ => s += &format!("ideal catenary at {:.0} km/h: {}\n", c.speed_kmh, c.note.as_deref().unwrap_or("not run")),
+            }
+        }
+        s
+    }
+}
+
+fn fmt(v: f64) -> String {
+    if v.abs() >= 100.0 {
+        format!("{v:.0}")
+    } else if v.abs() >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.4}")
+    }
+}

@@ -1,0 +1,677 @@
+//! Choosing the effects: each candidate is fitted with those already taken, and claimed only if
+//! - its coefficient stands clear of the noise (a t statistic: span-clustered for effects over the record,
+//!   noise-based for local ones, whose few samples make a clustered error meaningless),
+//! - it predicts what it was not fitted on: an effect over the record fitted on the even spans must lower the
+//!   residual of the odd spans and the other way round; a local one fitted on every other sample of its
+//!   stretch must lower the residual of the samples in between,
+//! - and its size matters to a line engineer (each effect's own threshold).
+//!
+//! Local effects come first (a missing dropper's residual would bend a tension fit), then the tension of each
+//! section, then the platform's oscillation, then masses; at the end every claim is tested again with all the
+//! others in, and dropped if it no longer holds.
+
+use serde::{Deserialize, Serialize};
+
+use super::effects::{concentrated_mass, missing_dropper, platform_oscillation, tension, Found, Kind, Param};
+use super::geometry::Geometry;
+use super::layout::{golden, PointKind};
+use super::lsq::{fit, Fit};
+use super::structure::Systematic;
+
+/// What an effect is about.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Site {
+    Section(usize),
+    Knot(usize),
+    At(f64),
+    Wavelength(f64),
+    /// A smooth bump (centre and half width, m): the alternative a mass is tested against, never claimed.
+    Bump(f64, f64),
+}
+
+/// A candidate effect at the geometry level: its regressors (unprojected) and where it acts.
+#[derive(Debug, Clone)]
+pub struct Term {
+    pub kind: Kind,
+    pub columns: Vec<Vec<f64>>,
+    pub reach: std::ops::Range<usize>,
+    pub site: Site,
+}
+
+/// Thresholds of the claims.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SelectSettings {
+    /// Least t statistic of an effect over the record (span-clustered), and of a local one (noise-based,
+    /// against many candidates).
+    pub t_global: f64,
+    pub t_local: f64,
+    /// A tension within this fraction of the declared one is a free-running tensioner's, not an effect.
+    pub tension_margin: f64,
+    pub mass_min_kg: f64,
+    /// A place whose mass shape matches the residual with this t statistic is a mass candidate.
+    pub mass_min_score: f64,
+    pub oscillation_min_m: f64,
+    /// A line must stand this many times over its neighbourhood's median power.
+    pub oscillation_min_ratio: f64,
+    pub presag_min_m: f64,
+    pub registration_min_m: f64,
+}
+
+impl Default for SelectSettings {
+    fn default() -> Self {
+        SelectSettings {
+            t_global: 5.0,
+            t_local: 6.0,
+            tension_margin: 0.03,
+            mass_min_kg: 1.0,
+            mass_min_score: 4.0,
+            oscillation_min_m: 3e-4,
+            oscillation_min_ratio: 30.0,
+            presag_min_m: 3e-3,
+            registration_min_m: 3e-3,
+        }
+    }
+}
+
+/// A candidate considered and what became of it (for the report).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Considered {
+    pub kind: Kind,
+    pub where_m: f64,
+    pub t: f64,
+    pub claimed: bool,
+    pub why: String,
+}
+
+/// The geometry level's choice.
+#[derive(Debug, Clone)]
+pub struct Selection {
+    pub terms: Vec<Term>,
+    pub coefs: Vec<Vec<f64>>,
+    pub found: Vec<Found>,
+    pub considered: Vec<Considered>,
+}
+
+/// The fitted coefficients of `terms` with two covariances: span-clustered and noise-based.
+struct Fitted {
+    coefs: Vec<Vec<f64>>,
+    robust_se: Vec<Vec<f64>>,
+    local_se: Vec<Vec<f64>>,
+    robust: Fit,
+}
+
+struct Problem<'g, 'a> {
+    g: &'g Geometry<'a>,
+    base: Vec<f64>,
+    /// Lag-one autocorrelation inflation of noise-based variances.
+    inflation: f64,
+    noise: f64,
+    /// Projected regressors by term (kind and site), computed once: a projection is a fit over the record.
+    cache: std::cell::RefCell<std::collections::HashMap<String, std::rc::Rc<Vec<Vec<f64>>>>>,
+}
+
+/// The accepted terms' projected columns, orthonormalised (Gram-Schmidt QR, each column cleared twice for
+/// stability), and what they leave of the base residual: a candidate's least-squares gain with them is then
+/// a few dot products, the candidate's columns cleared the same way. Rows where the base residual is NaN
+/// count as zero in every column, which leaves them out.
+struct Screen {
+    basis: Vec<Vec<f64>>,
+    residual: Vec<f64>,
+    sse: f64,
+}
+
+impl Screen {
+    /// `column` cleared of the basis and of `extra` (already cleared and unit), and its length before.
+    fn clear(&self, mut column: Vec<f64>, extra: &[Vec<f64>]) -> (Vec<f64>, f64) {
+        let before = dot(&column, &column).sqrt();
+        for _ in 0..2 {
+            for q in self.basis.iter().chain(extra) {
+                let a = dot(&column, q);
+                column.iter_mut().zip(q).for_each(|(c, q)| *c -= a * q);
+            }
+        }
+        (column, before)
+    }
+
+    /// The sum of squares left when `columns` (projected, NaN as zero) are fitted with the basis.
+    fn sse_with(&self, columns: Vec<Vec<f64>>) -> f64 {
+        let mut added: Vec<Vec<f64>> = Vec::new();
+        let mut gain = 0.0;
+        for c in columns {
+            let (mut c, before) = self.clear(c, &added);
+            let norm = dot(&c, &c).sqrt();
+            if norm <= 1e-9 * before.max(f64::MIN_POSITIVE) {
+                continue;
+            }
+            c.iter_mut().for_each(|v| *v /= norm);
+            let a = dot(&c, &self.residual);
+            gain += a * a;
+            added.push(c);
+        }
+        (self.sse - gain).max(0.0)
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl Problem<'_, '_> {
+    /// A term's projected columns with NaN rows (and rows the base leaves out) as zero.
+    fn zeroed(&self, columns: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        columns
+            .iter()
+            .map(|c| {
+                c.iter().zip(&self.base).map(|(v, b)| if v.is_finite() && b.is_finite() { *v } else { 0.0 }).collect()
+            })
+            .collect()
+    }
+
+    /// The screen of `accepted` (see [`Screen`]).
+    fn screen(&self, accepted: &[Term]) -> Screen {
+        let mut s = Screen {
+            basis: Vec::new(),
+            residual: self.base.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect(),
+            sse: 0.0,
+        };
+        for t in accepted {
+            for c in self.zeroed(&self.projected(t)) {
+                let (mut c, before) = s.clear(c, &[]);
+                let norm = dot(&c, &c).sqrt();
+                if norm > 1e-9 * before.max(f64::MIN_POSITIVE) {
+                    c.iter_mut().for_each(|v| *v /= norm);
+                    s.basis.push(c);
+                }
+            }
+        }
+        for q in &s.basis {
+            let a = dot(&s.residual, q);
+            s.residual.iter_mut().zip(q).for_each(|(r, q)| *r -= a * q);
+        }
+        s.sse = dot(&s.residual, &s.residual);
+        s
+    }
+
+    /// The sum of squares left with `candidate` added to the screen's terms (its projection not cached: for
+    /// the many trial places and wavelengths of a search).
+    fn trial_sse(&self, screen: &Screen, candidate: &Term) -> f64 {
+        let projected: Vec<Vec<f64>> = candidate
+            .columns
+            .iter()
+            .map(|c| self.g.project(&c.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect::<Vec<_>>()))
+            .collect();
+        screen.sse_with(self.zeroed(&projected))
+    }
+
+    fn projected(&self, term: &Term) -> std::rc::Rc<Vec<Vec<f64>>> {
+        let key = format!("{:?}{:?}", term.kind, term.site);
+        if let Some(p) = self.cache.borrow().get(&key) {
+            return p.clone();
+        }
+        let p: Vec<Vec<f64>> = term
+            .columns
+            .iter()
+            .map(|c| self.g.project(&c.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect::<Vec<_>>()))
+            .collect();
+        let p = std::rc::Rc::new(p);
+        self.cache.borrow_mut().insert(key, p.clone());
+        p
+    }
+
+    fn rows(&self, columns: &[Vec<f64>]) -> Vec<usize> {
+        (0..self.base.len()).filter(|&i| self.base[i].is_finite() && columns.iter().all(|c| c[i].is_finite())).collect()
+    }
+
+    fn fit(&self, terms: &[Term]) -> Option<Fitted> {
+        let projected: Vec<std::rc::Rc<Vec<Vec<f64>>>> = terms.iter().map(|t| self.projected(t)).collect();
+        let flat: Vec<&Vec<f64>> = projected.iter().flat_map(|p| p.iter()).collect();
+        if flat.is_empty() {
+            return None;
+        }
+        let owned: Vec<Vec<f64>> = flat.iter().map(|c| (*c).clone()).collect();
+        let rows = self.rows(&owned);
+        let columns: Vec<Vec<f64>> = owned.iter().map(|c| rows.iter().map(|&i| c[i]).collect()).collect();
+        let y: Vec<f64> = rows.iter().map(|&i| self.base[i]).collect();
+        let clusters: Vec<usize> = rows.iter().map(|&i| self.g.span_of[i]).collect();
+        let robust = fit(&columns, &y, Some(&clusters)).ok()?;
+        let classical = fit(&columns, &y, None).ok()?;
+        let p = robust.params.len();
+        // The noise-based variance: the residual's variance, never below the measurement's, inflated for its
+        // correlation from sample to sample.
+        let s2 = (classical.sse / classical.dof.max(1) as f64).max(self.noise * self.noise) * self.inflation;
+        let scale = s2 / (classical.sse / classical.dof.max(1) as f64).max(f64::MIN_POSITIVE);
+        let mut coefs = Vec::new();
+        let (mut rse, mut lse) = (Vec::new(), Vec::new());
+        let mut k = 0;
+        for t in terms {
+            let m = t.columns.len();
+            coefs.push(robust.params[k..k + m].to_vec());
+            rse.push((k..k + m).map(|j| robust.cov[j * p + j].max(0.0).sqrt()).collect());
+            lse.push((k..k + m).map(|j| (classical.cov[j * p + j] * scale).max(0.0).sqrt()).collect());
+            k += m;
+        }
+        Some(Fitted { coefs, robust_se: rse, local_se: lse, robust })
+    }
+
+    /// The residual after `terms` fitted on `fit_rows` only, at `test_rows`: its sum of squares.
+    fn held_out_sse(&self, terms: &[Term], fit_rows: &[usize], test_rows: &[usize]) -> Option<f64> {
+        let projected: Vec<Vec<f64>> = terms.iter().flat_map(|t| self.projected(t).as_ref().clone()).collect();
+        let y_test = |coef: &[f64]| -> f64 {
+            test_rows
+                .iter()
+                .filter(|&&i| self.base[i].is_finite() && projected.iter().all(|c| c[i].is_finite()))
+                .map(|&i| {
+                    let r = self.base[i] - projected.iter().zip(coef).map(|(c, b)| c[i] * b).sum::<f64>();
+                    r * r
+                })
+                .sum()
+        };
+        if projected.is_empty() {
+            return Some(y_test(&[]));
+        }
+        let rows: Vec<usize> = fit_rows
+            .iter()
+            .copied()
+            .filter(|&i| self.base[i].is_finite() && projected.iter().all(|c| c[i].is_finite()))
+            .collect();
+        let columns: Vec<Vec<f64>> = projected.iter().map(|c| rows.iter().map(|&i| c[i]).collect()).collect();
+        let y: Vec<f64> = rows.iter().map(|&i| self.base[i]).collect();
+        let f = fit(&columns, &y, None).ok()?;
+        Some(y_test(&f.params))
+    }
+
+    /// Whether `candidate`, added to `accepted`, predicts the half of the data it was not fitted on, both ways:
+    /// for an effect over the record, the odd spans from a fit on the even ones (with the accepted effects
+    /// refitted alongside); for a local one, every other sample of its stretch from a fit on the samples in
+    /// between (on what the accepted effects leave).
+    fn predicts(&self, accepted: &[Term], candidate: &Term, local: bool) -> bool {
+        if local {
+            let residual = match self.fit(accepted) {
+                Some(f) => {
+                    let columns: Vec<Vec<f64>> =
+                        accepted.iter().flat_map(|t| self.projected(t).as_ref().clone()).collect();
+                    let coefs: Vec<f64> = f.coefs.iter().flatten().copied().collect();
+                    (0..self.base.len())
+                        .map(|i| {
+                            self.base[i]
+                                - columns
+                                    .iter()
+                                    .zip(&coefs)
+                                    .map(|(c, b)| if c[i].is_finite() { c[i] * b } else { 0.0 })
+                                    .sum::<f64>()
+                        })
+                        .collect()
+                }
+                None => self.base.clone(),
+            };
+            let c = &self.projected(candidate)[0];
+            let rows: Vec<usize> =
+                candidate.reach.clone().filter(|&i| residual[i].is_finite() && c[i].is_finite()).collect();
+            let (a, b): (Vec<usize>, Vec<usize>) = rows.iter().partition(|&&i| i % 2 == 0);
+            let gain = |fit_rows: &[usize], test_rows: &[usize]| -> f64 {
+                let (cc, cr) =
+                    fit_rows.iter().fold((0.0, 0.0), |(cc, cr), &i| (cc + c[i] * c[i], cr + c[i] * residual[i]));
+                if cc <= 0.0 {
+                    return 0.0;
+                }
+                let k = cr / cc;
+                test_rows.iter().map(|&i| residual[i] * residual[i] - (residual[i] - k * c[i]).powi(2)).sum()
+            };
+            return gain(&a, &b) > 0.0 && gain(&b, &a) > 0.0;
+        }
+        let n = self.base.len();
+        let (a, b): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| self.g.span_of[i].is_multiple_of(2));
+        let with: Vec<Term> = accepted.iter().cloned().chain(std::iter::once(candidate.clone())).collect();
+        let gain = |fit_rows: &[usize], test_rows: &[usize]| -> Option<f64> {
+            Some(self.held_out_sse(accepted, fit_rows, test_rows)? - self.held_out_sse(&with, fit_rows, test_rows)?)
+        };
+        matches!((gain(&a, &b), gain(&b, &a)), (Some(x), Some(y)) if x > 0.0 && y > 0.0)
+    }
+}
+
+/// Lag-one autocorrelation of a residual (NaN skipped), and the variance inflation `(1 + r) / (1 - r)`.
+fn inflation(residual: &[f64]) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for w in residual.windows(2) {
+        if w[0].is_finite() && w[1].is_finite() {
+            num += w[0] * w[1];
+            den += w[0] * w[0];
+        }
+    }
+    let r = if den > 0.0 { (num / den).clamp(0.0, 0.9) } else { 0.0 };
+    (1.0 + r) / (1.0 - r)
+}
+
+/// The tension a site sees: the claimed tension of its section, else the declared one.
+fn tension_at(g: &Geometry, terms: &[Term], coefs: &[Vec<f64>], sample: usize) -> f64 {
+    terms
+        .iter()
+        .zip(coefs)
+        .find(|(t, _)| t.kind == Kind::Tension && t.reach.contains(&sample))
+        .map_or(g.tension, |(_, c)| g.tension / (1.0 + c[0]))
+}
+
+/// Selects the geometry level's effects.
+pub fn select_geometry(
+    g: &Geometry,
+    kinds: &[PointKind],
+    sections: &[std::ops::Range<usize>],
+    noise: f64,
+    span_m: f64,
+    systematic: &Systematic,
+    settings: &SelectSettings,
+) -> Selection {
+    let base = g.predict(&[], &[]).residual;
+    let problem = Problem { g, inflation: inflation(&base), base, noise, cache: Default::default() };
+    let mut accepted: Vec<Term> = Vec::new();
+    let mut considered = Vec::new();
+
+    // A candidate is claimed if its test, its prediction of unseen data and its size all pass.
+    let consider = |accepted: &mut Vec<Term>, candidate: Term, considered: &mut Vec<Considered>| {
+        let with: Vec<Term> = accepted.iter().cloned().chain(std::iter::once(candidate.clone())).collect();
+        let Some(f) = problem.fit(&with) else { return };
+        let last = with.len() - 1;
+        let (coef, local) =
+            (&f.coefs[last], candidate.kind != Kind::Tension && candidate.kind != Kind::PlatformOscillation);
+        let se = if local { &f.local_se[last] } else { &f.robust_se[last] };
+        let t = match candidate.kind {
+            Kind::PlatformOscillation => {
+                coef[0].hypot(coef[1]) / se[0].hypot(se[1]).max(f64::MIN_POSITIVE) * std::f64::consts::SQRT_2
+            }
+            _ => coef[0].abs() / se[0].max(f64::MIN_POSITIVE),
+        };
+        let threshold = if local { settings.t_local } else { settings.t_global };
+        let tension = tension_at(g, &with, &f.coefs, candidate.reach.start + candidate.reach.len() / 2);
+        let (size_ok, what) = match candidate.site {
+            Site::Section(_) => (
+                tension::matters(coef[0], se[0], settings.tension_margin),
+                "the tension's interval within the tensioner's band",
+            ),
+            Site::Knot(k) => (
+                missing_dropper::matters(&missing_dropper::params(g, k, coef[0], se[0], tension)),
+                "the dropper holds (force left over half the holding force)",
+            ),
+            Site::At(x) => (
+                concentrated_mass::matters(
+                    &concentrated_mass::params(g, x, coef[0], se[0], tension),
+                    settings.mass_min_kg,
+                ),
+                "under the least mass that matters",
+            ),
+            Site::Bump(..) => (false, "a smooth bump is not an effect"),
+            Site::Wavelength(w) => {
+                let cov = oscillation_cov(&f.robust, f.robust.params.len() - 2);
+                (
+                    platform_oscillation::matters(
+                        &platform_oscillation::params(w, coef[0], coef[1], cov, 0.0),
+                        settings.oscillation_min_m,
+                    ),
+                    "under the least amplitude that matters",
+                )
+            }
+        };
+        let where_m = match candidate.site {
+            Site::Section(_) => g.trace.x(candidate.reach.start),
+            Site::Knot(k) => g.knots[k],
+            Site::At(x) | Site::Bump(x, _) => x,
+            Site::Wavelength(w) => w,
+        };
+        // A mass must explain its stretch better than a smooth local bump (up to 3 m long, as a bent wire's) does,
+        // by 25 noise variances (five standard deviations of a one-parameter chi-square): else it is something
+        // the catalogue lacks.
+        let bump_explains = matches!(candidate.site, Site::At(_)) && {
+            let Site::At(x) = candidate.site else { unreachable!() };
+            let screen = problem.screen(accepted);
+            let sse_with = |term: Term| problem.trial_sse(&screen, &term);
+            let mass = sse_with(candidate.clone());
+            let bump = [0.5, 1.0, 1.5]
+                .iter()
+                .flat_map(|&h| [-0.5, 0.0, 0.5].map(|d| (h, x + d)))
+                .map(|(h, c)| {
+                    sse_with(Term {
+                        kind: Kind::ConcentratedMass,
+                        columns: vec![concentrated_mass::bump_regressor(g, c, h)],
+                        reach: candidate.reach.clone(),
+                        site: Site::Bump(c, h),
+                    })
+                })
+                .fold(f64::INFINITY, f64::min);
+            mass > bump - 25.0 * noise * noise
+        };
+        let (claimed, why) = if t < threshold {
+            (false, format!("t = {t:.1} under {threshold}"))
+        } else if bump_explains {
+            (false, "a smooth local bump explains it as well: not a point load".to_owned())
+        } else if !size_ok {
+            (false, what.to_owned())
+        } else if !problem.predicts(accepted, &candidate, local) {
+            (
+                false,
+                if local {
+                    "does not predict the samples it was not fitted on"
+                } else {
+                    "does not predict the spans it was not fitted on"
+                }
+                .to_owned(),
+            )
+        } else {
+            (true, format!("t = {t:.1}"))
+        };
+        considered.push(Considered { kind: candidate.kind, where_m, t, claimed, why });
+        if claimed {
+            accepted.push(candidate);
+        }
+    };
+
+    // 1. Missing or broken droppers.
+    for term in missing_dropper::terms(g, kinds) {
+        consider(&mut accepted, term, &mut considered);
+    }
+    // 2. The tension of each section, with the others' as nuisance terms fitted alongside.
+    for term in tension::terms(g, sections) {
+        consider(&mut accepted, term, &mut considered);
+    }
+    // 3. The platform's oscillation: candidates from the record's lines and the residual's, the one that fits
+    // best refined and tested.
+    let residual_now = |accepted: &[Term]| -> Vec<f64> {
+        match problem.fit(accepted) {
+            Some(f) => {
+                let columns: Vec<Vec<f64>> = accepted.iter().flat_map(|t| t.columns.clone()).collect();
+                let coefs: Vec<f64> = f.coefs.iter().flatten().copied().collect();
+                g.predict(&columns, &coefs).residual
+            }
+            None => problem.base.clone(),
+        }
+    };
+    for _ in 0..2 {
+        let r = residual_now(&accepted);
+        let mut candidates = platform_oscillation::record_lines(
+            g.trace.z,
+            g.trace.valid,
+            g.trace.dx,
+            span_m,
+            settings.oscillation_min_ratio,
+            5,
+        );
+        candidates.extend(platform_oscillation::projected_lines(g, &r, span_m, 3));
+        if let Some((w, _)) = platform_oscillation::strongest_line(&r, g.trace.dx) {
+            for k in -2i32..=2 {
+                let f = 1.0 / w + k as f64 / span_m;
+                if f > 1.0 / platform_oscillation::WAVELENGTHS_M.1 && f < 1.0 / platform_oscillation::WAVELENGTHS_M.0 {
+                    candidates.push(1.0 / f);
+                }
+            }
+        }
+        let screen = problem.screen(&accepted);
+        let sse = |w: f64| problem.trial_sse(&screen, &platform_oscillation::term(g, w));
+        // Each candidate refined first (a periodogram bin off is half a cycle over the record). Held at the
+        // points, the wire takes an oscillation's samples there, so a wave and its images one knot spacing
+        // away leave nearly the same residual: of the candidates that fit within 25 noise variances of the
+        // best, the one that is a line of the record itself (the wire has none of its own) is taken.
+        let refined: Vec<(f64, f64)> =
+            candidates.into_iter().map(|w| refine_wavelength(&problem, &screen, w)).map(|w| (w, sse(w))).collect();
+        let Some(least) = refined.iter().map(|c| c.1).min_by(f64::total_cmp) else { break };
+        let raw = |w: f64| platform_oscillation::line_ratio(g.trace.z, g.trace.valid, g.trace.dx, w);
+        let Some(wavelength) = refined
+            .iter()
+            .filter(|c| c.1 <= least + 25.0 * noise * noise)
+            .map(|c| (c.0, raw(c.0)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|c| c.0)
+        else {
+            break;
+        };
+        let before = accepted.len();
+        consider(&mut accepted, platform_oscillation::term(g, wavelength), &mut considered);
+        if accepted.len() == before {
+            break;
+        }
+    }
+    // 4. Masses at the residual's V kinks, each placed where it fits best.
+    let r = residual_now(&accepted);
+    for candidate in concentrated_mass::terms(g, &r, noise, settings.mass_min_score) {
+        let Site::At(x0) = candidate.site else { continue };
+        let place = best_place(&problem, &accepted, x0, g);
+        if let Some(term) = concentrated_mass::term_at(g, place) {
+            consider(&mut accepted, term, &mut considered);
+        }
+    }
+
+    // 5. Every claim again with all the others in.
+    for _ in 0..3 {
+        let Some(f) = problem.fit(&accepted) else { break };
+        let drop = (0..accepted.len()).find(|&k| {
+            let t = &accepted[k];
+            let local = t.kind != Kind::Tension && t.kind != Kind::PlatformOscillation;
+            let se = if local { &f.local_se[k] } else { &f.robust_se[k] };
+            let stat = match t.kind {
+                Kind::PlatformOscillation => {
+                    f.coefs[k][0].hypot(f.coefs[k][1]) / se[0].hypot(se[1]).max(f64::MIN_POSITIVE)
+                        * std::f64::consts::SQRT_2
+                }
+                _ => f.coefs[k][0].abs() / se[0].max(f64::MIN_POSITIVE),
+            };
+            stat < if local { settings.t_local } else { settings.t_global }
+        });
+        match drop {
+            Some(k) => {
+                let t = accepted.remove(k);
+                if let Some(c) = considered.iter_mut().rev().find(|c| c.kind == t.kind && c.claimed) {
+                    c.claimed = false;
+                    c.why = "no longer stands with the other effects fitted".to_owned();
+                }
+            }
+            None => break,
+        }
+    }
+
+    let fitted = problem.fit(&accepted);
+    let coefs = fitted.as_ref().map_or(Vec::new(), |f| f.coefs.clone());
+    let found = describe(g, &problem, &accepted, fitted.as_ref(), systematic);
+    Selection { terms: accepted, coefs, found, considered }
+}
+
+/// Covariance of the two oscillation coefficients at `k`, `k + 1` of a fit.
+fn oscillation_cov(f: &Fit, k: usize) -> [[f64; 2]; 2] {
+    let p = f.params.len();
+    [[f.cov[k * p + k], f.cov[k * p + k + 1]], [f.cov[(k + 1) * p + k], f.cov[(k + 1) * p + k + 1]]]
+}
+
+/// The wavelength near `start` where the oscillation's fit (with `accepted`) leaves the least residual.
+fn refine_wavelength(problem: &Problem, screen: &Screen, start: f64) -> f64 {
+    let sse = |w: f64| problem.trial_sse(screen, &platform_oscillation::term(problem.g, w));
+    // The periodogram's bin is about start^2 / (2 N dx) wide in wavelength.
+    let length = problem.base.len() as f64 * problem.g.trace.dx;
+    let half = (start * start / length).max(1e-3 * start);
+    golden(start - half, start + half, 14, sse)
+}
+
+/// Where a mass found near `x0` fits best in its interval (clear of the held points): a quarter-metre scan of
+/// the interval, then golden section between the best step's neighbours.
+fn best_place(problem: &Problem, accepted: &[Term], x0: f64, g: &Geometry) -> f64 {
+    let screen = problem.screen(accepted);
+    let sse = |x: f64| {
+        if g.knots.iter().any(|&k| (k - x).abs() <= concentrated_mass::CLEAR_OF_POINTS_M) {
+            return f64::INFINITY;
+        }
+        let Some(term) = concentrated_mass::term_at(g, x) else { return f64::INFINITY };
+        problem.trial_sse(&screen, &term)
+    };
+    let Some((a, b)) = super::geometry::around(&g.knots, x0) else { return x0 };
+    let (lo, hi) =
+        (g.knots[a] + concentrated_mass::CLEAR_OF_POINTS_M, g.knots[b] - concentrated_mass::CLEAR_OF_POINTS_M);
+    let steps = ((hi - lo) / 0.25).floor().max(0.0) as usize;
+    let coarse = (0..=steps)
+        .map(|k| lo + k as f64 * 0.25)
+        .map(|x| (x, sse(x)))
+        .min_by(|p, q| p.1.total_cmp(&q.1))
+        .map_or(x0, |p| p.0);
+    let best = golden((coarse - 0.25).max(lo), (coarse + 0.25).min(hi), 12, sse);
+    if sse(best).is_finite() {
+        best
+    } else {
+        coarse
+    }
+}
+
+/// The claims in a line engineer's words, with the error where each acts before and after.
+fn describe(
+    g: &Geometry,
+    problem: &Problem,
+    terms: &[Term],
+    fitted: Option<&Fitted>,
+    systematic: &Systematic,
+) -> Vec<Found> {
+    let Some(f) = fitted else { return Vec::new() };
+    let columns: Vec<Vec<f64>> = terms.iter().flat_map(|t| t.columns.clone()).collect();
+    let coefs: Vec<f64> = f.coefs.iter().flatten().copied().collect();
+    let after = g.predict(&columns, &coefs).residual;
+    let mut k0 = 0;
+    terms
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let c = &f.coefs[k];
+            let local = t.kind != Kind::Tension && t.kind != Kind::PlatformOscillation;
+            let se = if local { &f.local_se[k] } else { &f.robust_se[k] };
+            let tension_here = tension_at(g, terms, &f.coefs, t.reach.start + t.reach.len() / 2);
+            let (params, locations): (Vec<Param>, Vec<f64>) = match t.site {
+                Site::Section(s) => (
+                    tension::params(g, c[0], se[0], s),
+                    vec![g.trace.x(t.reach.start), g.trace.x(t.reach.end.saturating_sub(1))],
+                ),
+                Site::Knot(j) => (missing_dropper::params(g, j, c[0], se[0], tension_here), vec![g.knots[j]]),
+                Site::At(x) => (concentrated_mass::params(g, x, c[0], se[0], tension_here), vec![x]),
+                Site::Bump(..) => unreachable!("a bump is never claimed"),
+                Site::Wavelength(w) => {
+                    let cov = oscillation_cov(&f.robust, k0);
+                    (
+                        platform_oscillation::params(w, c[0], c[1], cov, 0.0),
+                        vec![g.trace.x(0), g.trace.x(g.trace.z.len() - 1)],
+                    )
+                }
+            };
+            k0 += t.columns.len();
+            let stat = match t.kind {
+                Kind::PlatformOscillation => {
+                    c[0].hypot(c[1]) / se[0].hypot(se[1]).max(f64::MIN_POSITIVE) * std::f64::consts::SQRT_2
+                }
+                _ => c[0].abs() / se[0].max(f64::MIN_POSITIVE),
+            };
+            Found {
+                kind: t.kind,
+                level: t.kind.level(),
+                params,
+                locations_m: locations,
+                local_error_before_mm: 1e3 * systematic.rms(&problem.base, t.reach.clone()),
+                local_error_after_mm: 1e3 * systematic.rms(&after, t.reach.clone()),
+                evidence: format!(
+                    "t = {stat:.1} ({}); predicts the {} it was not fitted on",
+                    if local { "noise-based" } else { "span-clustered" },
+                    if local { "samples" } else { "spans" }
+                ),
+            }
+        })
+        .collect()
+}

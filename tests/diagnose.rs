@@ -1,0 +1,268 @@
+//! The residual loop on records it has never seen (`diagnose::synth` makes them; nothing of the truth reaches
+//! the diagnosis, which reads the record's text): every catalogue effect over seeds, spans, dropper counts,
+//! sampling intervals and sizes near the smallest that matter; clean records; an effect kept out of the
+//! catalogue on purpose; two effects at once; bad input.
+#![cfg(not(target_arch = "wasm32"))]
+
+use cwi_lab::catenary::CatenaryDesign;
+use cwi_lab::diagnose::effects::{Found, Kind, Level};
+use cwi_lab::diagnose::synth::{synth_record, Effect, RecordSpec, Truth};
+use cwi_lab::diagnose::{diagnose, DiagnoseError, DiagnoseSettings, Diagnosis};
+use cwi_lab::io::{import_text, ImportSettings};
+
+/// The design the line was declared with: china350's wires at the record's declared tension.
+fn declared(spec: &RecordSpec) -> CatenaryDesign {
+    let mut d = CatenaryDesign::preset("china350").unwrap();
+    d.contact_wire.tension = spec.tension_n;
+    d.contact_wire.mass_per_length = spec.mass_per_length;
+    d
+}
+
+fn run(spec: &RecordSpec) -> (Diagnosis, Truth) {
+    let r = synth_record(spec).unwrap();
+    let record = import_text("synth.csv", &r.text, &ImportSettings::default()).unwrap();
+    let d = diagnose(&record, &declared(spec), &DiagnoseSettings { contact_force: false, ..Default::default() })
+        .unwrap_or_else(|e| panic!("{spec:?}: {e}"));
+    (d, r.truth)
+}
+
+fn param(f: &Found, name: &str) -> (f64, f64, f64) {
+    let p = f.params.iter().find(|p| p.name == name).unwrap_or_else(|| panic!("{} has no {name}", f.kind.name()));
+    (p.value, p.lo, p.hi)
+}
+
+/// The layouts each effect is tried on: span (m), droppers a span, sampling interval (m).
+const LAYOUTS: [(f64, usize, f64); 3] = [(48.0, 5, 0.1), (55.0, 7, 0.25), (65.0, 9, 0.5)];
+
+fn spec(seed: u64, (span, droppers, dx): (f64, usize, f64), effects: Vec<Effect>) -> RecordSpec {
+    RecordSpec {
+        seed,
+        span_m: span,
+        droppers,
+        dx_m: dx,
+        length_m: 2000.0,
+        section_m: 1000.0,
+        effects,
+        ..Default::default()
+    }
+}
+
+/// The diagnosis names `kind` and nothing else, and cuts the error where it acts to at most 0.7.
+fn only(d: &Diagnosis, kind: Kind, case: &str) -> Found {
+    let kinds: Vec<Kind> = d.report.effects.iter().map(|f| f.kind).collect();
+    assert!(
+        !kinds.is_empty() && kinds.iter().all(|&k| k == kind),
+        "{case}: expected only {kind:?}, found {kinds:?}\n{}",
+        d.report.summary()
+    );
+    for f in &d.report.effects {
+        assert!(
+            f.local_error_after_mm <= 0.7 * f.local_error_before_mm,
+            "{case}: error {:.3} -> {:.3} mm\n{}",
+            f.local_error_before_mm,
+            f.local_error_after_mm,
+            d.report.summary()
+        );
+    }
+    d.report.effects[0].clone()
+}
+
+#[test]
+fn a_tension_other_than_declared_is_found_section_by_section() {
+    for (seed, layout) in LAYOUTS.into_iter().enumerate() {
+        // Near the detection limit for each layout (65 m spans sampled every 0.5 m hold the fewest samples).
+        let factor = [0.9, 1.1, 0.85][seed];
+        let (d, _) = run(&spec(100 + seed as u64, layout, vec![Effect::Tension { factor, section: None }]));
+        let case = format!("tension x{factor} on {layout:?}");
+        only(&d, Kind::Tension, &case);
+        assert_eq!(d.report.effects.len(), 2, "{case}: both sections");
+        for f in &d.report.effects {
+            let ratio = f.params.iter().find(|p| p.name.ends_with("ratio_to_declared")).unwrap();
+            assert!((ratio.value - factor).abs() < 0.03, "{case}: {ratio:?}");
+            assert_eq!(f.level, Level::Geometry);
+        }
+    }
+    // One section only: the other is left alone.
+    let (d, _) = run(&spec(110, LAYOUTS[1], vec![Effect::Tension { factor: 0.9, section: Some(1) }]));
+    let f = only(&d, Kind::Tension, "tension in section 2");
+    assert_eq!(d.report.effects.len(), 1, "{}", d.report.summary());
+    assert!(f.locations_m[0] > 900.0, "{:?}", f.locations_m);
+}
+
+#[test]
+fn a_missing_dropper_is_found_where_it_is_with_nothing_left_in_it() {
+    for (seed, layout) in LAYOUTS.into_iter().enumerate() {
+        let at = [432.0, 1234.0, 1777.0][seed];
+        let (d, t) = run(&spec(200 + seed as u64, layout, vec![Effect::MissingDropper { x_m: at }]));
+        let case = format!("missing dropper near {at} m on {layout:?}");
+        let f = only(&d, Kind::MissingDropper, &case);
+        assert_eq!(d.report.effects.len(), 1, "{case}\n{}", d.report.summary());
+        assert!(
+            (f.locations_m[0] - t.missing_droppers_m[0]).abs() < 0.5,
+            "{case}: at {:?}, truth {:?}",
+            f.locations_m,
+            t.missing_droppers_m
+        );
+        let (force, _, hi) = param(&f, "force_left");
+        let (hold, ..) = param(&f, "holding_force");
+        assert!(force.abs() < 0.15 * hold && hi < 0.5 * hold, "{case}: {force} N left of {hold} N");
+    }
+}
+
+#[test]
+fn a_pre_sag_the_psd_cannot_carry_is_found_at_the_dropper_points() {
+    for (seed, layout) in LAYOUTS.into_iter().enumerate() {
+        let presag = [0.012, 0.02, 0.01][seed];
+        let (d, _) = run(&spec(300 + seed as u64, layout, vec![Effect::SpanPeriodicPresag { mid_span_m: presag }]));
+        let case = format!("pre-sag {presag} m on {layout:?}");
+        let f = only(&d, Kind::SpanPeriodicPresag, &case);
+        assert_eq!(f.level, Level::DropperPoints);
+        let (p, ..) = param(&f, "mid_span_presag");
+        assert!((p - presag).abs() < 0.002, "{case}: {p}");
+        assert_eq!(d.report.primary_level, Level::DropperPoints);
+    }
+}
+
+#[test]
+fn a_registration_offset_is_found_at_the_supports() {
+    for (seed, layout) in LAYOUTS.into_iter().enumerate() {
+        // Set high (a steady arm set low can only pull the wire down by its own weight).
+        let offset = [0.008, 0.01, 0.012][seed];
+        let (d, _) = run(&spec(400 + seed as u64, layout, vec![Effect::RegistrationOffset { offset_m: offset }]));
+        let case = format!("registration offset {offset} m on {layout:?}");
+        let f = only(&d, Kind::RegistrationOffset, &case);
+        let (r, ..) = param(&f, "offset");
+        assert!((r - offset).abs() < 0.002, "{case}: {r}");
+    }
+}
+
+#[test]
+fn the_platform_oscillation_is_found_and_taken_out_of_the_measurement() {
+    for (seed, layout) in LAYOUTS.into_iter().enumerate() {
+        // Near the dropper interval too: the Envelope view's trouble case.
+        let interval = (layout.0 - 9.0) / (layout.1 - 1) as f64;
+        let wavelength = [23.7, 0.93 * interval, 5.3][seed];
+        let effect =
+            Effect::PlatformOscillation { wavelength_m: wavelength, amplitude_m: 0.0008, phase: 1.0, modulation: 0.0 };
+        let (d, _) = run(&spec(500 + seed as u64, layout, vec![effect]));
+        let case = format!("oscillation at {wavelength:.2} m on {layout:?}");
+        let f = only(&d, Kind::PlatformOscillation, &case);
+        let (w, ..) = param(&f, "wavelength");
+        let (a, ..) = param(&f, "amplitude");
+        assert!((w - wavelength).abs() < 0.01 * wavelength, "{case}: {w}");
+        assert!((a - 0.0008).abs() < 0.2 * 0.0008, "{case}: {a}");
+        // The layout is not pulled off: within 1 % of the line's.
+        assert!((d.report.layout.span_m - layout.0).abs() < 0.01 * layout.0, "{case}: span {}", d.report.layout.span_m);
+        assert_eq!(d.report.layout.droppers_per_span, layout.1, "{case}");
+        assert_eq!(d.model.measurement.len(), 1, "a measurement correction, not a catenary change");
+    }
+}
+
+#[test]
+fn a_concentrated_mass_is_found_where_it_hangs() {
+    for (seed, layout) in LAYOUTS.into_iter().enumerate() {
+        let (at, mass) = ([611.3, 1111.1, 1555.5][seed], [14.0, 12.0, 16.0][seed]);
+        let (d, _) = run(&spec(600 + seed as u64, layout, vec![Effect::ConcentratedMass { x_m: at, mass_kg: mass }]));
+        let case = format!("{mass} kg at {at} m on {layout:?}");
+        let f = only(&d, Kind::ConcentratedMass, &case);
+        assert!((f.locations_m[0] - at).abs() < 0.5, "{case}: at {:?}", f.locations_m);
+        let (m, ..) = param(&f, "mass");
+        assert!((m - mass).abs() < 0.35 * mass, "{case}: {m} kg");
+    }
+}
+
+#[test]
+fn clean_records_claim_nothing_in_at_least_19_of_20() {
+    let claims: Vec<(u64, Vec<Kind>)> = (0..20u64)
+        .map(|seed| {
+            let layout = LAYOUTS[(seed % 3) as usize];
+            let (d, _) = run(&spec(700 + seed, layout, Vec::new()));
+            (seed, d.report.effects.iter().map(|f| f.kind).collect())
+        })
+        .collect();
+    let dirty: Vec<&(u64, Vec<Kind>)> = claims.iter().filter(|(_, k)| !k.is_empty()).collect();
+    assert!(dirty.len() <= 1, "effects claimed on clean records: {dirty:?}");
+}
+
+#[test]
+fn an_effect_outside_the_catalogue_is_reported_as_unexplained_where_it_is() {
+    for (seed, layout) in [LAYOUTS[0], LAYOUTS[1]].into_iter().enumerate() {
+        let at = [520.0, 1480.0][seed];
+        let (d, _) = run(&spec(
+            800 + seed as u64,
+            layout,
+            vec![Effect::BentWire { x_m: at, amplitude_m: 0.006, length_m: 3.0 }],
+        ));
+        let case = format!("bent wire at {at} m on {layout:?}");
+        assert!(
+            d.report.effects.iter().all(|f| f.locations_m.iter().all(|x| (x - at).abs() > 10.0)),
+            "{case}: forced into an effect\n{}",
+            d.report.summary()
+        );
+        let u = d
+            .report
+            .unexplained
+            .iter()
+            .find(|u| u.level == Level::Geometry && u.locations_m[0] <= at + 1.0 && u.locations_m[1] >= at - 1.0);
+        let u = u.unwrap_or_else(|| panic!("{case}: not reported\n{}", d.report.summary()));
+        assert_eq!(u.shape, "bump", "{case}: {u:?}");
+        assert!((u.peak_at_m - at).abs() < 1.5 && u.peak_mm > 3.0, "{case}: {u:?}");
+    }
+}
+
+#[test]
+fn two_effects_at_once_are_both_found() {
+    let (d, t) = run(&spec(
+        900,
+        LAYOUTS[1],
+        vec![Effect::Tension { factor: 0.9, section: None }, Effect::MissingDropper { x_m: 700.0 }],
+    ));
+    let kinds: Vec<Kind> = d.report.effects.iter().map(|f| f.kind).collect();
+    assert!(kinds.contains(&Kind::Tension) && kinds.contains(&Kind::MissingDropper), "{}", d.report.summary());
+    let m = d.report.effects.iter().find(|f| f.kind == Kind::MissingDropper).unwrap();
+    assert!((m.locations_m[0] - t.missing_droppers_m[0]).abs() < 0.5);
+    let osc = Effect::PlatformOscillation { wavelength_m: 17.1, amplitude_m: 0.001, phase: 0.0, modulation: 0.0 };
+    let (d, _) = run(&spec(901, LAYOUTS[2], vec![osc, Effect::SpanPeriodicPresag { mid_span_m: 0.015 }]));
+    let kinds: Vec<Kind> = d.report.effects.iter().map(|f| f.kind).collect();
+    assert!(
+        kinds.contains(&Kind::PlatformOscillation) && kinds.contains(&Kind::SpanPeriodicPresag),
+        "{}",
+        d.report.summary()
+    );
+}
+
+#[test]
+fn bad_input_gets_a_clear_error_and_no_claim() {
+    let design = declared(&RecordSpec::default());
+    let settings = DiagnoseSettings { contact_force: false, ..Default::default() };
+    // Too short for one span.
+    let short: String = "chainage_m,height_mm\n".to_owned()
+        + &(0..200).map(|i| format!("{},{}\n", i as f64 * 0.25, 5300.0)).collect::<String>();
+    let record = import_text("short.csv", &short, &ImportSettings::default()).unwrap();
+    let e = diagnose(&record, &design, &settings).unwrap_err();
+    assert!(matches!(e, DiagnoseError::TooShort { .. }), "{e}");
+    assert!(e.to_string().contains("49.8 m long"), "{e}");
+    // A kilometre of smooth waves and 1 mm of white noise, with no held points in it.
+    let mut state = 7u64;
+    let mut noise = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let u = ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let v = ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    };
+    let smooth: String = "chainage_m,height_mm\n".to_owned()
+        + &(0..4000)
+            .map(|i| {
+                let x = i as f64 * 0.25;
+                format!("{x},{:.2}\n", 5300.0 + 20.0 * (x / 90.0).sin() + noise())
+            })
+            .collect::<String>();
+    let record = import_text("smooth.csv", &smooth, &ImportSettings::default()).unwrap();
+    let e = diagnose(&record, &design, &settings).unwrap_err();
+    assert!(matches!(e, DiagnoseError::NoPattern { .. }), "{e}");
+}
