@@ -4,13 +4,18 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::catenary::CatenaryDesign;
 pub use crate::dynamics::run::RunStats;
 use crate::dynamics::run::{Criterion, RunRequest};
 use crate::signal::powerlaw::PowerLawPsd;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CampaignPlan {
+    /// The catenary preset, or the label of `design` when that is given.
     pub catenary: String,
+    /// The design to run instead of the preset (a design file, or a corrected model from `cwi diagnose`).
+    #[serde(default)]
+    pub design: Option<CatenaryDesign>,
     pub pantograph: String,
     pub speeds_kmh: Vec<f64>,
     /// Irregular catenaries per speed.
@@ -35,6 +40,7 @@ impl CampaignPlan {
             for sample in std::iter::once(None).chain((0..self.samples).map(Some)) {
                 let request = RunRequest {
                     catenary: self.catenary.clone(),
+                    design: self.design.clone(),
                     pantograph: self.pantograph.clone(),
                     speed_kmh,
                     psd: sample.map(|_| self.psd.clone()),
@@ -191,6 +197,7 @@ mod tests {
     fn a_plan_runs_the_ideal_catenary_then_each_sample_at_every_speed() {
         let plan = CampaignPlan {
             catenary: "en50318".into(),
+            design: None,
             pantograph: "en50318".into(),
             speeds_kmh: vec![250.0, 300.0],
             samples: 3,

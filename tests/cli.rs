@@ -215,3 +215,88 @@ fn a_campaign_runs_the_same_runs_as_simulate_and_summarises_them() {
     let (ok, _, err) = cwi(&["campaign", "--speeds", "250,fast"]);
     assert!(!ok && err.contains("fast"), "{err}");
 }
+
+#[test]
+fn diagnose_finds_a_made_effect_writes_the_corrected_model_and_the_other_commands_run_it() {
+    let dir = std::env::temp_dir().join(format!("cwi-diagnose-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (rec, truth, model) = (dir.join("rec.csv"), dir.join("truth.json"), dir.join("model.json"));
+    let (rec, truth, model) = (rec.to_str().unwrap(), truth.to_str().unwrap(), model.to_str().unwrap());
+    let (ok, _, stderr) = cwi(&[
+        "synth-record",
+        "--length",
+        "2000",
+        "--seed",
+        "5",
+        "--out",
+        rec,
+        "--truth",
+        truth,
+        "--effect",
+        r#"{"kind":"missing_dropper","x_m":612}"#,
+    ]);
+    assert!(ok, "{stderr}");
+    // The truth is apart from the record: the record has no word of it.
+    let text = std::fs::read_to_string(rec).unwrap();
+    assert!(!text.contains("missing") && text.lines().next().unwrap().split(',').count() == 2, "{}", &text[..80]);
+    let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(truth).unwrap()).unwrap();
+    let missing = t["missing_droppers_m"][0].as_f64().unwrap();
+
+    let v = json(&["diagnose", rec, "--catenary", "china350", "--json", "--model-out", model, "--speeds", "300"]);
+    for key in [
+        "rms_before_mm",
+        "rms_after_mm",
+        "noise_mm",
+        "geometry",
+        "dropper_points",
+        "spectrum",
+        "effects",
+        "unexplained",
+        "contact_force",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    // The generator's line is strung at 27 kN, china350 declares 30 kN: the tension is found too, undeclared.
+    let effects = v["effects"].as_array().unwrap();
+    let kinds: Vec<&str> = effects.iter().map(|e| e["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["missing_dropper", "tension"], "{effects:?}");
+    let ratio = &effects[1]["params"][1];
+    assert!(ratio["lo"].as_f64().unwrap() < 0.9 && 0.9 < ratio["hi"].as_f64().unwrap(), "{ratio}");
+    let at = effects[0]["locations_m"][0].as_f64().unwrap();
+    assert!((at - missing).abs() < 0.5, "found at {at}, made at {missing}");
+    assert!(v["rms_after_mm"].as_f64().unwrap() <= 0.7 * v["rms_before_mm"].as_f64().unwrap());
+    let force = &v["contact_force"][0];
+    assert_eq!(force["speed_kmh"], 300.0);
+    assert!(force["base"]["sigma_n"].as_f64().unwrap() > 0.0 && force["corrected"]["sigma_n"].as_f64().unwrap() > 0.0);
+
+    // The corrected model, as shape, simulate and campaign read it: one dropper fewer than the ideal design.
+    let m = json(&["shape", "--model", model, "--json"]);
+    let ideal = json(&["shape", "--catenary", "china350", "--json"]);
+    assert!(m["catenary"].as_str().unwrap().ends_with("-corrected"));
+    assert_eq!(
+        m["droppers"].as_array().unwrap().len() + 1,
+        12 * v["layout"]["droppers_per_span"].as_u64().unwrap() as usize
+    );
+    assert_ne!(m["droppers"].as_array().unwrap().len(), ideal["droppers"].as_array().unwrap().len());
+    let s =
+        json(&["simulate", "--model", model, "--pantograph", "dsa380", "--speed", "300", "--target-force", "--json"]);
+    let sigma = s["stats"]["std"].as_f64().unwrap();
+    assert!((sigma - force["corrected"]["sigma_n"].as_f64().unwrap()).abs() < 1e-9, "{sigma} vs {force}");
+    let c =
+        json(&["campaign", "--model", model, "--pantograph", "dsa380", "--speeds", "300", "--samples", "2", "--json"]);
+    assert!((c["speeds"][0]["ideal"]["std_n"].as_f64().unwrap() - sigma).abs() < 1e-9);
+    assert_eq!(c["plan"]["catenary"], "china350-corrected");
+
+    // Bad input: too short for a span, and a model file that is none; clear errors, nothing claimed.
+    let short = dir.join("short.csv");
+    std::fs::write(
+        &short,
+        (0..200).fold("chainage_m,height_mm\n".to_owned(), |s, i| s + &format!("{},5300\n", i as f64 * 0.25)),
+    )
+    .unwrap();
+    let (ok, _, stderr) = cwi(&["diagnose", short.to_str().unwrap(), "--catenary", "china350"]);
+    assert!(!ok && stderr.contains("49.8 m long") && stderr.contains("nothing claimed"), "{stderr}");
+    let (ok, _, stderr) = cwi(&["simulate", "--model", rec, "--speed", "300"]);
+    assert!(!ok && stderr.contains("not a CWI Lab model file"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}

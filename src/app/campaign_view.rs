@@ -159,6 +159,7 @@ pub fn CampaignView() -> impl IntoView {
             let psd = source.get_untracked().psd(shared)?.ok_or("choose a PSD to sample: the fit or Table 1")?;
             Ok(CampaignPlan {
                 catenary: catenary.get_untracked(),
+                design: None,
                 pantograph: pantograph.get_untracked(),
                 speeds_kmh,
                 samples,

@@ -57,6 +57,7 @@ pub fn DynamicsView() -> impl IntoView {
             let psd = source.get_untracked().psd(shared)?;
             Ok(RunRequest {
                 catenary: catenary.get_untracked(),
+                design: None,
                 pantograph: pantograph.get_untracked(),
                 speed_kmh,
                 psd,

@@ -77,7 +77,11 @@ impl RunStats {
 /// What a dashboard run asks for.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRequest {
+    /// The catenary preset, or the label of `design` when that is given.
     pub catenary: String,
+    /// The design to run instead of the preset (a design file, or a corrected model from `cwi diagnose`).
+    #[serde(default)]
+    pub design: Option<CatenaryDesign>,
     pub pantograph: String,
     pub speed_kmh: f64,
     /// The irregularity: sample `seed` of this PSD (as `cwi simulate --psd ... --seed`), or none.
@@ -127,7 +131,10 @@ pub fn en50367(mean: f64, std: f64, max: f64, speed_kmh: f64) -> Vec<Criterion> 
 
 /// Runs `request`: shape-finding, the linear model, the time integration, the statistics and the criteria.
 pub fn force_run(request: &RunRequest) -> Result<ForceRun, String> {
-    let design = CatenaryDesign::preset(&request.catenary).map_err(|e| e.to_string())?;
+    let design = match &request.design {
+        Some(d) => d.clone(),
+        None => CatenaryDesign::preset(&request.catenary).map_err(|e| e.to_string())?,
+    };
     let pantograph = Pantograph::preset(&request.pantograph).map_err(|e| e.to_string())?;
     if !(request.speed_kmh.is_finite() && request.speed_kmh > 0.0 && request.speed_kmh <= 500.0) {
         return Err(format!("speed: {} km/h is not between 0 and 500 km/h", request.speed_kmh));
@@ -148,6 +155,7 @@ pub fn force_run(request: &RunRequest) -> Result<ForceRun, String> {
     let s = r.stats;
     let mut criteria = RunStats::of(&s).criteria(request.speed_kmh);
     let reference_case = request.catenary == "en50318"
+        && request.design.is_none()
         && request.pantograph == "en50318"
         && request.psd.is_none()
         && !request.target_force;
@@ -183,6 +191,7 @@ mod tests {
     fn the_reference_case_meets_en50318_and_en50367_and_says_so() {
         let request = RunRequest {
             catenary: "en50318".into(),
+            design: None,
             pantograph: "en50318".into(),
             speed_kmh: 250.0,
             psd: None,

@@ -10,9 +10,13 @@ use rayon::prelude::*;
 
 #[derive(Args)]
 pub struct CampaignArgs {
-    /// Catenary preset (en50318, benchmark2015, china350).
+    /// Catenary preset (en50318, benchmark2015, china350) or a design file.
     #[arg(long, default_value = "en50318")]
     catenary: String,
+    /// A corrected model (`cwi diagnose --model-out`): its design instead of `--catenary`, and its PSD unless
+    /// `--psd` is given.
+    #[arg(long, conflicts_with = "catenary")]
+    model: Option<PathBuf>,
     /// Pantograph preset (en50318, benchmark2015, dsa380).
     #[arg(long, default_value = "en50318")]
     pantograph: String,
@@ -22,9 +26,9 @@ pub struct CampaignArgs {
     /// Irregular catenaries per speed (the ideal one runs too).
     #[arg(long, default_value_t = 100)]
     samples: usize,
-    /// `song2020` (Table 1) or a fit JSON from `cwi psd --json`.
-    #[arg(long, default_value = "song2020")]
-    psd: String,
+    /// `song2020` (Table 1, the default) or a fit JSON from `cwi psd --json`.
+    #[arg(long)]
+    psd: Option<String>,
     /// Seed of the first sample; sample k uses seed + k (as `cwi simulate --seed`).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -42,12 +46,19 @@ pub struct CampaignArgs {
 }
 
 pub fn run(args: &CampaignArgs) -> Result<(), String> {
+    let (design, model) = super::cli::load_catenary(&args.catenary, args.model.as_deref())?;
+    let (psd, psd_name) = match (&args.psd, model.as_ref().and_then(|m| m.psd.clone())) {
+        (Some(spec), _) => (super::cli::load_psd(spec)?, spec.clone()),
+        (None, Some(p)) => (p, "the model's PSD".to_owned()),
+        (None, None) => (super::cli::load_psd("song2020")?, "song2020".to_owned()),
+    };
     let plan = CampaignPlan {
-        catenary: args.catenary.clone(),
+        catenary: if model.is_some() { design.name.clone() } else { args.catenary.clone() },
+        design: args.model.is_some().then_some(design),
         pantograph: args.pantograph.clone(),
         speeds_kmh: args.speeds.clone(),
         samples: args.samples,
-        psd: super::cli::load_psd(&args.psd)?,
+        psd,
         first_seed: args.seed,
         target_force: !args.preset_uplift,
     };
@@ -95,7 +106,7 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
             plan.pantograph,
             plan.catenary,
             plan.samples,
-            args.psd,
+            psd_name,
             if plan.target_force { "the EN 50367 target mean force" } else { "the pantograph's" }
         );
         println!("speed (km/h)  ideal std (N)  median std (N)  IQR (N)        meeting EN 50367");

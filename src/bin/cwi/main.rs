@@ -8,6 +8,8 @@ mod campaign;
 #[cfg(not(target_arch = "wasm32"))]
 mod clean;
 #[cfg(not(target_arch = "wasm32"))]
+mod diagnose;
+#[cfg(not(target_arch = "wasm32"))]
 mod psd;
 #[cfg(not(target_arch = "wasm32"))]
 mod shape;
@@ -28,7 +30,7 @@ pub mod cli {
     use cwi_lab::signal::survey::{survey, Survey};
     use cwi_lab::signal::synth::{expected_variance, history, SynthSettings};
 
-    use super::{bench, campaign, clean, psd, shape, simulate};
+    use super::{bench, campaign, clean, diagnose, psd, shape, simulate};
 
     #[derive(Parser)]
     #[command(
@@ -126,6 +128,9 @@ pub mod cli {
             /// (assets/catenaries/*.json; add `"stitch": {"length": 18, "wire": {...}}` for a stitched catenary).
             #[arg(long, default_value = "china350")]
             catenary: String,
+            /// A corrected model (`cwi diagnose --model-out`): its design instead of `--catenary`.
+            #[arg(long, conflicts_with = "catenary")]
+            model: Option<PathBuf>,
             #[command(flatten)]
             irregularity: shape::IrregularityArgs,
             /// Write x_m, contact_z_m, messenger_z_m at every station as CSV to this file.
@@ -141,6 +146,12 @@ pub mod cli {
         /// Monte Carlo campaign: the ideal catenary and PSD samples at several speeds; the contact-force std per
         /// speed (median, IQR) and the share of samples meeting EN 50367.
         Campaign(campaign::CampaignArgs),
+        /// The residual loop: a measured record against the line's declared design; the residual at three
+        /// levels, the effects the model lacks (fitted, with 95 % bounds), what stays unexplained, the error
+        /// before and after, and the corrected model.
+        Diagnose(diagnose::DiagnoseArgs),
+        /// A measured record of a synthetic line with optional effects, and its truth written apart.
+        SynthRecord(diagnose::SynthRecordArgs),
         /// Benchmarks of the engine (see docs/perf.md).
         Bench {
             #[command(subcommand)]
@@ -266,12 +277,14 @@ pub mod cli {
                 clean::run_envelope(&file, &import.settings(), &decomposition, &selection, out.as_deref(), json)
             }
             Command::Bench { what } => bench::run(what),
-            Command::Shape { catenary, irregularity, out, json } => {
-                shape::run(&catenary, &irregularity, out.as_deref(), json)
+            Command::Shape { catenary, model, irregularity, out, json } => {
+                shape::run(&catenary, model.as_deref(), &irregularity, out.as_deref(), json)
             }
             Command::Simulate(args) => simulate::run_simulate(&args),
             Command::Validate(args) => simulate::run_validate(&args),
             Command::Campaign(args) => campaign::run(&args),
+            Command::Diagnose(args) => diagnose::run_diagnose(&args),
+            Command::SynthRecord(args) => diagnose::run_synth_record(&args),
             Command::Psd { file, import, psd } => psd::run(&file, &import.settings(), &psd),
             Command::Generate { psd, length, dx, min_wavelength, max_wavelength, rayleigh, seed, count, out, json } => {
                 let settings = SynthSettings {
@@ -388,6 +401,21 @@ pub mod cli {
             s += &format!("overlap {:.1}-{:.1} m, rising {:.0} mm\n", o.start_m, o.end_m, o.rise_m * 1e3);
         }
         s
+    }
+
+    /// The catenary to run: the corrected model's design when `model` (a `cwi diagnose --model-out` file) is
+    /// given, else the preset or design file `catenary`; with the model, for its PSD.
+    pub fn load_catenary(
+        catenary: &str,
+        model: Option<&std::path::Path>,
+    ) -> Result<(cwi_lab::catenary::CatenaryDesign, Option<cwi_lab::diagnose::model::CorrectedModel>), String> {
+        match model {
+            Some(path) => {
+                let m = cwi_lab::diagnose::model::CorrectedModel::load(path).map_err(|e| e.to_string())?;
+                Ok((m.design.clone(), Some(m)))
+            }
+            None => Ok((cwi_lab::catenary::CatenaryDesign::load(catenary).map_err(|e| e.to_string())?, None)),
+        }
     }
 
     /// A PSD by preset name or from a JSON file with `bands` (what `cwi psd --json` writes).

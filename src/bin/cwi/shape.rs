@@ -52,8 +52,14 @@ impl IrregularityArgs {
     }
 }
 
-pub fn run(preset: &str, source: &IrregularityArgs, out: Option<&Path>, json: bool) -> Result<(), String> {
-    let design = CatenaryDesign::load(preset).map_err(|e| e.to_string())?;
+pub fn run(
+    preset: &str,
+    model: Option<&Path>,
+    source: &IrregularityArgs,
+    out: Option<&Path>,
+    json: bool,
+) -> Result<(), String> {
+    let (design, _) = super::cli::load_catenary(preset, model)?;
     let layout = Layout::new(&design);
     let (irr, described) = source.resolve(&design, &layout)?;
     let shape = catenary::solve(&design, &irr, &TcudSettings::default()).map_err(|e| e.to_string())?;

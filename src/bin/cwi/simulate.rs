@@ -41,9 +41,12 @@ impl RunArgs {
 
 #[derive(Args)]
 pub struct SimulateArgs {
-    /// Catenary preset (en50318, benchmark2015, china350).
+    /// Catenary preset (en50318, benchmark2015, china350) or a design file.
     #[arg(long, default_value = "en50318")]
     catenary: String,
+    /// A corrected model (`cwi diagnose --model-out`): its design instead of `--catenary`.
+    #[arg(long, conflicts_with = "catenary")]
+    model: Option<PathBuf>,
     /// Pantograph preset (en50318, benchmark2015, dsa380).
     #[arg(long, default_value = "en50318")]
     pantograph: String,
@@ -109,7 +112,8 @@ fn stats_json(r: &SimulationResult) -> serde_json::Value {
 }
 
 pub fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
-    let (design, pantograph) = presets(&args.catenary, &args.pantograph)?;
+    let (design, _) = super::cli::load_catenary(&args.catenary, args.model.as_deref())?;
+    let pantograph = Pantograph::preset(&args.pantograph).map_err(|e| e.to_string())?;
     let irregularity = irregularity(&design, args)?;
     let settings = args.run.settings();
     let r = dynamics::simulate_design(&design, irregularity.as_ref(), &pantograph, args.speed / 3.6, &settings)
@@ -123,7 +127,7 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
         let s = &r.stats;
         println!(
             "{} + {} at {} km/h (v/c {:.3}), {} steps of {} s, {} unknowns; section {:.0}-{:.0} m:",
-            args.catenary,
+            design.name,
             args.pantograph,
             args.speed,
             r.info.speed_ratio,
