@@ -64,6 +64,23 @@ fn only(d: &Diagnosis, kind: Kind, case: &str) -> Found {
             d.report.summary()
         );
     }
+    // The figures of docs/validation.md's table (`cargo test --test diagnose -- --nocapture`).
+    for f in &d.report.effects {
+        let params: Vec<String> = f
+            .params
+            .iter()
+            .filter(|p| p.name != "chainage" && p.name != "holding_force")
+            .map(|p| format!("{} {:.4} [{:.4}, {:.4}] {}", p.name, p.value, p.lo, p.hi, p.unit))
+            .collect();
+        println!(
+            "| {case} | {} | {} | {:.2} | {:.3} -> {:.3} |",
+            f.kind.name(),
+            params.join("; "),
+            f.locations_m.first().copied().unwrap_or(f64::NAN),
+            f.local_error_before_mm,
+            f.local_error_after_mm
+        );
+    }
     d.report.effects[0].clone()
 }
 
@@ -265,4 +282,11 @@ fn bad_input_gets_a_clear_error_and_no_claim() {
     let record = import_text("smooth.csv", &smooth, &ImportSettings::default()).unwrap();
     let e = diagnose(&record, &design, &settings).unwrap_err();
     assert!(matches!(e, DiagnoseError::NoPattern { .. }), "{e}");
+    // A design that does not fit: its contact wire three times as taut as the line's.
+    let made = synth_record(&spec(950, LAYOUTS[1], Vec::new())).unwrap();
+    let record = import_text("line.csv", &made.text, &ImportSettings::default()).unwrap();
+    let mut taut = design.clone();
+    taut.contact_wire.tension *= 3.0;
+    let e = diagnose(&record, &taut, &settings).unwrap_err();
+    assert!(matches!(e, DiagnoseError::Design { .. }) && e.to_string().contains("times the declared"), "{e}");
 }

@@ -405,6 +405,25 @@ pub fn diagnose(
         _ => (geometry_error.before, geometry_error.after),
     };
 
+    // A design whose contact wire the record cannot hang from: the sag asks for a tension far from the
+    // declared one (a wire of another mass per length, a tension in kN given as N).
+    for f in effects.iter().filter(|f| f.kind == Kind::Tension) {
+        for p in f.params.iter().filter(|p| p.name.ends_with("ratio_to_declared")) {
+            if !(0.5..=2.0).contains(&p.value) {
+                return Err(DiagnoseError::Design {
+                    what: format!(
+                        "the record's sag from {:.0} m to {:.0} m asks for {:.2} times the declared contact-wire tension of {:.0} N \
+                         (0.5 to 2 is a correction; beyond, check the design's contact wire: its mass per length and tension)",
+                        f.locations_m.first().copied().unwrap_or(0.0),
+                        f.locations_m.last().copied().unwrap_or(0.0),
+                        p.value,
+                        declared_tension
+                    ),
+                });
+            }
+        }
+    }
+
     // The corrected model.
     let tension_n = record_tension(&sel, &g);
     let deterministic =

@@ -30,7 +30,10 @@ pub struct LayoutReport {
 pub struct LevelError {
     /// What the error is, in words.
     pub measure: String,
+    /// Missing (NaN; `null` in JSON) where the level cannot be measured (a record too short for a spectrum).
+    #[serde(with = "crate::io::missing::value")]
     pub before: f64,
+    #[serde(with = "crate::io::missing::value")]
     pub after: f64,
     pub unit: String,
 }

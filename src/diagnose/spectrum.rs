@@ -20,8 +20,23 @@ use crate::signal::stats::chi_square_sf;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BandError {
     pub f_lo: f64,
+    /// Infinite for the last band (open above); `null` in JSON, which has no infinity.
+    #[serde(with = "open_above")]
     pub f_hi: f64,
     pub log10_rms: f64,
+}
+
+/// An upper band edge through JSON: infinity (open above) as `null` and back.
+mod open_above {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(value: &f64, s: S) -> Result<S::Ok, S::Error> {
+        value.is_finite().then_some(*value).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
 }
 
 /// A spectral line standing above the fitted background.

@@ -21,8 +21,12 @@ pub struct Unexplained {
     /// Where: the ends of a stretch, m (empty for the whole record).
     pub locations_m: Vec<f64>,
     /// The residual's largest size there (mm, signed) and where it is, its RMS (mm).
+    /// Missing (NaN; `null` in JSON) where the signature has no such size (a spectral line).
+    #[serde(with = "crate::io::missing::value")]
     pub peak_mm: f64,
+    #[serde(with = "crate::io::missing::value")]
     pub peak_at_m: f64,
+    #[serde(with = "crate::io::missing::value")]
     pub rms_mm: f64,
     /// A wavelength, m, when it oscillates or is a spectral line.
     pub wavelength_m: Option<f64>,
@@ -162,8 +166,19 @@ pub fn anomalies(
         .into_iter()
         .map(|(a, b)| {
             let idx: Vec<usize> = (a..b).filter(|&i| residual[i].is_finite()).collect();
-            let peak =
-                idx.iter().copied().max_by(|&p, &q| residual[p].abs().total_cmp(&residual[q].abs())).unwrap_or(a);
+            // Its largest excursion, on the residual averaged over half a metre (a sample's noise would add
+            // to the size of a bump, not tell it).
+            let near = ((0.25 / dx).round() as usize).max(1);
+            let local = |i: usize| -> f64 {
+                let v: Vec<f64> = residual[i.saturating_sub(near)..(i + near + 1).min(n)]
+                    .iter()
+                    .copied()
+                    .filter(|r| r.is_finite())
+                    .collect();
+                v.iter().sum::<f64>() / v.len().max(1) as f64
+            };
+            let peak = idx.iter().copied().max_by(|&p, &q| local(p).abs().total_cmp(&local(q).abs())).unwrap_or(a);
+            let peak_m = local(peak);
             let rms = (idx.iter().map(|&i| residual[i] * residual[i]).sum::<f64>() / idx.len().max(1) as f64).sqrt();
             let mean = idx.iter().map(|&i| residual[i]).sum::<f64>() / idx.len().max(1) as f64;
             // Zero crossings of the residual less its mean, smoothed over a metre to leave the noise out.
@@ -183,7 +198,7 @@ pub fn anomalies(
             let _ = mean;
             let (shape, wavelength) = if crossings >= 4 {
                 ("oscillation", Some(2.0 * length / crossings as f64))
-            } else if residual[peak] > 0.0 {
+            } else if peak_m > 0.0 {
                 ("bump", None)
             } else {
                 ("dip", None)
@@ -191,7 +206,7 @@ pub fn anomalies(
             Unexplained {
                 level: Level::Geometry,
                 locations_m: vec![x0 + a as f64 * dx, x0 + (b - 1) as f64 * dx],
-                peak_mm: 1e3 * residual[peak],
+                peak_mm: 1e3 * peak_m,
                 peak_at_m: x0 + peak as f64 * dx,
                 rms_mm: 1e3 * rms,
                 wavelength_m: wavelength,

@@ -11,7 +11,10 @@ pub use queue::{Failure, JobQueue};
 use serde::{Deserialize, Serialize};
 
 use crate::campaign::RunStats;
-use crate::catenary::ShapeProfile;
+use crate::catenary::{CatenaryDesign, ShapeProfile};
+use crate::diagnose::model::CorrectedModel;
+use crate::diagnose::report::Report;
+use crate::diagnose::DiagnoseSettings;
 use crate::dynamics::run::{force_run, ForceRun, RunRequest};
 use crate::io::{self, ColumnQuestion, ImportSettings, Record};
 use crate::sampling::{sample_set, SampleRequest, SampleSet};
@@ -36,6 +39,15 @@ pub enum Job {
     Shape { catenary: String, psd: Option<PowerLawPsd>, seed: u64 },
     /// One block of EEMD trials of `signal` (see `ensemble`): the dashboard's EEMD split over its workers.
     EemdBlock { signal: Vec<f64>, settings: Box<EemdSettings>, block: usize },
+    /// The residual loop on a measured record's text against a declared design (`cwi diagnose`; the same work
+    /// as `cwi bench diagnose` when `settings.contact_force` is false).
+    Diagnose {
+        file: String,
+        text: String,
+        import: ImportSettings,
+        design: Box<CatenaryDesign>,
+        settings: Box<DiagnoseSettings>,
+    },
     /// EEMD of the benchmark workload (`workload::cwi_like`), the same work as `cwi bench eemd`.
     BenchEemd { samples: usize, trials: usize, stop: SiftStop },
     /// One EN 50318 reference run (en50318 catenary and pantograph, default dynamics settings): the same work
@@ -67,6 +79,10 @@ pub enum JobOutput {
     },
     SimulateStats {
         stats: RunStats,
+    },
+    Diagnose {
+        report: Box<Report>,
+        model: Box<CorrectedModel>,
     },
     /// A block's sum of trial decompositions, row after row. Large: it travels outside the JSON text
     /// ([`split_payload`]).
@@ -121,6 +137,12 @@ pub fn run(job: Job) -> Result<JobOutput, String> {
         }
         Job::Samples { request } => sample_set(&request).map(|set| JobOutput::Samples { set: Box::new(set) }),
         Job::Simulate { request } => force_run(&request).map(|run| JobOutput::Simulate { run: Box::new(run) }),
+        Job::Diagnose { file, text, import, design, settings } => {
+            let record = io::import_text(&file, &text, &import).map_err(|e| e.to_string())?;
+            crate::diagnose::diagnose(&record, &design, &settings)
+                .map(|d| JobOutput::Diagnose { report: Box::new(d.report), model: Box::new(d.model) })
+                .map_err(|e| format!("{file}: {e}; nothing claimed"))
+        }
         Job::SimulateStats { request } => force_run(&request).map(|run| JobOutput::SimulateStats { stats: run.stats }),
         Job::Shape { catenary, psd, seed } => crate::catenary::shape_profile(&catenary, psd.as_ref(), seed)
             .map(|profile| JobOutput::Shape { profile: Box::new(profile) }),
@@ -248,6 +270,38 @@ mod tests {
     fn request(text: &str) -> String {
         let job = Job::Import { file: "t.csv".into(), text: text.into(), settings: ImportSettings::default() };
         serde_json::to_string(&JobRequest { id: 7, job }).unwrap()
+    }
+
+    #[test]
+    fn a_diagnosis_crosses_the_worker_boundary_whole_and_bad_input_gets_the_reason() {
+        use crate::diagnose::synth::{synth_record, Effect, RecordSpec};
+        let spec =
+            RecordSpec { length_m: 1500.0, effects: vec![Effect::MissingDropper { x_m: 700.0 }], ..Default::default() };
+        let made = synth_record(&spec).unwrap();
+        let mut design = CatenaryDesign::preset("china350").unwrap();
+        design.contact_wire.tension = spec.tension_n;
+        let settings = DiagnoseSettings { contact_force: false, ..Default::default() };
+        let job = |text: &str| Job::Diagnose {
+            file: "r.csv".into(),
+            text: text.into(),
+            import: ImportSettings::default(),
+            design: Box::new(design.clone()),
+            settings: Box::new(settings.clone()),
+        };
+        let message = serde_json::to_string(&JobRequest { id: 3, job: job(&made.text) }).unwrap();
+        let reply: JobReply = serde_json::from_str(&handle_message(&message)).unwrap();
+        let Ok(JobOutput::Diagnose { report, model }) = reply.result else { panic!("{:?}", reply.result) };
+        let record = io::import_text("r.csv", &made.text, &ImportSettings::default()).unwrap();
+        let direct = crate::diagnose::diagnose(&record, &design, &settings).unwrap();
+        // The same diagnosis as in-process, missing values (NaN) and all.
+        assert_eq!(format!("{:?}", report), format!("{:?}", direct.report));
+        assert_eq!(*model, direct.model);
+        assert_eq!(report.effects.len(), 1);
+        let short = (0..100).fold("x_m,z_mm\n".to_owned(), |s, i| s + &format!("{},5300\n", i as f64 * 0.25));
+        let message = serde_json::to_string(&JobRequest { id: 4, job: job(&short) }).unwrap();
+        let reply: JobReply = serde_json::from_str(&handle_message(&message)).unwrap();
+        let Err(e) = reply.result else { panic!("{:?}", reply.result) };
+        assert!(e.contains("24.8 m long") && e.contains("nothing claimed"), "{e}");
     }
 
     #[test]

@@ -41,6 +41,23 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 20)]
         repeat: usize,
     },
+    /// The residual loop on a synthetic record (`cwi synth-record`'s generator, 55 m spans, 7 droppers, tension
+    /// sections of 1.5 km; clean unless `--effect`): import, layout, effects, report and corrected model,
+    /// without the contact-force comparison (timed by `bench simulate`).
+    Diagnose {
+        #[arg(long, default_value_t = 6000.0)]
+        length: f64,
+        #[arg(long, default_value_t = 0.25)]
+        dx: f64,
+        /// An effect as JSON, as `cwi synth-record --effect`.
+        #[arg(long)]
+        effect: Option<String>,
+        #[arg(long, default_value_t = 5)]
+        repeat: usize,
+        /// Write the record here (to diagnose it elsewhere: in the browser benchmark).
+        #[arg(long)]
+        write_record: Option<PathBuf>,
+    },
     /// One random-phase history from the paper's Table 1 PSD.
     Synth {
         #[arg(long, default_value_t = 2000.0)]
@@ -131,6 +148,37 @@ pub fn run(what: BenchCommand) -> Result<(), String> {
                 t.runs,
                 t.last.iterations,
                 t.last.residual_n
+            );
+            Ok(())
+        }
+        BenchCommand::Diagnose { length, dx, effect, repeat, write_record } => {
+            use cwi_lab::diagnose::synth::{synth_record, Effect, RecordSpec};
+            let effects: Vec<Effect> = match &effect {
+                Some(text) => vec![serde_json::from_str(text).map_err(|e| format!("--effect: not an effect: {e}"))?],
+                None => Vec::new(),
+            };
+            let spec =
+                RecordSpec { length_m: length, dx_m: dx, section_m: 1500.0, effects, seed: 1, ..Default::default() };
+            let made = synth_record(&spec).map_err(|e| e.to_string())?;
+            if let Some(path) = &write_record {
+                std::fs::write(path, &made.text).map_err(|e| format!("{}: {e}", path.display()))?;
+            }
+            let mut design = cwi_lab::catenary::CatenaryDesign::preset("china350").map_err(|e| e.to_string())?;
+            design.contact_wire.tension = spec.tension_n;
+            let settings = cwi_lab::diagnose::DiagnoseSettings { contact_force: false, ..Default::default() };
+            let t = timed(repeat, |_| {
+                let record = cwi_lab::io::import_text("bench.csv", &made.text, &cwi_lab::io::ImportSettings::default())
+                    .map_err(|e| e.to_string())?;
+                cwi_lab::diagnose::diagnose(&record, &design, &settings).map_err(|e| e.to_string())
+            })?;
+            let r = &t.last.report;
+            println!(
+                "diagnose: {length} m every {dx} m ({} samples), {} effect(s) claimed: median {:.3} s, best {:.3} s over {} runs",
+                made.truth.wire_m.len(),
+                r.effects.len(),
+                t.median_s,
+                t.best_s,
+                t.runs
             );
             Ok(())
         }
