@@ -194,6 +194,13 @@ fn clean_records_claim_nothing_in_at_least_19_of_20() {
         .map(|seed| {
             let layout = LAYOUTS[(seed % 3) as usize];
             let (d, _) = run(&spec(700 + seed, layout, Vec::new()));
+            let lines: Vec<_> = d
+                .report
+                .unexplained
+                .iter()
+                .filter(|u| u.shape == "spectral_line" && u.level == Level::Geometry)
+                .collect();
+            assert!(lines.is_empty(), "seed {seed}: a line left in a clean record's residual: {lines:?}");
             (seed, d.report.effects.iter().map(|f| f.kind).collect())
         })
         .collect();
@@ -225,6 +232,18 @@ fn an_effect_outside_the_catalogue_is_reported_as_unexplained_where_it_is() {
         assert_eq!(u.shape, "bump", "{case}: {u:?}");
         assert!((u.peak_at_m - at).abs() < 1.5 && u.peak_mm > 3.0, "{case}: {u:?}");
     }
+}
+
+#[test]
+fn an_oscillation_whose_amplitude_drifts_is_claimed_as_steady_and_its_sideband_reported() {
+    // Out of the catalogue too: the platform's oscillation modulated by 60 % over 700 m. The steady part is
+    // claimed; what it leaves (a sideband 1/700 1/m away) is named as a line, not forced into anything.
+    let effect = Effect::PlatformOscillation { wavelength_m: 13.3, amplitude_m: 0.0012, phase: 0.3, modulation: 0.6 };
+    let (d, _) = run(&RecordSpec { seed: 91, length_m: 3000.0, effects: vec![effect], ..Default::default() });
+    assert!(d.report.effects.iter().any(|f| f.kind == Kind::PlatformOscillation), "{}", d.report.summary());
+    let line = d.report.unexplained.iter().find(|u| u.shape == "spectral_line" && u.level == Level::Geometry);
+    let line = line.unwrap_or_else(|| panic!("no line reported\n{}", d.report.summary()));
+    assert!((line.wavelength_m.unwrap() - 13.3).abs() < 0.6, "{line:?}");
 }
 
 #[test]

@@ -335,6 +335,12 @@ pub fn diagnose(
         (1.0 + rho) / (1.0 - rho)
     };
     let mut unexplained = structure::anomalies(&final_prediction.residual, p.x0, p.dx, p.noise_m, inflation, 4.0, 5e-4);
+    // A line left in the geometry residual, named and not claimed: the catalogue's oscillation is steady, so
+    // one whose amplitude or wavelength drifts along the record leaves its sidebands, and a periodic profile
+    // of the wire no entry carries leaves its line.
+    if let Some(u) = residual_line(&final_prediction.residual, p.x0, p.dx, settings.select.oscillation_min_ratio) {
+        unexplained.push(u);
+    }
     if point_sel.after.p_value < 1e-4 && point_sel.after.excess_rms_m > 1e-3 {
         unexplained.push(structure::Unexplained {
             level: Level::DropperPoints,
@@ -502,6 +508,37 @@ pub fn diagnose(
         contact_force,
     };
     Ok(Diagnosis { report, model })
+}
+
+/// The residual's strongest line (1.5-150 m) when it stands `min_ratio` times over its neighbourhood, as an
+/// unexplained signature with its wavelength and its amplitude there (the least-squares sine on the residual).
+fn residual_line(residual: &[f64], x0: f64, dx: f64, min_ratio: f64) -> Option<structure::Unexplained> {
+    let (w, ratio) = effects::platform_oscillation::strongest_line(residual, dx)?;
+    if ratio < min_ratio {
+        return None;
+    }
+    let [sin, cos] = geometry::sine_cosine(x0, dx, residual.len(), w);
+    let (mut a, mut b, mut n) = (0.0, 0.0, 0usize);
+    for i in (0..residual.len()).filter(|&i| residual[i].is_finite()) {
+        a += residual[i] * sin[i];
+        b += residual[i] * cos[i];
+        n += 1;
+    }
+    let amplitude = 2.0 * a.hypot(b) / n.max(1) as f64;
+    Some(structure::Unexplained {
+        level: Level::Geometry,
+        locations_m: Vec::new(),
+        peak_mm: 1e3 * amplitude,
+        peak_at_m: f64::NAN,
+        rms_mm: 1e3 * amplitude / std::f64::consts::SQRT_2,
+        wavelength_m: Some(w),
+        shape: "spectral_line".to_owned(),
+        note: format!(
+            "a line at {w:.2} m left in the residual over the record ({:.2} mm as a steady sine), {ratio:.0} times its neighbourhood's power: \
+             a periodic motion or profile the catalogue does not carry (an oscillation whose amplitude or wavelength changes along the record, for one)",
+            1e3 * amplitude
+        ),
+    })
 }
 
 /// The ideal catenary's contact force, declared design against corrected, at each speed.
