@@ -151,6 +151,17 @@ fn a_registration_offset_is_found_at_the_supports() {
         let (r, ..) = param(&f, "offset");
         assert!((r - offset).abs() < 0.002, "{case}: {r}");
     }
+    // Set high enough that the first and last droppers hold a tenth of their weight or less: they stay in the
+    // layout (found once on a record tried by hand, where they were dropped and a false tension followed).
+    let (d, _) = run(&RecordSpec {
+        seed: 5,
+        length_m: 3000.0,
+        effects: vec![Effect::RegistrationOffset { offset_m: 0.009 }],
+        ..Default::default()
+    });
+    let f = only(&d, Kind::RegistrationOffset, "registration offset 9 mm, weak end droppers");
+    assert_eq!(d.report.layout.droppers_per_span, 7);
+    assert!((param(&f, "offset").0 - 0.009).abs() < 0.002);
 }
 
 #[test]

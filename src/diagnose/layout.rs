@@ -823,7 +823,15 @@ fn clean_pattern(
         }
         let shares = held_shares(z, valid, dx, supports, &candidate, sag_per_m);
         match added {
-            Some(q) if shares[q].0 >= 0.15 && shares[q].1 >= 0.6 => pattern = candidate,
+            // Held: a share of its weight in most spans; or, where the fit gains five times what noise
+            // could (a weakly held point beside a registration point set high holds a tenth of its weight or
+            // less), a positive share in nearly half of them (a wave's crest holds with either sign).
+            Some(q)
+                if (shares[q].0 >= 0.15 && shares[q].1 >= 0.6)
+                    || (gain >= 5.0 * threshold && shares[q].0 >= 0.05 && shares[q].1 >= 0.4) =>
+            {
+                pattern = candidate
+            }
             _ => break,
         }
     }
