@@ -197,6 +197,24 @@ fn a_concentrated_mass_is_found_where_it_hangs() {
         let (m, ..) = param(&f, "mass");
         assert!((m - mass).abs() < 0.35 * mass, "{case}: {m} kg");
     }
+    // Beside a dropper (0.9 m from it), a smaller mass further away bends the wire alike: the estimate leans
+    // low, and the bounds, taken over every place the fit cannot tell apart, still hold the truth.
+    let beside = RecordSpec {
+        seed: 202,
+        length_m: 2500.0,
+        span_m: 49.0,
+        droppers: 5,
+        dx_m: 0.15,
+        noise_m: 0.0005,
+        effects: vec![Effect::ConcentratedMass { x_m: 1333.0, mass_kg: 8.0 }],
+        ..Default::default()
+    };
+    let (d, _) = run(&beside);
+    let f = only(&d, Kind::ConcentratedMass, "8 kg beside a dropper");
+    let (_, lo, hi) = param(&f, "mass");
+    let (_, x_lo, x_hi) = param(&f, "chainage");
+    assert!(lo < 8.0 && 8.0 < hi, "{:?}", f.params);
+    assert!(x_lo - 0.5 < 1333.0 && 1333.0 < x_hi + 0.5, "{:?}", f.params);
 }
 
 #[test]

@@ -153,6 +153,20 @@ impl Screen {
     }
 }
 
+impl Screen {
+    /// One column fitted with the basis: its coefficient, the coefficient's length scale (its standard error
+    /// is the noise over it) and the sum of squares left.
+    fn fit_one(&self, column: Vec<f64>) -> Option<(f64, f64, f64)> {
+        let (c, before) = self.clear(column, &[]);
+        let norm2 = dot(&c, &c);
+        if norm2.sqrt() <= 1e-9 * before.max(f64::MIN_POSITIVE) {
+            return None;
+        }
+        let a = dot(&c, &self.residual);
+        Some((a / norm2, norm2.sqrt(), (self.sse - a * a / norm2).max(0.0)))
+    }
+}
+
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -615,6 +629,45 @@ fn best_place(problem: &Problem, accepted: &[Term], x0: f64, g: &Geometry) -> f6
     }
 }
 
+/// A mass's profile over its place: the places between the two held points around `x` (0.4 m clear) whose
+/// fit leaves a sum of squares within the 95 % chi-square of one parameter (3.84 noise variances, inflated for
+/// correlated noise) of the best, and over them the least and greatest 95 % bound of the coefficient, with the
+/// places' extent.
+fn mass_profile(problem: &Problem, others: &[Term], x: f64) -> Option<((f64, f64), (f64, f64))> {
+    let g = problem.g;
+    let screen = problem.screen(others);
+    let (a, b) = super::geometry::around(&g.knots, x)?;
+    // Closer to the held points than a claim may be placed (0.4 m, not 0.75): a held point's own place is
+    // estimated, and a mass beside it pulls it.
+    let (lo, hi) = (g.knots[a] + 0.4, g.knots[b] - 0.4);
+    let sigma = problem.noise * problem.inflation.sqrt();
+    let places: Vec<f64> =
+        (0..).map(|k| lo + k as f64 * 0.125).take_while(|&p| p <= hi).chain(std::iter::once(x)).collect();
+    let fits: Vec<(f64, f64, f64, f64)> = places
+        .iter()
+        .filter_map(|&p| {
+            let term = concentrated_mass::term_at(g, p)?;
+            let column = problem
+                .zeroed(&[g.project(
+                    &term.columns[0].iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect::<Vec<_>>(),
+                )])
+                .remove(0);
+            screen.fit_one(column).map(|(coef, scale, sse)| (p, coef, sigma / scale, sse))
+        })
+        .collect();
+    let best = fits.iter().map(|f| f.3).fold(f64::INFINITY, f64::min);
+    let within: Vec<&(f64, f64, f64, f64)> = fits.iter().filter(|f| f.3 <= best + 3.84 * sigma * sigma).collect();
+    if within.is_empty() {
+        return None;
+    }
+    let (mut coef, mut place) = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
+    for &&(p, c, se, _) in &within {
+        coef = (coef.0.min(c - 1.96 * se), coef.1.max(c + 1.96 * se));
+        place = (place.0.min(p), place.1.max(p));
+    }
+    Some((coef, place))
+}
+
 /// The claims in a line engineer's words, with the error where each acts before and after.
 fn describe(
     g: &Geometry,
@@ -642,7 +695,21 @@ fn describe(
                     vec![g.trace.x(t.reach.start), g.trace.x(t.reach.end.saturating_sub(1))],
                 ),
                 Site::Knot(j) => (missing_dropper::params(g, j, c[0], se[0], tension_here), vec![g.knots[j]]),
-                Site::At(x) => (concentrated_mass::params(g, x, c[0], se[0], tension_here), vec![x]),
+                Site::At(x) => {
+                    let mut params = concentrated_mass::params(g, x, c[0], se[0], tension_here);
+                    // Where the wire shows a mass is uncertain too (beside a dropper, a smaller mass further
+                    // from it bends the wire alike): the bounds over every place the fit cannot tell apart.
+                    let others: Vec<Term> =
+                        terms.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, t)| t.clone()).collect();
+                    if let Some(((lo, hi), (x_lo, x_hi))) = mass_profile(problem, &others, x) {
+                        let scale = tension_here / g.tension;
+                        params[0].lo = params[0].lo.min(lo * scale);
+                        params[0].hi = params[0].hi.max(hi * scale);
+                        params[1].lo = x_lo.min(x);
+                        params[1].hi = x_hi.max(x);
+                    }
+                    (params, vec![x])
+                }
                 Site::Bump(..) => unreachable!("a bump is never claimed"),
                 Site::Wavelength(w) => {
                     let cov = oscillation_cov(&f.robust, k0);
