@@ -322,18 +322,7 @@ pub fn diagnose(
     );
 
     // What stays unexplained.
-    let inflation = {
-        let r = &final_prediction.residual;
-        let (mut num, mut den) = (0.0, 0.0);
-        for w in r.windows(2) {
-            if w[0].is_finite() && w[1].is_finite() {
-                num += w[0] * w[1];
-                den += w[0] * w[0];
-            }
-        }
-        let rho = if den > 0.0 { (num / den).clamp(0.0, 0.9) } else { 0.0 };
-        (1.0 + rho) / (1.0 - rho)
-    };
+    let inflation = select::inflation(&final_prediction.residual);
     let mut unexplained = structure::anomalies(&final_prediction.residual, p.x0, p.dx, p.noise_m, inflation, 4.0, 5e-4);
     // A line left in the geometry residual, named and not claimed: the catalogue's oscillation is steady, so
     // one whose amplitude or wavelength drifts along the record leaves its sidebands, and a periodic profile

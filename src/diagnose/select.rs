@@ -345,7 +345,7 @@ impl Problem<'_, '_> {
 }
 
 /// Lag-one autocorrelation of a residual (NaN skipped), and the variance inflation `(1 + r) / (1 - r)`.
-fn inflation(residual: &[f64]) -> f64 {
+pub(crate) fn inflation(residual: &[f64]) -> f64 {
     let (mut num, mut den) = (0.0, 0.0);
     for w in residual.windows(2) {
         if w[0].is_finite() && w[1].is_finite() {
