@@ -175,9 +175,13 @@ fn the_platform_oscillation_is_found_and_taken_out_of_the_measurement() {
         let (d, _) = run(&spec(500 + seed as u64, layout, vec![effect]));
         let case = format!("oscillation at {wavelength:.2} m on {layout:?}");
         let f = only(&d, Kind::PlatformOscillation, &case);
-        let (w, ..) = param(&f, "wavelength");
+        let (w, w_lo, w_hi) = param(&f, "wavelength");
         let (a, ..) = param(&f, "amplitude");
         assert!((w - wavelength).abs() < 0.01 * wavelength, "{case}: {w}");
+        // Bounds that mean something: around the wavelength, and holding the truth.
+        assert!(w_lo < wavelength && wavelength < w_hi && w_hi - w_lo < 0.01 * wavelength, "{case}: [{w_lo}, {w_hi}]");
+        let (phase, p_lo, p_hi) = param(&f, "phase");
+        assert!(p_lo < phase && phase < p_hi && p_hi - p_lo < 1.0, "{case}: phase [{p_lo}, {p_hi}]");
         assert!((a - 0.0008).abs() < 0.2 * 0.0008, "{case}: {a}");
         // The layout is not pulled off: within 1 % of the line's.
         assert!((d.report.layout.span_m - layout.0).abs() < 0.01 * layout.0, "{case}: span {}", d.report.layout.span_m);

@@ -629,6 +629,25 @@ fn best_place(problem: &Problem, accepted: &[Term], x0: f64, g: &Geometry) -> f6
     }
 }
 
+/// The standard error of an oscillation's wavelength from the curvature of the sum of squares about it (the
+/// profile over the wavelength, the other terms in): `sqrt(2 sigma^2 / S'')` with the noise's variance
+/// inflated for correlated noise. The step is a hundredth of the wavelength change that drifts the phase by a
+/// whole cycle over the record.
+fn wavelength_se(problem: &Problem, others: &[Term], w: f64) -> f64 {
+    let g = problem.g;
+    let screen = problem.screen(others);
+    let length = g.trace.dx * g.trace.z.len() as f64;
+    let h = 0.01 * w * w / length.max(w);
+    let sse = |w: f64| problem.trial_sse(&screen, &platform_oscillation::term(g, w));
+    let curvature = (sse(w + h) - 2.0 * sse(w) + sse(w - h)) / (h * h);
+    let sigma2 = problem.noise * problem.noise * problem.inflation;
+    if curvature > 0.0 {
+        (2.0 * sigma2 / curvature).sqrt()
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// A mass's profile over its place: the places between the two held points around `x` (0.4 m clear) whose
 /// fit leaves a sum of squares within the 95 % chi-square of one parameter (3.84 noise variances, inflated for
 /// correlated noise) of the best, and over them the least and greatest 95 % bound of the coefficient, with the
@@ -713,8 +732,12 @@ fn describe(
                 Site::Bump(..) => unreachable!("a bump is never claimed"),
                 Site::Wavelength(w) => {
                     let cov = oscillation_cov(&f.robust, k0);
+                    let others: Vec<Term> =
+                        terms.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, t)| t.clone()).collect();
+                    // The clustered errors' excess over the noise's, carried over to the wavelength.
+                    let excess = (se[0] / f.local_se[k][0].max(f64::MIN_POSITIVE)).max(1.0);
                     (
-                        platform_oscillation::params(w, c[0], c[1], cov, 0.0),
+                        platform_oscillation::params(w, c[0], c[1], cov, excess * wavelength_se(problem, &others, w)),
                         vec![g.trace.x(0), g.trace.x(g.trace.z.len() - 1)],
                     )
                 }

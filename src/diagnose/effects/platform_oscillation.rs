@@ -201,6 +201,12 @@ pub fn params(wavelength: f64, a: f64, b: f64, cov: [[f64; 2]; 2], wavelength_se
     let var = ga * ga * cov[0][0] + 2.0 * ga * gb * cov[0][1] + gb * gb * cov[1][1];
     let se = var.max(0.0).sqrt();
     let phase = libm::atan2(b, a);
+    // Delta method for the phase: d(atan2(b, a)) = (a db - b da) / amplitude^2.
+    let phase_se = if amplitude > 0.0 {
+        ((b * b * cov[0][0] - 2.0 * a * b * cov[0][1] + a * a * cov[1][1]).max(0.0)).sqrt() / (amplitude * amplitude)
+    } else {
+        std::f64::consts::PI
+    };
     vec![
         Param::new("amplitude", amplitude, (amplitude - 1.96 * se, amplitude + 1.96 * se), "m"),
         Param::new(
@@ -209,7 +215,7 @@ pub fn params(wavelength: f64, a: f64, b: f64, cov: [[f64; 2]; 2], wavelength_se
             (wavelength - 1.96 * wavelength_se, wavelength + 1.96 * wavelength_se),
             "m",
         ),
-        Param::new("phase", phase, (phase, phase), "rad"),
+        Param::new("phase", phase, (phase - 1.96 * phase_se, phase + 1.96 * phase_se), "rad"),
     ]
 }
 
