@@ -499,7 +499,7 @@ fn layout_at(
     let pattern_struct = pattern.clone();
     let pattern = pattern.offsets;
     let knots = held_points(&supports_rel, &pattern_struct, 0, supports_rel.len() - 1);
-    let total = sse_after_best_line(z, valid, dx, &knots, sag_per_m, span);
+    let total = sse_after_best_line(z, valid, dx, &knots, sag_per_m);
     Ok((
         LineLayout {
             span_m: mean_span,
@@ -841,7 +841,7 @@ fn clean_pattern(
 /// The string fit's sum of squares over `knots`, less what the record's strongest line (a measuring
 /// platform's oscillation) takes of its residual: candidate layouts are compared on what they explain of the
 /// wire, not on how many knots they can put on a wave's crests.
-fn sse_after_best_line(z: &[f64], valid: &[bool], dx: f64, knots: &[f64], sag_per_m: f64, span: f64) -> f64 {
+fn sse_after_best_line(z: &[f64], valid: &[bool], dx: f64, knots: &[f64], sag_per_m: f64) -> f64 {
     let trace = Trace { z, valid, x0: 0.0, dx };
     let sag = super::line::sag_at_samples(&trace, knots);
     let y: Vec<f64> = z.iter().zip(&sag).map(|(z, s)| z + sag_per_m * s).collect();
@@ -849,7 +849,7 @@ fn sse_after_best_line(z: &[f64], valid: &[bool], dx: f64, knots: &[f64], sag_pe
     let residual: Vec<f64> =
         (0..z.len()).map(|i| if valid[i] && fitted[i].is_finite() { y[i] - fitted[i] } else { f64::NAN }).collect();
     let plain: f64 = residual.iter().filter(|v| v.is_finite()).map(|v| v * v).sum();
-    let lines = super::effects::platform_oscillation::record_lines(z, valid, dx, span, 30.0, 3);
+    let lines = super::effects::platform_oscillation::record_lines(z, valid, dx, 30.0, 3);
     let project = |g: Vec<f64>| -> Vec<f64> {
         let (_, f, _) = super::line::fit_hats(&trace, knots, &g);
         g.iter().zip(&f).map(|(a, b)| a - b).collect()

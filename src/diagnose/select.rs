@@ -500,14 +500,8 @@ pub fn select_geometry(
     };
     for _ in 0..2 {
         let r = residual_now(&accepted);
-        let mut candidates = platform_oscillation::record_lines(
-            g.trace.z,
-            g.trace.valid,
-            g.trace.dx,
-            span_m,
-            settings.oscillation_min_ratio,
-            5,
-        );
+        let mut candidates =
+            platform_oscillation::record_lines(g.trace.z, g.trace.valid, g.trace.dx, settings.oscillation_min_ratio, 5);
         candidates.extend(platform_oscillation::projected_lines(g, &r, span_m, 3));
         if let Some((w, _)) = platform_oscillation::strongest_line(&r, g.trace.dx) {
             for k in -2i32..=2 {

@@ -195,7 +195,6 @@ pub fn anomalies(
             let length = (b - a) as f64 * dx;
             // Its sign from its largest excursion (the fitted heights around a bump shift towards it, which
             // leaves the mean of the stretch on the other side).
-            let _ = mean;
             let (shape, wavelength) = if crossings >= 4 {
                 ("oscillation", Some(2.0 * length / crossings as f64))
             } else if peak_m > 0.0 {

@@ -116,12 +116,11 @@ fn periodogram(x: &[f64], dx: f64) -> Option<(Vec<f64>, f64)> {
 /// their neighbourhood's median power: up to `count` wavelengths, strongest first. Lines of the wire's own sag
 /// pattern (the span's harmonics) are among them; the fit that judges the candidates leaves them out, as the
 /// string already explains them.
-pub fn record_lines(z: &[f64], valid: &[bool], dx: f64, span: f64, min_ratio: f64, count: usize) -> Vec<f64> {
+pub fn record_lines(z: &[f64], valid: &[bool], dx: f64, min_ratio: f64, count: usize) -> Vec<f64> {
     let high = high_passed(z, valid, dx);
     let Some((power, df)) = periodogram(&high, dx) else { return Vec::new() };
     let bin = |f: f64| (f / df).round() as usize;
     let (lo, hi) = (bin(1.0 / WAVELENGTHS_M.1).max(2), bin(1.0 / WAVELENGTHS_M.0).min(power.len() - 2));
-    let _ = span;
     let mut lines: Vec<(f64, f64)> = (lo..=hi)
         .filter(|&k| power[k] >= power[k - 1] && power[k] >= power[k + 1])
         .filter_map(|k| {
