@@ -6,51 +6,154 @@ use serde::{Deserialize, Serialize};
 
 use crate::catenary::CatenaryDesign;
 pub use crate::dynamics::run::RunStats;
-use crate::dynamics::run::{Criterion, RunRequest};
+use crate::dynamics::run::{Criterion, RunError, RunRequest};
+use crate::dynamics::{self, DynamicsError, Pantograph};
+use crate::limits::{self, OutOfRange};
 use crate::signal::powerlaw::PowerLawPsd;
 
+/// A campaign: the design and pantograph it runs (checked once, by [`CampaignPlan::check`]), its speeds, and
+/// the irregular samples per speed (sample k has seed `first_seed + k` at every speed: common random numbers).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CampaignPlan {
-    /// The catenary preset, or the label of `design` when that is given.
-    pub catenary: String,
-    /// The design to run instead of the preset (a design file, or a corrected model from `cwi diagnose`).
-    #[serde(default)]
-    pub design: Option<CatenaryDesign>,
-    pub pantograph: String,
+    /// The catenary: a preset, a design file, or a corrected model from `cwi diagnose`.
+    pub design: CatenaryDesign,
+    pub pantograph: Pantograph,
     pub speeds_kmh: Vec<f64>,
     /// Irregular catenaries per speed.
     pub samples: usize,
     pub psd: PowerLawPsd,
     pub first_seed: u64,
     pub target_force: bool,
+    /// Run speeds at or above the contact wire's wave speed (refused otherwise).
+    #[serde(default)]
+    pub above_wave_speed: bool,
+}
+
+/// Why a campaign cannot run as planned.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CampaignError {
+    #[error(transparent)]
+    Limit(#[from] OutOfRange),
+    #[error("at {} km/h: {error}", crate::limits::number(*speed_kmh))]
+    Speed { speed_kmh: f64, error: DynamicsError },
+    #[error(transparent)]
+    Run(#[from] RunError),
 }
 
 /// One run of a campaign: its speed (index into the plan's speeds) and sample (`None`: the ideal catenary).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct RunKey {
     pub speed: usize,
     pub sample: Option<usize>,
 }
 
 impl CampaignPlan {
-    /// Every run, speed by speed, the ideal catenary first.
-    pub fn runs(&self) -> Vec<(RunKey, RunRequest)> {
+    /// Every limit the plan's runs depend on: speeds (count, range, wave speed), samples, seeds, design,
+    /// pantograph and PSD.
+    pub fn check(&self) -> Result<(), CampaignError> {
+        let speeds = self.speeds_kmh.len() as u64;
+        limits::check_count("speeds", speeds, limits::MAX_SPEEDS as u64, "one run per sample at each speed")?;
+        limits::check_count(
+            "samples",
+            self.samples as u64,
+            limits::MAX_SAMPLES as u64,
+            "irregular catenaries per speed",
+        )?;
+        limits::check_seeds(self.first_seed, self.samples as u64)?;
+        self.design.validate().map_err(RunError::from)?;
+        self.pantograph.validate().map_err(RunError::from)?;
+        self.psd.validate()?;
+        for &speed_kmh in &self.speeds_kmh {
+            dynamics::check_speed(&self.design, speed_kmh / 3.6, self.above_wave_speed)
+                .map_err(|error| CampaignError::Speed { speed_kmh, error })?;
+        }
+        Ok(())
+    }
+
+    /// Every run, speed by speed, the ideal catenary first; checked first.
+    pub fn runs(&self) -> Result<Vec<(RunKey, RunRequest)>, CampaignError> {
+        self.check()?;
         let mut out = Vec::with_capacity(self.speeds_kmh.len() * (self.samples + 1));
         for (s, &speed_kmh) in self.speeds_kmh.iter().enumerate() {
             for sample in std::iter::once(None).chain((0..self.samples).map(Some)) {
                 let request = RunRequest {
-                    catenary: self.catenary.clone(),
                     design: self.design.clone(),
                     pantograph: self.pantograph.clone(),
                     speed_kmh,
                     psd: sample.map(|_| self.psd.clone()),
+                    // Cannot overflow: `check_seeds` above.
                     seed: self.first_seed + sample.unwrap_or(0) as u64,
                     target_force: self.target_force,
+                    above_wave_speed: self.above_wave_speed,
                 };
                 out.push((RunKey { speed: s, sample }, request));
             }
         }
+        Ok(out)
+    }
+
+    /// Per-speed results of `runs`, in sample order whatever order they come in, with each failure's reason
+    /// beside its run.
+    pub fn collect<E: std::fmt::Display>(
+        &self,
+        runs: impl IntoIterator<Item = (RunKey, Result<RunStats, E>)>,
+    ) -> Collected {
+        let mut runs: Vec<_> = runs.into_iter().collect();
+        runs.sort_by_key(|(key, _)| *key);
+        let mut out = Collected { speeds: self.empty_results(), failures: Vec::new() };
+        for (key, result) in runs {
+            out.add(self, key, result);
+        }
         out
+    }
+
+    /// One empty result per speed.
+    pub fn empty_results(&self) -> Vec<SpeedResult> {
+        self.speeds_kmh.iter().map(|&v| SpeedResult { speed_kmh: v, ..SpeedResult::default() }).collect()
+    }
+}
+
+/// Runs gathered per speed, and the runs that failed with their reasons.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Collected {
+    pub speeds: Vec<SpeedResult>,
+    pub failures: Vec<RunFailure>,
+}
+
+/// A run that failed: which, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunFailure {
+    pub speed_kmh: f64,
+    /// `None`: the ideal catenary.
+    pub sample: Option<usize>,
+    pub seed: u64,
+    pub reason: String,
+}
+
+impl std::fmt::Display for RunFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.sample {
+            None => write!(f, "{} km/h, the ideal catenary: {}", self.speed_kmh, self.reason),
+            Some(k) => write!(f, "{} km/h, sample {k} (seed {}): {}", self.speed_kmh, self.seed, self.reason),
+        }
+    }
+}
+
+impl Collected {
+    /// Files one run's result under its speed, or its failure.
+    pub fn add<E: std::fmt::Display>(&mut self, plan: &CampaignPlan, key: RunKey, result: Result<RunStats, E>) {
+        match result {
+            Ok(stats) => match key.sample {
+                None => self.speeds[key.speed].ideal = Some(stats),
+                Some(_) => self.speeds[key.speed].samples.push(stats),
+            },
+            Err(e) => self.failures.push(RunFailure {
+                speed_kmh: plan.speeds_kmh[key.speed],
+                sample: key.sample,
+                seed: plan.first_seed.saturating_add(key.sample.unwrap_or(0) as u64),
+                reason: e.to_string(),
+            }),
+        }
     }
 }
 
@@ -193,23 +296,79 @@ mod tests {
         assert!(lines[3].starts_with("300,1,"));
     }
 
-    #[test]
-    fn a_plan_runs_the_ideal_catenary_then_each_sample_at_every_speed() {
-        let plan = CampaignPlan {
-            catenary: "en50318".into(),
-            design: None,
-            pantograph: "en50318".into(),
+    fn plan() -> CampaignPlan {
+        CampaignPlan {
+            design: CatenaryDesign::preset("en50318").unwrap(),
+            pantograph: Pantograph::preset("en50318").unwrap(),
             speeds_kmh: vec![250.0, 300.0],
             samples: 3,
             psd: PowerLawPsd::song2020(),
             first_seed: 10,
             target_force: false,
-        };
-        let runs = plan.runs();
+            above_wave_speed: false,
+        }
+    }
+
+    #[test]
+    fn a_plan_runs_the_ideal_catenary_then_each_sample_at_every_speed() {
+        let runs = plan().runs().unwrap();
         assert_eq!(runs.len(), 2 * 4);
         assert_eq!(runs[0].0, RunKey { speed: 0, sample: None });
         assert!(runs[0].1.psd.is_none());
         assert_eq!((runs[3].0.sample, runs[3].1.seed), (Some(2), 12));
         assert_eq!(runs[4].1.speed_kmh, 300.0);
+    }
+
+    #[test]
+    fn a_plan_whose_seeds_or_speeds_cannot_run_is_refused_before_any_run() {
+        let e = CampaignPlan { first_seed: u64::MAX, samples: 2, ..plan() }.runs().unwrap_err();
+        assert!(e.to_string().contains("seed: 18446744073709551615 is outside 0 to 18446744073709551614"), "{e}");
+        assert!(CampaignPlan { first_seed: u64::MAX, samples: 1, ..plan() }.runs().is_ok());
+        let e = CampaignPlan { speeds_kmh: vec![300.0, 1e-9], ..plan() }.runs().unwrap_err();
+        assert!(e.to_string().starts_with("at 1e-9 km/h: speed: 1e-9 km/h is outside"), "{e}");
+        let e = CampaignPlan { speeds_kmh: vec![480.0], ..plan() }.runs().unwrap_err();
+        assert!(e.to_string().contains("wave speed 438.2 km/h"), "{e}");
+        assert!(CampaignPlan { speeds_kmh: vec![480.0], above_wave_speed: true, ..plan() }.runs().is_ok());
+        assert!(CampaignPlan { speeds_kmh: vec![], ..plan() }.runs().is_err());
+        assert!(CampaignPlan { samples: 0, ..plan() }.runs().is_err());
+    }
+
+    #[test]
+    fn runs_are_filed_by_their_key_whatever_order_they_arrive_in_and_failures_keep_their_run() {
+        let p = plan();
+        let runs = p.runs().unwrap();
+        let st = |v: f64| RunStats {
+            mean_n: v,
+            std_n: v,
+            max_n: v,
+            min_n: v,
+            loss_of_contact_percent: 0.0,
+            max_uplift_mm: 0.0,
+        };
+        let results: Vec<(RunKey, Result<RunStats, String>)> = runs
+            .iter()
+            .rev()
+            .map(|(k, _)| {
+                (
+                    *k,
+                    if *k == (RunKey { speed: 1, sample: Some(1) }) {
+                        Err("diverged".into())
+                    } else {
+                        Ok(st(k.speed as f64))
+                    },
+                )
+            })
+            .collect();
+        let c = p.collect(results);
+        assert_eq!(c.speeds.len(), 2);
+        assert_eq!((c.speeds[0].samples.len(), c.speeds[1].samples.len()), (3, 2));
+        assert_eq!(c.speeds[1].ideal.unwrap().mean_n, 1.0);
+        let in_order = p.collect(runs.iter().map(|(k, _)| (*k, Ok::<_, String>(st(k.sample.unwrap_or(9) as f64)))));
+        assert_eq!(in_order.speeds[0].samples.iter().map(|s| s.mean_n).collect::<Vec<_>>(), [0.0, 1.0, 2.0]);
+        let reversed =
+            p.collect(runs.iter().rev().map(|(k, _)| (*k, Ok::<_, String>(st(k.sample.unwrap_or(9) as f64)))));
+        assert_eq!(reversed, in_order);
+        assert_eq!(c.failures.len(), 1);
+        assert_eq!(c.failures[0].to_string(), "300 km/h, sample 1 (seed 11): diverged");
     }
 }

@@ -4,9 +4,9 @@
 
 use serde::Serialize;
 
-use crate::signal::fit::{fit_bands, BandFit, Bounds, FitScale, FitSettings};
+use crate::signal::fit::{fit_bands, BandFit, Bounds, FitError, FitScale, FitSettings};
 use crate::signal::powerlaw::{PowerLawBand, PowerLawPsd};
-use crate::signal::psd::{ar_model, welch, ArSettings, FrequencyGrid, Spectrum};
+use crate::signal::psd::{ar_model, welch, ArSettings, FrequencyGrid, PsdError, Spectrum};
 
 /// Spectra of one signal, as `cwi psd` computes them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -19,11 +19,20 @@ pub struct Spectra {
     pub dx_m: f64,
 }
 
+/// Why the PSD view has no spectrum or fit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpectraError {
+    #[error("PSD: {0}")]
+    Psd(#[from] PsdError),
+    #[error("band fit: {0}")]
+    Fit(#[from] FitError),
+}
+
 /// The AR spectrum on MATLAB's default grid and Welch with 1024-sample segments (or the whole signal).
-pub fn spectra(signal: &[f64], dx_m: f64, ar_settings: &ArSettings) -> Result<Spectra, String> {
-    let (model, _) = ar_model(signal, dx_m, ar_settings).map_err(|e| e.to_string())?;
+pub fn spectra(signal: &[f64], dx_m: f64, ar_settings: &ArSettings) -> Result<Spectra, SpectraError> {
+    let (model, _) = ar_model(signal, dx_m, ar_settings)?;
     let ar = model.spectrum_on(&FrequencyGrid::default(), signal.len());
-    let welch = welch(signal, dx_m, 1024.min(signal.len())).map_err(|e| e.to_string())?;
+    let welch = welch(signal, dx_m, 1024.min(signal.len()))?;
     Ok(Spectra { ar, ar_settings: *ar_settings, welch, samples: signal.len(), dx_m })
 }
 
@@ -39,13 +48,13 @@ pub struct FitState {
 impl FitState {
     /// The paper's bands on the log-log scale, with the bounds `cwi psd` gives by default (the record's
     /// information about each band added to the fit's own).
-    pub fn new(spectra: &Spectra) -> Result<Self, String> {
+    pub fn new(spectra: &Spectra) -> Result<Self, SpectraError> {
         let settings = FitSettings {
             bounds: Bounds::Record { samples: spectra.samples, dx_m: spectra.dx_m },
             ..FitSettings::default()
         };
         let spectrum = &spectra.ar;
-        let fits = fit_bands(spectrum, &settings).map_err(|e| e.to_string())?;
+        let fits = fit_bands(spectrum, &settings)?;
         Ok(FitState { settings, fits, error: None })
     }
 
@@ -166,7 +175,7 @@ mod tests {
     use crate::workload::table1_history;
 
     fn spectrum() -> Spectra {
-        spectra(&table1_history(8000), 0.25, &ArSettings::default()).unwrap()
+        spectra(&table1_history(8000).unwrap(), 0.25, &ArSettings::default()).unwrap()
     }
 
     #[test]

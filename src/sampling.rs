@@ -3,9 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::limits::{self, OutOfRange};
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::psd::{welch, Spectrum};
-use crate::signal::synth::{expected_variance, history, SynthSettings};
+use crate::signal::synth::{expected_variance, history, SynthError, SynthSettings};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SampleRequest {
@@ -28,20 +29,45 @@ pub struct SampleSet {
     pub target: Vec<f64>,
 }
 
-/// Generates and summarises `request.count` histories.
-pub fn sample_set(request: &SampleRequest) -> Result<SampleSet, String> {
-    if request.count == 0 || request.count > 10_000 {
-        return Err(format!("{} samples: expected 1 to 10 000", request.count));
+/// Why a sample set was not made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SampleError {
+    #[error(transparent)]
+    Limit(#[from] OutOfRange),
+    #[error(transparent)]
+    Synth(#[from] SynthError),
+    #[error(transparent)]
+    Psd(#[from] crate::signal::psd::PsdError),
+}
+
+/// Most sample values one set generates (histories x samples each), a few seconds of work.
+const MAX_VALUES: u64 = 1 << 28;
+
+impl SampleRequest {
+    /// The count (1 to 10 000), the PSD, the synthesis settings, and the work they make together.
+    pub fn check(&self) -> Result<(), SampleError> {
+        limits::check_count("samples", self.count as u64, 10_000, "histories in one set")?;
+        self.psd.validate()?;
+        let n = limits::check_grid("history", self.settings.length_m, self.settings.dx_m, limits::MAX_HISTORY_SAMPLES)?;
+        expected_variance(|f| self.psd.at(f), &self.settings)?;
+        let values = (n as u64).saturating_mul(self.count as u64);
+        limits::check_count("sample values (histories x samples)", values, MAX_VALUES, "a few seconds of work")?;
+        Ok(())
     }
+}
+
+/// Generates and summarises `request.count` histories.
+pub fn sample_set(request: &SampleRequest) -> Result<SampleSet, SampleError> {
+    request.check()?;
     let g = |f: f64| request.psd.at(f);
-    let expected = expected_variance(g, &request.settings).map_err(|e| e.to_string())?;
+    let expected = expected_variance(g, &request.settings)?;
     let mut first = Vec::new();
     let mut rms_m = Vec::with_capacity(request.count);
     let mut sum: Option<Spectrum> = None;
     for i in 0..request.count {
-        let h = history(g, &request.settings, i as u64).map_err(|e| e.to_string())?;
+        let h = history(g, &request.settings, i as u64)?;
         rms_m.push((h.iter().map(|v| v * v).sum::<f64>() / h.len() as f64).sqrt());
-        let w = welch(&h, request.settings.dx_m, 4096.min(h.len())).map_err(|e| e.to_string())?;
+        let w = welch(&h, request.settings.dx_m, 4096.min(h.len()))?;
         match sum.as_mut() {
             None => sum = Some(w),
             Some(s) => s.psd.iter_mut().zip(&w.psd).for_each(|(a, b)| *a += b),

@@ -8,8 +8,9 @@ use crate::dynamics::run::ForceRun;
 use crate::fitting::{spectra, FitState, Spectra};
 use crate::io::{ColumnQuestion, ImportSettings, Record};
 use crate::sampling::SampleSet;
-use crate::signal::clean::Cleaned;
+use crate::signal::clean::{from_decomposition, CleanSettings, Cleaned};
 use crate::signal::fit::FitSettings;
+use crate::signal::imf::ImfSelection;
 use crate::signal::psd::ArSettings;
 
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -240,13 +241,44 @@ impl Session {
     }
 }
 
+impl Session {
+    /// The cleaning settings of a new run on this session's record: the paper's, with the user's envelope
+    /// window.
+    pub fn clean_settings(&self) -> CleanSettings {
+        let mut settings = CleanSettings::default();
+        if let Some(w) = self.envelope_window_m {
+            settings.envelope.window_m = w;
+        }
+        settings
+    }
+
+    /// Reruns what follows the decomposition (cheap: IMF selection, overlaps, envelope, spectra, fit) on the
+    /// session's decomposition with a new IMF choice and/or envelope window (m); `None` keeps the current one.
+    /// Without a decomposition nothing changes.
+    pub fn reselect(&mut self, kept: Option<Vec<usize>>, window_m: Option<f64>) {
+        let (Some(record), Some(cleaned)) = (self.record.as_ref(), self.cleaned.as_ref()) else { return };
+        let mut settings = CleanSettings {
+            selection: ImfSelection::Indices { keep: kept.unwrap_or_else(|| cleaned.kept.clone()) },
+            ..CleanSettings::default()
+        };
+        settings.envelope.window_m = window_m.or(self.envelope_window_m).unwrap_or(settings.envelope.window_m);
+        let result = from_decomposition(record, cleaned.spikes.clone(), cleaned.decomposition.clone(), &settings)
+            .map_err(|e| e.to_string());
+        if window_m.is_some() {
+            self.envelope_window_m = window_m;
+        }
+        self.begin_clean();
+        self.finish_clean(result);
+    }
+}
+
 /// A cleaned record with its CUE's spectra and a fit with the paper's bands.
 pub type Analysed = (Cleaned, Spectra, FitState);
 
 /// The CUE's spectra (default estimate) and the first band fit of a cleaned record sampled every `dx_m`.
 pub fn analyse(cleaned: Cleaned, dx_m: f64) -> Result<Analysed, String> {
-    let s = spectra(&cleaned.envelope.cue_m, dx_m, &ArSettings::default())?;
-    let fit = FitState::new(&s)?;
+    let s = spectra(&cleaned.envelope.cue_m, dx_m, &ArSettings::default()).map_err(|e| e.to_string())?;
+    let fit = FitState::new(&s).map_err(|e| e.to_string())?;
     Ok((cleaned, s, fit))
 }
 
@@ -310,5 +342,37 @@ mod tests {
         assert_eq!(back.fit, s.fit);
         assert!(Project::from_json("p.json", "{\"cwi_lab_project\": 7}").unwrap_err().contains("format 7"));
         assert!(!Project::is_project("chainage_m,height_mm\n0,5300\n"));
+    }
+
+    #[test]
+    fn a_new_imf_choice_or_window_reruns_what_follows_the_decomposition_only() {
+        let text = include_str!("../assets/samples/line_b.tsv");
+        let record = import_text("line_b.tsv", text, &ImportSettings::default()).unwrap();
+        let mut s = Session::default();
+        s.reselect(Some(vec![1]), None);
+        assert!(s.cleaned.is_none() && !s.cleaning, "nothing to reselect without a decomposition");
+        s.finish_load(Ok(record.clone()));
+        let settings = CleanSettings {
+            eemd: crate::signal::eemd::EemdSettings { trials: 4, ..Default::default() },
+            ..Default::default()
+        };
+        s.finish_clean(Ok(crate::signal::clean::clean(&record, &settings, &Default::default()).unwrap()));
+        let before = s.cleaned.clone().unwrap();
+        let kept: Vec<usize> = before.kept.iter().copied().skip(1).collect();
+        s.reselect(Some(kept.clone()), Some(12.0));
+        let after = s.cleaned.as_ref().unwrap();
+        assert_eq!(after.decomposition, before.decomposition, "the decomposition is reused");
+        assert_eq!(after.kept, kept);
+        assert_eq!(s.envelope_window_m, Some(12.0));
+        assert_eq!(s.clean_settings().envelope.window_m, 12.0);
+        // The same choice again gives the same CUE as cleaning from scratch with those settings.
+        let direct = from_decomposition(
+            &record,
+            before.spikes.clone(),
+            before.decomposition.clone(),
+            &CleanSettings { selection: ImfSelection::Indices { keep: kept }, ..s.clean_settings() },
+        )
+        .unwrap();
+        assert_eq!(after.envelope.cue_m, direct.envelope.cue_m);
     }
 }

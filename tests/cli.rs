@@ -285,7 +285,7 @@ fn diagnose_finds_a_made_effect_writes_the_corrected_model_and_the_other_command
     let c =
         json(&["campaign", "--model", model, "--pantograph", "dsa380", "--speeds", "300", "--samples", "2", "--json"]);
     assert!((c["speeds"][0]["ideal"]["std_n"].as_f64().unwrap() - sigma).abs() < 1e-9);
-    assert_eq!(c["plan"]["catenary"], "china350-corrected");
+    assert_eq!(c["plan"]["design"]["name"], "china350-corrected");
 
     // Bad input: too short for a span, and a model file that is none; clear errors, nothing claimed.
     let short = dir.join("short.csv");

@@ -6,59 +6,54 @@ use leptos::prelude::*;
 
 use super::irregularity::{Source, SourceSelect};
 use super::presets::PresetSelect;
+use super::tracked::TrackedRun;
 use super::{export, plot, Shared};
-use crate::campaign::{runs_csv, CampaignPlan, SpeedResult};
-use crate::catenary::PRESET_NAMES;
-use crate::dynamics::PANTOGRAPH_PRESETS;
+use crate::campaign::{runs_csv, CampaignPlan, Collected};
+use crate::catenary::{CatenaryDesign, PRESET_NAMES};
+use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
+use crate::forms;
 use crate::jobs::{Job, JobOutput};
 
-/// A campaign's results so far: per speed, and runs done of all.
+/// A campaign's results so far: per speed, the failures with their runs, and runs done of all.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CampaignState {
     pub plan: Option<CampaignPlan>,
-    pub speeds: Vec<SpeedResult>,
+    pub results: Collected,
     pub done: usize,
     pub total: usize,
-    pub failures: Vec<String>,
+    /// Runs done when the user cancelled, of `total`.
+    pub cancelled: Option<usize>,
+    /// Why the campaign could not start (no workers).
+    pub failure: Option<String>,
 }
 
 /// The page's campaign: one at a time; a newer one or a cancel makes older replies stale.
 #[derive(Clone, Copy)]
 pub struct CampaignRuns {
     pub state: RwSignal<CampaignState>,
-    token: StoredValue<u64>,
-    jobs: StoredValue<Vec<u64>>,
+    run: TrackedRun,
 }
 
 impl CampaignRuns {
     pub fn new() -> Self {
-        CampaignRuns {
-            state: RwSignal::new(CampaignState::default()),
-            token: StoredValue::new(0),
-            jobs: StoredValue::new(Vec::new()),
-        }
+        CampaignRuns { state: RwSignal::new(CampaignState::default()), run: TrackedRun::new() }
     }
 
     pub fn running(&self) -> bool {
-        self.state.with(|s| s.done < s.total)
+        self.state.with(|s| s.done < s.total && s.cancelled.is_none())
     }
 
-    fn start(&self, shared: Shared, plan: CampaignPlan) {
-        self.token.update_value(|t| *t += 1);
-        let (runs, my_token) = (*self, self.token.get_value());
-        let requests = plan.runs();
-        let speeds = plan.speeds_kmh.iter().map(|&v| SpeedResult { speed_kmh: v, ..SpeedResult::default() }).collect();
-        self.state.set(CampaignState {
-            plan: Some(plan),
-            speeds,
-            done: 0,
-            total: requests.len(),
-            failures: Vec::new(),
-        });
+    /// Starts `plan`'s runs on the workers; a plan that cannot run is refused whole, the earlier results kept.
+    fn start(&self, shared: Shared, plan: CampaignPlan) -> Result<(), String> {
+        let requests = plan.runs().map_err(|e| e.to_string())?;
+        let runs = *self;
+        let current = self.run.begin();
+        let results = Collected { speeds: plan.empty_results(), failures: Vec::new() };
+        self.state.set(CampaignState { total: requests.len(), plan: Some(plan), results, ..CampaignState::default() });
         let ids = shared.pool.with_value(|pool| {
             let Ok(pool) = pool else {
                 runs.state.update(|s| {
-                    s.failures.push("no workers to run on".into());
+                    s.failure = Some("no workers to run on".into());
                     s.total = 0;
                 });
                 return Vec::new();
@@ -67,38 +62,31 @@ impl CampaignRuns {
                 .into_iter()
                 .map(|(key, request)| {
                     pool.run_tracked(Job::SimulateStats { request: Box::new(request) }, move |result| {
-                        if runs.token.get_value() != my_token {
+                        if !current() {
                             return;
                         }
+                        let stats = match result {
+                            Ok(JobOutput::SimulateStats { stats }) => Ok(stats),
+                            Ok(other) => Err(format!("a worker answered a campaign run with {}", other.kind())),
+                            Err(e) => Err(e),
+                        };
                         runs.state.update(|s| {
                             s.done += 1;
-                            match result {
-                                Ok(JobOutput::SimulateStats { stats }) => match key.sample {
-                                    None => s.speeds[key.speed].ideal = Some(stats),
-                                    Some(_) => s.speeds[key.speed].samples.push(stats),
-                                },
-                                Ok(other) => {
-                                    s.failures.push(format!("a worker answered a campaign run with {other:?}"))
-                                }
-                                Err(e) => s.failures.push(e),
+                            if let Some(plan) = &s.plan {
+                                s.results.add(plan, key, stats);
                             }
                         });
                     })
                 })
                 .collect()
         });
-        self.jobs.set_value(ids);
+        self.run.set_jobs(ids);
+        Ok(())
     }
 
     fn cancel(&self, shared: Shared) {
-        self.token.update_value(|t| *t += 1);
-        let jobs = std::mem::take(&mut *self.jobs.write_value());
-        shared.pool.with_value(|pool| {
-            if let Ok(pool) = pool {
-                pool.cancel(&jobs);
-            }
-        });
-        self.state.update(|s| s.total = s.done);
+        self.run.cancel(shared);
+        self.state.update(|s| s.cancelled = Some(s.done));
     }
 }
 
@@ -120,9 +108,8 @@ pub fn CampaignView() -> impl IntoView {
         shared.layout.track();
         runs.state.with(|s| {
             let drawn = match (box_canvas.get(), pdf_canvas.get()) {
-                (Some(b), Some(p)) if s.done > 0 => {
-                    plot::draw_std_boxplots(&b, &s.speeds).and_then(|_| plot::draw_std_pdfs(&p, &s.speeds))
-                }
+                (Some(b), Some(p)) if s.done > 0 => plot::draw_std_boxplots(&b, &s.results.speeds)
+                    .and_then(|_| plot::draw_std_pdfs(&p, &s.results.speeds)),
                 _ => Ok(()),
             };
             if let Err(e) = drawn {
@@ -133,52 +120,30 @@ pub fn CampaignView() -> impl IntoView {
 
     let start = move |_| {
         let plan = (|| -> Result<CampaignPlan, String> {
-            let speeds_kmh = speeds
-                .get_untracked()
-                .split(',')
-                .map(|t| {
-                    let t = t.trim();
-                    t.parse::<f64>()
-                        .ok()
-                        .filter(|v| *v > 0.0 && *v <= 500.0)
-                        .ok_or(format!("speeds: '{t}' is not a speed from 0 to 500 km/h"))
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            let samples_text = samples.get_untracked();
-            let samples = samples_text
-                .trim()
-                .parse::<usize>()
-                .ok()
-                .filter(|n| (1..=2000).contains(n))
-                .ok_or(format!("samples: '{}' is not a whole number from 1 to 2000", samples_text.trim()))?;
-            let seed_text = seed.get_untracked();
-            let first_seed = seed_text
-                .trim()
-                .parse::<u64>()
-                .map_err(|_| format!("first seed: '{}' is not a whole number", seed_text.trim()))?;
+            let speeds_kmh =
+                forms::numbers("speeds", &speeds.get_untracked(), "a speed in km/h").map_err(|e| e.to_string())?;
+            let samples = forms::whole("samples", &samples.get_untracked()).map_err(|e| e.to_string())?;
+            let first_seed = forms::whole("first seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let psd = source.get_untracked().psd(shared)?.ok_or("choose a PSD to sample: the fit or Table 1")?;
             Ok(CampaignPlan {
-                catenary: catenary.get_untracked(),
-                design: None,
-                pantograph: pantograph.get_untracked(),
+                design: CatenaryDesign::preset(&catenary.get_untracked()).map_err(|e| e.to_string())?,
+                pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
                 speeds_kmh,
-                samples,
+                samples: usize::try_from(samples).unwrap_or(usize::MAX),
                 psd,
                 first_seed,
                 target_force: true,
+                above_wave_speed: false,
             })
         })();
-        match plan {
-            Ok(plan) => {
-                set_form_error.set(None);
-                runs.start(shared, plan);
-            }
+        match plan.and_then(|plan| runs.start(shared, plan)) {
+            Ok(()) => set_form_error.set(None),
             Err(e) => set_form_error.set(Some(e)),
         }
     };
     let csv = move |_| {
         runs.state.with_untracked(|s| {
-            let text = runs_csv(&s.speeds);
+            let text = runs_csv(&s.results.speeds);
             if let Err(e) = export::download_text("campaign.csv", "text/csv", &text) {
                 web_sys::console::error_1(&e.into());
             }
@@ -207,14 +172,19 @@ pub fn CampaignView() -> impl IntoView {
                         max=move || runs.state.with(|s| s.total)
                         value=move || runs.state.with(|s| s.done)
                     ></progress>
-                    <span data-testid="campaign-progress-text">{move || runs.state.with(|s| format!("{} of {} runs", s.done, s.total))}</span>
+                    <span data-testid="campaign-progress-text">{move || runs.state.with(|s| match s.cancelled {
+                        Some(done) => format!("cancelled after {done} of {} runs; the results below are of those", s.total),
+                        None => format!("{} of {} runs", s.done, s.total),
+                    })}</span>
                 </div>
             </Show>
-            {move || runs.state.with(|s| (!s.failures.is_empty()).then(|| view! {
-                <p class="error" role="alert" data-testid="campaign-failures">{format!("{} runs failed; the first: {}", s.failures.len(), s.failures[0])}</p>
-            }))}
+            {move || runs.state.with(|s| {
+                let f = &s.results.failures;
+                let text = s.failure.clone().or_else(|| f.first().map(|first| format!("{} runs failed, kept out of the statistics; the first: {first}", f.len())))?;
+                Some(view! { <p class="error" role="alert" data-testid="campaign-failures">{text}</p> })
+            })}
             {move || runs.state.with(|s| (s.done > 0).then(|| {
-                let rows = s.speeds.iter().map(|r| {
+                let rows = s.results.speeds.iter().map(|r| {
                     let b = r.std_boxplot();
                     let ideal = r.ideal.map_or("-".to_owned(), |i| format!("{:.1}", i.std_n));
                     let limit = r.ideal.map_or("-".to_owned(), |i| format!("{:.1}", 0.3 * i.mean_n));

@@ -8,7 +8,8 @@ use super::irregularity::{Source, SourceSelect};
 use super::presets::PresetSelect;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
-use crate::catenary::PRESET_NAMES;
+use crate::catenary::{CatenaryDesign, PRESET_NAMES};
+use crate::forms;
 use crate::jobs::{Job, JobOutput};
 
 #[component]
@@ -29,7 +30,7 @@ pub fn CatenaryView() -> impl IntoView {
         let x = zoom.hover.get()?;
         session.with(|s| {
             let p = s.shape.as_ref()?;
-            let k = p.x_m.partition_point(|&v| v < x).min(p.x_m.len().checked_sub(1)?);
+            let k = crate::plotdata::index_at(&p.x_m, x)?;
             let d = p.droppers.iter().min_by(|a, b| (a.x_m - x).abs().total_cmp(&(b.x_m - x).abs()))?;
             Some(format!(
                 "x = {:.2} m: contact wire {:+.1} mm, messenger {:.3} m; nearest dropper (span {}, {}) at {:.2} m: {:.1} mm long unloaded, {:.1} N",
@@ -46,20 +47,18 @@ pub fn CatenaryView() -> impl IntoView {
     };
 
     let run = move |_| {
-        let psd = match source.get_untracked().psd(shared) {
-            Ok(p) => p,
+        let job = (|| -> Result<Job, String> {
+            let psd = source.get_untracked().psd(shared)?;
+            let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
+            let design = CatenaryDesign::preset(&preset.get_untracked()).map_err(|e| e.to_string())?;
+            Ok(Job::Shape { design: Box::new(design), psd, seed })
+        })();
+        let job = match job {
+            Ok(job) => job,
             Err(e) => return set_form_error.set(Some(e)),
-        };
-        let seed = match seed.get_untracked().trim().parse::<u64>() {
-            Ok(v) => v,
-            Err(_) => {
-                return set_form_error
-                    .set(Some(format!("seed: '{}' is not a whole number of 0 or more", seed.get_untracked())))
-            }
         };
         set_form_error.set(None);
         session.update(|s| s.begin_shape());
-        let job = Job::Shape { catenary: preset.get_untracked(), psd, seed };
         let pick = |o| match o {
             JobOutput::Shape { profile } => Ok(*profile),
             other => Err(other),

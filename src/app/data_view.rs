@@ -42,9 +42,9 @@ pub fn DataView() -> impl IntoView {
     let readout = move || {
         let x = zoom.hover.get()?;
         session.with(|s| {
-            s.record.as_ref().map(|r| {
-                let i = (((x - r.x0_m) / r.dx_m).round().max(0.0) as usize).min(r.cwi_m.len() - 1);
-                format!("x = {:.2} m, CWI = {:.1} mm", r.x_m(i), r.cwi_m[i] * 1e3)
+            s.record.as_ref().and_then(|r| {
+                let i = crate::plotdata::nearest_sample(r.x0_m, r.dx_m, r.cwi_m.len(), x)?;
+                Some(format!("x = {:.2} m, CWI = {:.1} mm", r.x_m(i), r.cwi_m[i] * 1e3))
             })
         })
     };
@@ -391,12 +391,7 @@ fn Overrides() -> impl IntoView {
     let (section, set_section) = signal(String::new());
     let reread = move |_| {
         let settings = (|| -> Result<ImportSettings, String> {
-            let column = |what: &str, t: String| -> Result<Option<ColumnRef>, String> {
-                match t.trim() {
-                    "0" => Err(format!("{what}: columns are numbered from 1")),
-                    v => Ok(ColumnRef::parse_user(v)),
-                }
-            };
+            let column = |what: &str, t: String| ColumnRef::parse_field(what, &t).map_err(|e| e.to_string());
             let section = match section.get_untracked().trim() {
                 "" => None,
                 v => Some(
@@ -406,12 +401,7 @@ fn Overrides() -> impl IntoView {
                         .ok_or(format!("section: '{v}' is not a section number (1, 2, ...)"))?,
                 ),
             };
-            let unit = |t: String| match t.as_str() {
-                "mm" => Some(LengthUnit::Mm),
-                "m" => Some(LengthUnit::M),
-                "km" => Some(LengthUnit::Km),
-                _ => None,
-            };
+            let unit = |t: String| LengthUnit::from_symbol(&t);
             let yes_no = |t: String| match t.as_str() {
                 "yes" => Some(true),
                 "no" => Some(false),
@@ -428,11 +418,7 @@ fn Overrides() -> impl IntoView {
                 height_column: column("height column", height_col.get_untracked())?,
                 chainage_unit: unit(chain_unit.get_untracked()),
                 height_unit: unit(height_unit.get_untracked()),
-                height_kind: match kind.get_untracked().as_str() {
-                    "height" => Some(ColumnKind::Height),
-                    "irregularity" => Some(ColumnKind::Irregularity),
-                    _ => None,
-                },
+                height_kind: ColumnKind::from_name(&kind.get_untracked()),
                 decimal_comma: yes_no(comma.get_untracked()),
                 has_header: yes_no(header.get_untracked()),
                 nominal_height,

@@ -8,9 +8,10 @@ use super::irregularity::{Source, SourceSelect};
 use super::presets::PresetSelect;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
-use crate::catenary::PRESET_NAMES;
+use crate::catenary::{CatenaryDesign, PRESET_NAMES};
 use crate::dynamics::run::RunRequest;
-use crate::dynamics::PANTOGRAPH_PRESETS;
+use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
+use crate::forms;
 use crate::jobs::{Job, JobOutput};
 
 #[component]
@@ -34,7 +35,7 @@ pub fn DynamicsView() -> impl IntoView {
         let x = zoom.hover.get()?;
         session.with(|s| {
             let r = s.run.as_ref()?;
-            let i = r.position_m.partition_point(|&v| v < x).min(r.position_m.len().checked_sub(1)?);
+            let i = crate::plotdata::index_at(&r.position_m, x)?;
             Some(format!(
                 "x = {:.2} m: contact force {:.1} N computed, {:.1} N filtered",
                 r.position_m[i], r.force_n[i], r.filtered_n[i]
@@ -44,26 +45,21 @@ pub fn DynamicsView() -> impl IntoView {
 
     let run = move |_| {
         let request = (|| -> Result<RunRequest, String> {
-            let speed_text = speed.get_untracked();
-            let speed_kmh = speed_text
-                .trim()
-                .parse::<f64>()
-                .map_err(|_| format!("speed: '{}' is not a number of km/h", speed_text.trim()))?;
-            let seed_text = seed.get_untracked();
-            let seed = seed_text
-                .trim()
-                .parse::<u64>()
-                .map_err(|_| format!("seed: '{}' is not a whole number of 0 or more", seed_text.trim()))?;
+            let speed_kmh =
+                forms::number("speed", &speed.get_untracked(), "a number of km/h").map_err(|e| e.to_string())?;
+            let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let psd = source.get_untracked().psd(shared)?;
-            Ok(RunRequest {
-                catenary: catenary.get_untracked(),
-                design: None,
-                pantograph: pantograph.get_untracked(),
+            let request = RunRequest {
+                design: CatenaryDesign::preset(&catenary.get_untracked()).map_err(|e| e.to_string())?,
+                pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
                 speed_kmh,
                 psd,
                 seed,
                 target_force: uplift.get_untracked() == "target",
-            })
+                above_wave_speed: false,
+            };
+            request.check().map_err(|e| e.to_string())?;
+            Ok(request)
         })();
         let request = match request {
             Ok(r) => r,
@@ -136,7 +132,7 @@ pub fn DynamicsView() -> impl IntoView {
                     <p data-testid="dynamics-summary">
                         {format!(
                             "{} km/h over {} with {}: over the analysis section {:.0}-{:.0} m, Fm {:.1} N (EN 50367 target {:.1} N), std {:.1} N, max {:.1} N, min {:.1} N, loss of contact {:.2} %, largest uplift {:.1} mm.",
-                            r.request.speed_kmh, r.request.catenary, r.request.pantograph, r.section_m.0, r.section_m.1,
+                            r.request.speed_kmh, r.request.design.name, r.request.pantograph.name, r.section_m.0, r.section_m.1,
                             r.stats.mean_n, r.target_mean_n, r.stats.std_n, r.stats.max_n, r.stats.min_n, r.stats.loss_of_contact_percent, r.stats.max_uplift_mm
                         )}
                     </p>

@@ -9,6 +9,7 @@ use std::rc::Rc;
 
 use leptos::prelude::*;
 
+use super::tracked::TrackedRun;
 use super::{next_task, Shared};
 use crate::jobs::ensemble::EnsembleAssembly;
 use crate::jobs::JobOutput;
@@ -48,15 +49,12 @@ fn now_ms() -> f64 {
 pub struct EemdRuns {
     /// The latest run's progress (kept after it ends, cleared by a cancel or a failure).
     pub progress: RwSignal<Option<Progress>>,
-    /// Counts runs started and cancelled; a reply whose run is not the current one is dropped.
-    token: StoredValue<u64>,
-    /// The current run's job ids, to cancel them.
-    jobs: StoredValue<Vec<u64>>,
+    run: TrackedRun,
 }
 
 impl EemdRuns {
     pub fn new() -> Self {
-        EemdRuns { progress: RwSignal::new(None), token: StoredValue::new(0), jobs: StoredValue::new(Vec::new()) }
+        EemdRuns { progress: RwSignal::new(None), run: TrackedRun::new() }
     }
 
     /// Whether a run is in flight (tracked).
@@ -74,9 +72,8 @@ impl EemdRuns {
         };
         let (signal, spikes) = prepare(&record, &settings);
         let assembly = Rc::new(RefCell::new(EnsembleAssembly::new(&settings.eemd, signal.len())));
-        self.token.update_value(|t| *t += 1);
-        let (runs, my_token) = (*self, self.token.get_value());
-        let current = move || runs.token.get_value() == my_token;
+        let runs = *self;
+        let current = self.run.begin();
         let started = now_ms();
         self.progress.set(Some(Progress {
             done: 0,
@@ -106,7 +103,7 @@ impl EemdRuns {
                     }
                     let added = result.and_then(|output| match output {
                         JobOutput::EemdBlock { block, sum } => assembly.borrow_mut().add(block, sum),
-                        other => Err(format!("the worker answered an EEMD block with {other:?}")),
+                        other => Err(format!("the worker answered an EEMD block with {}", other.kind())),
                     });
                     if let Err(e) = added {
                         return runs.fail(shared, e);
@@ -141,7 +138,7 @@ impl EemdRuns {
             }
             ids
         });
-        self.jobs.set_value(ids);
+        self.run.set_jobs(ids);
     }
 
     /// Stops the run in flight, keeping the previous result; returns the trials it had done.
@@ -149,13 +146,7 @@ impl EemdRuns {
         if self.progress.get_untracked().is_none_or(|p| p.done >= p.total) {
             return None;
         }
-        self.token.update_value(|t| *t += 1);
-        let jobs = std::mem::take(&mut *self.jobs.write_value());
-        shared.pool.with_value(|pool| {
-            if let Ok(pool) = pool {
-                pool.cancel(&jobs);
-            }
-        });
+        self.run.cancel(shared);
         let done = self.progress.get_untracked().map_or(0, |p| p.done);
         self.progress.set(None);
         shared.session.update(|s| {
@@ -166,7 +157,7 @@ impl EemdRuns {
     }
 
     fn fail(&self, shared: Shared, message: String) {
-        self.token.update_value(|t| *t += 1);
+        self.run.stop();
         self.progress.set(None);
         shared.session.update(|s| s.finish_clean(Err(message)));
     }

@@ -149,7 +149,7 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
                             });
                             match drawn {
                                 Some(Ok(a)) => axis.set(Some(a)),
-                                Some(Err(e)) => web_sys::console::error_1(&e.into()),
+                                Some(Err(e)) => web_sys::console::error_1(&e.to_string().into()),
                                 None => {}
                             }
                         },
@@ -200,8 +200,12 @@ fn Reconstruction() -> impl IntoView {
         (NodeRef::<leptos::html::Canvas>::new(), NodeRef::<leptos::html::Canvas>::new());
     let (with_zoom, without_zoom) = (ChainageZoom::new(), ChainageZoom::new());
     // Drawn in tasks of their own: a finished EEMD run already fills the task that brings its result.
-    type Draw =
-        fn(&web_sys::HtmlCanvasElement, &Record, &Cleaned, Option<(f64, f64)>) -> Result<plot::LinearAxis, String>;
+    type Draw = fn(
+        &web_sys::HtmlCanvasElement,
+        &Record,
+        &Cleaned,
+        Option<(f64, f64)>,
+    ) -> Result<plot::LinearAxis, plot::PlotError>;
     let draw_later = move |zoom: ChainageZoom, canvas: NodeRef<leptos::html::Canvas>, draw: Draw| {
         Effect::new(move |_| {
             layout.track();
@@ -219,7 +223,7 @@ fn Reconstruction() -> impl IntoView {
         let x = with_zoom.hover.get()?;
         session.with(|s| {
             let (r, c) = (s.record.as_ref()?, s.cleaned.as_ref()?);
-            let i = (((x - r.x0_m) / r.dx_m).round().max(0.0) as usize).min(c.cleaned_m.len() - 1);
+            let i = crate::plotdata::nearest_sample(r.x0_m, r.dx_m, c.cleaned_m.len(), x)?;
             let overlap = c.overlaps.iter().find(|o| (o.start_m..=o.end_m).contains(&r.x_m(i)));
             let note = overlap.map_or(String::new(), |o| format!(" (overlap {:.0}-{:.0} m)", o.start_m, o.end_m));
             Some(format!(
@@ -267,5 +271,5 @@ fn reselect(shared: Shared, index: usize, keep: bool) {
         kept.push(index);
         kept.sort_unstable();
     }
-    super::envelope_view::rerun_after_decomposition(shared, Some(kept), None);
+    shared.session.update(|s| s.reselect(Some(kept), None));
 }

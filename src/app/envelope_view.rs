@@ -5,41 +5,11 @@ use leptos::prelude::*;
 
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
-use crate::signal::clean::{from_decomposition, record_to_spliced, CleanSettings};
-use crate::signal::imf::ImfSelection;
+use crate::signal::clean::record_to_spliced;
 
 /// Cleans the session's record with the paper's settings (and the user's envelope window) on every worker.
 pub fn run_clean(shared: Shared) {
-    let mut settings = CleanSettings::default();
-    if let Some(w) = shared.session.with_untracked(|s| s.envelope_window_m) {
-        settings.envelope.window_m = w;
-    }
-    shared.eemd.start(shared, settings);
-}
-
-/// Reruns what follows the decomposition (cheap: selection, overlaps, envelope) on the session's decomposition,
-/// with a new IMF choice and/or envelope window (m); `None` keeps the current one.
-pub fn rerun_after_decomposition(shared: Shared, kept: Option<Vec<usize>>, window_m: Option<f64>) {
-    let session = shared.session;
-    let Some((record, cleaned, current_window)) =
-        session.with_untracked(|s| s.record.clone().zip(s.cleaned.clone()).map(|(r, c)| (r, c, s.envelope_window_m)))
-    else {
-        return;
-    };
-    let mut settings = CleanSettings {
-        selection: ImfSelection::Indices { keep: kept.unwrap_or_else(|| cleaned.kept.clone()) },
-        ..CleanSettings::default()
-    };
-    settings.envelope.window_m = window_m.or(current_window).unwrap_or(settings.envelope.window_m);
-    let result =
-        from_decomposition(&record, cleaned.spikes, cleaned.decomposition, &settings).map_err(|e| e.to_string());
-    session.update(|s| {
-        if window_m.is_some() {
-            s.envelope_window_m = window_m;
-        }
-        s.begin_clean();
-        s.finish_clean(result);
-    });
+    shared.eemd.start(shared, shared.session.with_untracked(|s| s.clean_settings()));
 }
 
 #[component]
@@ -57,7 +27,7 @@ pub fn EnvelopeView() -> impl IntoView {
         let x = zoom.hover.get()?;
         session.with(|s| {
             let (r, c) = (s.record.as_ref()?, s.cleaned.as_ref()?);
-            let i = (((x - r.x0_m) / r.dx_m).round().max(0.0) as usize).min(c.cleaned_m.len() - 1);
+            let i = crate::plotdata::nearest_sample(r.x0_m, r.dx_m, c.cleaned_m.len(), x)?;
             let cue = match record_to_spliced(&c.segments, i) {
                 Some(p) => format!("CUE = {:.1} mm", c.envelope.cue_m[p] * 1e3),
                 None => "in an overlap (cut out)".to_owned(),
@@ -146,7 +116,7 @@ pub fn EnvelopeView() -> impl IntoView {
                             prop:value=move || session.with(|s| s.envelope_window_m.unwrap_or(7.0)).to_string()
                             on:change=move |ev| {
                                 if let Ok(w) = event_target_value(&ev).parse::<f64>() {
-                                    rerun_after_decomposition(shared, None, Some(w));
+                                    shared.session.update(|s| s.reselect(None, Some(w)));
                                 }
                             }
                         />

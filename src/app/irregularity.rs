@@ -15,7 +15,7 @@ pub enum Source {
 }
 
 impl Source {
-    fn value(self) -> &'static str {
+    pub fn value(self) -> &'static str {
         match self {
             Source::Ideal => "none",
             Source::Fit => "fit",

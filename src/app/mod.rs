@@ -16,6 +16,7 @@ mod pool;
 mod presets;
 mod psd_view;
 mod samples_view;
+mod tracked;
 pub mod worker;
 mod zoom;
 
@@ -38,10 +39,7 @@ pub fn run_job<T: 'static>(
     shared.pool.with_value(|pool| match pool {
         Ok(pool) => pool.run(job, move |result| {
             done(result.and_then(|output| {
-                pick(output).map_err(|other| {
-                    let shown: String = format!("{other:?}").chars().take(80).collect();
-                    format!("the worker answered {what} with {shown}")
-                })
+                pick(output).map_err(|other| format!("the worker answered {what} with {}", other.kind()))
             }))
         }),
         Err(e) => done(Err(format!("no workers for {what}: {e}"))),

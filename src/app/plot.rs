@@ -12,6 +12,22 @@ use crate::signal::fit::BandFit;
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::psd::Spectrum;
 
+/// Why a plot was not drawn.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlotError {
+    #[error("the canvas has no 2-D context")]
+    NoContext,
+    /// What plotters said.
+    #[error("drawing: {0}")]
+    Drawing(String),
+}
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotError {
+    fn from(e: DrawingAreaErrorKind<E>) -> Self {
+        PlotError::Drawing(e.to_string())
+    }
+}
+
 type Root = DrawingArea<CanvasBackend, plotters::coord::Shift>;
 type MmChart<'a> = ChartContext<
     'a,
@@ -20,11 +36,10 @@ type MmChart<'a> = ChartContext<
 >;
 
 /// The canvas as a white drawing area, its drawing buffer first matched to the width it is laid out at.
-fn blank(canvas: &HtmlCanvasElement) -> Result<Root, String> {
+fn blank(canvas: &HtmlCanvasElement) -> Result<Root, PlotError> {
     fit_to_layout(canvas);
-    let root =
-        CanvasBackend::with_canvas_object(canvas.clone()).ok_or("canvas has no 2-D context")?.into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = CanvasBackend::with_canvas_object(canvas.clone()).ok_or(PlotError::NoContext)?.into_drawing_area();
+    root.fill(&WHITE)?;
     Ok(root)
 }
 
@@ -63,7 +78,7 @@ fn chainage_chart<'a>(
     x_range: (f64, f64),
     series: (f64, f64, &[f64]),
     pad: f64,
-) -> Result<MmChart<'a>, String> {
+) -> Result<MmChart<'a>, PlotError> {
     chainage_chart_including(root, labels, x_range, series, pad, (f64::INFINITY, f64::NEG_INFINITY))
 }
 
@@ -75,7 +90,7 @@ fn chainage_chart_including<'a>(
     (x0, dx, y): (f64, f64, &[f64]),
     pad: f64,
     include: (f64, f64),
-) -> Result<MmChart<'a>, String> {
+) -> Result<MmChart<'a>, PlotError> {
     let columns = root.dim_in_pixel().0.max(100) as usize;
     let points = min_max_decimate(x0, dx, y, columns);
     let (lo, hi) = points.iter().fold(include, |(a, b), p| (a.min(p.1), b.max(p.2)));
@@ -85,17 +100,10 @@ fn chainage_chart_including<'a>(
         .x_label_area_size(40)
         .y_label_area_size(60)
         .caption(caption, ("sans-serif", 16))
-        .build_cartesian_2d(x_range.0..x_range.1, (lo - pad) * 1e3..(hi + pad) * 1e3)
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc("CWI (mm)")
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(x_range.0..x_range.1, (lo - pad) * 1e3..(hi + pad) * 1e3)?;
+    chart.configure_mesh().x_desc(x_desc).y_desc("CWI (mm)").label_style(("sans-serif", 13)).draw()?;
     let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
-    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
+    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1)))?;
     Ok(chart)
 }
 
@@ -140,7 +148,7 @@ pub fn draw_record(
     canvas: &HtmlCanvasElement,
     record: &Record,
     window: Option<(f64, f64)>,
-) -> Result<LinearAxis, String> {
+) -> Result<LinearAxis, PlotError> {
     let second = record.channel(ChannelRole::SecondWire);
     let supports = record.support_marks_m().unwrap_or_default();
     let caption = match (second.is_some(), supports.is_empty()) {
@@ -168,18 +176,16 @@ pub fn draw_record(
     let orange = RGBColor(230, 120, 20);
     for run in second_in_window.split(|p| p.1.is_nan()).filter(|r| !r.is_empty()) {
         let points = run.iter().map(|&(x, v)| (x, v * 1e3));
-        chart.draw_series(LineSeries::new(points, orange.stroke_width(1))).map_err(|e| e.to_string())?;
+        chart.draw_series(LineSeries::new(points, orange.stroke_width(1)))?;
     }
     let (y_lo, y_hi) = (chart.y_range().start, chart.y_range().end);
     let marks = supports.iter().filter(|&&x| x >= range.0 && x <= range.1);
     let grey = RGBColor(120, 120, 120);
-    chart
-        .draw_series(
-            marks.map(|&x| PathElement::new(vec![(x, y_hi), (x, y_hi - 0.08 * (y_hi - y_lo))], grey.stroke_width(2))),
-        )
-        .map_err(|e| e.to_string())?;
+    chart.draw_series(
+        marks.map(|&x| PathElement::new(vec![(x, y_hi), (x, y_hi - 0.08 * (y_hi - y_lo))], grey.stroke_width(2))),
+    )?;
     let axis = LinearAxis::of(&chart, range, extent);
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(axis)
 }
 
@@ -190,7 +196,7 @@ fn draw_series(
     series: (f64, f64, &[f64]),
     window: Option<(f64, f64)>,
     labels: (&str, &str),
-) -> Result<LinearAxis, String> {
+) -> Result<LinearAxis, PlotError> {
     draw_series_under(canvas, series, window, labels, |_, _| Ok(()))
 }
 
@@ -200,8 +206,8 @@ fn draw_series_under(
     (x0, dx, y): (f64, f64, &[f64]),
     window: Option<(f64, f64)>,
     labels: (&str, &str),
-    overlay: impl FnOnce(&mut MmChart, (f64, f64)) -> Result<(), String>,
-) -> Result<LinearAxis, String> {
+    overlay: impl FnOnce(&mut MmChart, (f64, f64)) -> Result<(), PlotError>,
+) -> Result<LinearAxis, PlotError> {
     let root = blank(canvas)?;
     let extent = (x0, x0 + (y.len().max(2) - 1) as f64 * dx);
     let (i0, i1) = window_indices(x0, dx, y.len(), window);
@@ -209,7 +215,7 @@ fn draw_series_under(
     let mut chart = chainage_chart(&root, labels, range, (x0 + i0 as f64 * dx, dx, &y[i0..=i1]), 0.05)?;
     overlay(&mut chart, range)?;
     let axis = LinearAxis::of(&chart, range, extent);
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(axis)
 }
 
@@ -219,7 +225,7 @@ pub fn draw_reconstruction(
     record: &Record,
     cleaned: &Cleaned,
     window: Option<(f64, f64)>,
-) -> Result<LinearAxis, String> {
+) -> Result<LinearAxis, PlotError> {
     let labels = ("Reconstruction from the kept IMFs, with the overlaps (shaded)", "chainage (m)");
     let series = (record.x0_m, record.dx_m, cleaned.cleaned_m.as_slice());
     draw_series_under(canvas, series, window, labels, |chart, (from, to)| {
@@ -228,7 +234,8 @@ pub fn draw_reconstruction(
         let shown = cleaned.overlaps.iter().filter(|o| o.end_m >= from && o.start_m <= to);
         let boxes =
             shown.map(|o| Rectangle::new([(o.start_m.max(from), y_lo), (o.end_m.min(to), y_hi)], shade.filled()));
-        chart.draw_series(boxes).map(|_| ()).map_err(|e| e.to_string())
+        chart.draw_series(boxes)?;
+        Ok(())
     })
 }
 
@@ -239,7 +246,7 @@ pub fn draw_without_overlaps(
     record: &Record,
     cleaned: &Cleaned,
     window: Option<(f64, f64)>,
-) -> Result<LinearAxis, String> {
+) -> Result<LinearAxis, PlotError> {
     let labels = ("Reconstruction without the overlaps (segments joined)", "distance along the joined record (m)");
     draw_series(canvas, (0.0, record.dx_m, &cleaned.without_overlaps_m), window, labels)
 }
@@ -251,7 +258,7 @@ pub fn draw_cleaned(
     record: &Record,
     cleaned: &Cleaned,
     window: Option<(f64, f64)>,
-) -> Result<LinearAxis, String> {
+) -> Result<LinearAxis, PlotError> {
     let root = blank(canvas)?;
     let n = cleaned.cleaned_m.len();
     let extent = (record.x0_m, record.x_m(n.max(2) - 1));
@@ -281,20 +288,18 @@ pub fn draw_cleaned(
     }
     runs.push(run);
     for r in runs {
-        chart.draw_series(LineSeries::new(r, RED.stroke_width(2))).map_err(|e| e.to_string())?;
+        chart.draw_series(LineSeries::new(r, RED.stroke_width(2)))?;
     }
     let peak_height = |x: f64| cleaned.cleaned_m[index(x)] * 1e3;
-    chart
-        .draw_series(
-            cleaned
-                .peaks_m
-                .iter()
-                .filter(|&&x| x >= from && x <= to)
-                .map(|&x| Circle::new((x, peak_height(x)), 3, RED.filled())),
-        )
-        .map_err(|e| e.to_string())?;
+    chart.draw_series(
+        cleaned
+            .peaks_m
+            .iter()
+            .filter(|&&x| x >= from && x <= to)
+            .map(|&x| Circle::new((x, peak_height(x)), 3, RED.filled())),
+    )?;
     let axis = LinearAxis::of(&chart, (from, to), extent);
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(axis)
 }
 
@@ -326,14 +331,13 @@ type PsdChart<'a> = ChartContext<
 >;
 
 /// Log-log axes of PSD (m^2/(1/m)) against spatial frequency (1/m) over `f` and `y`, with their labels.
-fn psd_chart<'a>(root: &'a Root, caption: &str, f: (f64, f64), y: (f64, f64)) -> Result<PsdChart<'a>, String> {
+fn psd_chart<'a>(root: &'a Root, caption: &str, f: (f64, f64), y: (f64, f64)) -> Result<PsdChart<'a>, PlotError> {
     let mut chart = ChartBuilder::on(root)
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(80)
         .caption(caption, ("sans-serif", 16))
-        .build_cartesian_2d((f.0..f.1).log_scale(), (y.0..y.1).log_scale())
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d((f.0..f.1).log_scale(), (y.0..y.1).log_scale())?;
     chart
         .configure_mesh()
         .x_desc("spatial frequency (1/m)")
@@ -341,8 +345,7 @@ fn psd_chart<'a>(root: &'a Root, caption: &str, f: (f64, f64), y: (f64, f64)) ->
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .x_label_formatter(&|v| format!("{v:.3}"))
         .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     Ok(chart)
 }
 
@@ -354,7 +357,7 @@ pub fn draw_psd(
     fits: &[BandFit],
     edges: &[f64],
     table1: &PowerLawPsd,
-) -> Result<LogAxis, String> {
+) -> Result<LogAxis, PlotError> {
     let root = blank(canvas)?;
     let positive = |s: &Spectrum| -> Vec<(f64, f64)> {
         s.f.iter().zip(&s.psd).filter(|(f, p)| **f > 0.0 && **p > 0.0).map(|(&f, &p)| (f, p)).collect()
@@ -371,30 +374,28 @@ pub fn draw_psd(
     );
     let mut chart = psd_chart(&root, &caption, (f0, f1), (y0, y1))?;
     let grey = RGBColor(150, 150, 150);
-    chart.draw_series(LineSeries::new(welch, grey.stroke_width(1))).map_err(|e| e.to_string())?;
-    chart.draw_series(LineSeries::new(ar, BLUE.stroke_width(2))).map_err(|e| e.to_string())?;
+    chart.draw_series(LineSeries::new(welch, grey.stroke_width(1)))?;
+    chart.draw_series(LineSeries::new(ar, BLUE.stroke_width(2)))?;
     let green = RGBColor(0, 140, 60);
     for band in &table1.bands {
         let (a, b) = (band.f_lo.max(f0), band.f_hi.min(f1));
         if a < b {
             let line = (0..=40).map(|i| a * (b / a).powf(i as f64 / 40.0)).map(|f| (f, band.a * f.powf(-band.b)));
-            chart.draw_series(LineSeries::new(line, green.stroke_width(1))).map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new(line, green.stroke_width(1)))?;
         }
     }
     for fit in fits {
         let (a, b) = (fit.f_lo.max(f0), fit.f_hi.min(f1));
         if a < b {
             let line = (0..=40).map(|i| a * (b / a).powf(i as f64 / 40.0)).map(|f| (f, fit.a * f.powf(-fit.b)));
-            chart.draw_series(LineSeries::new(line, RED.stroke_width(2))).map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new(line, RED.stroke_width(2)))?;
         }
     }
     for &e in edges {
-        chart
-            .draw_series(LineSeries::new([(e, y0), (e, y1)], BLACK.mix(0.6).stroke_width(2)))
-            .map_err(|e| e.to_string())?;
+        chart.draw_series(LineSeries::new([(e, y0), (e, y1)], BLACK.mix(0.6).stroke_width(2)))?;
     }
     let px = chart.plotting_area().get_pixel_range().0;
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(LogAxis { px: (px.start, px.end), f: (f0, f1) })
 }
 
@@ -404,12 +405,12 @@ pub fn draw_history(
     history: &[f64],
     dx_m: f64,
     window: Option<(f64, f64)>,
-) -> Result<LinearAxis, String> {
+) -> Result<LinearAxis, PlotError> {
     draw_series(canvas, (0.0, dx_m, history), window, ("Sample history 0", "chainage (m)"))
 }
 
 /// The samples' mean Welch PSD (blue) against the target (red), log-log.
-pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::SampleSet) -> Result<LogAxis, String> {
+pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::SampleSet) -> Result<LogAxis, PlotError> {
     let root = blank(canvas)?;
     let both: Vec<(f64, f64, f64)> = set
         .mean_welch
@@ -425,19 +426,15 @@ pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::Sample
         both.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1.min(p.2)), b.max(p.1.max(p.2))));
     let caption = format!("Mean Welch PSD of {} samples (blue) and the target (red)", set.rms_m.len());
     let mut chart = psd_chart(&root, &caption, (f0, f1), (lo / 3.0, hi * 3.0))?;
-    chart
-        .draw_series(LineSeries::new(both.iter().map(|p| (p.0, p.1)), BLUE.stroke_width(2)))
-        .map_err(|e| e.to_string())?;
-    chart
-        .draw_series(LineSeries::new(both.iter().map(|p| (p.0, p.2)), RED.stroke_width(2)))
-        .map_err(|e| e.to_string())?;
+    chart.draw_series(LineSeries::new(both.iter().map(|p| (p.0, p.1)), BLUE.stroke_width(2)))?;
+    chart.draw_series(LineSeries::new(both.iter().map(|p| (p.0, p.2)), RED.stroke_width(2)))?;
     let px = chart.plotting_area().get_pixel_range().0;
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(LogAxis { px: (px.start, px.end), f: (f0, f1) })
 }
 
 /// A compact plot for small multiples: the series in mm against chainage, light axes, no caption.
-pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) -> Result<LinearAxis, String> {
+pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) -> Result<LinearAxis, PlotError> {
     let root = blank(canvas)?;
     let points = min_max_decimate(0.0, dx_m, series, canvas.width().max(100) as usize);
     let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.2)));
@@ -447,8 +444,7 @@ pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) 
         .margin(4)
         .x_label_area_size(18)
         .y_label_area_size(56)
-        .build_cartesian_2d(0.0..x1, (lo - pad) * 1e3..(hi + pad) * 1e3)
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(0.0..x1, (lo - pad) * 1e3..(hi + pad) * 1e3)?;
     chart
         .configure_mesh()
         .disable_mesh()
@@ -456,12 +452,11 @@ pub fn draw_small_series(canvas: &HtmlCanvasElement, series: &[f64], dx_m: f64) 
         .y_labels(3)
         .y_desc("mm")
         .label_style(("sans-serif", 11))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
-    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
+    chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1)))?;
     let axis = LinearAxis::of(&chart, (0.0, x1), (0.0, x1));
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(axis)
 }
 
@@ -471,7 +466,7 @@ pub fn draw_profile(
     canvas: &HtmlCanvasElement,
     p: &crate::catenary::ShapeProfile,
     window: Option<(f64, f64)>,
-) -> Result<LinearAxis, String> {
+) -> Result<LinearAxis, PlotError> {
     let root = blank(canvas)?;
     let extent = (p.x_m.first().copied().unwrap_or(0.0), p.x_m.last().copied().unwrap_or(1.0));
     let (from, to) = window.unwrap_or(extent);
@@ -494,52 +489,35 @@ pub fn draw_profile(
             format!("{}: messenger (upper), contact wire (lower), droppers (dots)", p.catenary),
             ("sans-serif", 16),
         )
-        .build_cartesian_2d(from..to, (m_lo - pad(m_lo, m_hi, 1e-3))..(m_hi + pad(m_lo, m_hi, 1e-3)))
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(from..to, (m_lo - pad(m_lo, m_hi, 1e-3))..(m_hi + pad(m_lo, m_hi, 1e-3)))?;
+    upper.configure_mesh().y_desc("messenger (m)").x_labels(0).label_style(("sans-serif", 13)).draw()?;
     upper
-        .configure_mesh()
-        .y_desc("messenger (m)")
-        .x_labels(0)
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    upper
-        .draw_series(LineSeries::new(stations.iter().map(|&k| (p.x_m[k], p.messenger_z_m[k])), BLUE.stroke_width(1)))
-        .map_err(|e| e.to_string())?;
+        .draw_series(LineSeries::new(stations.iter().map(|&k| (p.x_m[k], p.messenger_z_m[k])), BLUE.stroke_width(1)))?;
     let mut lower = ChartBuilder::on(&bottom)
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(70)
-        .build_cartesian_2d(from..to, (c_lo - pad(c_lo, c_hi, 1.0))..(c_hi + pad(c_lo, c_hi, 1.0)))
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(from..to, (c_lo - pad(c_lo, c_hi, 1.0))..(c_hi + pad(c_lo, c_hi, 1.0)))?;
     lower
         .configure_mesh()
         .x_desc("chainage from the first support (m)")
         .y_desc("contact wire - nominal (mm)")
         .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     let (y0, y1) = (lower.y_range().start, lower.y_range().end);
     for &s in p.supports_m.iter().filter(|&&s| s >= from && s <= to) {
-        lower.draw_series(LineSeries::new([(s, y0), (s, y1)], grey.stroke_width(1))).map_err(|e| e.to_string())?;
+        lower.draw_series(LineSeries::new([(s, y0), (s, y1)], grey.stroke_width(1)))?;
     }
-    lower
-        .draw_series(LineSeries::new(stations.iter().map(|&k| (p.x_m[k], contact_mm(k))), BLUE.stroke_width(1)))
-        .map_err(|e| e.to_string())?;
-    let at = |x: f64| {
-        let k = p.x_m.partition_point(|&v| v < x).min(p.x_m.len() - 1);
-        contact_mm(k)
-    };
-    lower
-        .draw_series(
-            p.droppers
-                .iter()
-                .filter(|d| d.x_m >= from && d.x_m <= to)
-                .map(|d| Circle::new((d.x_m, at(d.x_m)), 3, RED.filled())),
-        )
-        .map_err(|e| e.to_string())?;
+    lower.draw_series(LineSeries::new(stations.iter().map(|&k| (p.x_m[k], contact_mm(k))), BLUE.stroke_width(1)))?;
+    let at = |x: f64| crate::plotdata::index_at(&p.x_m, x).map_or(0.0, contact_mm);
+    lower.draw_series(
+        p.droppers
+            .iter()
+            .filter(|d| d.x_m >= from && d.x_m <= to)
+            .map(|d| Circle::new((d.x_m, at(d.x_m)), 3, RED.filled())),
+    )?;
     let axis = LinearAxis::of(&lower, (from, to), extent);
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(axis)
 }
 
@@ -549,7 +527,7 @@ pub fn draw_force(
     canvas: &HtmlCanvasElement,
     run: &crate::dynamics::run::ForceRun,
     window: Option<(f64, f64)>,
-) -> Result<LinearAxis, String> {
+) -> Result<LinearAxis, PlotError> {
     let root = blank(canvas)?;
     let x = &run.position_m;
     let extent = (x.first().copied().unwrap_or(0.0), x.last().copied().unwrap_or(1.0));
@@ -570,15 +548,13 @@ pub fn draw_force(
             ),
             ("sans-serif", 16),
         )
-        .build_cartesian_2d(from..to, (lo - pad)..(hi + pad))
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(from..to, (lo - pad)..(hi + pad))?;
     chart
         .configure_mesh()
         .x_desc("pantograph position from the first support (m)")
         .y_desc("contact force (N)")
         .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     // Min and max per pixel column of the computed force keep every peak on a long run.
     let columns = root.dim_in_pixel().0.max(100) as usize;
     let i0 = shown.first().copied().unwrap_or(0);
@@ -586,28 +562,22 @@ pub fn draw_force(
     let dx = if shown.len() > 1 { (x[i0 + shown.len() - 1] - x[i0]) / (shown.len() - 1) as f64 } else { 1.0 };
     let raw = min_max_decimate(x[i0], dx, slice, columns);
     let grey = RGBColor(170, 170, 170);
-    chart
-        .draw_series(LineSeries::new(raw.iter().flat_map(|&(x, a, b)| [(x, a), (x, b)]), grey.stroke_width(1)))
-        .map_err(|e| e.to_string())?;
-    chart
-        .draw_series(LineSeries::new(shown.iter().map(|&i| (x[i], run.filtered_n[i])), BLUE.stroke_width(2)))
-        .map_err(|e| e.to_string())?;
+    chart.draw_series(LineSeries::new(raw.iter().flat_map(|&(x, a, b)| [(x, a), (x, b)]), grey.stroke_width(1)))?;
+    chart.draw_series(LineSeries::new(shown.iter().map(|&i| (x[i], run.filtered_n[i])), BLUE.stroke_width(2)))?;
     let green = RGBColor(0, 140, 60);
-    chart
-        .draw_series(LineSeries::new([(from, run.target_mean_n), (to, run.target_mean_n)], green.stroke_width(1)))
-        .map_err(|e| e.to_string())?;
+    chart.draw_series(LineSeries::new([(from, run.target_mean_n), (to, run.target_mean_n)], green.stroke_width(1)))?;
     let (y0, y1) = (lo - pad, hi + pad);
     for s in [run.section_m.0, run.section_m.1].into_iter().filter(|&s| s >= from && s <= to) {
-        chart.draw_series(LineSeries::new([(s, y0), (s, y1)], BLACK.stroke_width(1))).map_err(|e| e.to_string())?;
+        chart.draw_series(LineSeries::new([(s, y0), (s, y1)], BLACK.stroke_width(1)))?;
     }
     let axis = LinearAxis::of(&chart, (from, to), extent);
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(axis)
 }
 
 /// The contact-force standard deviation per speed: a Tukey boxplot of the irregular samples (blue), the ideal
 /// catenary's value (red diamond) and the EN 50367 limit 0.3 Fm of the ideal run (dashed grey).
-pub fn draw_std_boxplots(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::SpeedResult]) -> Result<(), String> {
+pub fn draw_std_boxplots(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::SpeedResult]) -> Result<(), PlotError> {
     let root = blank(canvas)?;
     let values = speeds
         .iter()
@@ -624,8 +594,7 @@ pub fn draw_std_boxplots(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::
             "Std of the contact force: samples (boxes), ideal catenary (red), EN 50367 0.3 Fm (dashed)",
             ("sans-serif", 16),
         )
-        .build_cartesian_2d(-0.5..n - 0.5, (lo - pad)..(hi + pad))
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(-0.5..n - 0.5, (lo - pad)..(hi + pad))?;
     let label = |x: &f64| {
         let k = x.round();
         if (x - k).abs() < 1e-6 && k >= 0.0 {
@@ -641,19 +610,14 @@ pub fn draw_std_boxplots(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::
         .x_label_formatter(&label)
         .y_desc("std of the contact force (N)")
         .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     let grey = RGBColor(120, 120, 120);
     for (k, r) in speeds.iter().enumerate() {
         let x = k as f64;
         if let Some(b) = r.std_boxplot() {
             let w = 0.18;
-            chart
-                .draw_series([Rectangle::new([(x - w, b.q1), (x + w, b.q3)], BLUE.mix(0.15).filled())])
-                .map_err(|e| e.to_string())?;
-            chart
-                .draw_series([Rectangle::new([(x - w, b.q1), (x + w, b.q3)], BLUE.stroke_width(2))])
-                .map_err(|e| e.to_string())?;
+            chart.draw_series([Rectangle::new([(x - w, b.q1), (x + w, b.q3)], BLUE.mix(0.15).filled())])?;
+            chart.draw_series([Rectangle::new([(x - w, b.q1), (x + w, b.q3)], BLUE.stroke_width(2))])?;
             let lines = [
                 [(x - w, b.median), (x + w, b.median)],
                 [(x, b.q3), (x, b.whisker_hi)],
@@ -662,11 +626,9 @@ pub fn draw_std_boxplots(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::
                 [(x - w / 2.0, b.whisker_lo), (x + w / 2.0, b.whisker_lo)],
             ];
             for l in lines {
-                chart.draw_series(LineSeries::new(l, BLUE.stroke_width(2))).map_err(|e| e.to_string())?;
+                chart.draw_series(LineSeries::new(l, BLUE.stroke_width(2)))?;
             }
-            chart
-                .draw_series(b.outliers.iter().map(|&o| Circle::new((x, o), 3, BLUE.stroke_width(1))))
-                .map_err(|e| e.to_string())?;
+            chart.draw_series(b.outliers.iter().map(|&o| Circle::new((x, o), 3, BLUE.stroke_width(1))))?;
         }
         if let Some(i) = r.ideal {
             let limit = 0.3 * i.mean_n;
@@ -675,17 +637,17 @@ pub fn draw_std_boxplots(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::
                 LineSeries::new([(a, limit), (a + 0.08, limit)], grey.stroke_width(2))
             });
             for d in dashes {
-                chart.draw_series(d).map_err(|e| e.to_string())?;
+                chart.draw_series(d)?;
             }
-            chart.draw_series([TriangleMarker::new((x, i.std_n), 7, RED.filled())]).map_err(|e| e.to_string())?;
+            chart.draw_series([TriangleMarker::new((x, i.std_n), 7, RED.filled())])?;
         }
     }
-    root.present().map_err(|e| e.to_string())
+    Ok(root.present()?)
 }
 
 /// The PDF (histogram estimate) of the contact-force standard deviation per speed, one colour a speed, with
 /// the ideal catenary's value as a vertical line of the same colour.
-pub fn draw_std_pdfs(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::SpeedResult]) -> Result<(), String> {
+pub fn draw_std_pdfs(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::SpeedResult]) -> Result<(), PlotError> {
     let root = blank(canvas)?;
     let bins = |r: &crate::campaign::SpeedResult| (r.samples.len() as f64).sqrt().ceil().clamp(3.0, 30.0) as usize;
     let pdfs: Vec<Vec<(f64, f64)>> = speeds
@@ -705,26 +667,20 @@ pub fn draw_std_pdfs(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::Spee
             "PDF of the std of the contact force, one colour a speed (ideal catenary: vertical line)",
             ("sans-serif", 16),
         )
-        .build_cartesian_2d((x0 - pad)..(x1 + pad), 0.0..y1)
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d((x0 - pad)..(x1 + pad), 0.0..y1)?;
     chart
         .configure_mesh()
         .x_desc("std of the contact force (N)")
         .y_desc("probability density (1/N)")
         .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     for (k, (r, pdf)) in speeds.iter().zip(&pdfs).enumerate() {
         let colour = Palette99::pick(k).to_rgba();
-        let line = chart
-            .draw_series(LineSeries::new(pdf.iter().copied(), colour.stroke_width(2)))
-            .map_err(|e| e.to_string())?;
+        let line = chart.draw_series(LineSeries::new(pdf.iter().copied(), colour.stroke_width(2)))?;
         line.label(format!("{} km/h", r.speed_kmh))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
         if let Some(i) = r.ideal {
-            chart
-                .draw_series(LineSeries::new([(i.std_n, 0.0), (i.std_n, y1)], colour.stroke_width(1)))
-                .map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new([(i.std_n, 0.0), (i.std_n, y1)], colour.stroke_width(1)))?;
         }
     }
     chart
@@ -732,7 +688,6 @@ pub fn draw_std_pdfs(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::Spee
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK.mix(0.3))
         .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+        .draw()?;
+    Ok(root.present()?)
 }

@@ -3,11 +3,12 @@
 
 use leptos::prelude::*;
 
+use super::irregularity::Source;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
+use crate::forms;
 use crate::jobs::{Job, JobOutput};
 use crate::sampling::SampleRequest;
-use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::synth::SynthSettings;
 
 #[component]
@@ -17,7 +18,7 @@ pub fn SamplesView() -> impl IntoView {
     let history_canvas = NodeRef::<leptos::html::Canvas>::new();
     let psd_canvas = NodeRef::<leptos::html::Canvas>::new();
     let has_fit = move || session.with(|s| s.fit.is_some());
-    let (source, set_source) = signal(if has_fit() { "fit" } else { "song2020" }.to_owned());
+    let (source, set_source) = signal(if has_fit() { Source::Fit } else { Source::Table1 });
     let (count, set_count) = signal("20".to_owned());
     let (length, set_length) = signal("2000".to_owned());
     let (seed, set_seed) = signal("0".to_owned());
@@ -46,7 +47,7 @@ pub fn SamplesView() -> impl IntoView {
         session.with(|s| {
             let set = s.samples.as_ref()?;
             let dx = set.request.settings.dx_m;
-            let i = ((x / dx).round().max(0.0) as usize).min(set.first.len().checked_sub(1)?);
+            let i = crate::plotdata::nearest_sample(0.0, dx, set.first.len(), x)?;
             Some(format!("x = {:.2} m, CWI = {:.2} mm", i as f64 * dx, set.first[i] * 1e3))
         })
     };
@@ -54,7 +55,7 @@ pub fn SamplesView() -> impl IntoView {
         let f = psd_hover.get()?;
         session.with(|s| {
             let set = s.samples.as_ref()?;
-            let k = set.mean_welch.f.partition_point(|&g| g < f).min(set.mean_welch.f.len().checked_sub(1)?);
+            let k = crate::plotdata::index_at(&set.mean_welch.f, f)?;
             let fk = set.mean_welch.f[k];
             Some(format!(
                 "f = {fk:.4} 1/m (wavelength {:.2} m): mean of the samples {:.3e}, target {:.3e} m^2/(1/m)",
@@ -72,31 +73,16 @@ pub fn SamplesView() -> impl IntoView {
     };
 
     let generate = move |_| {
-        let number = |what: &str, text: String| -> Result<f64, String> {
-            text.trim().parse::<f64>().map_err(|_| format!("{what}: '{text}' is not a number"))
-        };
         let request = (|| -> Result<SampleRequest, String> {
-            let psd = if source.get_untracked() == "fit" {
-                session
-                    .with_untracked(|s| s.fit.as_ref().map(|f| f.power_law()))
-                    .ok_or("no fitted PSD yet: fit one in the PSD view, or choose Table 1")?
-            } else {
-                PowerLawPsd::song2020()
-            };
-            let count = number("samples", count.get_untracked())?;
-            if count.fract() != 0.0 || !(1.0..=10_000.0).contains(&count) {
-                return Err(format!("samples: {count} is not a whole number from 1 to 10 000"));
-            }
-            let seed = number("seed", seed.get_untracked())?;
-            if seed.fract() != 0.0 || seed < 0.0 {
-                return Err(format!("seed: {seed} is not a whole number of 0 or more"));
-            }
-            let settings = SynthSettings {
-                length_m: number("length", length.get_untracked())?,
-                seed: seed as u64,
-                ..SynthSettings::default()
-            };
-            Ok(SampleRequest { psd, settings, count: count as usize })
+            let psd = source.get_untracked().psd(shared)?.ok_or("choose a PSD to sample: the fit or Table 1")?;
+            let count = forms::whole("samples", &count.get_untracked()).map_err(|e| e.to_string())?;
+            let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
+            let length_m =
+                forms::number("length", &length.get_untracked(), "a length in m").map_err(|e| e.to_string())?;
+            let settings = SynthSettings { length_m, seed, ..SynthSettings::default() };
+            let request = SampleRequest { psd, settings, count: usize::try_from(count).unwrap_or(usize::MAX) };
+            request.check().map_err(|e| e.to_string())?;
+            Ok(request)
         })();
         let request = match request {
             Ok(r) => r,
@@ -127,9 +113,9 @@ pub fn SamplesView() -> impl IntoView {
             <div class="controls">
                 <label>
                     "PSD "
-                    <select data-testid="samples-source" on:change=move |ev| set_source.set(event_target_value(&ev))>
-                        <option value="fit" selected=has_fit disabled=move || !has_fit()>"the fit of the PSD view"</option>
-                        <option value="song2020" selected=move || !has_fit()>"the paper's Table 1"</option>
+                    <select data-testid="samples-source" on:change=move |ev| set_source.set(if event_target_value(&ev) == Source::Fit.value() { Source::Fit } else { Source::Table1 })>
+                        <option value=Source::Fit.value() selected=has_fit disabled=move || !has_fit()>"the fit of the PSD view"</option>
+                        <option value=Source::Table1.value() selected=move || !has_fit()>"the paper's Table 1"</option>
                     </select>
                 </label>
                 <label>"samples " <input type="text" size="5" data-testid="samples-count" prop:value=count on:change=move |ev| set_count.set(event_target_value(&ev)) /></label>

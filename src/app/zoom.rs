@@ -100,7 +100,8 @@ impl ChainageZoom {
         &self,
         layout: RwSignal<u32>,
         canvas: NodeRef<leptos::html::Canvas>,
-        draw: impl Fn(&HtmlCanvasElement, Option<(f64, f64)>) -> Option<Result<LinearAxis, String>> + 'static,
+        draw: impl Fn(&HtmlCanvasElement, Option<(f64, f64)>) -> Option<Result<LinearAxis, super::plot::PlotError>>
+            + 'static,
     ) {
         let zoom = *self;
         Effect::new(move |_| {
@@ -112,7 +113,7 @@ impl ChainageZoom {
     }
 
     /// Takes a drawing's outcome: its axis, or its error on the console.
-    pub fn drawn(&self, outcome: Option<Result<LinearAxis, String>>) {
+    pub fn drawn(&self, outcome: Option<Result<LinearAxis, super::plot::PlotError>>) {
         match outcome {
             Some(Ok(a)) => self.axis.set(Some(a)),
             Some(Err(e)) => web_sys::console::error_1(&format!("plot: {e}").into()),

@@ -219,8 +219,8 @@ impl CatenaryDesign {
                 bad(what, value, "zero or a positive number")
             }
         };
-        if self.spans.is_empty() {
-            return bad("the number of spans", 0.0, "at least one span");
+        if self.spans.is_empty() || self.spans.len() > crate::limits::MAX_SPANS {
+            return bad("the number of spans", self.spans.len() as f64, "1 to 1000 spans");
         }
         for (i, &s) in self.spans.iter().enumerate() {
             positive(&format!("span {} length (m)", i + 1), s)?;
@@ -229,6 +229,14 @@ impl CatenaryDesign {
         positive("encumbrance (m)", self.encumbrance)?;
         positive("dropper span (m)", self.dropper_span)?;
         positive("element length (m)", self.element_length)?;
+        let stations = self.length() / self.element_length;
+        if stations.is_nan() || stations > crate::limits::MAX_STATIONS as f64 {
+            return bad(
+                "the number of mesh stations (length / element length)",
+                stations.ceil(),
+                "at most 100 000: a longer element, or fewer spans",
+            );
+        }
         for (what, wire) in [("contact wire", &self.contact_wire), ("messenger", &self.messenger)] {
             positive(&format!("{what} mass per length (kg/m)"), wire.mass_per_length)?;
             positive(&format!("{what} EA (N)"), wire.ea)?;
@@ -245,6 +253,9 @@ impl CatenaryDesign {
                 );
             }
             previous = d;
+        }
+        if self.droppers.len() * self.spans.len() > crate::limits::MAX_STATIONS {
+            return bad("the number of droppers", (self.droppers.len() * self.spans.len()) as f64, "at most 100 000");
         }
         if !self.presag.is_empty() && self.presag.len() != self.droppers.len() {
             return Err(DesignError::PresagCount(self.presag.len(), self.droppers.len()));

@@ -17,6 +17,6 @@ pub use design::{
     PRESET_NAMES,
 };
 pub use layout::{DropperSite, Layout, StationKind, StitchSite};
-pub use profile::{shape_profile, DropperRow, ShapeProfile};
+pub use profile::{shape_profile, DropperRow, ProfileError, ShapeProfile};
 pub use shape::{DropperState, ElementState, Irregularity, Shape, StitchState, SupportReaction, TcudInfo};
 pub use tcud::{solve, TcudError, TcudSettings};

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::design::CatenaryDesign;
 use super::shape::{Irregularity, Shape};
-use super::tcud::{solve, TcudSettings};
+use super::tcud::{solve, TcudError, TcudSettings};
 use super::Layout;
 use crate::signal::powerlaw::PowerLawPsd;
 
@@ -91,17 +91,35 @@ impl ShapeProfile {
     }
 }
 
-/// Shape-finds preset `catenary`, ideal (`psd` None) or holding sample `seed` of `psd` at its droppers and
+/// Why a shape profile could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ProfileError {
+    #[error(transparent)]
+    Psd(#[from] crate::limits::OutOfRange),
+    #[error("irregularity: {0}")]
+    Irregularity(#[from] crate::signal::synth::SynthError),
+    #[error(transparent)]
+    Tcud(#[from] TcudError),
+}
+
+/// Shape-finds `design`, ideal (`psd` None) or holding sample `seed` of `psd` at its droppers and
 /// registrations (the same irregularity as `cwi shape --psd ... --seed`).
-pub fn shape_profile(catenary: &str, psd: Option<&PowerLawPsd>, seed: u64) -> Result<ShapeProfile, String> {
-    let design = CatenaryDesign::preset(catenary).map_err(|e| e.to_string())?;
-    let layout = Layout::new(&design);
+pub fn shape_profile(
+    design: &CatenaryDesign,
+    psd: Option<&PowerLawPsd>,
+    seed: u64,
+) -> Result<ShapeProfile, ProfileError> {
+    design.validate().map_err(TcudError::from)?;
+    let layout = Layout::new(design);
     let irregularity = match psd {
-        Some(psd) => Irregularity::sampled(&layout, design.length(), psd, seed).map_err(|e| e.to_string())?,
+        Some(psd) => {
+            psd.validate()?;
+            Irregularity::sampled(&layout, design.length(), psd, seed)?
+        }
         None => Irregularity::none(&layout),
     };
-    let shape = solve(&design, &irregularity, &TcudSettings::default()).map_err(|e| e.to_string())?;
-    Ok(ShapeProfile::of(&design, &shape, &irregularity))
+    let shape = solve(design, &irregularity, &TcudSettings::default())?;
+    Ok(ShapeProfile::of(design, &shape, &irregularity))
 }
 
 #[cfg(test)]
@@ -111,7 +129,7 @@ mod tests {
     #[test]
     fn the_profile_holds_the_contact_wire_at_its_targets_and_lists_every_dropper() {
         let table1 = PowerLawPsd::song2020();
-        let p = shape_profile("en50318", Some(&table1), 3).unwrap();
+        let p = shape_profile(&CatenaryDesign::preset("en50318").unwrap(), Some(&table1), 3).unwrap();
         let design = CatenaryDesign::preset("en50318").unwrap();
         assert_eq!(p.droppers.len(), design.spans.len() * design.droppers.len());
         assert!(p.iterations >= 1 && p.residual_n < 1e-6, "{} {}", p.iterations, p.residual_n);
@@ -127,6 +145,9 @@ mod tests {
         // Serialisable both ways (it crosses the worker boundary).
         let back: ShapeProfile = serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
         assert_eq!(back, p);
-        assert!(shape_profile("nope", None, 0).unwrap_err().contains("nope"));
+        let mut bad = design.clone();
+        bad.element_length = 1e-6;
+        let e = shape_profile(&bad, None, 0).unwrap_err();
+        assert!(e.to_string().contains("mesh stations"), "{e}");
     }
 }

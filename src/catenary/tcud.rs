@@ -51,6 +51,12 @@ pub enum TcudError {
     DropperTooShort { span: usize, index: usize, x: f64, length: f64 },
     #[error("shape-finding did not converge: largest force residual {residual_n:.3e} N after {iterations} iterations")]
     NoConvergence { iterations: usize, residual_n: f64 },
+    #[error("shape-finding cannot start: the first iterate (wires straight between the held heights) has a cable element of zero or negative unstrained length, or one whose forces cannot be evaluated")]
+    BadFirstIterate,
+    #[error("shape-finding stopped at iteration {iteration}: the Jacobian is singular (largest force residual {residual_n:.3e} N); a wire or dropper carries no stiffness")]
+    SingularJacobian { iteration: usize, residual_n: f64 },
+    #[error("shape-finding stopped at iteration {iteration}: no step along the Newton direction reduces the residual (largest force residual {residual_n:.3e} N)")]
+    LineSearch { iteration: usize, residual_n: f64 },
 }
 
 /// Cable kinds: contact wire, messenger, stitch wire.
@@ -467,7 +473,7 @@ pub fn solve(
     let problem = Problem::new(design, &layout);
     let mut state = initial_state(&problem, &targets);
     let not_converged = |iterations, residual_n| TcudError::NoConvergence { iterations, residual_n };
-    let mut ev = problem.evaluate(&state).ok_or(not_converged(0, f64::INFINITY))?;
+    let mut ev = problem.evaluate(&state).ok_or(TcudError::BadFirstIterate)?;
     let mut iterations = 0;
     // Storage reused by every iteration: the band matrix and its factors, and the assembly list.
     let mut jac = BandMatrix::zeros(0, 0, 0);
@@ -480,7 +486,7 @@ pub fn solve(
         problem.jacobian_into(&state, &ev, &mut entries, &mut jac);
         let lu = std::mem::replace(&mut jac, BandMatrix::zeros(0, 0, 0))
             .factor()
-            .map_err(|_| not_converged(iterations, ev.largest_force_n))?;
+            .map_err(|_| TcudError::SingularJacobian { iteration: iterations, residual_n: ev.largest_force_n })?;
         let mut delta: Vec<f64> = ev.residual.iter().map(|r| -r).collect();
         lu.solve_in_place(&mut delta);
         jac = lu.into_matrix();
@@ -495,7 +501,9 @@ pub fn solve(
                     ev = next;
                     break;
                 }
-                _ if step < 1e-3 => return Err(not_converged(iterations, ev.largest_force_n)),
+                _ if step < 1e-3 => {
+                    return Err(TcudError::LineSearch { iteration: iterations, residual_n: ev.largest_force_n })
+                }
                 _ => step *= 0.5,
             }
         }

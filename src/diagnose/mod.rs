@@ -32,6 +32,7 @@ use serde::{Deserialize, Serialize};
 use crate::catenary::CatenaryDesign;
 use crate::dynamics::{simulate_design, DynamicsSettings, Pantograph, Uplift};
 use crate::io::Record;
+use crate::limits::{self, Limit, OutOfRange};
 use effects::{Found, Kind, Level};
 use geometry::Geometry;
 use layout::{find_layout, LayoutSettings, LineLayout, PointKind};
@@ -50,6 +51,56 @@ pub enum DiagnoseError {
     NoPattern { what: &'static str },
     #[error("the design does not fit the record: {what}")]
     Design { what: String },
+    #[error("diagnosis settings: {0}")]
+    Settings(#[from] OutOfRange),
+    #[error("the declared design: {0}")]
+    InvalidDesign(#[from] crate::catenary::DesignError),
+}
+
+impl DiagnoseSettings {
+    /// Every setting against the range it can be used in (a worker gets them as JSON from anywhere).
+    pub fn check(&self) -> Result<(), OutOfRange> {
+        let within = |quantity: &'static str, unit: &'static str, value: f64, min: f64, max: f64| {
+            Limit { quantity, unit, min, max, reason: "the range a diagnosis is made for" }.check(value).map(|_| ())
+        };
+        let l = &self.layout;
+        within("kink filter half width", "m", l.kink_half_width_m, 0.25, 20.0)?;
+        within("shortest dropper interval", "m", l.interval_range_m.0, 1.0, 30.0)?;
+        within("longest dropper interval", "m", l.interval_range_m.1, l.interval_range_m.0, 30.0)?;
+        within("shortest span", "m", l.span_range_m.0, 10.0, 200.0)?;
+        within("longest span", "m", l.span_range_m.1, l.span_range_m.0, 200.0)?;
+        within("spans per block", "", l.block_spans as f64, 1.0, 100.0)?;
+        within("least held significance", "", l.min_held_significance, 0.0, 1e3)?;
+        within("support search", "m", l.support_search_m, 0.01, 10.0)?;
+        within("span prior deviation", "m", l.span_sigma_m, 1e-3, 10.0)?;
+        let t = &self.select;
+        for (quantity, value) in [
+            ("global t threshold", t.t_global),
+            ("local t threshold", t.t_local),
+            ("tension margin", t.tension_margin),
+            ("least mass", t.mass_min_kg),
+            ("least mass score", t.mass_min_score),
+            ("least oscillation", t.oscillation_min_m),
+            ("least line ratio", t.oscillation_min_ratio),
+            ("least pre-sag", t.presag_min_m),
+            ("least registration offset", t.registration_min_m),
+        ] {
+            within(quantity, "", value, 0.0, 1e6)?;
+        }
+        limits::check_count(
+            "speeds",
+            self.speeds_kmh.len().max(1) as u64,
+            limits::MAX_SPEEDS as u64,
+            "contact-force runs",
+        )?;
+        self.pantograph.validate().map_err(|e| OutOfRange {
+            quantity: "pantograph".into(),
+            value: e.to_string(),
+            range: "a valid pantograph".into(),
+            reason: "the contact-force comparison runs it".into(),
+        })?;
+        Ok(())
+    }
 }
 
 /// Settings of a diagnosis; `Default` is what `cwi diagnose` does.
@@ -59,7 +110,7 @@ pub struct DiagnoseSettings {
     pub layout: LayoutSettings,
     pub select: SelectSettings,
     /// The pantograph and speeds of the contact-force comparison; none when `contact_force` is false.
-    pub pantograph: String,
+    pub pantograph: Pantograph,
     pub speeds_kmh: Vec<f64>,
     pub contact_force: bool,
 }
@@ -69,7 +120,7 @@ impl Default for DiagnoseSettings {
         DiagnoseSettings {
             layout: LayoutSettings::default(),
             select: SelectSettings::default(),
-            pantograph: "dsa380".to_owned(),
+            pantograph: Pantograph::preset("dsa380").expect("a built-in preset parses"),
             speeds_kmh: vec![300.0, 350.0],
             contact_force: true,
         }
@@ -191,6 +242,8 @@ pub fn diagnose(
     design: &CatenaryDesign,
     settings: &DiagnoseSettings,
 ) -> Result<Diagnosis, DiagnoseError> {
+    settings.check()?;
+    design.validate()?;
     let p = prepare::prepare(record);
     let w = design.contact_wire.weight_per_length();
     let declared_tension = design.contact_wire.tension;
@@ -536,23 +589,14 @@ pub fn contact_force(
     corrected: &CatenaryDesign,
     settings: &DiagnoseSettings,
 ) -> Vec<ForceComparison> {
-    let pantograph = match Pantograph::preset(&settings.pantograph) {
-        Ok(p) => p,
-        Err(e) => {
-            return settings
-                .speeds_kmh
-                .iter()
-                .map(|&v| ForceComparison { speed_kmh: v, base: None, corrected: None, note: Some(e.to_string()) })
-                .collect()
-        }
-    };
+    let pantograph = &settings.pantograph;
     let dynamics = DynamicsSettings { uplift: Uplift::En50367Target, ..DynamicsSettings::default() };
     let run = |d: &CatenaryDesign, v: f64| -> Result<ForceFigures, String> {
         let c = d.wave_speed();
         if v / 3.6 >= 0.95 * c {
             return Err(format!("{v:.0} km/h is at or above 0.95 of {}'s wave speed ({:.0} km/h)", d.name, c * 3.6));
         }
-        let r = simulate_design(d, None, &pantograph, v / 3.6, &dynamics).map_err(|e| e.to_string())?;
+        let r = simulate_design(d, None, pantograph, v / 3.6, &dynamics).map_err(|e| e.to_string())?;
         Ok(ForceFigures {
             sigma_n: r.stats.std,
             fmax_n: r.stats.max,

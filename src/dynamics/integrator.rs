@@ -88,7 +88,7 @@ impl<'m> Stepper<'m> {
     /// At rest in the static state at chainage `x0`, moving at `speed` (m/s), time step `dt` (s).
     pub fn new(model: &'m CatenaryModel, load: Load, speed: f64, x0: f64, dt: f64) -> Result<Self, DynamicsError> {
         if !(dt > 0.0 && dt.is_finite()) {
-            return Err(DynamicsError::Settings(format!("time step {dt} s, expected a positive number")));
+            return Err(crate::limits::TIME_STEP_S.out_of_range(dt).into());
         }
         let nm = Newmark::average_acceleration(dt);
         let Rayleigh { alpha, beta } = model.damping;
@@ -108,14 +108,11 @@ impl<'m> Stepper<'m> {
             Load::Pantograph { pantograph, uplift, contact_stiffness } => {
                 pantograph.validate().map_err(DynamicsError::Pantograph)?;
                 if contact_stiffness.is_nan() || contact_stiffness <= 0.0 {
-                    return Err(DynamicsError::Settings(format!(
-                        "contact stiffness {contact_stiffness} N/m, expected a positive number"
-                    )));
+                    return Err(crate::limits::CONTACT_STIFFNESS.out_of_range(contact_stiffness).into());
                 }
                 let (m, c, k) = pantograph.matrices();
                 let np = pantograph.stages.len();
-                let dense = DenseNewmark::new(m, c, &k, np, nm)
-                    .ok_or_else(|| DynamicsError::Settings("the pantograph's effective matrix is singular".into()))?;
+                let dense = DenseNewmark::new(m, c, &k, np, nm).ok_or(DynamicsError::SingularPantograph)?;
                 let flexibility = dense.flexibility(0, 0);
                 let part = PantographPart {
                     dense,

@@ -25,6 +25,7 @@ pub use pantograph::{en50367_target, Pantograph, PantographError, PantographStag
 pub use stats::ForceStats;
 
 use crate::catenary::{self, CatenaryDesign, Irregularity, TcudError, TcudSettings};
+use crate::limits::{self, OutOfRange};
 use crate::linalg::NotPositiveDefinite;
 use serde::Serialize;
 
@@ -35,16 +36,69 @@ pub enum DynamicsError {
     Tcud(#[from] TcudError),
     #[error(transparent)]
     Pantograph(PantographError),
-    #[error("dynamics model: {0}")]
-    Model(String),
-    #[error("dynamics settings: {0}")]
-    Settings(String),
+    #[error("{design} has stitch wires, which the dynamic model does not carry yet (simple catenaries only)")]
+    Stitched { design: String },
+    #[error("dynamics model: {stations} station(s); a model needs at least two")]
+    TooFewStations { stations: usize },
+    #[error("dynamics model: each wire needs one tension and one mass per element")]
+    ElementData,
+    #[error("dynamics model: stations {0} and {1} do not increase")]
+    StationsNotIncreasing(usize, usize),
+    #[error(transparent)]
+    Limit(#[from] OutOfRange),
+    #[error("speed {speed_kmh:.1} km/h is at or above the contact wire's wave speed {wave_speed_kmh:.1} km/h (v/c {ratio:.2}): the wire cannot carry a wave ahead of the pantograph and the model's results mean nothing there; EN 50119 allows up to v/c 0.7 (to study it anyway, ask for it: --above-wave-speed)")]
+    AboveWaveSpeed { speed_kmh: f64, wave_speed_kmh: f64, ratio: f64 },
+    #[error("{steps} time steps ({length_m:.0} m at {speed_m_s} m/s every {dt} s) is more than the {max} a run can hold: a higher speed, a larger step or a shorter line")]
+    TooManySteps { steps: f64, length_m: f64, speed_m_s: f64, dt: f64, max: usize },
+    #[error("filter order {0}, expected an even number of 2 or more")]
+    FilterOrder(usize),
+    #[error("cut-off {cutoff_hz} Hz, expected between 0 and the Nyquist frequency {nyquist_hz} Hz")]
+    Cutoff { cutoff_hz: f64, nyquist_hz: f64 },
+    #[error("the pantograph's Newmark matrix is singular: a mass, stiffness or damping makes it degenerate")]
+    SingularPantograph,
     #[error("the Newmark effective matrix is not positive definite: {0}")]
     NotPositiveDefinite(NotPositiveDefinite),
     #[error("contact and dropper states did not settle at t = {time:.5} s after {iterations} active-set passes")]
     ActiveSet { time: f64, iterations: usize },
     #[error("the analysis section ({first}..={last}) is not within the {spans} spans")]
     Analysis { first: usize, last: usize, spans: usize },
+}
+
+/// A run's speed against its limits: within [`limits::SPEED_KMH`], and below the contact wire's wave speed
+/// unless `above_wave_speed` asks for it.
+pub fn check_speed(design: &CatenaryDesign, speed_m_s: f64, above_wave_speed: bool) -> Result<(), DynamicsError> {
+    limits::SPEED_KMH.check(speed_m_s * 3.6)?;
+    let c = design.wave_speed();
+    if speed_m_s >= c && !above_wave_speed {
+        return Err(DynamicsError::AboveWaveSpeed {
+            speed_kmh: speed_m_s * 3.6,
+            wave_speed_kmh: c * 3.6,
+            ratio: speed_m_s / c,
+        });
+    }
+    Ok(())
+}
+
+impl DynamicsSettings {
+    /// Every setting against its limit ([`crate::limits`]).
+    pub fn check(&self) -> Result<(), DynamicsError> {
+        limits::TIME_STEP_S.check(self.dt)?;
+        limits::CONTACT_STIFFNESS.check(self.contact_stiffness)?;
+        if let Some(h) = self.element_length {
+            limits::ELEMENT_LENGTH_M.check(h)?;
+        }
+        if self.filter_order < 2 || !self.filter_order.is_multiple_of(2) || self.filter_order > 16 {
+            return Err(DynamicsError::FilterOrder(self.filter_order));
+        }
+        let nyquist_hz = 0.5 / self.dt;
+        if !(self.cutoff_hz > 0.0 && self.cutoff_hz < nyquist_hz) {
+            return Err(DynamicsError::Cutoff { cutoff_hz: self.cutoff_hz, nyquist_hz });
+        }
+        if let Uplift::Constant(f) = self.uplift {
+            limits::UPLIFT_N.check(f)?;
+        }
+        Ok(())
+    }
 }
 
 /// How large the pantograph's uplift is.
@@ -89,6 +143,9 @@ pub struct DynamicsSettings {
     /// Tension-only droppers (the model). `false` makes them two-sided linear springs, to show what slackening
     /// does (sensitivity only).
     pub slack_droppers: bool,
+    /// Run at or above the contact wire's wave speed, where the model's results mean nothing (refused
+    /// otherwise: [`check_speed`]).
+    pub above_wave_speed: bool,
 }
 
 impl Default for DynamicsSettings {
@@ -103,6 +160,7 @@ impl Default for DynamicsSettings {
             mass: MassKind::Consistent,
             element_length: Some(1.0),
             slack_droppers: true,
+            above_wave_speed: false,
         }
     }
 }
@@ -149,20 +207,12 @@ pub fn simulate(
     speed_m_s: f64,
     settings: &DynamicsSettings,
 ) -> Result<SimulationResult, DynamicsError> {
-    if !(speed_m_s > 0.0 && speed_m_s.is_finite()) {
-        return Err(DynamicsError::Settings(format!("speed {speed_m_s} m/s, expected a positive number")));
-    }
-    if settings.filter_order < 2 || !settings.filter_order.is_multiple_of(2) {
-        return Err(DynamicsError::Settings(format!(
-            "filter order {}, expected an even number",
-            settings.filter_order
-        )));
-    }
-    if !(settings.cutoff_hz > 0.0 && settings.cutoff_hz < 0.5 / settings.dt) {
-        return Err(DynamicsError::Settings(format!(
-            "cut-off {} Hz, expected between 0 and the Nyquist frequency",
-            settings.cutoff_hz
-        )));
+    settings.check()?;
+    check_speed(design, speed_m_s, settings.above_wave_speed)?;
+    let steps = model.length() / (speed_m_s * settings.dt);
+    if steps.is_nan() || steps > limits::MAX_STEPS as f64 {
+        let (length_m, dt, max) = (model.length(), settings.dt, limits::MAX_STEPS);
+        return Err(DynamicsError::TooManySteps { steps: steps.ceil(), length_m, speed_m_s, dt, max });
     }
     let uplift = match settings.uplift {
         Uplift::Preset => pantograph.uplift(speed_m_s),
@@ -183,7 +233,7 @@ pub fn simulate(
     let x0 = model.x[0];
     let mut stepper = Stepper::new(model, load, speed_m_s, x0, settings.dt)?;
     stepper.linear_droppers = !settings.slack_droppers;
-    let steps = (model.length() / (speed_m_s * settings.dt)).floor() as usize;
+    let steps = steps.floor() as usize;
     let watched: Vec<usize> = model.supports[first..=last + 1].iter().map(|&k| model::cw_w(k)).collect();
     let mut max_uplift = f64::NEG_INFINITY;
     let mut result = SimulationResult {
@@ -236,6 +286,9 @@ pub fn simulate_design(
     speed_m_s: f64,
     settings: &DynamicsSettings,
 ) -> Result<SimulationResult, DynamicsError> {
+    // The cheap checks before the shape-finding; [`simulate`] makes them again for its own callers.
+    settings.check()?;
+    check_speed(design, speed_m_s, settings.above_wave_speed)?;
     let mut design = design.clone();
     if let Some(h) = settings.element_length {
         design.element_length = h;

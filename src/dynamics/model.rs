@@ -112,10 +112,7 @@ impl CatenaryModel {
         if !shape.stitches.is_empty() {
             // TCUD shape-finds stitched catenaries; the dynamic model has two wires only, and would hang the
             // stitch droppers from the messenger: refuse rather than simulate the wrong catenary.
-            return Err(DynamicsError::Model(format!(
-                "{} has stitch wires, which the dynamic model does not carry yet (simple catenaries only)",
-                design.name
-            )));
+            return Err(DynamicsError::Stitched { design: design.name.clone() });
         }
         let layout = &shape.layout;
         let stations = layout.stations();
@@ -173,19 +170,19 @@ impl CatenaryModel {
     pub fn from_parts(p: ModelParts) -> Result<Self, DynamicsError> {
         let stations = p.x.len();
         if stations < 2 {
-            return Err(DynamicsError::Model("a model needs at least two stations".into()));
+            return Err(DynamicsError::TooFewStations { stations });
         }
         let n = DOFS_PER_STATION * stations;
         let mut k = SymBandMatrix::zeros(n, BANDWIDTH);
         let mut mass = SymBandMatrix::zeros(n, BANDWIDTH);
         for (offset, wire) in [(0usize, &p.contact), (2, &p.messenger)] {
             if wire.tension.len() != stations - 1 || wire.mass.len() != stations - 1 {
-                return Err(DynamicsError::Model("one tension and one mass per element".into()));
+                return Err(DynamicsError::ElementData);
             }
             for e in 0..stations - 1 {
                 let h = p.x[e + 1] - p.x[e];
                 if h.is_nan() || h <= 0.0 {
-                    return Err(DynamicsError::Model(format!("stations {e} and {} do not increase", e + 1)));
+                    return Err(DynamicsError::StationsNotIncreasing(e, e + 1));
                 }
                 let b = wire.ei / (h * h * h);
                 let g = wire.tension[e] / (30.0 * h);

@@ -4,9 +4,15 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{en50367_target, simulate_design, validation, DynamicsSettings, ForceStats, Pantograph, Uplift};
-use crate::catenary::{CatenaryDesign, Irregularity, Layout};
+use super::pantograph::PantographError;
+use super::{
+    check_speed, en50367_target, simulate_design, validation, DynamicsError, DynamicsSettings, ForceStats, Pantograph,
+    Uplift,
+};
+use crate::catenary::{CatenaryDesign, DesignError, Irregularity, Layout};
+use crate::limits::OutOfRange;
 use crate::signal::powerlaw::PowerLawPsd;
+use crate::signal::synth::SynthError;
 
 /// A quantity against its admissible range.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -74,21 +80,77 @@ impl RunStats {
     }
 }
 
-/// What a dashboard run asks for.
+/// What a run asks for, with the design and pantograph it runs (validated by [`RunRequest::check`], which
+/// [`force_run`] calls before any work).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRequest {
-    /// The catenary preset, or the label of `design` when that is given.
-    pub catenary: String,
-    /// The design to run instead of the preset (a design file, or a corrected model from `cwi diagnose`).
-    #[serde(default)]
-    pub design: Option<CatenaryDesign>,
-    pub pantograph: String,
+    /// The catenary: a preset, a design file, or a corrected model from `cwi diagnose`.
+    pub design: CatenaryDesign,
+    pub pantograph: Pantograph,
     pub speed_kmh: f64,
     /// The irregularity: sample `seed` of this PSD (as `cwi simulate --psd ... --seed`), or none.
     pub psd: Option<PowerLawPsd>,
     pub seed: u64,
     /// The EN 50367 target mean force as the constant uplift (the paper's Eq. 13) instead of the preset's.
     pub target_force: bool,
+    /// Run at or above the contact wire's wave speed (refused otherwise).
+    #[serde(default)]
+    pub above_wave_speed: bool,
+}
+
+/// Why a run did not happen or did not finish.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    #[error(transparent)]
+    Pantograph(#[from] PantographError),
+    #[error(transparent)]
+    Psd(#[from] OutOfRange),
+    #[error("irregularity: {0}")]
+    Irregularity(#[from] SynthError),
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    #[error("the contact force is not finite over the analysis section (mean {mean_n}, std {std_n}): the integration diverged")]
+    Diverged { mean_n: f64, std_n: f64 },
+}
+
+impl RunRequest {
+    /// The run of `design` and `pantograph` at `speed_kmh`, ideal (`psd` None) or on sample `seed` of `psd`,
+    /// with the EN 50367 target force as the uplift: checked.
+    pub fn new(
+        design: CatenaryDesign,
+        pantograph: Pantograph,
+        speed_kmh: f64,
+        psd: Option<PowerLawPsd>,
+        seed: u64,
+    ) -> Result<Self, RunError> {
+        let request =
+            RunRequest { design, pantograph, speed_kmh, psd, seed, target_force: true, above_wave_speed: false };
+        request.check()?;
+        Ok(request)
+    }
+
+    /// Every value against its limit: the design, the pantograph, the PSD, and the speed
+    /// ([`super::check_speed`]).
+    pub fn check(&self) -> Result<(), RunError> {
+        self.design.validate()?;
+        self.pantograph.validate()?;
+        if let Some(psd) = &self.psd {
+            psd.validate()?;
+        }
+        check_speed(&self.design, self.speed_kmh / 3.6, self.above_wave_speed)?;
+        Ok(())
+    }
+
+    /// The EN 50318 reference case: its catenary and pantograph as published, ideal, with the pantograph's
+    /// own uplift (compared by value, so a design file equal to the preset is the reference case too).
+    pub fn is_reference_case(&self) -> bool {
+        self.psd.is_none()
+            && !self.target_force
+            && CatenaryDesign::preset("en50318").is_ok_and(|d| d == self.design)
+            && Pantograph::preset("en50318").is_ok_and(|p| p == self.pantograph)
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -130,37 +192,31 @@ pub fn en50367(mean: f64, std: f64, max: f64, speed_kmh: f64) -> Vec<Criterion> 
 }
 
 /// Runs `request`: shape-finding, the linear model, the time integration, the statistics and the criteria.
-pub fn force_run(request: &RunRequest) -> Result<ForceRun, String> {
-    let design = match &request.design {
-        Some(d) => d.clone(),
-        None => CatenaryDesign::preset(&request.catenary).map_err(|e| e.to_string())?,
-    };
-    let pantograph = Pantograph::preset(&request.pantograph).map_err(|e| e.to_string())?;
-    if !(request.speed_kmh.is_finite() && request.speed_kmh > 0.0 && request.speed_kmh <= 500.0) {
-        return Err(format!("speed: {} km/h is not between 0 and 500 km/h", request.speed_kmh));
-    }
+pub fn force_run(request: &RunRequest) -> Result<ForceRun, RunError> {
+    request.check()?;
+    let design = &request.design;
     let irregularity = match &request.psd {
-        Some(psd) => Some(
-            Irregularity::sampled(&Layout::new(&design), design.length(), psd, request.seed)
-                .map_err(|e| e.to_string())?,
-        ),
+        Some(psd) => Some(Irregularity::sampled(&Layout::new(design), design.length(), psd, request.seed)?),
         None => None,
     };
     let settings = DynamicsSettings {
         uplift: if request.target_force { Uplift::En50367Target } else { Uplift::Preset },
+        above_wave_speed: request.above_wave_speed,
         ..DynamicsSettings::default()
     };
     let v = request.speed_kmh / 3.6;
-    let r = simulate_design(&design, irregularity.as_ref(), &pantograph, v, &settings).map_err(|e| e.to_string())?;
+    let r = simulate_design(design, irregularity.as_ref(), &request.pantograph, v, &settings)?;
     let s = r.stats;
-    let mut criteria = RunStats::of(&s).criteria(request.speed_kmh);
-    let reference_case = request.catenary == "en50318"
-        && request.design.is_none()
-        && request.pantograph == "en50318"
-        && request.psd.is_none()
-        && !request.target_force;
+    let st = RunStats::of(&s);
+    if ![st.mean_n, st.std_n, st.max_n, st.min_n, st.loss_of_contact_percent, st.max_uplift_mm]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        return Err(RunError::Diverged { mean_n: st.mean_n, std_n: st.std_n });
+    }
+    let mut criteria = st.criteria(request.speed_kmh);
     let whole_kmh = request.speed_kmh.round();
-    if reference_case && (request.speed_kmh - whole_kmh).abs() < 1e-9 {
+    if request.is_reference_case() && (request.speed_kmh - whole_kmh).abs() < 1e-9 {
         for c in validation::check(&s, whole_kmh as u32).unwrap_or_default() {
             criteria.push(Criterion::within(
                 &format!("EN 50318 reference range: {}", c.name),
@@ -190,13 +246,13 @@ mod tests {
     #[test]
     fn the_reference_case_meets_en50318_and_en50367_and_says_so() {
         let request = RunRequest {
-            catenary: "en50318".into(),
-            design: None,
-            pantograph: "en50318".into(),
+            design: CatenaryDesign::preset("en50318").unwrap(),
+            pantograph: Pantograph::preset("en50318").unwrap(),
             speed_kmh: 250.0,
             psd: None,
             seed: 0,
             target_force: false,
+            above_wave_speed: false,
         };
         let run = force_run(&request).unwrap();
         assert_eq!(run.criteria.len(), 3 + 8);
@@ -211,7 +267,15 @@ mod tests {
         assert!((target.stats.mean_n - target.target_mean_n).abs() < 0.05 * target.target_mean_n);
         let back: ForceRun = serde_json::from_str(&serde_json::to_string(&run).unwrap()).unwrap();
         assert_eq!(back, run);
-        assert!(force_run(&RunRequest { speed_kmh: -3.0, ..request }).unwrap_err().contains("speed"));
+        let e = force_run(&RunRequest { speed_kmh: -3.0, ..request.clone() }).unwrap_err();
+        assert!(e.to_string().starts_with("speed: -3 km/h is outside 10 to 500 km/h"), "{e}");
+        // en50318's contact wire: 20 kN on 1.35 kg/m, c = 438 km/h. 480 km/h is refused unless asked for.
+        let e = force_run(&RunRequest { speed_kmh: 480.0, ..request.clone() }).unwrap_err();
+        let RunError::Dynamics(DynamicsError::AboveWaveSpeed { wave_speed_kmh, .. }) = e else { panic!("{e}") };
+        assert!((wave_speed_kmh - 438.2).abs() < 0.1, "{wave_speed_kmh}");
+        let mut altered = request.clone();
+        altered.design.contact_wire.tension = 19_000.0;
+        assert!(request.is_reference_case() && !altered.is_reference_case());
     }
 
     #[test]

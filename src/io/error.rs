@@ -38,6 +38,9 @@ pub enum ImportError {
     /// The import does not guess: the user picks the height column among `candidates`.
     #[error("{file}: which column is the contact-wire height? {reason}; candidates: {}; choose one with --height-column NAME|NUMBER", list_candidates(.candidates))]
     AmbiguousHeight { file: String, reason: String, candidates: Vec<ColumnSummary> },
+    /// More samples than a record of this build holds ([`crate::limits::max_record_samples`]).
+    #[error("{file}: {samples} lines or samples, more than the {max} a record may have here ({}); split the file, or take a coarser sampling interval", if *max == crate::limits::MAX_BROWSER_SAMPLES { "the browser's limit: the EEMD keeps log2 N IMFs per worker; the CLI takes 16 times more" } else { "what fits in memory through every stage" })]
+    TooLarge { file: String, samples: usize, max: usize },
     /// A column taken as the height whose values cannot be one.
     #[error("{0}")]
     Implausible(Box<Implausible>),

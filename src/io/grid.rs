@@ -235,7 +235,12 @@ fn general(
     let z_m = if on_grid {
         zs.iter().map(|z| z.expect("all valid")).collect()
     } else {
-        let count = ((last - first) / dx + 1e-9).floor() as usize + 1;
+        let count = ((last - first) / dx + 1e-9).floor() + 1.0;
+        let max = crate::limits::max_record_samples();
+        if count.is_nan() || count > max as f64 {
+            return Err(ImportError::TooLarge { file: file.to_owned(), samples: count as usize, max });
+        }
+        let count = count as usize;
         let vx: Vec<f64> = valid.iter().map(|&i| xs[i]).collect();
         let vz: Vec<f64> = valid.iter().map(|&i| zs[i].expect("valid")).collect();
         linear_resample(&vx, &vz, first, dx, count)
@@ -258,12 +263,12 @@ fn general(
 
 fn check_settings(file: &str, settings: &ImportSettings) -> Result<(), ImportError> {
     if let Some(dx) = settings.dx_m {
-        if !(dx.is_finite() && dx > 0.0) {
+        if let Err(e) = crate::limits::SAMPLING_M.check(dx) {
             return Err(ImportError::BadSetting {
                 file: file.to_owned(),
                 what: "sampling interval".to_owned(),
-                value: dx.to_string(),
-                expected: "a positive number of metres".to_owned(),
+                value: e.value,
+                expected: format!("{} ({})", e.range, e.reason),
             });
         }
     }

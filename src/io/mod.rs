@@ -36,11 +36,29 @@ pub use settings::{ColumnKind, ColumnRef, ImportSettings, LengthUnit, NominalHei
 ///
 /// `file` names the source in reports and errors (a path or a dropped file's name).
 pub fn import_text(file: &str, text: &str, settings: &ImportSettings) -> Result<Record, ImportError> {
+    check_size(file, text)?;
     let mut detected = detect::detect(file, text, settings)?;
     let mut table = table::read_columns(file, text, &detected)?;
     let (chainage_unit, height_unit, kind) = detect::resolve_units(&mut detected, &table);
     let gridded = grid::to_uniform_grid(file, &mut table, &detected, (chainage_unit, height_unit), settings)?;
     record::finish(file, &detected, &mut table, gridded, kind, settings)
+}
+
+/// Lines of a file beyond its samples that a record may have (header, preamble, blank lines).
+const NON_DATA_LINES: usize = 10_000;
+
+/// Refuses a text with more lines than a record of this build may have samples, before anything is parsed
+/// (a data line is at least 4 bytes, `0,1` and its newline, so short texts are not counted).
+fn check_size(file: &str, text: &str) -> Result<(), ImportError> {
+    let max = crate::limits::max_record_samples();
+    if text.len() / 4 <= max + NON_DATA_LINES {
+        return Ok(());
+    }
+    let lines = memchr::memchr_iter(b'\n', text.as_bytes()).count() + 1;
+    if lines > max + NON_DATA_LINES {
+        return Err(ImportError::TooLarge { file: file.to_owned(), samples: lines, max });
+    }
+    Ok(())
 }
 
 /// Reads a file from disk and imports it (native only: the browser hands over text).

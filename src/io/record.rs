@@ -181,6 +181,10 @@ pub(crate) fn finish(
         })
         .collect();
     let samples = cwi_m.len();
+    let max = crate::limits::max_record_samples();
+    if samples > max {
+        return Err(ImportError::TooLarge { file: file.to_owned(), samples, max });
+    }
     let length_m = samples.saturating_sub(1) as f64 * gridded.dx_m;
     Ok(Record {
         x0_m: gridded.x0_m,

@@ -30,6 +30,26 @@ impl LengthUnit {
             LengthUnit::Km => "km",
         }
     }
+
+    /// The unit a user names by its symbol (`mm`, `m`, `km`), as the CLI's options and the Data view's
+    /// choices give it.
+    pub fn from_symbol(text: &str) -> Option<Self> {
+        [LengthUnit::Mm, LengthUnit::M, LengthUnit::Km].into_iter().find(|u| u.symbol() == text.trim())
+    }
+}
+
+impl ColumnKind {
+    /// `height` or `irregularity`, as the CLI's `--kind` and the Data view's choice name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ColumnKind::Height => "height",
+            ColumnKind::Irregularity => "irregularity",
+        }
+    }
+
+    pub fn from_name(text: &str) -> Option<Self> {
+        [ColumnKind::Height, ColumnKind::Irregularity].into_iter().find(|k| k.name() == text.trim())
+    }
 }
 
 /// What the vertical column holds.
@@ -75,6 +95,21 @@ impl ColumnRef {
             Ok(n) if n >= 1 => ColumnRef::Index(n - 1),
             _ => ColumnRef::Name(t.to_owned()),
         })
+    }
+}
+
+impl ColumnRef {
+    /// What a user typed in a column field: empty for "detect", a 1-based number or a header name; 0 is
+    /// refused (columns are numbered from 1).
+    pub fn parse_field(field: &str, text: &str) -> Result<Option<ColumnRef>, crate::forms::FieldError> {
+        if text.trim() == "0" {
+            return Err(crate::forms::FieldError {
+                field: field.to_owned(),
+                text: "0".to_owned(),
+                expected: "a column number from 1, or a header name (columns are numbered from 1)".to_owned(),
+            });
+        }
+        Ok(ColumnRef::parse_user(text))
     }
 }
 

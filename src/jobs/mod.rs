@@ -35,8 +35,8 @@ pub enum Job {
     Simulate { request: Box<RunRequest> },
     /// The same run reduced to its statistics (one run of a campaign).
     SimulateStats { request: Box<RunRequest> },
-    /// TCUD shape-finding of a catenary preset, ideal or holding sample `seed` of `psd` (the Catenary view).
-    Shape { catenary: String, psd: Option<PowerLawPsd>, seed: u64 },
+    /// TCUD shape-finding of a catenary design, ideal or holding sample `seed` of `psd` (the Catenary view).
+    Shape { design: Box<CatenaryDesign>, psd: Option<PowerLawPsd>, seed: u64 },
     /// One block of EEMD trials of `signal` (see `ensemble`): the dashboard's EEMD split over its workers.
     EemdBlock { signal: Vec<f64>, settings: Box<EemdSettings>, block: usize },
     /// The residual loop on a measured record's text against a declared design (`cwi diagnose`; the same work
@@ -106,6 +106,26 @@ pub enum JobOutput {
     },
 }
 
+impl JobOutput {
+    /// What kind of reply this is, for a message about a reply that was not the one expected (never the
+    /// whole output).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            JobOutput::Import { .. } => "an imported record",
+            JobOutput::ImportQuestion { .. } => "a column question",
+            JobOutput::Samples { .. } => "a sample set",
+            JobOutput::Shape { .. } => "a shape",
+            JobOutput::Simulate { .. } => "a simulation",
+            JobOutput::SimulateStats { .. } => "run statistics",
+            JobOutput::Diagnose { .. } => "a diagnosis",
+            JobOutput::EemdBlock { .. } => "an EEMD block",
+            JobOutput::BenchEemd { .. } | JobOutput::BenchSimulate { .. } | JobOutput::BenchPsd { .. } => {
+                "a benchmark result"
+            }
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JobRequest {
     pub id: u64,
@@ -122,54 +142,80 @@ pub struct JobReply {
     pub elapsed_ms: Option<f64>,
 }
 
+/// Why a job produced nothing; a worker's reply carries its text.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum JobError {
+    #[error(transparent)]
+    Import(#[from] io::ImportError),
+    #[error("EEMD: {0}")]
+    Eemd(#[from] crate::signal::eemd::EemdError),
+    #[error("EEMD block {block} of a run of {blocks} block(s)")]
+    NoSuchBlock { block: usize, blocks: usize },
+    #[error("EEMD block {block}: the decomposition is not finite (a signal too large or too rough for its noise)")]
+    NotFinite { block: usize },
+    #[error(transparent)]
+    Samples(#[from] crate::sampling::SampleError),
+    #[error(transparent)]
+    Run(#[from] crate::dynamics::run::RunError),
+    #[error(transparent)]
+    Shape(#[from] crate::catenary::ProfileError),
+    #[error("{file}: {error}; nothing claimed")]
+    Diagnose { file: String, error: crate::diagnose::DiagnoseError },
+    #[error(transparent)]
+    Workload(#[from] workload::WorkloadError),
+}
+
 /// Runs one job.
-pub fn run(job: Job) -> Result<JobOutput, String> {
+pub fn run(job: Job) -> Result<JobOutput, JobError> {
     match job {
         Job::Import { file, text, settings } => match io::import_text(&file, &text, &settings) {
             Ok(record) => Ok(JobOutput::Import { record: Box::new(record) }),
             // Not a failure: the user is asked which column is the height.
-            Err(e) => e.question().map(|question| JobOutput::ImportQuestion { question }).ok_or_else(|| e.to_string()),
+            Err(e) => e.question().map(|question| JobOutput::ImportQuestion { question }).ok_or(JobError::Import(e)),
         },
         Job::EemdBlock { signal, settings, block } => {
-            crate::signal::eemd::check(&signal, &settings).map_err(|e| e.to_string())?;
+            crate::signal::eemd::check(&signal, &settings)?;
+            let blocks = crate::signal::eemd::blocks(settings.trials);
+            if block >= blocks {
+                return Err(JobError::NoSuchBlock { block, blocks });
+            }
             let sum = crate::signal::eemd::block_sum(&signal, &settings, block);
+            if sum.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(JobError::NotFinite { block });
+            }
             Ok(JobOutput::EemdBlock { block, sum: ensemble::flatten(&sum) })
         }
-        Job::Samples { request } => sample_set(&request).map(|set| JobOutput::Samples { set: Box::new(set) }),
-        Job::Simulate { request } => force_run(&request).map(|run| JobOutput::Simulate { run: Box::new(run) }),
+        Job::Samples { request } => Ok(JobOutput::Samples { set: Box::new(sample_set(&request)?) }),
+        Job::Simulate { request } => Ok(JobOutput::Simulate { run: Box::new(force_run(&request)?) }),
         Job::Diagnose { file, text, import, design, settings } => {
-            let record = io::import_text(&file, &text, &import).map_err(|e| e.to_string())?;
+            let record = io::import_text(&file, &text, &import)?;
             crate::diagnose::diagnose(&record, &design, &settings)
                 .map(|d| JobOutput::Diagnose { report: Box::new(d.report), model: Box::new(d.model) })
-                .map_err(|e| format!("{file}: {e}; nothing claimed"))
+                .map_err(|error| JobError::Diagnose { file, error })
         }
-        Job::SimulateStats { request } => force_run(&request).map(|run| JobOutput::SimulateStats { stats: run.stats }),
-        Job::Shape { catenary, psd, seed } => crate::catenary::shape_profile(&catenary, psd.as_ref(), seed)
-            .map(|profile| JobOutput::Shape { profile: Box::new(profile) }),
+        Job::SimulateStats { request } => Ok(JobOutput::SimulateStats { stats: force_run(&request)?.stats }),
+        Job::Shape { design, psd, seed } => {
+            Ok(JobOutput::Shape { profile: Box::new(crate::catenary::shape_profile(&design, psd.as_ref(), seed)?) })
+        }
         Job::BenchSimulate { speed_kmh } => {
-            use crate::catenary::CatenaryDesign;
-            use crate::dynamics::{pantograph::Pantograph, simulate_design, DynamicsSettings};
-            let design = CatenaryDesign::preset("en50318").map_err(|e| e.to_string())?;
-            let pantograph = Pantograph::preset("en50318").map_err(|e| e.to_string())?;
-            simulate_design(&design, None, &pantograph, speed_kmh / 3.6, &DynamicsSettings::default())
-                .map(|r| JobOutput::BenchSimulate { std_n: r.stats.std })
-                .map_err(|e| e.to_string())
+            Ok(JobOutput::BenchSimulate { std_n: workload::en50318_run(speed_kmh)?.stats.std })
         }
         Job::BenchPsd { samples, order, repeat } => {
-            let x = workload::table1_history(samples);
+            workload::check_size(samples, repeat)?;
+            let x = workload::table1_history(samples)?;
             let mut b = f64::NAN;
-            for _ in 0..repeat.max(1) {
+            for _ in 0..repeat {
                 b = workload::psd_and_fit(&x, order)?;
             }
             Ok(JobOutput::BenchPsd { band1_b: b })
         }
         Job::BenchEemd { samples, trials, stop } => {
+            workload::check_size(samples, trials)?;
             let signal = workload::cwi_like(samples);
             let settings =
                 EemdSettings { emd: EmdSettings { stop, ..EmdSettings::default() }, trials, ..EemdSettings::default() };
-            eemd(&signal, &settings, &RunControl::default())
-                .map(|d| JobOutput::BenchEemd { samples, trials, imf1_energy: d.imfs[0].iter().map(|v| v * v).sum() })
-                .map_err(|e| e.to_string())
+            let d = eemd(&signal, &settings, &RunControl::default())?;
+            Ok(JobOutput::BenchEemd { samples, trials, imf1_energy: d.imfs[0].iter().map(|v| v * v).sum() })
         }
     }
 }
@@ -195,7 +241,7 @@ fn reply_to_parts(message: &str, numbers: Option<Vec<f64>>, now_ms: impl Fn() ->
                 join_request_payload(&mut request, numbers);
             }
             let start = now_ms();
-            let result = run(request.job);
+            let result = run(request.job).map_err(|e| e.to_string());
             let elapsed_ms = start.zip(now_ms()).map(|(a, b)| b - a);
             JobReply { id: request.id, result, elapsed_ms }
         }

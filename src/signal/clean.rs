@@ -11,6 +11,7 @@ use super::imf::{imf_stats, ImfSelection, ImfStats};
 use super::overlap::{clean_segments, record_overlaps, without_overlaps, Overlap, OverlapSettings};
 use super::spikes::{despike, SpikeSettings};
 use crate::io::Record;
+use crate::limits::{Limit, OutOfRange};
 
 /// Which decomposition cleans the record.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -69,6 +70,40 @@ pub enum CleanError {
     Envelope(#[from] EnvelopeError),
     #[error("the IMF selection keeps nothing of {imfs} IMFs: {rule}")]
     NothingKept { imfs: usize, rule: String },
+    #[error("cleaning settings: {0}")]
+    Settings(#[from] OutOfRange),
+}
+
+impl CleanSettings {
+    /// Every length and level of the stage after the decomposition against the range it is made for (the
+    /// decomposition's own settings are checked by [`super::eemd::check`]).
+    pub fn check(&self) -> Result<(), OutOfRange> {
+        let within = |quantity: &'static str, unit: &'static str, value: f64, min: f64, max: f64| {
+            Limit { quantity, unit, min, max, reason: "the range the cleaning stage is made for" }
+                .check(value)
+                .map(|_| ())
+        };
+        if let Some(d) = &self.despike {
+            within("despike window", "m", d.window_m, 0.01, 1000.0)?;
+            within("least spike", "m", d.min_jump_m, 0.0, 100.0)?;
+        }
+        if let ImfSelection::MinWavelength { metres } = self.selection {
+            within("shortest kept wavelength", "m", metres, 0.0, 1e6)?;
+        }
+        if let ImfSelection::Indices { keep } = &self.selection {
+            for &k in keep {
+                within("kept IMF", "", k as f64, 1.0, 64.0)?;
+            }
+        }
+        let o = &self.overlaps;
+        within("overlap rise", "m", o.min_rise_m, 0.0, 100.0)?;
+        within("overlap baseline window", "m", o.baseline_window_m, 0.01, 1e5)?;
+        within("shortest overlap", "m", o.min_length_m, 0.0, 1e5)?;
+        within("overlap edge fraction", "", o.edge_fraction, 0.0, 1.0)?;
+        within("overlap margin", "m", o.margin_m, 0.0, 1e4)?;
+        within("envelope window", "m", self.envelope.window_m, 0.01, 1000.0)?;
+        Ok(())
+    }
 }
 
 /// Decomposes the record's CWI.
@@ -90,6 +125,7 @@ pub fn from_decomposition(
     decomposition: Decomposition,
     settings: &CleanSettings,
 ) -> Result<Cleaned, CleanError> {
+    settings.check()?;
     let stats = imf_stats(&decomposition, record.dx_m);
     let kept0 = settings.selection.kept(&stats);
     if kept0.is_empty() && decomposition.residue.iter().all(|&v| v == 0.0) {
@@ -142,6 +178,7 @@ pub fn record_to_spliced(segments: &[(usize, usize)], i: usize) -> Option<usize>
 
 /// The whole stage.
 pub fn clean(record: &Record, settings: &CleanSettings, control: &RunControl) -> Result<Cleaned, CleanError> {
+    settings.check()?;
     let (signal, spikes) = prepare(record, settings);
     let decomposition = decompose(&signal, settings, control)?;
     from_decomposition(record, spikes, decomposition, settings)

@@ -8,7 +8,7 @@ use std::sync::atomic::AtomicBool;
 
 use serde::{Deserialize, Serialize};
 
-use super::emd::{emd_into, Decomposition, EmdSettings, EmdWorkspace};
+use super::emd::{emd_into, Decomposition, EmdSettings, EmdWorkspace, SiftStop};
 use super::noise::standard_normal_into;
 use super::parallel::for_each_block_in_order;
 
@@ -76,17 +76,64 @@ pub fn check(signal: &[f64], settings: &EemdSettings) -> Result<(), EemdError> {
     if let Some((index, &value)) = signal.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(EemdError::NonFinite { index, value });
     }
-    if settings.trials == 0 {
-        return Err(EemdError::BadSetting { what: "trials", value: "0".into(), expected: "at least 1" });
+    if signal.len() > crate::limits::max_record_samples() {
+        let (value, max) = (signal.len().to_string(), crate::limits::max_record_samples());
+        return Err(EemdError::BadSetting { what: "samples", value, expected: limit_text(max) });
     }
-    if !(settings.noise.is_finite() && settings.noise >= 0.0) {
+    if settings.trials == 0 || settings.trials > crate::limits::MAX_TRIALS {
+        let value = settings.trials.to_string();
+        return Err(EemdError::BadSetting { what: "trials", value, expected: "1 to 100 000" });
+    }
+    if settings.emd.modes.is_some_and(|m| m > MAX_MODES) {
+        let value = format!("{:?}", settings.emd.modes.unwrap_or(0));
+        return Err(EemdError::BadSetting { what: "modes", value, expected: "at most 64 rows (IMFs and residue)" });
+    }
+    let sifts = match settings.emd.stop {
+        SiftStop::Fixed { siftings } => siftings,
+        SiftStop::SNumber { s, max } => s.max(max),
+        SiftStop::Cauchy { threshold, max } => {
+            if !(threshold.is_finite() && threshold > 0.0) {
+                let value = threshold.to_string();
+                return Err(EemdError::BadSetting { what: "Cauchy threshold", value, expected: "a positive number" });
+            }
+            max
+        }
+    };
+    if sifts == 0 || sifts > MAX_SIFTS {
+        let value = sifts.to_string();
+        return Err(EemdError::BadSetting { what: "siftings", value, expected: "1 to 10 000 per IMF" });
+    }
+    if let Some((index, &value)) = signal.iter().enumerate().find(|(_, v)| v.abs() > MAX_MAGNITUDE) {
+        let value = format!("{value:e} at sample {index}");
+        return Err(EemdError::BadSetting {
+            what: "signal",
+            value,
+            expected: "magnitudes up to 1e100 (squares stay finite)",
+        });
+    }
+    if !(settings.noise.is_finite() && (0.0..=10.0).contains(&settings.noise)) {
         return Err(EemdError::BadSetting {
             what: "noise",
             value: settings.noise.to_string(),
-            expected: "a non-negative multiple of the signal's standard deviation",
+            expected: "0 to 10 times the signal's standard deviation",
         });
     }
     Ok(())
+}
+
+/// Largest magnitude of a signal value: its square and the ensemble's sums of squares stay finite.
+const MAX_MAGNITUDE: f64 = 1e100;
+/// Most rows (IMFs and residue) a decomposition may ask for: `floor(log2 n)` is under 30 for any record.
+const MAX_MODES: usize = 64;
+/// Most siftings per IMF (the Cauchy rule's usual cap is 1000).
+const MAX_SIFTS: u32 = 10_000;
+
+fn limit_text(max: usize) -> &'static str {
+    if max == crate::limits::MAX_BROWSER_SAMPLES {
+        "at most 1 000 000 samples in the browser (the EEMD keeps log2 N IMFs per worker)"
+    } else {
+        "at most 16 777 216 samples"
+    }
 }
 
 /// Sample standard deviation (n - 1), as libeemd scales its noise.

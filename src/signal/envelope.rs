@@ -98,7 +98,9 @@ pub fn separated_peaks(signal: &[f64], window: f64) -> Vec<usize> {
         }
         kept.push(p);
         let first = p.saturating_sub(reach);
-        for (q, r) in removed.iter_mut().enumerate().take((p + reach + 1).min(signal.len())).skip(first) {
+        for (q, r) in
+            removed.iter_mut().enumerate().take(p.saturating_add(reach).saturating_add(1).min(signal.len())).skip(first)
+        {
             if ((q as f64) - (p as f64)).abs() < window {
                 *r = true;
             }

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::limits::OutOfRange;
+
 /// One band: `S(f) = a / f^b` for `f_lo <= f < f_hi` (1/m; S in m^2/(1/m)).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PowerLawBand {
@@ -38,6 +40,38 @@ impl PowerLawPsd {
             "song2020" => Some(Self::song2020()),
             _ => None,
         }
+    }
+
+    /// Every band's edges and parameters usable for sampling: 1 to 50 bands, `0 < f_lo < f_hi`, `a >= 0` and
+    /// `b` finite, with `S(f)` finite over the band.
+    pub fn validate(&self) -> Result<(), OutOfRange> {
+        let bad = |quantity: String, value: f64, range: &str, reason: &str| OutOfRange {
+            quantity,
+            value: crate::limits::number(value),
+            range: range.to_owned(),
+            reason: reason.to_owned(),
+        };
+        if self.bands.is_empty() || self.bands.len() > 50 {
+            let n = self.bands.len() as f64;
+            return Err(bad("PSD bands".into(), n, "1 to 50 bands", "a fit has one band per frequency range"));
+        }
+        for (i, band) in self.bands.iter().enumerate() {
+            let name = |what: &str| format!("PSD band {} {what}", i + 1);
+            if !(band.f_lo.is_finite() && band.f_lo > 0.0) {
+                return Err(bad(name("lower edge (1/m)"), band.f_lo, "above 0", "a power law is infinite at f = 0"));
+            }
+            if !(band.f_hi.is_finite() && band.f_hi > band.f_lo) {
+                return Err(bad(name("upper edge (1/m)"), band.f_hi, "above the lower edge", "a band has width"));
+            }
+            if !(band.a.is_finite() && band.a >= 0.0) {
+                return Err(bad(name("a"), band.a, "0 or more, finite", "a PSD is not negative"));
+            }
+            let ends = [band.f_lo, band.f_hi].map(|f| band.a * f.powf(-band.b));
+            if !(band.b.is_finite() && ends.iter().all(|v| v.is_finite())) {
+                return Err(bad(name("b"), band.b, "a finite exponent", "S(f) must stay finite over the band"));
+            }
+        }
+        Ok(())
     }
 
     /// `S(f)`, 0 outside the bands. The last band includes its upper edge.

@@ -12,6 +12,8 @@ use realfft::num_complex::Complex;
 use realfft::RealFftPlanner;
 use serde::{Deserialize, Serialize};
 
+use crate::limits::{self, OutOfRange};
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SynthSettings {
@@ -45,6 +47,8 @@ impl Default for SynthSettings {
 pub enum SynthError {
     #[error("{what} is {value}; expected {expected}")]
     BadSetting { what: &'static str, value: f64, expected: &'static str },
+    #[error(transparent)]
+    Limit(#[from] OutOfRange),
 }
 
 /// Sample `index` of the history series defined by `settings`, with one-sided PSD `g` (m^2/(1/m) at f in 1/m).
@@ -129,6 +133,9 @@ fn samples(s: &SynthSettings) -> Result<usize, SynthError> {
     positive("sampling interval", s.dx_m)?;
     positive("shortest wavelength", s.wavelength_min_m)?;
     positive("longest wavelength", s.wavelength_max_m)?;
+    limits::HISTORY_LENGTH_M.check(s.length_m)?;
+    limits::SAMPLING_M.check(s.dx_m)?;
+    limits::check_grid("history", s.length_m, s.dx_m, limits::MAX_HISTORY_SAMPLES)?;
     let n = (s.length_m / s.dx_m).round() as usize;
     if n < 4 {
         return Err(SynthError::BadSetting { what: "length", value: s.length_m, expected: "at least 4 samples" });

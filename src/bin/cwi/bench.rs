@@ -100,7 +100,44 @@ pub enum BenchCommand {
     },
 }
 
+/// Every size of a benchmark against its limit ([`cwi_lab::limits`]) before anything is allocated.
+fn check(what: &BenchCommand) -> Result<(), String> {
+    use cwi_lab::limits::{self, check_count};
+    use cwi_lab::workload::check_size;
+    let repeat = |r: usize| check_count("repeat", r as u64, 100_000, "runs of one benchmark");
+    let grid = |length: f64, dx: f64| -> Result<(), limits::OutOfRange> {
+        limits::HISTORY_LENGTH_M.check(length)?;
+        limits::SAMPLING_M.check(dx)?;
+        limits::check_grid("record", length, dx, limits::MAX_HISTORY_SAMPLES).map(|_| ())
+    };
+    match what {
+        BenchCommand::Simulate(_) => Ok(()),
+        BenchCommand::Psd { samples, repeat: r, .. } => check_size(*samples, *r).map_err(|e| e.to_string()),
+        BenchCommand::Shape { spans, repeat: r, .. } => {
+            check_count("spans", *spans as u64, limits::MAX_SPANS as u64, "spans of one design")
+                .and_then(|_| repeat(*r))
+                .map_err(|e| e.to_string())
+        }
+        BenchCommand::Diagnose { length, dx, repeat: r, .. } | BenchCommand::Synth { length, dx, repeat: r } => {
+            grid(*length, *dx).and_then(|_| repeat(*r)).map_err(|e| e.to_string())
+        }
+        BenchCommand::Import { rows, repeat: r, .. } => {
+            check_count("rows", *rows as u64, limits::MAX_HISTORY_SAMPLES as u64, "rows of a record")
+                .and_then(|_| repeat(*r))
+                .map_err(|e| e.to_string())
+        }
+        BenchCommand::Eemd { samples, trials, threads, repeat: r, .. } => check_size(*samples, *trials)
+            .map_err(|e| e.to_string())
+            .and_then(|_| {
+                check_count("threads", (*threads).max(1) as u64, 1024, "threads of one machine")
+                    .map_err(|e| e.to_string())
+            })
+            .and_then(|_| repeat(*r).map_err(|e| e.to_string())),
+    }
+}
+
 pub fn run(what: BenchCommand) -> Result<(), String> {
+    check(&what)?;
     match what {
         BenchCommand::Simulate(args) => super::simulate::run_bench(&args),
         BenchCommand::Psd { samples, method, order, repeat, write_signal } => {
@@ -110,9 +147,11 @@ pub fn run(what: BenchCommand) -> Result<(), String> {
                 "yule-walker" => (ArMethod::YuleWalker, "Yule-Walker"),
                 other => return Err(format!("--method {other}: expected burg or yule-walker")),
             };
-            let x = cwi_lab::workload::table1_history(samples);
+            cwi_lab::workload::check_size(samples, repeat).map_err(|e| e.to_string())?;
+            let x = cwi_lab::workload::table1_history(samples).map_err(|e| e.to_string())?;
             write_column(write_signal.as_ref(), &x)?;
-            let t = timed(repeat, |_| cwi_lab::workload::psd_and_fit_with(&x, order, method))?;
+            let t =
+                timed(repeat, |_| cwi_lab::workload::psd_and_fit_with(&x, order, method).map_err(|e| e.to_string()))?;
             println!(
                 "psd: {samples} samples, {name} {order} + Welch 1024 + 3 band fits: median {:.3} ms, best {:.3} ms over {} runs (band 1 b {:.4})",
                 1e3 * t.median_s,

@@ -4,8 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use cwi_lab::campaign::{runs_csv, CampaignPlan, RunStats, SpeedResult};
+use cwi_lab::campaign::{runs_csv, CampaignPlan, Collected, SpeedResult};
 use cwi_lab::dynamics::run::force_run;
+use cwi_lab::dynamics::Pantograph;
 use rayon::prelude::*;
 
 #[derive(Args)]
@@ -35,6 +36,9 @@ pub struct CampaignArgs {
     /// Keep the pantograph's own uplift instead of the EN 50367 target mean force (Eq. 13).
     #[arg(long)]
     preset_uplift: bool,
+    /// Run speeds at or above the contact wire's wave speed (refused otherwise: the model means nothing there).
+    #[arg(long)]
+    above_wave_speed: bool,
     /// Threads (default: all).
     #[arg(long)]
     threads: Option<usize>,
@@ -52,36 +56,27 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
         (None, Some(p)) => (p, "the model's PSD".to_owned()),
         (None, None) => (super::cli::load_psd("song2020")?, "song2020".to_owned()),
     };
+    let pantograph = Pantograph::preset(&args.pantograph).map_err(|e| e.to_string())?;
     let plan = CampaignPlan {
-        catenary: if model.is_some() { design.name.clone() } else { args.catenary.clone() },
-        design: args.model.is_some().then_some(design),
-        pantograph: args.pantograph.clone(),
+        design,
+        pantograph,
         speeds_kmh: args.speeds.clone(),
         samples: args.samples,
         psd,
         first_seed: args.seed,
         target_force: !args.preset_uplift,
+        above_wave_speed: args.above_wave_speed,
     };
-    let runs = plan.runs();
-    let pool =
-        rayon::ThreadPoolBuilder::new().num_threads(args.threads.unwrap_or(0)).build().map_err(|e| e.to_string())?;
-    let results: Vec<Result<RunStats, String>> = pool.install(|| {
-        runs.par_iter()
-            .map(|(_, request)| {
-                force_run(request)
-                    .map(|r| r.stats)
-                    .map_err(|e| format!("{} km/h, seed {}: {e}", request.speed_kmh, request.seed))
-            })
-            .collect()
-    });
-    let mut speeds: Vec<SpeedResult> =
-        plan.speeds_kmh.iter().map(|&v| SpeedResult { speed_kmh: v, ..SpeedResult::default() }).collect();
-    for ((key, _), result) in runs.iter().zip(results) {
-        let stats = result?;
-        match key.sample {
-            None => speeds[key.speed].ideal = Some(stats),
-            Some(_) => speeds[key.speed].samples.push(stats),
-        }
+    let runs = plan.runs().map_err(|e| e.to_string())?;
+    let pool = super::cli::thread_pool(args.threads.unwrap_or(0))?;
+    let results: Vec<_> =
+        pool.install(|| runs.par_iter().map(|(key, request)| (*key, force_run(request).map(|r| r.stats))).collect());
+    let Collected { speeds, failures } = plan.collect(results);
+    for failure in &failures {
+        eprintln!("warning: run failed, kept out of the statistics: {failure}");
+    }
+    if failures.len() == runs.len() {
+        return Err(format!("every one of the {} runs failed; the first: {}", runs.len(), failures[0]));
     }
     if let Some(path) = &args.out {
         write_csv(path, &speeds)?;
@@ -99,12 +94,12 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
                 })
             })
             .collect();
-        println!("{}", serde_json::json!({ "plan": plan, "speeds": summary }));
+        println!("{}", serde_json::json!({ "plan": plan, "speeds": summary, "failures": failures }));
     } else {
         println!(
             "{} over {}: the ideal catenary and {} samples of {} per speed, uplift {}",
-            plan.pantograph,
-            plan.catenary,
+            plan.pantograph.name,
+            plan.design.name,
             plan.samples,
             psd_name,
             if plan.target_force { "the EN 50367 target mean force" } else { "the pantograph's" }

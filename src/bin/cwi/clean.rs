@@ -144,6 +144,8 @@ pub fn run_eemd(
 ) -> Result<(), String> {
     let record = io::import_file(file, import).map_err(|e| e.to_string())?;
     let (settings, threads) = clean_settings(args);
+    cwi_lab::limits::check_count("threads", threads.max(1) as u64, 1024, "threads of one machine")
+        .map_err(|e| e.to_string())?;
     let control = RunControl { progress: Some(&progress_line), threads, ..RunControl::default() };
     let start = Instant::now();
     let d = decompose(&record.cwi_m, &settings, &control).map_err(|e| e.to_string())?;
@@ -195,6 +197,8 @@ pub fn run_envelope(
     let record = io::import_file(file, import).map_err(|e| e.to_string())?;
     let (mut settings, threads) = clean_settings(args);
     selection.apply(&mut settings);
+    cwi_lab::limits::check_count("threads", threads.max(1) as u64, 1024, "threads of one machine")
+        .map_err(|e| e.to_string())?;
     let control = RunControl { progress: Some(&progress_line), threads, ..RunControl::default() };
     let c = clean(&record, &settings, &control).map_err(|e| e.to_string())?;
     if let Some(path) = out {

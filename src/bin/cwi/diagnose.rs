@@ -43,7 +43,7 @@ pub fn run_diagnose(args: &DiagnoseArgs) -> Result<(), String> {
     let design = CatenaryDesign::load(&args.catenary).map_err(|e| e.to_string())?;
     let record = io::import_file(&args.file, &args.import.settings()).map_err(|e| e.to_string())?;
     let settings = DiagnoseSettings {
-        pantograph: args.pantograph.clone(),
+        pantograph: cwi_lab::dynamics::Pantograph::preset(&args.pantograph).map_err(|e| e.to_string())?,
         speeds_kmh: args.speeds.clone(),
         contact_force: !args.no_contact_force,
         ..DiagnoseSettings::default()

@@ -179,13 +179,13 @@ pub mod cli {
         /// Which section to import when the chainage restarts (1-based; default: the longest).
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
         section: Option<u32>,
-        #[arg(long, value_enum)]
-        chainage_unit: Option<UnitArg>,
-        #[arg(long, value_enum)]
-        height_unit: Option<UnitArg>,
-        /// What the vertical column holds.
-        #[arg(long, value_enum)]
-        kind: Option<KindArg>,
+        #[arg(long, value_parser = unit)]
+        chainage_unit: Option<LengthUnit>,
+        #[arg(long, value_parser = unit)]
+        height_unit: Option<LengthUnit>,
+        /// What the vertical column holds: height or irregularity.
+        #[arg(long, value_parser = kind)]
+        kind: Option<ColumnKind>,
         /// Read `5301,25` as 5301.25 (default: detected).
         #[arg(long)]
         decimal_comma: bool,
@@ -208,26 +208,16 @@ pub mod cli {
         Whitespace,
     }
 
-    #[derive(Clone, Copy, ValueEnum)]
-    enum UnitArg {
-        Mm,
-        M,
-        Km,
+    fn unit(text: &str) -> Result<LengthUnit, String> {
+        LengthUnit::from_symbol(text).ok_or_else(|| format!("'{text}': expected mm, m or km"))
     }
 
-    #[derive(Clone, Copy, ValueEnum)]
-    enum KindArg {
-        Height,
-        Irregularity,
+    fn kind(text: &str) -> Result<ColumnKind, String> {
+        ColumnKind::from_name(text).ok_or_else(|| format!("'{text}': expected height or irregularity"))
     }
 
     impl ImportArgs {
         pub fn settings(&self) -> ImportSettings {
-            let unit = |u: UnitArg| match u {
-                UnitArg::Mm => LengthUnit::Mm,
-                UnitArg::M => LengthUnit::M,
-                UnitArg::Km => LengthUnit::Km,
-            };
             ImportSettings {
                 delimiter: self.delimiter.map(|d| match d {
                     DelimiterArg::Comma => Delimiter::Comma,
@@ -244,12 +234,9 @@ pub mod cli {
                 },
                 chainage_column: self.chainage_column.clone(),
                 height_column: self.height_column.clone(),
-                chainage_unit: self.chainage_unit.map(unit),
-                height_unit: self.height_unit.map(unit),
-                height_kind: self.kind.map(|k| match k {
-                    KindArg::Height => ColumnKind::Height,
-                    KindArg::Irregularity => ColumnKind::Irregularity,
-                }),
+                chainage_unit: self.chainage_unit,
+                height_unit: self.height_unit,
+                height_kind: self.kind,
                 decimal_comma: self.decimal_comma.then_some(true),
                 nominal_height: self.nominal_height_m.map_or(NominalHeight::Median, NominalHeight::Given),
                 dx_m: self.dx_m,
@@ -260,10 +247,9 @@ pub mod cli {
     }
 
     fn column_ref(text: &str) -> Result<ColumnRef, String> {
-        if text.trim() == "0" {
-            return Err("columns are numbered from 1".to_owned());
-        }
-        ColumnRef::parse_user(text).ok_or_else(|| "expected a column number (1, 2, ...) or a header name".to_owned())
+        ColumnRef::parse_field("column", text)
+            .map_err(|e| e.expected)?
+            .ok_or_else(|| "expected a column number (1, 2, ...) or a header name".to_owned())
     }
 
     pub fn main() -> ExitCode {
@@ -418,6 +404,13 @@ pub mod cli {
         }
     }
 
+    /// A thread pool of `threads` threads (0: one per core), at most 1024.
+    pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, String> {
+        cwi_lab::limits::check_count("threads", threads.max(1) as u64, 1024, "threads of one machine")
+            .map_err(|e| e.to_string())?;
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| format!("threads: {e}"))
+    }
+
     /// A PSD by preset name or from a JSON file with `bands` (what `cwi psd --json` writes).
     pub fn load_psd(spec: &str) -> Result<PowerLawPsd, String> {
         if let Some(p) = PowerLawPsd::preset(spec) {
@@ -437,6 +430,9 @@ pub mod cli {
         json: bool,
     ) -> Result<(), String> {
         let psd = load_psd(spec)?;
+        psd.validate().map_err(|e| format!("{spec}: {e}"))?;
+        cwi_lab::limits::check_count("count", count, cwi_lab::limits::MAX_HISTORIES, "histories one run writes")
+            .map_err(|e| e.to_string())?;
         std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
         let expected = expected_variance(|f| psd.at(f), settings).map_err(|e| e.to_string())?;
         let mut files = Vec::new();

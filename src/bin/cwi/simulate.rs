@@ -25,6 +25,9 @@ pub struct RunArgs {
     /// Set the constant uplift to the EN 50367 target mean force 0.00097 v^2 + 70 N (v km/h).
     #[arg(long)]
     target_force: bool,
+    /// Run at or above the contact wire's wave speed (refused otherwise: the model means nothing there).
+    #[arg(long)]
+    above_wave_speed: bool,
 }
 
 impl RunArgs {
@@ -34,6 +37,7 @@ impl RunArgs {
             element_length: Some(self.element_length),
             contact_stiffness: self.contact_stiffness,
             uplift: if self.target_force { Uplift::En50367Target } else { Uplift::Preset },
+            above_wave_speed: self.above_wave_speed,
             ..DynamicsSettings::default()
         }
     }
@@ -208,8 +212,12 @@ pub fn run_validate(args: &ValidateArgs) -> Result<(), String> {
 /// Times a full run and its parts: shape-finding, model assembly, factorisation and influence columns, the
 /// steps, and filtering with statistics.
 pub fn run_bench(args: &BenchArgs) -> Result<(), String> {
+    cwi_lab::limits::check_count("repeat", args.repeat as u64, 100_000, "runs of one benchmark")
+        .map_err(|e| e.to_string())?;
     let (mut design, pantograph) = presets(&args.catenary, &args.pantograph)?;
     let settings = args.run.settings();
+    settings.check().map_err(|e| e.to_string())?;
+    dynamics::check_speed(&design, args.speed / 3.6, settings.above_wave_speed).map_err(|e| e.to_string())?;
     design.element_length = args.run.element_length;
     let speed = args.speed / 3.6;
     let mut totals = Vec::new();
