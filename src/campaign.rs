@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::catenary::CatenaryDesign;
 pub use crate::dynamics::run::RunStats;
-use crate::dynamics::run::{Criterion, RunError, RunRequest};
+use crate::dynamics::run::{Criterion, RunError, RunIrregularity, RunRequest};
 use crate::dynamics::{self, DynamicsError, Pantograph};
 use crate::limits::{self, OutOfRange};
 use crate::signal::powerlaw::PowerLawPsd;
@@ -80,9 +80,11 @@ impl CampaignPlan {
                     design: self.design.clone(),
                     pantograph: self.pantograph.clone(),
                     speed_kmh,
-                    psd: sample.map(|_| self.psd.clone()),
-                    // Cannot overflow: `check_seeds` above.
-                    seed: self.first_seed + sample.unwrap_or(0) as u64,
+                    // Seeds cannot overflow: `check_seeds` above.
+                    irregularity: match sample {
+                        None => RunIrregularity::None,
+                        Some(k) => RunIrregularity::Sampled { psd: self.psd.clone(), seed: self.first_seed + k as u64 },
+                    },
                     target_force: self.target_force,
                     above_wave_speed: self.above_wave_speed,
                 };
@@ -314,8 +316,9 @@ mod tests {
         let runs = plan().runs().unwrap();
         assert_eq!(runs.len(), 2 * 4);
         assert_eq!(runs[0].0, RunKey { speed: 0, sample: None });
-        assert!(runs[0].1.psd.is_none());
-        assert_eq!((runs[3].0.sample, runs[3].1.seed), (Some(2), 12));
+        assert_eq!(runs[0].1.irregularity, RunIrregularity::None);
+        let RunIrregularity::Sampled { seed, .. } = runs[3].1.irregularity else { panic!() };
+        assert_eq!((runs[3].0.sample, seed), (Some(2), 12));
         assert_eq!(runs[4].1.speed_kmh, 300.0);
     }
 

@@ -24,6 +24,15 @@ pub fn whole(field: &str, text: &str) -> Result<u64, FieldError> {
     text.trim().parse::<u64>().map_err(|_| field_error(field, text, &format!("a whole number from 0 to {}", u64::MAX)))
 }
 
+/// A count: a whole number of 1 or more (its largest value is the request's limit to check).
+pub fn count(field: &str, text: &str) -> Result<usize, FieldError> {
+    text.trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| field_error(field, text, "a whole number of 1 or more"))
+}
+
 /// Comma-separated numbers (speeds), at least one.
 pub fn numbers(field: &str, text: &str, expected: &str) -> Result<Vec<f64>, FieldError> {
     let values: Vec<f64> = text.split(',').map(|t| number(field, t, expected)).collect::<Result<_, _>>()?;
@@ -45,5 +54,8 @@ mod tests {
         let e = whole("seed", "18446744073709551616").unwrap_err();
         assert!(e.to_string().contains("from 0 to 18446744073709551615"), "{e}");
         assert!(whole("seed", "-1").is_err());
+        assert_eq!(count("samples", " 20 "), Ok(20));
+        assert_eq!(count("samples", "0").unwrap_err().to_string(), "samples: '0' is not a whole number of 1 or more");
+        assert!(count("samples", "2.5").is_err());
     }
 }

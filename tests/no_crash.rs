@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use cwi_lab::catenary::CatenaryDesign;
 use cwi_lab::diagnose::DiagnoseSettings;
-use cwi_lab::dynamics::run::RunRequest;
+use cwi_lab::dynamics::run::{RunIrregularity, RunRequest};
 use cwi_lab::dynamics::Pantograph;
 use cwi_lab::io::ImportSettings;
 use cwi_lab::jobs::{handle_message, Job, JobReply, JobRequest};
@@ -301,11 +301,15 @@ fn templates() -> &'static Vec<Value> {
             design: design.clone(),
             pantograph,
             speed_kmh: 300.0,
-            psd: Some(PowerLawPsd::song2020()),
-            seed: 3,
+            irregularity: RunIrregularity::Sampled { psd: PowerLawPsd::song2020(), seed: 3 },
             target_force: true,
             above_wave_speed: false,
         };
+        // A measured irregularity given at the points (here: a sample read off as the CLI's --irregularity does).
+        let layout = cwi_lab::catenary::Layout::new(&design);
+        let heights =
+            cwi_lab::catenary::Irregularity::sampled(&layout, design.length(), &PowerLawPsd::song2020(), 9).unwrap();
+        let given = RunIrregularity::Given { heights };
         let text = (0..2400).fold("chainage_m,height_mm\n".to_owned(), |s, i| {
             let x = i as f64 * 0.25;
             s + &format!("{x},{:.1}\n", 5300.0 - 60.0 * ((x / 55.0).fract() * (1.0 - (x / 55.0).fract())))
@@ -321,7 +325,7 @@ fn templates() -> &'static Vec<Value> {
                 }),
             },
             Job::Simulate { request: Box::new(run.clone()) },
-            Job::SimulateStats { request: Box::new(RunRequest { psd: None, ..run }) },
+            Job::SimulateStats { request: Box::new(RunRequest { irregularity: given, ..run }) },
             Job::Shape { design: Box::new(design.clone()), psd: Some(PowerLawPsd::song2020()), seed: 1 },
             Job::EemdBlock {
                 signal,

@@ -122,14 +122,14 @@ pub fn CampaignView() -> impl IntoView {
         let plan = (|| -> Result<CampaignPlan, String> {
             let speeds_kmh =
                 forms::numbers("speeds", &speeds.get_untracked(), "a speed in km/h").map_err(|e| e.to_string())?;
-            let samples = forms::whole("samples", &samples.get_untracked()).map_err(|e| e.to_string())?;
+            let samples = forms::count("samples", &samples.get_untracked()).map_err(|e| e.to_string())?;
             let first_seed = forms::whole("first seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let psd = source.get_untracked().psd(shared)?.ok_or("choose a PSD to sample: the fit or Table 1")?;
             Ok(CampaignPlan {
                 design: CatenaryDesign::preset(&catenary.get_untracked()).map_err(|e| e.to_string())?,
                 pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
                 speeds_kmh,
-                samples: usize::try_from(samples).unwrap_or(usize::MAX),
+                samples,
                 psd,
                 first_seed,
                 target_force: true,

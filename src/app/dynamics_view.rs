@@ -9,7 +9,7 @@ use super::presets::PresetSelect;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
 use crate::catenary::{CatenaryDesign, PRESET_NAMES};
-use crate::dynamics::run::RunRequest;
+use crate::dynamics::run::{RunIrregularity, RunRequest};
 use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
 use crate::forms;
 use crate::jobs::{Job, JobOutput};
@@ -53,8 +53,7 @@ pub fn DynamicsView() -> impl IntoView {
                 design: CatenaryDesign::preset(&catenary.get_untracked()).map_err(|e| e.to_string())?,
                 pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
                 speed_kmh,
-                psd,
-                seed,
+                irregularity: RunIrregularity::sampled(psd, seed),
                 target_force: uplift.get_untracked() == "target",
                 above_wave_speed: false,
             };

@@ -75,12 +75,12 @@ pub fn SamplesView() -> impl IntoView {
     let generate = move |_| {
         let request = (|| -> Result<SampleRequest, String> {
             let psd = source.get_untracked().psd(shared)?.ok_or("choose a PSD to sample: the fit or Table 1")?;
-            let count = forms::whole("samples", &count.get_untracked()).map_err(|e| e.to_string())?;
+            let count = forms::count("samples", &count.get_untracked()).map_err(|e| e.to_string())?;
             let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let length_m =
                 forms::number("length", &length.get_untracked(), "a length in m").map_err(|e| e.to_string())?;
             let settings = SynthSettings { length_m, seed, ..SynthSettings::default() };
-            let request = SampleRequest { psd, settings, count: usize::try_from(count).unwrap_or(usize::MAX) };
+            let request = SampleRequest { psd, settings, count };
             request.check().map_err(|e| e.to_string())?;
             Ok(request)
         })();

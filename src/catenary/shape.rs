@@ -4,11 +4,11 @@
 use super::layout::{DropperSite, Layout};
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::synth::{self, SynthError, SynthSettings};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Contact-wire irregularity at the registration points (one per support) and at the droppers (in layout
 /// order), m, positive up.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Irregularity {
     pub supports: Vec<f64>,
     pub droppers: Vec<f64>,

@@ -88,14 +88,42 @@ pub struct RunRequest {
     pub design: CatenaryDesign,
     pub pantograph: Pantograph,
     pub speed_kmh: f64,
-    /// The irregularity: sample `seed` of this PSD (as `cwi simulate --psd ... --seed`), or none.
-    pub psd: Option<PowerLawPsd>,
-    pub seed: u64,
+    pub irregularity: RunIrregularity,
     /// The EN 50367 target mean force as the constant uplift (the paper's Eq. 13) instead of the preset's.
     pub target_force: bool,
     /// Run at or above the contact wire's wave speed (refused otherwise).
     #[serde(default)]
     pub above_wave_speed: bool,
+}
+
+/// The contact-wire irregularity a run holds at the design's registration and dropper points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum RunIrregularity {
+    /// The ideal catenary.
+    None,
+    /// Sample `seed` of this PSD's histories (as `cwi simulate --psd ... --seed`).
+    Sampled { psd: PowerLawPsd, seed: u64 },
+    /// Given heights (a measured record read off at the points, as `cwi simulate --irregularity FILE`).
+    Given { heights: Irregularity },
+}
+
+impl RunIrregularity {
+    /// Sample `seed` of `psd`, or the ideal catenary.
+    pub fn sampled(psd: Option<PowerLawPsd>, seed: u64) -> Self {
+        psd.map_or(RunIrregularity::None, |psd| RunIrregularity::Sampled { psd, seed })
+    }
+
+    /// The heights at `design`'s points, m (`None` for the ideal catenary).
+    pub fn heights(&self, design: &CatenaryDesign) -> Result<Option<Irregularity>, RunError> {
+        Ok(match self {
+            RunIrregularity::None => None,
+            RunIrregularity::Sampled { psd, seed } => {
+                Some(Irregularity::sampled(&Layout::new(design), design.length(), psd, *seed)?)
+            }
+            RunIrregularity::Given { heights } => Some(heights.clone()),
+        })
+    }
 }
 
 /// Why a run did not happen or did not finish.
@@ -111,33 +139,34 @@ pub enum RunError {
     Irregularity(#[from] SynthError),
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    #[error("given irregularity: {got:?} heights at the supports and droppers, the design has {expected:?} points, every height finite")]
+    GivenHeights { expected: (usize, usize), got: (usize, usize) },
     #[error("the contact force is not finite over the analysis section (mean {mean_n}, std {std_n}): the integration diverged")]
     Diverged { mean_n: f64, std_n: f64 },
 }
 
 impl RunRequest {
-    /// The run of `design` and `pantograph` at `speed_kmh`, ideal (`psd` None) or on sample `seed` of `psd`,
-    /// with the EN 50367 target force as the uplift: checked.
-    pub fn new(
-        design: CatenaryDesign,
-        pantograph: Pantograph,
-        speed_kmh: f64,
-        psd: Option<PowerLawPsd>,
-        seed: u64,
-    ) -> Result<Self, RunError> {
-        let request =
-            RunRequest { design, pantograph, speed_kmh, psd, seed, target_force: true, above_wave_speed: false };
-        request.check()?;
-        Ok(request)
-    }
-
     /// Every value against its limit: the design, the pantograph, the PSD, and the speed
     /// ([`super::check_speed`]).
     pub fn check(&self) -> Result<(), RunError> {
         self.design.validate()?;
         self.pantograph.validate()?;
-        if let Some(psd) = &self.psd {
-            psd.validate()?;
+        match &self.irregularity {
+            RunIrregularity::None => {}
+            RunIrregularity::Sampled { psd, .. } => psd.validate()?,
+            RunIrregularity::Given { heights } => {
+                let layout = Layout::new(&self.design);
+                let expected = (layout.supports.len(), layout.droppers.len());
+                let values = heights.supports.iter().chain(&heights.droppers);
+                if (heights.supports.len(), heights.droppers.len()) != expected
+                    || values.clone().any(|v| !v.is_finite())
+                {
+                    return Err(RunError::GivenHeights {
+                        expected,
+                        got: (heights.supports.len(), heights.droppers.len()),
+                    });
+                }
+            }
         }
         check_speed(&self.design, self.speed_kmh / 3.6, self.above_wave_speed)?;
         Ok(())
@@ -146,7 +175,7 @@ impl RunRequest {
     /// The EN 50318 reference case: its catenary and pantograph as published, ideal, with the pantograph's
     /// own uplift (compared by value, so a design file equal to the preset is the reference case too).
     pub fn is_reference_case(&self) -> bool {
-        self.psd.is_none()
+        self.irregularity == RunIrregularity::None
             && !self.target_force
             && CatenaryDesign::preset("en50318").is_ok_and(|d| d == self.design)
             && Pantograph::preset("en50318").is_ok_and(|p| p == self.pantograph)
@@ -195,10 +224,7 @@ pub fn en50367(mean: f64, std: f64, max: f64, speed_kmh: f64) -> Vec<Criterion> 
 pub fn force_run(request: &RunRequest) -> Result<ForceRun, RunError> {
     request.check()?;
     let design = &request.design;
-    let irregularity = match &request.psd {
-        Some(psd) => Some(Irregularity::sampled(&Layout::new(design), design.length(), psd, request.seed)?),
-        None => None,
-    };
+    let irregularity = request.irregularity.heights(design)?;
     let settings = DynamicsSettings {
         uplift: if request.target_force { Uplift::En50367Target } else { Uplift::Preset },
         above_wave_speed: request.above_wave_speed,
@@ -249,8 +275,7 @@ mod tests {
             design: CatenaryDesign::preset("en50318").unwrap(),
             pantograph: Pantograph::preset("en50318").unwrap(),
             speed_kmh: 250.0,
-            psd: None,
-            seed: 0,
+            irregularity: RunIrregularity::None,
             target_force: false,
             above_wave_speed: false,
         };
@@ -276,6 +301,28 @@ mod tests {
         let mut altered = request.clone();
         altered.design.contact_wire.tension = 19_000.0;
         assert!(request.is_reference_case() && !altered.is_reference_case());
+    }
+
+    #[test]
+    fn a_given_irregularity_runs_as_the_sample_it_was_read_from_and_a_wrong_one_is_refused() {
+        let design = CatenaryDesign::preset("en50318").unwrap();
+        let psd = PowerLawPsd::song2020();
+        let sampled = RunRequest {
+            design: design.clone(),
+            pantograph: Pantograph::preset("en50318").unwrap(),
+            speed_kmh: 300.0,
+            irregularity: RunIrregularity::Sampled { psd: psd.clone(), seed: 4 },
+            target_force: true,
+            above_wave_speed: false,
+        };
+        let heights = Irregularity::sampled(&Layout::new(&design), design.length(), &psd, 4).unwrap();
+        let given = RunRequest { irregularity: RunIrregularity::Given { heights: heights.clone() }, ..sampled.clone() };
+        assert_eq!(force_run(&given).unwrap().stats, force_run(&sampled).unwrap().stats);
+        let mut short = heights;
+        short.droppers.pop();
+        let e =
+            force_run(&RunRequest { irregularity: RunIrregularity::Given { heights: short }, ..sampled }).unwrap_err();
+        assert!(matches!(e, RunError::GivenHeights { .. }), "{e}");
     }
 
     #[test]

@@ -17,7 +17,7 @@ test('Table 1 samples have the PSD RMS, are drawn, and export as a CSV the CLI r
   await d.testid('samples-count').fill('abc');
   await d.testid('samples-count').press('Enter');
   await d.testid('samples-run').click();
-  assert.match(await text(d, 'samples-error'), /samples: 'abc' is not a number/);
+  assert.match(await text(d, 'samples-error'), /samples: 'abc' is not a whole number of 1 or more/);
   await d.testid('samples-count').fill('12');
   await d.testid('samples-count').press('Enter');
   await d.testid('samples-run').click();

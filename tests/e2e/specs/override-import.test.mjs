@@ -48,7 +48,7 @@ test('overrides read the same file again; a bad one keeps the record', async () 
   await d.testid('override-height-column').fill('0');
   await d.testid('override-height-column').press('Enter');
   await d.testid('override-reread').click();
-  assert.match((await d.testid('override-error').textContent()).trim(), /height column: columns are numbered from 1/);
+  assert.match((await d.testid('override-error').textContent()).trim(), /height column: '0' is not a column number from 1.*\(columns are numbered from 1\)/);
   await d.screenshot('data-view-overrides');
   assert.deepEqual(d.consoleErrors, []);
 });

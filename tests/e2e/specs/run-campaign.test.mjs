@@ -14,7 +14,7 @@ test('a campaign runs every sample at every speed and shows their spread against
   await d.testid('campaign-speeds').fill('250, fast');
   await d.testid('campaign-speeds').press('Enter');
   await d.testid('campaign-run').click();
-  assert.match(await text(d, 'campaign-error'), /speeds: 'fast' is not a speed from 0 to 500 km\/h/);
+  assert.match(await text(d, 'campaign-error'), /speeds: 'fast' is not a speed in km\/h/);
   await d.testid('campaign-speeds').fill('250, 300');
   await d.testid('campaign-speeds').press('Enter');
   await d.testid('campaign-samples').fill('4');
@@ -52,8 +52,10 @@ test('Cancel stops a long campaign and keeps what it had', async () => {
   await d.page.waitForFunction(() => /^[1-9]\d* of 1002 runs$/.test(document.querySelector('[data-testid=campaign-progress-text]')?.textContent ?? ''), null, { timeout: 60000 });
   await d.testid('campaign-cancel').click();
   const stopped = await text(d, 'campaign-progress-text');
-  const m = stopped.match(/^(\d+) of (\d+) runs$/);
-  assert.ok(m && m[1] === m[2] && Number(m[1]) < 1002, stopped);
+  const m = stopped.match(/^cancelled after (\d+) of 1002 runs; the results below are of those$/);
+  assert.ok(m && Number(m[1]) < 1002, stopped);
+  const rows = await d.page.locator('[data-testid=campaign-table] tr').allTextContents();
+  assert.equal(rows.length, 3, `the runs done before the cancel stay: ${rows.join(' | ')}`);
   await d.page.waitForTimeout(1500);
   assert.equal(await text(d, 'campaign-progress-text'), stopped, 'no run lands after Cancel');
   assert.equal(await d.testid('campaign-run').isEnabled(), true);

@@ -1,0 +1,64 @@
+// A person types values no run can take: a seed whose samples would pass the largest 64-bit number, a speed of
+// a billionth of a km/h, a speed above the contact wire's wave speed. Each form says what is wrong with which
+// value and what it may be; nothing runs, the page keeps working, and the earlier results stay.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { useDashboard } from '../lib/fixture.mjs';
+
+const open = useDashboard();
+const text = async (d, id) => (await d.testid(id).textContent()).trim();
+const type = async (d, id, value) => {
+  await d.testid(id).fill(value);
+  await d.testid(id).press('Enter');
+};
+
+test('the Campaign view refuses an overflowing seed, a tiny speed and one above the wave speed, then runs', async () => {
+  const d = await open();
+  await d.testid('nav-campaign').click();
+  await type(d, 'campaign-speeds', '300');
+  await type(d, 'campaign-samples', '2');
+  await type(d, 'campaign-seed', '18446744073709551615');
+  await d.testid('campaign-run').click();
+  assert.match(await text(d, 'campaign-error'), /^seed: 18446744073709551615 is outside 0 to 18446744073709551614 for 2 samples/);
+  assert.equal(await d.testid('campaign-progress-text').count(), 0, 'nothing started');
+  await type(d, 'campaign-seed', '18446744073709551616');
+  await d.testid('campaign-run').click();
+  assert.match(await text(d, 'campaign-error'), /^first seed: '18446744073709551616' is not a whole number from 0 to 18446744073709551615$/);
+  await type(d, 'campaign-seed', '0');
+  await type(d, 'campaign-speeds', '300, 0.000000001');
+  await d.testid('campaign-run').click();
+  assert.match(await text(d, 'campaign-error'), /^at 1e-9 km\/h: speed: 1e-9 km\/h is outside 10 to 500 km\/h/);
+  await type(d, 'campaign-speeds', '300, 480');
+  await d.testid('campaign-run').click();
+  assert.match(await text(d, 'campaign-error'), /^at 480 km\/h: speed 480\.0 km\/h is at or above the contact wire's wave speed 438\.2 km\/h \(v\/c 1\.10\)/);
+  await d.screenshot('campaign-refused');
+  // The form still works: the largest seed that fits runs.
+  await type(d, 'campaign-speeds', '300');
+  await type(d, 'campaign-seed', '18446744073709551614');
+  await d.testid('campaign-run').click();
+  await d.page.waitForFunction(() => document.querySelector('[data-testid=campaign-progress-text]')?.textContent === '3 of 3 runs', null, { timeout: 120000 });
+  assert.equal(await d.testid('campaign-error').count(), 0);
+  assert.equal(await d.testid('campaign-failures').count(), 0);
+  assert.deepEqual(d.consoleErrors, []);
+});
+
+test('the Dynamics view refuses a tiny speed before any worker runs it, and keeps the last run', async () => {
+  const d = await open();
+  await d.testid('nav-dynamics').click();
+  await type(d, 'dynamics-speed', '250');
+  await d.testid('dynamics-run').click();
+  await d.testid('dynamics-summary').waitFor({ timeout: 60000 });
+  const before = await text(d, 'dynamics-summary');
+  for (const [speed, message] of [
+    ['0.000000001', /^speed: 1e-9 km\/h is outside 10 to 500 km\/h/],
+    ['1e-300', /^speed: 1e-300 km\/h is outside 10 to 500 km\/h/],
+    ['480', /^speed 480\.0 km\/h is at or above the contact wire's wave speed 438\.2 km\/h/],
+  ]) {
+    await type(d, 'dynamics-speed', speed);
+    await d.testid('dynamics-run').click();
+    assert.match(await text(d, 'dynamics-error'), message);
+    assert.equal(await text(d, 'dynamics-summary'), before, 'the last run stays');
+  }
+  await d.screenshot('dynamics-refused');
+  assert.deepEqual(d.consoleErrors, []);
+});
