@@ -70,6 +70,7 @@ pub fn DataView() -> impl IntoView {
                 on:drop=on_drop
             >
                 <p>"Drop a contact-wire height file here (CSV, TSV or text: chainage and height columns), or a CWI Lab project file"</p>
+                <p class="hint">"The browser takes records of up to 1 000 000 samples (250 km at 0.25 m); the CLI takes longer ones."</p>
                 <label class="picker">
                     "or choose a file "
                     <input type="file" accept=".csv,.tsv,.txt,.dat,text/plain" data-testid="file-input" on:change=on_pick />

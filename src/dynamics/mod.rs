@@ -46,7 +46,7 @@ pub enum DynamicsError {
     StationsNotIncreasing(usize, usize),
     #[error(transparent)]
     Limit(#[from] OutOfRange),
-    #[error("speed {speed_kmh:.1} km/h is at or above the contact wire's wave speed {wave_speed_kmh:.1} km/h (v/c {ratio:.2}): the wire cannot carry a wave ahead of the pantograph and the model's results mean nothing there; EN 50119 allows up to v/c 0.7 (to study it anyway, ask for it: --above-wave-speed)")]
+    #[error("speed {speed_kmh:.1} km/h is at or above the contact wire's wave speed {wave_speed_kmh:.1} km/h (v/c {ratio:.2}): the wire cannot carry a wave ahead of the pantograph and the model's results mean nothing there; EN 50119 allows up to v/c 0.7 (to study it anyway: `cwi simulate|campaign --above-wave-speed`)")]
     AboveWaveSpeed { speed_kmh: f64, wave_speed_kmh: f64, ratio: f64 },
     #[error("{steps} time steps ({length_m:.0} m at {speed_m_s} m/s every {dt} s) is more than the {max} a run can hold: a higher speed, a larger step or a shorter line")]
     TooManySteps { steps: f64, length_m: f64, speed_m_s: f64, dt: f64, max: usize },

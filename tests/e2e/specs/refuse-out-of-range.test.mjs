@@ -1,9 +1,12 @@
 // A person types values no run can take: a seed whose samples would pass the largest 64-bit number, a speed of
 // a billionth of a km/h, a speed above the contact wire's wave speed. Each form says what is wrong with which
-// value and what it may be; nothing runs, the page keeps working, and the earlier results stay.
+// value and what it may be; nothing runs, the page keeps working, and the earlier results stay. A record longer
+// than the browser takes is refused before it is read.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
+import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
+import { samples } from '../lib/paths.mjs';
 
 const open = useDashboard();
 const text = async (d, id) => (await d.testid(id).textContent()).trim();
@@ -60,5 +63,21 @@ test('the Dynamics view refuses a tiny speed before any worker runs it, and keep
     assert.equal(await text(d, 'dynamics-summary'), before, 'the last run stays');
   }
   await d.screenshot('dynamics-refused');
+  assert.deepEqual(d.consoleErrors, []);
+});
+
+test('a record longer than the browser takes is refused by its size before it is read, and the last one stays', async () => {
+  const d = await open();
+  await d.dropFile(join(samples, 'line_a.csv'));
+  await d.waitForReport('line_a.csv');
+  // 1 100 000 rows of 0.25 m: 275 km, past the 1 000 000 samples a browser record may have.
+  const rows = 1_100_000;
+  const lines = new Array(rows + 1);
+  lines[0] = 'chainage_m,height_mm';
+  for (let i = 0; i < rows; i++) lines[i + 1] = `${i * 0.25},${5300 + (i % 33)}`;
+  await d.dropText(lines.join('\n') + '\n', 'long.csv');
+  const error = await d.waitForErrorText(/long\.csv/);
+  assert.match(error, /long\.csv: 1100002 lines or samples, more than the 1000000 a record may have here \(the browser's limit/);
+  assert.equal(await d.reportValue('file'), 'line_a.csv', 'the previous record stays');
   assert.deepEqual(d.consoleErrors, []);
 });
