@@ -192,12 +192,26 @@ fn shape_reads_a_design_file_with_a_stitch_wire() {
 
 #[test]
 fn a_campaign_runs_the_same_runs_as_simulate_and_summarises_them() {
-    let (ok, out, err) =
-        cwi(&["campaign", "--speeds", "250", "--samples", "2", "--seed", "5", "--threads", "2", "--json"]);
+    let dir = std::env::temp_dir().join(format!("cwi-campaign-{}", std::process::id()));
+    let out = dir.display().to_string();
+    let (ok, stdout, err) = cwi(&[
+        "campaign",
+        "--speeds",
+        "250",
+        "--samples",
+        "2",
+        "--seed",
+        "5",
+        "--threads",
+        "2",
+        "--json",
+        "--out",
+        &out,
+    ]);
     assert!(ok, "{err}");
-    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let speed = &v["speeds"][0];
-    assert_eq!(speed["samples"].as_array().unwrap().len(), 2);
+    assert_eq!(speed["samples"], 2);
     // The ideal run and sample 1 (seed 6) are what `cwi simulate` gives with the target uplift.
     let std_of = |args: &[&str]| -> f64 {
         let (ok, out, err) = cwi(args);
@@ -208,9 +222,19 @@ fn a_campaign_runs_the_same_runs_as_simulate_and_summarises_them() {
     assert_eq!(speed["ideal"]["std_n"].as_f64().unwrap(), ideal);
     let sample =
         std_of(&["simulate", "--speed", "250", "--target-force", "--psd", "song2020", "--seed", "6", "--json"]);
-    assert_eq!(speed["samples"][1]["std_n"].as_f64().unwrap(), sample);
-    let b = &speed["std_boxplot_n"];
+    let sigma = speed["quantities"].as_array().unwrap().iter().find(|q| q["quantity"] == "sigma").unwrap();
+    assert!(sigma["min"].as_f64() == Some(sample) || sigma["max"].as_f64() == Some(sample), "{sigma}");
+    let b = &sigma["boxplot"];
     assert!(b["q1"].as_f64().unwrap() <= b["median"].as_f64().unwrap());
+    assert!(sigma["worse_than_ideal"]["of"] == 2 && sigma["density"]["bandwidth"].as_f64().unwrap() > 0.0);
+    // The folder: every run in plan order in runs.csv, the same summary in summary.json.
+    let csv = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 1 + 3);
+    assert!(rows[1].starts_with("250,ideal,5,") && rows[3].starts_with(&format!("250,1,6,{sample},")), "{csv}");
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(saved, v);
     // A bad speed list is refused by name.
     let (ok, _, err) = cwi(&["campaign", "--speeds", "250,fast"]);
     assert!(!ok && err.contains("fast"), "{err}");
@@ -299,4 +323,90 @@ fn diagnose_finds_a_made_effect_writes_the_corrected_model_and_the_other_command
     let (ok, _, stderr) = cwi(&["simulate", "--model", rec, "--speed", "300"]);
     assert!(!ok && stderr.contains("not a CWI Lab model file"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn slices_of_a_campaign_merge_into_the_unsharded_outputs_byte_for_byte() {
+    let base = std::env::temp_dir().join(format!("cwi-shards-{}", std::process::id()));
+    let dir = |name: &str| base.join(name).display().to_string();
+    let plan = ["campaign", "--speeds", "250,300", "--samples", "2", "--seed", "3"];
+    let run = |extra: &[&str]| {
+        let args: Vec<&str> = plan.iter().chain(extra).copied().collect();
+        let (ok, out, err) = cwi(&args);
+        assert!(ok, "cwi {args:?}: {err}");
+        out
+    };
+    run(&["--out", &dir("whole")]);
+    // Three slices, on different thread counts, as three machines would run them.
+    for (k, threads) in [(1, "1"), (2, "2"), (3, "1")] {
+        let out = run(&["--shard", &format!("{k}/3"), "--threads", threads, "--out", &dir(&format!("s{k}"))]);
+        assert!(out.starts_with(&format!("slice {k}/3: 2 of 6 runs")), "{out}");
+    }
+    let (ok, _, err) = cwi(&["merge", "--out", &dir("merged"), &dir("s3"), &dir("s1"), &dir("s2")]);
+    assert!(ok, "{err}");
+    for file in ["plan.json", "runs.csv", "summary.json"] {
+        let (a, b) = (
+            std::fs::read(base.join("whole").join(file)).unwrap(),
+            std::fs::read(base.join("merged").join(file)).unwrap(),
+        );
+        assert!(a == b, "{file} differs between the unsharded run and the merged slices");
+    }
+    // A slice missing, given twice, or of another campaign: refused by name.
+    let (ok, _, err) = cwi(&["merge", "--out", &dir("m2"), &dir("s1"), &dir("s2")]);
+    assert!(!ok && err.contains("slices missing: 3/3"), "{err}");
+    let (ok, _, err) = cwi(&["merge", "--out", &dir("m2"), &dir("s1"), &dir("s1"), &dir("s2")]);
+    assert!(!ok && err.contains("slice 1/3 is given twice"), "{err}");
+    let (ok, _, err) = cwi(&["campaign", "--speeds", "250", "--samples", "1", "--shard", "1/2"]);
+    assert!(!ok && err.contains("--out DIR"), "{err}");
+    let (ok, _, err) = cwi(&["campaign", "--shard", "4/3", "--out", &dir("x")]);
+    assert!(!ok && err.contains("shard: 4/3 is outside K/N with 1 <= K <= N"), "{err}");
+}
+
+#[test]
+fn generate_and_psd_defaults_round_trip_table_1() {
+    // `cwi generate` with its defaults, then `cwi psd --raw`: the fit recovers Table 1's exponents (1.54, 7.358,
+    // 5.84). The library's round trip over 100 seeds keeps every b within 5 % (docs/validation.md); one 20 km
+    // history here. Before the defaults agreed, generate stopped at 2 m and band 3 came back as 16.8. Band 1 needs
+    // the fit to start where the history does (1/2000 1/m, generate's longest wavelength): from the grid's first
+    // frequency (3e-5 1/m) it comes back as 1.38, the AR spectrum flattening below the history's content.
+    let dir = std::env::temp_dir().join(format!("cwi-roundtrip-{}", std::process::id()));
+    json(&["generate", "--length", "20000", "--seed", "1", "--out", dir.to_str().unwrap(), "--json"]);
+    let file = dir.join("sample_0.csv");
+    let b = |extra: &[&str]| -> Vec<f64> {
+        let args: Vec<&str> = ["psd", file.to_str().unwrap(), "--raw", "--json"].iter().chain(extra).copied().collect();
+        let v = json(&args);
+        v["bands"].as_array().unwrap().iter().map(|band| band["b"].as_f64().unwrap()).collect()
+    };
+    let (default, from_generation) = (b(&[]), b(&["--fit-range", "0.0005,2"]));
+    for (k, truth) in [(1, 7.358), (2, 5.84)] {
+        assert!((default[k] - truth).abs() < 0.05 * truth, "band {}: b {} against {truth}", k + 1, default[k]);
+    }
+    for (k, truth) in [(0, 1.54), (1, 7.358), (2, 5.84)] {
+        let got = from_generation[k];
+        assert!((got - truth).abs() < 0.05 * truth, "band {} from 1/2000 1/m: b {got} against {truth}", k + 1);
+    }
+}
+
+#[test]
+fn psd_warns_when_a_band_spans_spectrum_the_history_has_no_content_at() {
+    // A history generated only down to 2 m wavelengths (0.5 1/m), fitted up to 2 1/m: the warning names the band.
+    let dir = std::env::temp_dir().join(format!("cwi-empty-{}", std::process::id()));
+    json(&[
+        "generate",
+        "--length",
+        "20000",
+        "--min-wavelength",
+        "2",
+        "--seed",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    let file = dir.join("sample_0.csv");
+    let (ok, out, err) = cwi(&["psd", file.to_str().unwrap(), "--raw", "--json"]);
+    assert!(ok, "{err}");
+    assert!(err.contains("warning: band 3 (0.08-2 1/m): above"), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["empty_stretches"].as_array().unwrap().len(), 1);
 }

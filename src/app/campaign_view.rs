@@ -8,7 +8,7 @@ use super::irregularity::{Source, SourceSelect};
 use super::presets::PresetSelect;
 use super::tracked::TrackedRun;
 use super::{export, plot, Shared};
-use crate::campaign::{runs_csv, CampaignPlan, Collected};
+use crate::campaign::{CampaignPlan, Collected};
 use crate::catenary::{CatenaryDesign, PRESET_NAMES};
 use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
 use crate::forms;
@@ -143,7 +143,8 @@ pub fn CampaignView() -> impl IntoView {
     };
     let csv = move |_| {
         runs.state.with_untracked(|s| {
-            let text = runs_csv(&s.results.speeds);
+            let Some(plan) = s.plan.as_ref() else { return };
+            let text = s.results.runs_csv(plan);
             if let Err(e) = export::download_text("campaign.csv", "text/csv", &text) {
                 web_sys::console::error_1(&e.into());
             }

@@ -3,6 +3,7 @@
 
 pub mod ceemdan;
 pub mod clean;
+pub mod coverage;
 pub mod eemd;
 pub mod emd;
 pub mod envelope;

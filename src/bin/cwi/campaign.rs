@@ -1,12 +1,14 @@
 //! `cwi campaign`: the Monte Carlo campaign of the Campaign view on the command line, runs in parallel over
 //! threads (each run's result depends only on its speed and seed).
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use cwi_lab::campaign::{runs_csv, CampaignPlan, Collected, SpeedResult};
+use cwi_lab::campaign::{read_runs_csv, CampaignPlan, CampaignSummary, Collected, Quantity, RunKey, Shard, Share};
 use cwi_lab::dynamics::run::force_run;
 use cwi_lab::dynamics::Pantograph;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 #[derive(Args)]
@@ -42,9 +44,26 @@ pub struct CampaignArgs {
     /// Threads (default: all).
     #[arg(long)]
     threads: Option<usize>,
-    /// Write every run's statistics as CSV (the Campaign view's export).
-    #[arg(long)]
+    /// Write `runs.csv` (every run in plan order, failed ones with their reason) and `summary.json` (every
+    /// statistic per speed and quantity) into this folder.
+    #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Run slice K of N of the runs (run i of the plan belongs to slice i mod N + 1) into `--out`; join the
+    /// slices with `cwi merge`.
+    #[arg(long, value_name = "K/N", value_parser = |t: &str| Shard::parse(t).map_err(|e| e.to_string()))]
+    shard: Option<Shard>,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// Where the joined `plan.json`, `runs.csv` and `summary.json` go.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// The slices' folders (`cwi campaign --shard K/N --out SLICE`), every slice of one campaign.
+    #[arg(required = true)]
+    slices: Vec<PathBuf>,
     #[arg(long)]
     json: bool,
 }
@@ -67,34 +86,160 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
         target_force: !args.preset_uplift,
         above_wave_speed: args.above_wave_speed,
     };
-    let runs = plan.runs().map_err(|e| e.to_string())?;
+    let shard = args.shard.unwrap_or(Shard::ALL);
+    if shard != Shard::ALL && args.out.is_none() {
+        return Err(format!("--shard {shard}: a slice writes its runs to --out DIR, for cwi merge"));
+    }
+    let runs = plan.shard_runs(shard).map_err(|e| e.to_string())?;
     let pool = super::cli::thread_pool(args.threads.unwrap_or(0))?;
-    let results: Vec<_> =
-        pool.install(|| runs.par_iter().map(|(key, request)| (*key, force_run(request).map(|r| r.stats))).collect());
-    let Collected { speeds, failures } = plan.collect(results);
-    for failure in &failures {
+    let bar = progress_bar(runs.len(), args.json);
+    let results: Vec<_> = pool.install(|| {
+        runs.par_iter()
+            .map(|(key, request)| {
+                let result = force_run(request).map(|r| r.stats);
+                bar.inc(1);
+                (*key, result)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let collected = plan.collect(results);
+    if shard != Shard::ALL {
+        let dir = args.out.as_deref().expect("checked above");
+        write_slice(dir, &plan, shard, &collected)?;
+        let failed = collected.failures.len();
+        println!(
+            "slice {shard}: {} of {} runs ({failed} failed) in {}; join every slice with cwi merge --out DIR SLICE...",
+            runs.len(),
+            plan.runs().map_or(0, |r| r.len()),
+            dir.display()
+        );
+        return Ok(());
+    }
+    finish(&plan, &collected, &psd_name, args.out.as_deref(), args.json)
+}
+
+/// Runs done of all with the time so far and an ETA, on stderr when it is a terminal and `--json` is off.
+fn progress_bar(runs: usize, json: bool) -> ProgressBar {
+    if json || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(runs as u64), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} so far, about {eta} left") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// Joins the slices of one campaign into what the unsharded campaign writes.
+pub fn run_merge(args: &MergeArgs) -> Result<(), String> {
+    let read = |dir: &Path, name: &str| {
+        let path = dir.join(name);
+        std::fs::read_to_string(&path)
+            .map_err(|e| format!("{}: {e} (not a slice of cwi campaign --shard)", path.display()))
+    };
+    let mut plan: Option<CampaignPlan> = None;
+    let mut seen: Vec<Shard> = Vec::new();
+    let mut results = Vec::new();
+    for dir in &args.slices {
+        let this: CampaignPlan =
+            serde_json::from_str(&read(dir, "plan.json")?).map_err(|e| format!("{}: plan.json: {e}", dir.display()))?;
+        let shard: Shard = serde_json::from_str(&read(dir, "shard.json")?)
+            .map_err(|e| format!("{}: shard.json: {e}", dir.display()))?;
+        if let Some(first) = &plan {
+            if *first != this {
+                return Err(format!(
+                    "{}: a slice of another campaign (its plan differs from the first slice's)",
+                    dir.display()
+                ));
+            }
+        }
+        if seen.contains(&shard) {
+            return Err(format!("{}: slice {shard} is given twice", dir.display()));
+        }
+        if seen.first().is_some_and(|s| s.count != shard.count) {
+            return Err(format!(
+                "{}: slice {shard} of a split into {} (the first was of {})",
+                dir.display(),
+                shard.count,
+                seen[0].count
+            ));
+        }
+        let file = dir.join("runs.csv").display().to_string();
+        let rows = read_runs_csv(&file, &read(dir, "runs.csv")?, &this).map_err(|e| e.to_string())?;
+        let mut expected: Vec<RunKey> =
+            this.shard_runs(shard).map_err(|e| e.to_string())?.into_iter().map(|(k, _)| k).collect();
+        let mut got: Vec<RunKey> = rows.iter().map(|(k, _)| *k).collect();
+        expected.sort();
+        got.sort();
+        if got != expected {
+            return Err(format!(
+                "{file}: {} runs, slice {shard} has {} (an unfinished or altered slice)",
+                got.len(),
+                expected.len()
+            ));
+        }
+        results.extend(rows);
+        seen.push(shard);
+        plan = Some(this);
+    }
+    let plan = plan.expect("at least one slice (clap requires it)");
+    let count = seen[0].count;
+    let missing: Vec<String> =
+        (0..count).filter(|&k| !seen.iter().any(|s| s.index == k)).map(|k| format!("{}/{count}", k + 1)).collect();
+    if !missing.is_empty() {
+        return Err(format!("slices missing: {}", missing.join(", ")));
+    }
+    let collected = plan.collect(results);
+    finish(&plan, &collected, "the plan's PSD", Some(&args.out), args.json)
+}
+
+/// A slice's folder: the plan, which slice, and its runs.
+fn write_slice(dir: &Path, plan: &CampaignPlan, shard: Shard, collected: &Collected) -> Result<(), String> {
+    write_files(
+        dir,
+        [
+            ("plan.json", serde_json::to_string_pretty(plan).map_err(|e| e.to_string())?),
+            ("shard.json", serde_json::to_string(&shard).map_err(|e| e.to_string())?),
+            ("runs.csv", collected.runs_csv(plan)),
+        ],
+    )
+}
+
+/// `files` (name, text) in `dir`, created if missing.
+fn write_files<const N: usize>(dir: &Path, files: [(&str, String); N]) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    for (name, text) in files {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// The summary of a whole campaign: printed, and written with every run into `out`.
+fn finish(
+    plan: &CampaignPlan,
+    collected: &Collected,
+    psd_name: &str,
+    out: Option<&Path>,
+    json: bool,
+) -> Result<(), String> {
+    let runs = plan.runs().map_err(|e| e.to_string())?;
+    let failures = &collected.failures;
+    for failure in failures {
         eprintln!("warning: run failed, kept out of the statistics: {failure}");
     }
     if failures.len() == runs.len() {
         return Err(format!("every one of the {} runs failed; the first: {}", runs.len(), failures[0]));
     }
-    if let Some(path) = &args.out {
-        write_csv(path, &speeds)?;
+    let summary = CampaignSummary::of(collected);
+    let mut report = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
+    report["plan"] = serde_json::to_value(plan).map_err(|e| e.to_string())?;
+    if let Some(dir) = out {
+        write_outputs(dir, plan, collected, &report)?;
     }
-    if args.json {
-        let summary: Vec<_> = speeds
-            .iter()
-            .map(|r| {
-                serde_json::json!({
-                    "speed_kmh": r.speed_kmh,
-                    "ideal": r.ideal,
-                    "std_boxplot_n": r.std_boxplot(),
-                    "share_meeting_en50367": r.share_meeting_en50367(),
-                    "samples": r.samples,
-                })
-            })
-            .collect();
-        println!("{}", serde_json::json!({ "plan": plan, "speeds": summary, "failures": failures }));
+    if json {
+        println!("{report}");
     } else {
         println!(
             "{} over {}: the ideal catenary and {} samples of {} per speed, uplift {}",
@@ -104,22 +249,58 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
             psd_name,
             if plan.target_force { "the EN 50367 target mean force" } else { "the pantograph's" }
         );
-        println!("speed (km/h)  ideal std (N)  median std (N)  IQR (N)        meeting EN 50367");
-        for r in &speeds {
-            let b = r.std_boxplot();
-            println!(
-                "{:>12}  {:>13}  {:>14}  {:<13}  {:>5.0} %",
-                r.speed_kmh,
-                r.ideal.map_or("-".into(), |i| format!("{:.2}", i.std_n)),
-                b.as_ref().map_or("-".into(), |b| format!("{:.2}", b.median)),
-                b.as_ref().map_or("-".into(), |b| format!("{:.2}-{:.2}", b.q1, b.q3)),
-                100.0 * r.share_meeting_en50367()
-            );
-        }
+        print!("{}", summary_table(&summary));
     }
     Ok(())
 }
 
-fn write_csv(path: &Path, speeds: &[SpeedResult]) -> Result<(), String> {
-    std::fs::write(path, runs_csv(speeds)).map_err(|e| format!("{}: {e}", path.display()))
+/// Per speed: the ideal sigma, the samples' sigma (median, range), the shares worse than ideal for sigma, Fmax,
+/// Fsmax and Fsmin, and the shares of Fmax and Fsmax over 350 N.
+fn summary_table(summary: &CampaignSummary) -> String {
+    let pct = |s: Option<Share>| s.map_or("-".to_owned(), |s| format!("{:.0} %", 100.0 * s.share));
+    let mut t = String::from(
+        "speed (km/h)  ideal sigma (N)  samples' sigma (N): median, range  worse than ideal: sigma Fmax Fsmax Fsmin  Fmax > 350 N  Fsmax > 350 N  failed\n",
+    );
+    for s in &summary.speeds {
+        let sigma = s.quantity(Quantity::Sigma);
+        let worse = |q| pct(s.quantity(q).worse_than_ideal);
+        let range = match (sigma.boxplot.as_ref(), sigma.min, sigma.max) {
+            (Some(b), Some(lo), Some(hi)) => format!("{:.2}, {lo:.2}-{hi:.2}", b.median),
+            _ => "-".to_owned(),
+        };
+        t += &format!(
+            "{:>12}  {:>15}  {:>33}  {:>22} {:>5} {:>5} {:>5}  {:>12}  {:>13}  {:>6}\n",
+            s.speed_kmh,
+            sigma.ideal.map_or("-".into(), |v| format!("{v:.2}")),
+            range,
+            worse(Quantity::Sigma),
+            worse(Quantity::Fmax),
+            worse(Quantity::Fsmax),
+            worse(Quantity::Fsmin),
+            pct(s.exceedances.fmax_over_350_n),
+            pct(s.exceedances.fsmax_over_350_n),
+            s.failed
+        );
+    }
+    if let Some(w) = summary.widest_interval {
+        t += &format!("widest 95 % interval of a share at this size: {:.1} points (Wilson)\n", 100.0 * w);
+    }
+    t
+}
+
+/// `plan.json`, `runs.csv` (every run in plan order) and `summary.json` (the plan and every statistic) in `dir`.
+fn write_outputs(
+    dir: &Path,
+    plan: &CampaignPlan,
+    collected: &Collected,
+    report: &serde_json::Value,
+) -> Result<(), String> {
+    write_files(
+        dir,
+        [
+            ("plan.json", serde_json::to_string_pretty(plan).map_err(|e| e.to_string())?),
+            ("runs.csv", collected.runs_csv(plan)),
+            ("summary.json", serde_json::to_string_pretty(report).map_err(|e| e.to_string())?),
+        ],
+    )
 }

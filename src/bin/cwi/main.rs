@@ -97,15 +97,16 @@ pub mod cli {
             #[arg(long, default_value = "song2020")]
             psd: String,
             /// History length, m.
-            #[arg(long, default_value_t = 2000.0)]
+            #[arg(long, default_value_t = SynthSettings::default().length_m)]
             length: f64,
             /// Sampling interval, m.
-            #[arg(long, default_value_t = 0.25)]
+            #[arg(long, default_value_t = SynthSettings::default().dx_m)]
             dx: f64,
-            /// Shortest and longest wavelength, m.
-            #[arg(long, default_value_t = 2.0)]
+            /// Shortest and longest wavelength, m (the library's defaults, which `cwi psd` fits back: 0.5 m is the
+            /// Nyquist wavelength at 0.25 m, so no band of the fit lies where the history has no content).
+            #[arg(long, default_value_t = SynthSettings::default().wavelength_min_m)]
             min_wavelength: f64,
-            #[arg(long, default_value_t = 2000.0)]
+            #[arg(long, default_value_t = SynthSettings::default().wavelength_max_m)]
             max_wavelength: f64,
             /// Rayleigh-distributed amplitudes instead of exact ones.
             #[arg(long)]
@@ -143,9 +144,12 @@ pub mod cli {
         Simulate(simulate::SimulateArgs),
         /// Validation cases: `en50318` prints each quantity beside its reference range.
         Validate(simulate::ValidateArgs),
-        /// Monte Carlo campaign: the ideal catenary and PSD samples at several speeds; the contact-force std per
-        /// speed (median, IQR) and the share of samples meeting EN 50367.
+        /// Monte Carlo campaign: the ideal catenary and PSD samples at several speeds; every contact-force
+        /// statistic per speed against the ideal catenary and EN 50367 (`--shard K/N` runs a slice of it).
         Campaign(campaign::CampaignArgs),
+        /// Joins the slices of a campaign (`cwi campaign --shard K/N --out SLICE`) into the outputs of one
+        /// unsharded run, byte for byte.
+        Merge(campaign::MergeArgs),
         /// The residual loop: a measured record against the line's declared design; the residual at three
         /// levels, the effects the model lacks (fitted, with 95 % bounds), what stays unexplained, the error
         /// before and after, and the corrected model.
@@ -269,6 +273,7 @@ pub mod cli {
             Command::Simulate(args) => simulate::run_simulate(&args),
             Command::Validate(args) => simulate::run_validate(&args),
             Command::Campaign(args) => campaign::run(&args),
+            Command::Merge(args) => campaign::run_merge(&args),
             Command::Diagnose(args) => diagnose::run_diagnose(&args),
             Command::SynthRecord(args) => diagnose::run_synth_record(&args),
             Command::Psd { file, import, psd } => psd::run(&file, &import.settings(), &psd),

@@ -109,6 +109,18 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
         },
     };
     let fits = fit_bands(&spectrum, &settings).map_err(|e| e.to_string())?;
+    let empty = cwi_lab::signal::coverage::empty_stretches(&spectrum, &fits, 3.0);
+    for e in &empty {
+        eprintln!(
+            "warning: band {} ({}-{} 1/m): above {:.3} 1/m the spectrum lies {:.1} decades below the band's trend; the record has no content there (a history generated only down to {:.2} m wavelengths, a filter), and the fit is bent by it: narrow the band or --fit-range",
+            e.band + 1,
+            fits[e.band].f_lo,
+            fits[e.band].f_hi,
+            e.from_f,
+            e.decades,
+            1.0 / e.from_f
+        );
+    }
     if args.json {
         println!(
             "{}",
@@ -124,6 +136,7 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
                 "scale": settings.scale,
                 "bounds": settings.bounds,
                 "bands": fits,
+                "empty_stretches": empty,
                 "spectrum": { "f": spectrum.f, "psd": spectrum.psd },
                 "welch": { "segment": args.welch_segment, "f": welch.f, "psd": welch.psd },
             })

@@ -31,11 +31,12 @@ test('a campaign runs every sample at every speed and shows their spread against
   assert.ok(pdf.ink > 0.02, `PDFs drawn: ${JSON.stringify(pdf)}`);
   const [csv] = await Promise.all([d.page.waitForEvent('download'), d.testid('campaign-csv').click()]);
   const lines = (await readFile(await csv.path(), 'utf8')).trim().split('\n');
-  assert.equal(lines[0], 'speed_kmh,sample,mean_n,std_n,max_n,min_n,loss_of_contact_percent,max_uplift_mm');
+  assert.equal(lines[0], 'speed_kmh,sample,seed,sigma_n,fm_n,fmax_n,fmin_n,fsmax_n,fsmin_n,max_uplift_mm,loss_of_contact_percent,failure');
   assert.equal(lines.length, 1 + 2 * 5);
+  assert.deepEqual(lines.slice(1, 6).map((l) => l.split(',')[1]), ['ideal', '0', '1', '2', '3'], 'every run in plan order');
   // With the EN 50367 target uplift the mean force follows 0.00097 v^2 + 70 N at every run.
   for (const line of lines.slice(1)) {
-    const [v, , mean] = line.split(',').map(Number);
+    const [v, , , , mean] = line.split(',').map(Number);
     const target = 0.00097 * v * v + 70;
     assert.ok(Math.abs(mean - target) < 0.08 * target, `${line}: mean against ${target}`);
   }

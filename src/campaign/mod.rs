@@ -1,0 +1,17 @@
+//! The Monte Carlo campaign (the paper's section V): at each speed, the ideal catenary and `samples` irregular
+//! ones (sample `first_seed + k` of a PSD), each run reduced to its contact-force statistics, summarised per
+//! speed beside the ideal catenary's value and the EN 50367 criteria.
+//!
+//! - [`plan`]: what runs (the design, pantograph, speeds, samples and seeds, checked once);
+//! - [`runs`]: the runs' statistics gathered per speed in sample order, failures kept with their reasons;
+//! - [`summary`]: per speed and quantity the boxplot, mean and spread, kernel density, the share worse than the
+//!   ideal catenary and the EN 50367 exceedances with their 95 % intervals.
+
+pub mod plan;
+pub mod runs;
+pub mod summary;
+
+pub use crate::dynamics::run::RunStats;
+pub use plan::{CampaignError, CampaignPlan, RunKey, Shard};
+pub use runs::{read_runs_csv, Collected, RunFailure, RunsCsvError, SpeedResult};
+pub use summary::{boxplot, histogram_pdf, quantile, Boxplot, CampaignSummary, Quantity, Share, SpeedSummary};
