@@ -209,6 +209,7 @@ fn a_campaign_runs_the_same_runs_as_simulate_and_summarises_them() {
         &out,
     ]);
     assert!(ok, "{err}");
+    assert!(!err.contains("runs,"), "no progress bar when stderr is not a terminal: {err}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let speed = &v["speeds"][0];
     assert_eq!(speed["samples"], 2);
@@ -409,4 +410,19 @@ fn psd_warns_when_a_band_spans_spectrum_the_history_has_no_content_at() {
     assert!(err.contains("warning: band 3 (0.08-2 1/m): above"), "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["empty_stretches"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn a_campaign_with_a_precision_stops_once_every_share_is_known_well_enough() {
+    // At most 150 samples in batches of 50: a 0.9-wide interval is met after the first batch (Wilson at
+    // n = 50 is at most 0.27 wide), so the campaign stops there.
+    let run = |precision: &str| {
+        let v = json(&["campaign", "--speeds", "250", "--samples", "150", "--precision", precision, "--json"]);
+        (v["speeds"][0]["samples"].as_u64().unwrap(), v["widest_interval"].as_f64().unwrap())
+    };
+    let (n, widest) = run("0.9");
+    assert_eq!(n, 50);
+    assert!(widest < 0.28, "{widest}");
+    let (ok, _, err) = cwi(&["campaign", "--speeds", "250", "--samples", "2", "--precision", "0"]);
+    assert!(!ok && err.contains("--precision 0"), "{err}");
 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use cwi_lab::campaign::{read_runs_csv, CampaignPlan, CampaignSummary, Collected, Quantity, RunKey, Shard, Share};
-use cwi_lab::dynamics::run::force_run;
+use cwi_lab::dynamics::run::{force_run, RunRequest};
 use cwi_lab::dynamics::Pantograph;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -52,6 +52,10 @@ pub struct CampaignArgs {
     /// slices with `cwi merge`.
     #[arg(long, value_name = "K/N", value_parser = |t: &str| Shard::parse(t).map_err(|e| e.to_string()))]
     shard: Option<Shard>,
+    /// Stop early, in batches of 50 samples per speed, once every share (worse than ideal, exceedances) has a
+    /// 95 % interval narrower than this (0.04: four points); `--samples` is then the most it runs.
+    #[arg(long, value_name = "WIDTH", conflicts_with = "shard")]
+    precision: Option<f64>,
     #[arg(long)]
     json: bool,
 }
@@ -91,18 +95,49 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
         return Err(format!("--shard {shard}: a slice writes its runs to --out DIR, for cwi merge"));
     }
     let runs = plan.shard_runs(shard).map_err(|e| e.to_string())?;
+    if let Some(w) = args.precision {
+        if !(w > 0.0 && w <= 1.0) {
+            return Err(format!("--precision {w}: expected a width of a share's 95 % interval, above 0 and at most 1"));
+        }
+    }
     let pool = super::cli::thread_pool(args.threads.unwrap_or(0))?;
     let bar = progress_bar(runs.len(), args.json);
-    let results: Vec<_> = pool.install(|| {
-        runs.par_iter()
-            .map(|(key, request)| {
-                let result = force_run(request).map(|r| r.stats);
-                bar.inc(1);
-                (*key, result)
-            })
-            .collect()
-    });
+    // With --precision the samples go in batches (every speed at once), until every share is known well enough.
+    let batch_of =
+        |key: &RunKey| if args.precision.is_some() { key.sample.map_or(0, |k| k / PRECISION_BATCH) } else { 0 };
+    let batches = runs.iter().map(|(k, _)| batch_of(k)).max().unwrap_or(0) + 1;
+    let mut results = Vec::with_capacity(runs.len());
+    let mut stopped = None;
+    for b in 0..batches {
+        let batch: Vec<&(RunKey, RunRequest)> = runs.iter().filter(|(k, _)| batch_of(k) == b).collect();
+        results.extend(pool.install(|| {
+            batch
+                .par_iter()
+                .map(|(key, request)| {
+                    let result = force_run(request).map(|r| r.stats);
+                    bar.inc(1);
+                    (*key, result)
+                })
+                .collect::<Vec<_>>()
+        }));
+        if let Some(w) = args.precision {
+            let widest = CampaignSummary::of(&plan.collect(results.iter().cloned())).widest_interval;
+            if b + 1 < batches && widest.is_some_and(|x| x < w) {
+                stopped = Some(((b + 1) * PRECISION_BATCH, widest.unwrap_or(0.0)));
+                break;
+            }
+        }
+    }
     bar.finish_and_clear();
+    if let (Some((n, widest)), false) = (stopped, args.json) {
+        println!(
+            "stopped after {n} of {} samples per speed: every share's 95 % interval is {:.1} points wide or less (--precision {})",
+            plan.samples,
+            100.0 * widest,
+            args.precision.unwrap_or(0.0)
+        );
+    }
+    let made = results.len();
     let collected = plan.collect(results);
     if shard != Shard::ALL {
         let dir = args.out.as_deref().expect("checked above");
@@ -116,8 +151,11 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
         );
         return Ok(());
     }
-    finish(&plan, &collected, &psd_name, args.out.as_deref(), args.json)
+    finish(&plan, &collected, made, &psd_name, args.out.as_deref(), args.json)
 }
+
+/// Samples per speed between two looks at the intervals with `--precision`.
+const PRECISION_BATCH: usize = 50;
 
 /// Runs done of all with the time so far and an ETA, on stderr when it is a terminal and `--json` is off.
 fn progress_bar(runs: usize, json: bool) -> ProgressBar {
@@ -190,8 +228,9 @@ pub fn run_merge(args: &MergeArgs) -> Result<(), String> {
     if !missing.is_empty() {
         return Err(format!("slices missing: {}", missing.join(", ")));
     }
+    let made = results.len();
     let collected = plan.collect(results);
-    finish(&plan, &collected, "the plan's PSD", Some(&args.out), args.json)
+    finish(&plan, &collected, made, "the plan's PSD", Some(&args.out), args.json)
 }
 
 /// A slice's folder: the plan, which slice, and its runs.
@@ -220,17 +259,17 @@ fn write_files<const N: usize>(dir: &Path, files: [(&str, String); N]) -> Result
 fn finish(
     plan: &CampaignPlan,
     collected: &Collected,
+    made: usize,
     psd_name: &str,
     out: Option<&Path>,
     json: bool,
 ) -> Result<(), String> {
-    let runs = plan.runs().map_err(|e| e.to_string())?;
     let failures = &collected.failures;
     for failure in failures {
         eprintln!("warning: run failed, kept out of the statistics: {failure}");
     }
-    if failures.len() == runs.len() {
-        return Err(format!("every one of the {} runs failed; the first: {}", runs.len(), failures[0]));
+    if failures.len() == made {
+        return Err(format!("every one of the {made} runs failed; the first: {}", failures[0]));
     }
     let summary = CampaignSummary::of(collected);
     let mut report = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
