@@ -8,7 +8,7 @@ use super::irregularity::{Source, SourceSelect};
 use super::presets::PresetSelect;
 use super::tracked::TrackedRun;
 use super::{export, plot, Shared};
-use crate::campaign::{CampaignPlan, Collected};
+use crate::campaign::{CampaignPlan, CampaignSummary, Collected, Quantity, Share};
 use crate::catenary::{CatenaryDesign, PRESET_NAMES};
 use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
 use crate::forms;
@@ -201,10 +201,31 @@ pub fn CampaignView() -> impl IntoView {
                         </tr>
                     }
                 }).collect_view();
+                let summary = CampaignSummary::of(&s.results);
+                let pct = |share: Option<Share>| share.map_or("-".to_owned(), |w| format!("{:.0} % ({:.0}-{:.0})", 100.0 * w.share, 100.0 * w.lo, 100.0 * w.hi));
+                let share_rows = summary.speeds.iter().map(|sp| {
+                    let worse = |q| pct(sp.quantity(q).worse_than_ideal);
+                    view! {
+                        <tr>
+                            <td>{sp.speed_kmh}</td>
+                            <td>{worse(Quantity::Sigma)}</td>
+                            <td>{worse(Quantity::Fmax)}</td>
+                            <td>{worse(Quantity::Fsmax)}</td>
+                            <td>{worse(Quantity::Fsmin)}</td>
+                            <td>{pct(sp.exceedances.fmax_over_350_n)}</td>
+                            <td>{pct(sp.exceedances.fsmax_over_350_n)}</td>
+                        </tr>
+                    }
+                }).collect_view();
                 view! {
                     <table class="criteria" data-testid="campaign-table">
                         <tr><th>"speed (km/h)"</th><th>"samples"</th><th>"ideal std (N)"</th><th>"median std (N)"</th><th>"IQR (N)"</th><th>"0.3 Fm (N)"</th><th>"meeting EN 50367"</th></tr>
                         {rows}
+                    </table>
+                    <p class="hint">"Shares of the samples, with their 95 % Wilson intervals: worse than the ideal catenary (a larger sigma, Fmax or Fsmax, a smaller Fsmin), and over the EN 50367 limit of 350 N."</p>
+                    <table class="criteria" data-testid="campaign-shares">
+                        <tr><th>"speed (km/h)"</th><th>"sigma worse"</th><th>"Fmax worse"</th><th>"Fsmax worse"</th><th>"Fsmin worse"</th><th>"Fmax > 350 N"</th><th>"Fsmax > 350 N"</th></tr>
+                        {share_rows}
                     </table>
                     <div class="controls">
                         <button data-testid="campaign-csv" on:click=csv>"Runs as CSV"</button>

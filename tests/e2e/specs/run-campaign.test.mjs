@@ -25,6 +25,19 @@ test('a campaign runs every sample at every speed and shows their spread against
   assert.equal(rows.length, 3, rows.join(' | '));
   assert.match(rows[1], /^2504/, 'four samples at 250 km/h');
   assert.match(rows[2], /^3004/, 'four samples at 300 km/h');
+  // The shares worse than ideal and over 350 N, each with its 95 % Wilson interval (four samples: wide).
+  const shares = await d.page.$$eval('[data-testid=campaign-shares] tr', (trs) =>
+    trs.map((tr) => [...tr.querySelectorAll('td')].map((td) => td.textContent.trim())).filter((cells) => cells.length > 0));
+  assert.deepEqual(shares.map((cells) => cells[0]), ['250', '300']);
+  for (const [, ...cells] of shares) {
+    assert.equal(cells.length, 6, cells.join(' | '));
+    for (const c of cells) {
+      const m = c.match(/^(\d+) % \((\d+)-(\d+)\)$/);
+      assert.ok(m, `a share with its interval: ${c}`);
+      const [share, lo, hi] = m.slice(1).map(Number);
+      assert.ok(lo <= share && share <= hi && hi - lo > 30, `an interval around its share, wide at n = 4: ${c}`);
+    }
+  }
   const box = await d.plotInk('campaign-boxplots');
   assert.ok(box.blue > 0.001 && box.red > 0.0002, `boxes and ideal markers: ${JSON.stringify(box)}`);
   const pdf = await d.plotInk('campaign-pdfs');
