@@ -257,8 +257,8 @@ impl SpeedSummary {
                 let (min, max) = if values.is_empty() { (None, None) } else { (Some(lo), Some(hi)) };
                 let excess =
                     |v: Option<f64>| v.zip(ideal).filter(|(_, i)| *i != 0.0).map(|(v, i)| 100.0 * (v - i) / i.abs());
-                let worse = ideal.and_then(|i| {
-                    q.worse(i, i)?;
+                // The mean force has no worse side: no share for it.
+                let worse = ideal.filter(|_| q != Quantity::Fm).and_then(|i| {
                     Share::wilson(values.iter().filter(|&&v| q.worse(v, i) == Some(true)).count(), values.len())
                 });
                 let ms = mean_std(&values);
