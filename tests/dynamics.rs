@@ -223,6 +223,39 @@ fn the_undamped_catenary_gains_exactly_the_work_of_the_contact_and_dropper_force
 }
 
 #[test]
+fn a_slack_dropper_neither_pulls_nor_damps() {
+    // With Rayleigh damping `beta K` a dropper's element force is its spring and its damper,
+    // `preload + k delta + beta k delta'`; on a slack dropper the correction must cancel both, at the end of
+    // every step (to rounding), or a slack dropper would still damp the wires.
+    let (mut design, _) = en50318();
+    design.element_length = 1.0;
+    let shape = catenary::solve(&design, &Irregularity::none(&Layout::new(&design)), &TcudSettings::default()).unwrap();
+    let model = CatenaryModel::new(&design, &shape, MassKind::Consistent).unwrap();
+    let Rayleigh { beta, .. } = model.damping;
+    assert!(beta > 0.0);
+    let mut stepper = Stepper::new(&model, Load::ConstantForce(150.0), 300.0 / 3.6, 100.0, 1e-3).unwrap();
+    let (mut checked, mut damper_share) = (0, 0.0_f64);
+    for _ in 0..1500 {
+        stepper.step().unwrap();
+        let (u, v) = (stepper.displacement(), stepper.velocity());
+        for &(d, r) in &stepper.corrections {
+            let link = model.droppers[d];
+            let (m, c) = (model::mw_w(link.station), model::cw_w(link.station));
+            let spring = link.preload + link.stiffness * (u[m] - u[c]);
+            let damper = beta * link.stiffness * (v[m] - v[c]);
+            let residual = spring + damper + r;
+            assert!(residual.abs() <= 1e-6 * (link.preload.abs() + r.abs()), "dropper {d}: {residual:e} N left");
+            damper_share = damper_share.max(damper.abs());
+            checked += 1;
+        }
+    }
+    println!("{checked} slack-dropper steps, damper share up to {damper_share:.3} N");
+    assert!(checked > 10, "the check should include slack droppers");
+    // The damper's share is not negligible: leaving it in would be a visible force.
+    assert!(damper_share > 0.1, "{damper_share}");
+}
+
+#[test]
 fn cwi_validate_en50318_json_gives_value_min_max_for_every_quantity_at_each_speed() {
     let out =
         std::process::Command::new(env!("CARGO_BIN_EXE_cwi")).args(["validate", "en50318", "--json"]).output().unwrap();

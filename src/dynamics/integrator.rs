@@ -11,8 +11,9 @@
 //! 2. Corrections: the end-of-step displacement is `u* + f_c h - sum_d r_d g_d`, with `h = K_eff^-1 N^T` (contact
 //!    force `f_c` through the Hermite shape functions `N` at the pantograph's position; computed by a local solve,
 //!    as `K_eff^-1` decays geometrically away from the load: about 55 of 641 stations are kept at 1 ms and 1 m elements) and `g_d = K_eff^-1 b_d` (`b_d`: +1 on the dropper's messenger, -1 on
-//!    its contact-wire deflection; precomputed). `r_d >= 0` is the tension that cancels the linear spring's
-//!    compression of a slack dropper (true tension `max(0, preload + k delta)`), `f_c = k_c max(0, gap)`. The
+//!    its contact-wire deflection; precomputed). `r_d >= 0` is the force that cancels a slack dropper's
+//!    compression in the linear model: its spring and its share of the `beta K` damper (true force
+//!    `max(0, preload + k delta + beta k delta')`: a slack dropper neither pulls nor damps), `f_c = k_c max(0, gap)`. The
 //!    few unknowns are solved exactly by an active-set iteration on a small dense system.
 //! 3. Newmark update of velocity and acceleration.
 
@@ -26,7 +27,9 @@ use crate::linalg::{BandLdlt, WindowedColumn};
 /// What loads the catenary.
 #[derive(Debug, Clone, Copy)]
 pub enum Load<'a> {
-    /// A pantograph with a constant uplift (N) on its lowest mass, in contact through a penalty spring (N/m).
+    /// A pantograph with a constant uplift (N), in contact through a penalty spring (N/m). The uplift is applied
+    /// at the head: for a linear chain a constant force's point of application only sets the frame's static
+    /// pre-load, and the motion about the static state (where every run starts) is the same wherever it acts.
     Pantograph { pantograph: &'a Pantograph, uplift: f64, contact_stiffness: f64 },
     /// A constant upward force (N) moving with the speed (closed-form checks).
     ConstantForce(f64),
@@ -82,6 +85,8 @@ pub struct Stepper<'m> {
     matrix: Vec<f64>,
     vector: Vec<f64>,
     delta_pred: Vec<f64>,
+    /// Each dropper's stiffness with its damper's share in a step, `k s`, N/m; `s = 1 + a1 beta`.
+    dropper_stiffness: Vec<f64>,
 }
 
 impl<'m> Stepper<'m> {
@@ -156,6 +161,7 @@ impl<'m> Stepper<'m> {
             matrix: Vec::new(),
             vector: Vec::new(),
             delta_pred: vec![0.0; model.droppers.len()],
+            dropper_stiffness: model.droppers.iter().map(|d| d.stiffness * s).collect(),
         })
     }
 
@@ -256,8 +262,13 @@ impl<'m> Stepper<'m> {
             let k = model.droppers[d].station;
             c.at(mw_w(k)) - c.at(cw_w(k))
         };
+        // A dropper's force in the linear model is its spring and its share of the Rayleigh `beta K` damper:
+        // `preload + k delta + beta k delta'` with `delta' = a1 delta - q_delta` (Newmark), that is
+        // `preload + k s (delta - e_delta)`, `e = (beta / s) q` (`extra`). A slack dropper carries neither, so
+        // the active set works with the effective stiffness `k s` and the extension less `e_delta`.
         for (d, link) in model.droppers.iter().enumerate() {
-            self.delta_pred[d] = self.next[mw_w(link.station)] - self.next[cw_w(link.station)];
+            let (m, c) = (mw_w(link.station), cw_w(link.station));
+            self.delta_pred[d] = self.next[m] - self.next[c] - (self.extra[m] - self.extra[c]);
         }
         // Gap with no contact force and no corrections.
         let (gap_pred, s_contact, kc) = match self.pantograph.as_mut() {
@@ -272,8 +283,8 @@ impl<'m> Stepper<'m> {
         let mut contact = with_pantograph && (self.in_contact || gap_pred > 0.0);
         for (d, link) in model.droppers.iter().enumerate() {
             let fc0 = if with_pantograph { 0.0 } else { self.constant_force };
-            if !self.linear_droppers && link.preload + link.stiffness * (self.delta_pred[d] + fc0 * across(h, d)) < 0.0
-            {
+            let k = self.dropper_stiffness[d];
+            if !self.linear_droppers && link.preload + k * (self.delta_pred[d] + fc0 * across(h, d)) < 0.0 {
                 self.slack[d] = true;
             }
         }
@@ -296,17 +307,16 @@ impl<'m> Stepper<'m> {
             }
             let fixed_force = if with_pantograph { 0.0 } else { self.constant_force };
             for (i, &d) in self.unknowns.iter().enumerate() {
-                let link = model.droppers[d];
+                let (preload, k) = (model.droppers[d].preload, self.dropper_stiffness[d]);
                 let row = (off + i) * m;
                 if contact {
-                    self.matrix[row] = link.stiffness * across(h, d);
+                    self.matrix[row] = k * across(h, d);
                 }
                 for (j, &e) in self.unknowns.iter().enumerate() {
-                    self.matrix[row + off + j] = -link.stiffness * across(&self.dropper_columns[e], d);
+                    self.matrix[row + off + j] = -k * across(&self.dropper_columns[e], d);
                 }
                 self.matrix[row + off + i] += 1.0;
-                self.vector[off + i] =
-                    -(link.preload + link.stiffness * (self.delta_pred[d] + fixed_force * across(h, d)));
+                self.vector[off + i] = -(preload + k * (self.delta_pred[d] + fixed_force * across(h, d)));
             }
             solve_dense(&mut self.matrix, &mut self.vector, m)
                 .ok_or(DynamicsError::ActiveSet { time: self.time, iterations: iteration })?;
@@ -340,7 +350,8 @@ impl<'m> Stepper<'m> {
                         own = r(j);
                     }
                 }
-                let slack = if self.slack[d] { own >= 0.0 } else { link.preload + link.stiffness * delta < 0.0 };
+                let k = self.dropper_stiffness[d];
+                let slack = if self.slack[d] { own >= 0.0 } else { link.preload + k * delta < 0.0 };
                 if slack != self.slack[d] {
                     self.slack[d] = slack;
                     changed = true;

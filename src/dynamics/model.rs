@@ -13,7 +13,8 @@
 //!   mass: `m_e / 2` on each deflection, `m_e h^2 / 78` on each slope), `m_e` the element's mass (unstrained length
 //!   times mass per length). Point masses (clamps, droppers, steady arms) on the deflections.
 //! - Damping: Rayleigh `C = alpha M + beta K` with this `K` (all droppers taut, supports' springs in), never
-//!   changed when droppers slacken.
+//!   changed when droppers slacken (the integrator's corrections cancel a slack dropper's spring and its share of
+//!   the `beta K` damper).
 
 use super::DynamicsError;
 use crate::catenary::truss::Truss;

@@ -1,6 +1,8 @@
 //! Lumped-mass pantographs as data (`assets/pantographs/`): a chain of masses from the head down, each joined to
 //! the next by a spring and a damper, the last one to the roof. The uplift (static plus an optional aerodynamic
-//! term, or the EN 50367 target) acts on the lowest mass.
+//! term, or the EN 50367 target) is constant: on a real pantograph it acts on the frame, in the model on the head
+//! (the chain is linear, so a constant force's point of application changes only the springs' static pre-load,
+//! not the motion about the static state that every run starts from).
 
 use serde::{Deserialize, Serialize};
 
@@ -30,7 +32,7 @@ pub struct Pantograph {
     pub notes: Vec<String>,
     /// From the head down.
     pub stages: Vec<PantographStage>,
-    /// Static uplift on the lowest mass, N.
+    /// Static uplift, N.
     pub static_force: f64,
     pub aerodynamic: Option<Aerodynamic>,
 }
