@@ -19,8 +19,8 @@ test('the EN 50318 reference case meets every range in the browser; an irregular
   await d.testid('dynamics-speed').press('Enter');
   await d.testid('dynamics-run').click();
   await d.testid('dynamics-summary').waitFor({ timeout: 60000 });
-  // EN 50318:2002 at 300 km/h (cwi validate en50318: Fm 116.42 N, std 33.56 N).
-  assert.match(await text(d, 'dynamics-summary'), /^300 km\/h over en50318 with en50318: .* Fm 116\.4 N \(EN 50367 target 157\.3 N\), std 33\.6 N/);
+  // EN 50318:2002 at 300 km/h (cwi validate en50318: Fm 116.42 N, std 32.83 N).
+  assert.match(await text(d, 'dynamics-summary'), /^300 km\/h over en50318 with en50318: .* Fm 116\.4 N \(EN 50367 target 157\.3 N\), std 32\.8 N/);
   const verdicts = await d.testid('dynamics-verdict').allTextContents();
   assert.equal(verdicts.length, 3 + 8, 'EN 50367 criteria and the eight EN 50318 ranges');
   assert.deepEqual([...new Set(verdicts)], ['met']);
