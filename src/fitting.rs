@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use crate::signal::fit::{fit_bands, BandFit, Bounds, FitError, FitScale, FitSettings};
+use crate::signal::fit::{fit_bands, BandFit, FitError, FitScale, FitSettings};
 use crate::signal::powerlaw::{PowerLawBand, PowerLawPsd};
 use crate::signal::psd::{ar_model, welch, ArSettings, FrequencyGrid, PsdError, Spectrum};
 
@@ -46,13 +46,11 @@ pub struct FitState {
 }
 
 impl FitState {
-    /// The paper's bands on the log-log scale, with the bounds `cwi psd` gives by default (the record's
-    /// information about each band added to the fit's own).
+    /// The paper's bands on the log-log scale, fitted from the frequency the record holds ten cycles of, with the
+    /// bounds `cwi psd` gives by default (the record's information about each band added to the fit's own):
+    /// [`FitSettings::for_record`].
     pub fn new(spectra: &Spectra) -> Result<Self, SpectraError> {
-        let settings = FitSettings {
-            bounds: Bounds::Record { samples: spectra.samples, dx_m: spectra.dx_m },
-            ..FitSettings::default()
-        };
+        let settings = FitSettings::for_record(spectra.samples, spectra.dx_m);
         let spectrum = &spectra.ar;
         let fits = fit_bands(spectrum, &settings)?;
         Ok(FitState { settings, fits, error: None })

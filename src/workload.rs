@@ -68,8 +68,7 @@ pub fn psd_and_fit_with(x: &[f64], order: usize, method: crate::signal::psd::ArM
     let spectrum = model.spectrum_on(&psd::FrequencyGrid::default(), x.len());
     let welch = psd::welch(x, 0.25, 1024.min(x.len()))?;
     std::hint::black_box(welch);
-    let bounds = fit::Bounds::Record { samples: x.len(), dx_m: 0.25 };
-    let fits = fit::fit_bands(&spectrum, &fit::FitSettings { bounds, ..Default::default() })?;
+    let fits = fit::fit_bands(&spectrum, &fit::FitSettings::for_record(x.len(), 0.25))?;
     Ok(fits[0].b)
 }
 

@@ -368,8 +368,8 @@ fn generate_and_psd_defaults_round_trip_table_1() {
     // `cwi generate` with its defaults, then `cwi psd --raw`: the fit recovers Table 1's exponents (1.54, 7.358,
     // 5.84). The library's round trip over 100 seeds keeps every b within 5 % (docs/validation.md); one 20 km
     // history here. Before the defaults agreed, generate stopped at 2 m and band 3 came back as 16.8. Band 1 needs
-    // the fit to start where the history does (1/2000 1/m, generate's longest wavelength): from the grid's first
-    // frequency (3e-5 1/m) it comes back as 1.38, the AR spectrum flattening below the history's content.
+    // the fit to start where the record holds ten cycles (1/2000 1/m for 20 km, the default): from the grid's
+    // first frequency (3e-5 1/m) it comes back as 1.38, the AR spectrum flattening below the history's content.
     let dir = std::env::temp_dir().join(format!("cwi-roundtrip-{}", std::process::id()));
     json(&["generate", "--length", "20000", "--seed", "1", "--out", dir.to_str().unwrap(), "--json"]);
     let file = dir.join("sample_0.csv");
@@ -378,14 +378,13 @@ fn generate_and_psd_defaults_round_trip_table_1() {
         let v = json(&args);
         v["bands"].as_array().unwrap().iter().map(|band| band["b"].as_f64().unwrap()).collect()
     };
-    let (default, from_generation) = (b(&[]), b(&["--fit-range", "0.0005,2"]));
-    for (k, truth) in [(1, 7.358), (2, 5.84)] {
-        assert!((default[k] - truth).abs() < 0.05 * truth, "band {}: b {} against {truth}", k + 1, default[k]);
-    }
+    let (default, from_grid) = (b(&[]), b(&["--fit-range", "1e-9,2"]));
     for (k, truth) in [(0, 1.54), (1, 7.358), (2, 5.84)] {
-        let got = from_generation[k];
-        assert!((got - truth).abs() < 0.05 * truth, "band {} from 1/2000 1/m: b {got} against {truth}", k + 1);
+        let got = default[k];
+        assert!((got - truth).abs() < 0.05 * truth, "band {}: b {got} against {truth}", k + 1);
     }
+    assert!(from_grid[0] < 0.95 * 1.54, "from the grid's first frequency band 1 flattens: {}", from_grid[0]);
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -191,6 +191,7 @@ pub fn PsdView() -> impl IntoView {
                 ></canvas>
                 <p class="hint">
                     "Drag a black edge line to move a band edge; the fit follows. "
+                    <span data-testid="psd-fit-from">{move || session.with(|s| s.fit.as_ref().and_then(|f| f.settings.f_range).map(|(lo, _)| format!("Fitted from {lo:.5} 1/m (wavelength {:.0} m: the record holds ten cycles of it; below, the AR spectrum is extrapolation). ", 1.0 / lo)).unwrap_or_default())}</span>
                     <span class="readout" data-testid="psd-readout">{move || readout.get().unwrap_or_default()}</span>
                 </p>
                 {move || session.with(|s| s.fit.as_ref().map(|f| table1.with_value(|t| fit_table(&f.fits, t))))}

@@ -98,7 +98,7 @@ pub fn spectrum_level(signal: &[f64], dx: f64, span_m: f64, interval_m: f64) -> 
     }
     let (model, _) = ar_model(signal, dx, &ArSettings::default()).ok()?;
     let ar = model.spectrum_on(&FrequencyGrid::default(), signal.len());
-    let settings = FitSettings::default();
+    let settings = FitSettings::for_record(signal.len(), dx);
     let fits = fit_bands(&ar, &settings).ok()?;
     let law = PowerLawPsd {
         bands: fits.iter().map(|b| PowerLawBand { f_lo: b.f_lo, f_hi: b.f_hi, a: b.a, b: b.b }).collect(),

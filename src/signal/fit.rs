@@ -66,6 +66,26 @@ impl Default for FitSettings {
     }
 }
 
+/// Fewest cycles of a wave over the record for its frequency to be fitted: the fit of a record's spectrum starts
+/// at `MIN_CYCLES / (samples dx)`.
+pub const MIN_CYCLES: f64 = 10.0;
+
+impl FitSettings {
+    /// The paper's bands for a record of `samples` samples every `dx_m` (m): the fit starts at the frequency the
+    /// record holds [`MIN_CYCLES`] cycles of, and the bounds add the record's information
+    /// ([`Bounds::Record`]). Below that frequency an AR spectrum is the model's extrapolation, not the line's
+    /// (flat, as the record's longest waves are few): fitted from the grid's first frequency, a 20 km history
+    /// drawn from Table 1 gave band 1 b = 1.38 against 1.54; from 10 cycles, 1.52 (`tests/cli.rs`).
+    pub fn for_record(samples: usize, dx_m: f64) -> Self {
+        let (lowest, nyquist) = (MIN_CYCLES / (samples as f64 * dx_m), 0.5 / dx_m);
+        FitSettings {
+            f_range: Some((lowest, nyquist)),
+            bounds: Bounds::Record { samples, dx_m },
+            ..FitSettings::default()
+        }
+    }
+}
+
 /// One band's fit, with MATLAB's names for the statistics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BandFit {

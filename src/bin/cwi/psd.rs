@@ -31,7 +31,8 @@ pub struct PsdArgs {
     /// Welch segment length, samples (Hann, 50 % overlap).
     #[arg(long, default_value_t = 1024)]
     welch_segment: usize,
-    /// Lowest and highest frequency fitted, 1/m, as LO,HI.
+    /// Lowest and highest frequency fitted, 1/m, as LO,HI (default: from the frequency the record holds ten
+    /// cycles of, 10 / length, to the top).
     #[arg(long, value_delimiter = ',')]
     fit_range: Option<Vec<f64>>,
     /// Prewhiten with y_t = x_t - RHO x_(t-1) before Yule-Walker (1: first difference; 0: none). Recovers
@@ -77,7 +78,7 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
     };
     let dx = record.dx_m;
     let f_range = match args.fit_range.as_deref() {
-        None => None,
+        None => FitSettings::for_record(signal.len(), dx).f_range,
         Some([lo, hi]) if lo < hi => Some((*lo, *hi)),
         Some(other) => return Err(format!("--fit-range {other:?}: expected LO,HI with LO < HI (1/m)")),
     };

@@ -60,6 +60,9 @@ test('band edges typed or dragged refit the CUE PSD, the scale switch refits, ex
   assert.equal(await d.page.locator('[data-testid^=psd-row-]').count(), 3);
   const b1 = await text(d, 'psd-b-1');
   assert.ok(Number(b1) > 0, `band 1 b ${b1}`);
+  // The fit starts where the record holds ten cycles: 10 / (samples x 0.25 m).
+  const from = (await text(d, 'psd-fit-from')).match(/^Fitted from ([\d.]+) 1\/m \(wavelength (\d+) m/);
+  assert.ok(from && Number(from[1]) > 0 && Math.abs(Number(from[2]) * Number(from[1]) - 1) < 0.01, await text(d, 'psd-fit-from'));
   const ink = await d.plotInk('psd-plot');
   assert.ok(ink.blue > 0.001 && ink.red > 0.001, `spectrum and fit drawn: ${JSON.stringify(ink)}`);
   await d.screenshot('psd-view-line_a');
