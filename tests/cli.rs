@@ -327,6 +327,40 @@ fn diagnose_finds_a_made_effect_writes_the_corrected_model_and_the_other_command
 }
 
 #[test]
+fn a_campaign_draws_a_boxplot_and_a_pdf_of_every_quantity_as_svg_and_png() {
+    let dir = std::env::temp_dir().join(format!("cwi-figures-{}", std::process::id()));
+    let out = dir.display().to_string();
+    let (ok, _, err) = cwi(&["campaign", "--speeds", "250,300", "--samples", "6", "--seed", "3", "--out", &out]);
+    assert!(ok, "{err}");
+    let names = ["sigma", "fm", "fmax", "fmin", "fsmax", "fsmin", "uplift", "loss_of_contact"];
+    for name in names {
+        for kind in ["boxplot", "pdf"] {
+            let svg = std::fs::read_to_string(dir.join(format!("figures/{kind}_{name}.svg"))).unwrap();
+            assert!(svg.starts_with("<svg") && svg.contains("250 km/h") && svg.contains("300 km/h"), "{kind} {name}");
+            let png = image::open(dir.join(format!("figures/{kind}_{name}.png"))).unwrap().to_rgb8();
+            assert_eq!(png.dimensions(), (1100, 480));
+            // Text is rasterised from the embedded font: dark pixels in the caption's band at the top.
+            let dark = |y0: u32, y1: u32| {
+                (y0..y1)
+                    .flat_map(|y| (0..1100).map(move |x| (x, y)))
+                    .filter(|&(x, y)| png.get_pixel(x, y).0.iter().all(|&c| c < 100))
+                    .count()
+            };
+            assert!(dark(0, 30) > 300, "{kind} {name}: no caption drawn ({} dark pixels)", dark(0, 30));
+        }
+    }
+    // The sigma boxplot: blue boxes, the red ideal markers, and the ideal's value in the summary within the axis.
+    let png = image::open(dir.join("figures/boxplot_sigma.png")).unwrap().to_rgb8();
+    let count = |want: fn(&[u8; 3]) -> bool| png.pixels().filter(|p| want(&p.0)).count();
+    let (blue, red) =
+        (count(|p| p[2] > 200 && p[0] < 60 && p[1] < 60), count(|p| p[0] > 200 && p[1] < 60 && p[2] < 60));
+    assert!(blue > 500 && red > 40, "boxes {blue} and ideal markers {red} pixels");
+    let svg = std::fs::read_to_string(dir.join("figures/pdf_sigma.svg")).unwrap();
+    assert!(svg.contains("probability density (1/N)") && svg.contains("<polyline"), "the PDF's curves and axis");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn slices_of_a_campaign_merge_into_the_unsharded_outputs_byte_for_byte() {
     let base = std::env::temp_dir().join(format!("cwi-shards-{}", std::process::id()));
     let dir = |name: &str| base.join(name).display().to_string();
@@ -345,7 +379,9 @@ fn slices_of_a_campaign_merge_into_the_unsharded_outputs_byte_for_byte() {
     }
     let (ok, _, err) = cwi(&["merge", "--out", &dir("merged"), &dir("s3"), &dir("s1"), &dir("s2")]);
     assert!(ok, "{err}");
-    for file in ["plan.json", "runs.csv", "summary.json"] {
+    let figures =
+        ["figures/boxplot_sigma.svg", "figures/boxplot_sigma.png", "figures/pdf_fsmin.svg", "figures/pdf_fsmin.png"];
+    for file in ["plan.json", "runs.csv", "summary.json"].into_iter().chain(figures) {
         let (a, b) = (
             std::fs::read(base.join("whole").join(file)).unwrap(),
             std::fs::read(base.join("merged").join(file)).unwrap(),

@@ -304,6 +304,7 @@ fn templates() -> &'static Vec<Value> {
             irregularity: RunIrregularity::Sampled { psd: PowerLawPsd::song2020(), seed: 3 },
             target_force: true,
             above_wave_speed: false,
+            analysis: Default::default(),
         };
         // A measured irregularity given at the points (here: a sample read off as the CLI's --irregularity does).
         let layout = cwi_lab::catenary::Layout::new(&design);

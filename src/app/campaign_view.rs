@@ -103,13 +103,15 @@ pub fn CampaignView() -> impl IntoView {
     let (seed, set_seed) = signal("0".to_owned());
     let (source, set_source) = signal(Source::Table1);
     let (form_error, set_form_error) = signal(None::<String>);
+    let (quantity, set_quantity) = signal(Quantity::Sigma);
 
     Effect::new(move |_| {
         shared.layout.track();
         runs.state.with(|s| {
             let drawn = match (box_canvas.get(), pdf_canvas.get()) {
-                (Some(b), Some(p)) if s.done > 0 => plot::draw_std_boxplots(&b, &s.results.speeds)
-                    .and_then(|_| plot::draw_std_pdfs(&p, &s.results.speeds)),
+                (Some(b), Some(p)) if s.done > 0 => {
+                    plot::draw_campaign(&b, &p, &CampaignSummary::of(&s.results), quantity.get())
+                }
                 _ => Ok(()),
             };
             if let Err(e) = drawn {
@@ -134,6 +136,7 @@ pub fn CampaignView() -> impl IntoView {
                 first_seed,
                 target_force: true,
                 above_wave_speed: false,
+                analysis: Default::default(),
             })
         })();
         match plan.and_then(|plan| runs.start(shared, plan)) {
@@ -233,6 +236,19 @@ pub fn CampaignView() -> impl IntoView {
                     </div>
                 }
             }))}
+            <label class:hidden=move || runs.state.with(|s| s.done == 0)>
+                "Figures of "
+                <select data-testid="campaign-quantity" on:change=move |ev| {
+                    let name = event_target_value(&ev);
+                    if let Some(q) = Quantity::ALL.into_iter().find(|q| q.name() == name) {
+                        set_quantity.set(q);
+                    }
+                }>
+                    {Quantity::ALL.into_iter().map(|q| view! {
+                        <option value=q.name() selected=move || quantity.get() == q>{q.axis_title()}</option>
+                    }).collect_view()}
+                </select>
+            </label>
             <canvas node_ref=box_canvas width="1100" height="380" data-testid="campaign-boxplots" class:hidden=move || runs.state.with(|s| s.done == 0)></canvas>
             <canvas node_ref=pdf_canvas width="1100" height="340" data-testid="campaign-pdfs" class:hidden=move || runs.state.with(|s| s.done == 0)></canvas>
         </section>

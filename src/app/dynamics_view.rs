@@ -56,6 +56,7 @@ pub fn DynamicsView() -> impl IntoView {
                 irregularity: RunIrregularity::sampled(psd, seed),
                 target_force: uplift.get_untracked() == "target",
                 above_wave_speed: false,
+                analysis: Default::default(),
             };
             request.check().map_err(|e| e.to_string())?;
             Ok(request)

@@ -12,21 +12,7 @@ use crate::signal::fit::BandFit;
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::psd::Spectrum;
 
-/// Why a plot was not drawn.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum PlotError {
-    #[error("the canvas has no 2-D context")]
-    NoContext,
-    /// What plotters said.
-    #[error("drawing: {0}")]
-    Drawing(String),
-}
-
-impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotError {
-    fn from(e: DrawingAreaErrorKind<E>) -> Self {
-        PlotError::Drawing(e.to_string())
-    }
-}
+pub use crate::campaign::figures::PlotError;
 
 type Root = DrawingArea<CanvasBackend, plotters::coord::Shift>;
 type MmChart<'a> = ChartContext<
@@ -575,119 +561,14 @@ pub fn draw_force(
     Ok(axis)
 }
 
-/// The contact-force standard deviation per speed: a Tukey boxplot of the irregular samples (blue), the ideal
-/// catenary's value (red diamond) and the EN 50367 limit 0.3 Fm of the ideal run (dashed grey).
-pub fn draw_std_boxplots(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::SpeedResult]) -> Result<(), PlotError> {
-    let root = blank(canvas)?;
-    let values = speeds
-        .iter()
-        .flat_map(|r| r.samples.iter().map(|s| s.std_n).chain(r.ideal.iter().flat_map(|i| [i.std_n, 0.3 * i.mean_n])));
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
-    let pad = (hi - lo) * 0.1 + 0.5;
-    let n = speeds.len().max(1) as f64;
-    let mut chart = ChartBuilder::on(&root)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .caption(
-            "Std of the contact force: samples (boxes), ideal catenary (red), EN 50367 0.3 Fm (dashed)",
-            ("sans-serif", 16),
-        )
-        .build_cartesian_2d(-0.5..n - 0.5, (lo - pad)..(hi + pad))?;
-    let label = |x: &f64| {
-        let k = x.round();
-        if (x - k).abs() < 1e-6 && k >= 0.0 {
-            speeds.get(k as usize).map_or(String::new(), |r| format!("{} km/h", r.speed_kmh))
-        } else {
-            String::new()
-        }
-    };
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
-        .x_labels(speeds.len().max(1) * 2 + 1)
-        .x_label_formatter(&label)
-        .y_desc("std of the contact force (N)")
-        .label_style(("sans-serif", 13))
-        .draw()?;
-    let grey = RGBColor(120, 120, 120);
-    for (k, r) in speeds.iter().enumerate() {
-        let x = k as f64;
-        if let Some(b) = r.std_boxplot() {
-            let w = 0.18;
-            chart.draw_series([Rectangle::new([(x - w, b.q1), (x + w, b.q3)], BLUE.mix(0.15).filled())])?;
-            chart.draw_series([Rectangle::new([(x - w, b.q1), (x + w, b.q3)], BLUE.stroke_width(2))])?;
-            let lines = [
-                [(x - w, b.median), (x + w, b.median)],
-                [(x, b.q3), (x, b.whisker_hi)],
-                [(x, b.q1), (x, b.whisker_lo)],
-                [(x - w / 2.0, b.whisker_hi), (x + w / 2.0, b.whisker_hi)],
-                [(x - w / 2.0, b.whisker_lo), (x + w / 2.0, b.whisker_lo)],
-            ];
-            for l in lines {
-                chart.draw_series(LineSeries::new(l, BLUE.stroke_width(2)))?;
-            }
-            chart.draw_series(b.outliers.iter().map(|&o| Circle::new((x, o), 3, BLUE.stroke_width(1))))?;
-        }
-        if let Some(i) = r.ideal {
-            let limit = 0.3 * i.mean_n;
-            let dashes = (0..6).map(|d| {
-                let a = x - 0.4 + d as f64 * 0.14;
-                LineSeries::new([(a, limit), (a + 0.08, limit)], grey.stroke_width(2))
-            });
-            for d in dashes {
-                chart.draw_series(d)?;
-            }
-            chart.draw_series([TriangleMarker::new((x, i.std_n), 7, RED.filled())])?;
-        }
-    }
-    Ok(root.present()?)
-}
-
-/// The PDF (histogram estimate) of the contact-force standard deviation per speed, one colour a speed, with
-/// the ideal catenary's value as a vertical line of the same colour.
-pub fn draw_std_pdfs(canvas: &HtmlCanvasElement, speeds: &[crate::campaign::SpeedResult]) -> Result<(), PlotError> {
-    let root = blank(canvas)?;
-    let bins = |r: &crate::campaign::SpeedResult| (r.samples.len() as f64).sqrt().ceil().clamp(3.0, 30.0) as usize;
-    let pdfs: Vec<Vec<(f64, f64)>> = speeds
-        .iter()
-        .map(|r| crate::campaign::histogram_pdf(&r.samples.iter().map(|s| s.std_n).collect::<Vec<_>>(), bins(r)))
-        .collect();
-    let xs = pdfs.iter().flatten().map(|p| p.0).chain(speeds.iter().filter_map(|r| r.ideal.map(|i| i.std_n)));
-    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    let (x0, x1) = if x0.is_finite() && x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
-    let pad = (x1 - x0) * 0.1 + 0.5;
-    let y1 = pdfs.iter().flatten().map(|p| p.1).fold(0.0f64, f64::max).max(1e-6) * 1.15;
-    let mut chart = ChartBuilder::on(&root)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .caption(
-            "PDF of the std of the contact force, one colour a speed (ideal catenary: vertical line)",
-            ("sans-serif", 16),
-        )
-        .build_cartesian_2d((x0 - pad)..(x1 + pad), 0.0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc("std of the contact force (N)")
-        .y_desc("probability density (1/N)")
-        .label_style(("sans-serif", 13))
-        .draw()?;
-    for (k, (r, pdf)) in speeds.iter().zip(&pdfs).enumerate() {
-        let colour = Palette99::pick(k).to_rgba();
-        let line = chart.draw_series(LineSeries::new(pdf.iter().copied(), colour.stroke_width(2)))?;
-        line.label(format!("{} km/h", r.speed_kmh))
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
-        if let Some(i) = r.ideal {
-            chart.draw_series(LineSeries::new([(i.std_n, 0.0), (i.std_n, y1)], colour.stroke_width(1)))?;
-        }
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.mix(0.3))
-        .label_font(("sans-serif", 13))
-        .draw()?;
-    Ok(root.present()?)
+/// A campaign's boxplots and densities of `quantity` per speed on two canvases, drawn by the same code as the
+/// CLI's figure files ([`crate::campaign::figures`]).
+pub fn draw_campaign(
+    boxes: &HtmlCanvasElement,
+    densities: &HtmlCanvasElement,
+    summary: &crate::campaign::CampaignSummary,
+    quantity: crate::campaign::Quantity,
+) -> Result<(), PlotError> {
+    crate::campaign::figures::draw_boxplots(&blank(boxes)?, summary, quantity)?;
+    crate::campaign::figures::draw_densities(&blank(densities)?, summary, quantity)
 }

@@ -5,8 +5,10 @@
 //! - [`plan`]: what runs (the design, pantograph, speeds, samples and seeds, checked once);
 //! - [`runs`]: the runs' statistics gathered per speed in sample order, failures kept with their reasons;
 //! - [`summary`]: per speed and quantity the boxplot, mean and spread, kernel density, the share worse than the
-//!   ideal catenary and the EN 50367 exceedances with their 95 % intervals.
+//!   ideal catenary and the EN 50367 exceedances with their 95 % intervals;
+//! - [`figures`]: boxplots and densities per speed, on any plotters backend (canvas, SVG, PNG).
 
+pub mod figures;
 pub mod plan;
 pub mod runs;
 pub mod summary;

@@ -6,7 +6,7 @@ use super::runs::{Collected, SpeedResult};
 use super::RunStats;
 use crate::catenary::CatenaryDesign;
 use crate::dynamics::run::{RunError, RunIrregularity, RunRequest};
-use crate::dynamics::{self, DynamicsError, Pantograph};
+use crate::dynamics::{self, Analysis, DynamicsError, Pantograph};
 use crate::limits::{self, OutOfRange};
 use crate::signal::powerlaw::PowerLawPsd;
 
@@ -26,6 +26,9 @@ pub struct CampaignPlan {
     /// Run speeds at or above the contact wire's wave speed (refused otherwise).
     #[serde(default)]
     pub above_wave_speed: bool,
+    /// The spans each run's statistics are taken over.
+    #[serde(default)]
+    pub analysis: Analysis,
 }
 
 /// Why a campaign cannot run as planned.
@@ -35,6 +38,8 @@ pub enum CampaignError {
     Limit(#[from] OutOfRange),
     #[error("at {} km/h: {error}", crate::limits::number(*speed_kmh))]
     Speed { speed_kmh: f64, error: DynamicsError },
+    #[error("{0}")]
+    Analysis(DynamicsError),
     #[error(transparent)]
     Run(#[from] RunError),
 }
@@ -101,6 +106,7 @@ impl CampaignPlan {
         self.design.validate().map_err(RunError::from)?;
         self.pantograph.validate().map_err(RunError::from)?;
         self.psd.validate()?;
+        self.analysis.spans(self.design.spans.len()).map_err(CampaignError::Analysis)?;
         for &speed_kmh in &self.speeds_kmh {
             dynamics::check_speed(&self.design, speed_kmh / 3.6, self.above_wave_speed)
                 .map_err(|error| CampaignError::Speed { speed_kmh, error })?;
@@ -125,6 +131,7 @@ impl CampaignPlan {
                     },
                     target_force: self.target_force,
                     above_wave_speed: self.above_wave_speed,
+                    analysis: self.analysis,
                 };
                 out.push((RunKey { speed: s, sample }, request));
             }
@@ -170,6 +177,7 @@ mod tests {
             first_seed: 10,
             target_force: false,
             above_wave_speed: false,
+            analysis: Default::default(),
         }
     }
 

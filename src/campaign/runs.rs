@@ -224,6 +224,7 @@ mod tests {
             first_seed: 7,
             target_force: true,
             above_wave_speed: false,
+            analysis: Default::default(),
         };
         let st = |v: f64| RunStats {
             mean_n: v,

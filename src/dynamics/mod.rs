@@ -27,7 +27,7 @@ pub use stats::ForceStats;
 use crate::catenary::{self, CatenaryDesign, Irregularity, TcudError, TcudSettings};
 use crate::limits::{self, OutOfRange};
 use crate::linalg::NotPositiveDefinite;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Why a simulation did not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -60,7 +60,7 @@ pub enum DynamicsError {
     NotPositiveDefinite(NotPositiveDefinite),
     #[error("contact and dropper states did not settle at t = {time:.5} s after {iterations} active-set passes")]
     ActiveSet { time: f64, iterations: usize },
-    #[error("the analysis section ({first}..={last}) is not within the {spans} spans")]
+    #[error("the analysis section, spans {} to {}, is not within the model's {spans} spans (1-based: `spans:A-B`, or `inner:N` with N under half the spans)", first + 1, last + 1)]
     Analysis { first: usize, last: usize, spans: usize },
 }
 
@@ -113,14 +113,68 @@ pub enum Uplift {
 }
 
 /// Which spans the statistics are taken over (0-based, inclusive).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Analysis {
-    /// The two middle spans for an even number of spans (spans 5-6 of 10), the middle one for an odd number.
+    /// EN 50318's: the two middle spans for an even number of spans (spans 5-6 of 10), the middle one for an odd
+    /// number.
+    #[default]
     MiddleSpans,
     Spans {
         first: usize,
         last: usize,
     },
+    /// Every span but `margin` spans at each end: the run-in and the ends' reflections kept out, as long a
+    /// window as the model allows (a campaign's statistics average over more of each sample's irregularity).
+    Inner {
+        margin: usize,
+    },
+}
+
+impl Analysis {
+    /// The spans (0-based, inclusive) of a model of `spans` spans.
+    pub fn spans(&self, spans: usize) -> Result<(usize, usize), DynamicsError> {
+        let (first, last) = match *self {
+            Analysis::MiddleSpans if spans.is_multiple_of(2) => (spans / 2 - 1, spans / 2),
+            Analysis::MiddleSpans => (spans / 2, spans / 2),
+            Analysis::Spans { first, last } => (first, last),
+            Analysis::Inner { margin } => (margin, spans.saturating_sub(margin + 1)),
+        };
+        if first > last || last >= spans {
+            return Err(DynamicsError::Analysis { first, last, spans });
+        }
+        Ok((first, last))
+    }
+
+    /// `middle`, `inner:N` (all but N spans at each end) or `spans:A-B` (1-based, inclusive).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let t = text.trim();
+        let bad = || {
+            format!("analysis '{text}': expected `middle` (EN 50318's middle spans), `inner:N` (every span but N at each end) or `spans:A-B` (spans A to B, 1-based)")
+        };
+        if t == "middle" {
+            return Ok(Analysis::MiddleSpans);
+        }
+        if let Some(n) = t.strip_prefix("inner:") {
+            return n.trim().parse().map(|margin| Analysis::Inner { margin }).map_err(|_| bad());
+        }
+        let (a, b) = t.strip_prefix("spans:").and_then(|r| r.split_once('-')).ok_or_else(bad)?;
+        let (a, b): (usize, usize) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+        if a == 0 || b < a {
+            return Err(bad());
+        }
+        Ok(Analysis::Spans { first: a - 1, last: b - 1 })
+    }
+}
+
+impl std::fmt::Display for Analysis {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Analysis::MiddleSpans => write!(f, "middle"),
+            Analysis::Spans { first, last } => write!(f, "spans:{}-{}", first + 1, last + 1),
+            Analysis::Inner { margin } => write!(f, "inner:{margin}"),
+        }
+    }
 }
 
 /// Simulation settings; `Default` is the EN 50318 practice used for validation.
@@ -220,14 +274,7 @@ pub fn simulate(
         Uplift::Constant(f) => f,
     };
     let spans = model.supports.len() - 1;
-    let (first, last) = match settings.analysis {
-        Analysis::MiddleSpans if spans.is_multiple_of(2) => (spans / 2 - 1, spans / 2),
-        Analysis::MiddleSpans => (spans / 2, spans / 2),
-        Analysis::Spans { first, last } => (first, last),
-    };
-    if first > last || last >= spans {
-        return Err(DynamicsError::Analysis { first, last, spans });
-    }
+    let (first, last) = settings.analysis.spans(spans)?;
     let (xa, xb) = (model.x[model.supports[first]], model.x[model.supports[last + 1]]);
     let load = Load::Pantograph { pantograph, uplift, contact_stiffness: settings.contact_stiffness };
     let x0 = model.x[0];

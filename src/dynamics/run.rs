@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 
 use super::pantograph::PantographError;
 use super::{
-    check_speed, en50367_target, simulate_design, validation, DynamicsError, DynamicsSettings, ForceStats, Pantograph,
-    Uplift,
+    check_speed, en50367_target, simulate_design, validation, Analysis, DynamicsError, DynamicsSettings, ForceStats,
+    Pantograph, Uplift,
 };
 use crate::catenary::{CatenaryDesign, DesignError, Irregularity, Layout};
 use crate::limits::OutOfRange;
@@ -94,6 +94,9 @@ pub struct RunRequest {
     /// Run at or above the contact wire's wave speed (refused otherwise).
     #[serde(default)]
     pub above_wave_speed: bool,
+    /// The spans the statistics are taken over (EN 50318's middle spans unless a campaign says otherwise).
+    #[serde(default)]
+    pub analysis: Analysis,
 }
 
 /// The contact-wire irregularity a run holds at the design's registration and dropper points.
@@ -169,6 +172,7 @@ impl RunRequest {
             }
         }
         check_speed(&self.design, self.speed_kmh / 3.6, self.above_wave_speed)?;
+        self.analysis.spans(self.design.spans.len())?;
         Ok(())
     }
 
@@ -176,6 +180,7 @@ impl RunRequest {
     /// own uplift (compared by value, so a design file equal to the preset is the reference case too).
     pub fn is_reference_case(&self) -> bool {
         self.irregularity == RunIrregularity::None
+            && self.analysis == Analysis::MiddleSpans
             && !self.target_force
             && CatenaryDesign::preset("en50318").is_ok_and(|d| d == self.design)
             && Pantograph::preset("en50318").is_ok_and(|p| p == self.pantograph)
@@ -228,6 +233,7 @@ pub fn force_run(request: &RunRequest) -> Result<ForceRun, RunError> {
     let settings = DynamicsSettings {
         uplift: if request.target_force { Uplift::En50367Target } else { Uplift::Preset },
         above_wave_speed: request.above_wave_speed,
+        analysis: request.analysis,
         ..DynamicsSettings::default()
     };
     let v = request.speed_kmh / 3.6;
@@ -278,6 +284,7 @@ mod tests {
             irregularity: RunIrregularity::None,
             target_force: false,
             above_wave_speed: false,
+            analysis: Default::default(),
         };
         let run = force_run(&request).unwrap();
         assert_eq!(run.criteria.len(), 3 + 8);
@@ -314,6 +321,7 @@ mod tests {
             irregularity: RunIrregularity::Sampled { psd: psd.clone(), seed: 4 },
             target_force: true,
             above_wave_speed: false,
+            analysis: Default::default(),
         };
         let heights = Irregularity::sampled(&Layout::new(&design), design.length(), &psd, 4).unwrap();
         let given = RunRequest { irregularity: RunIrregularity::Given { heights: heights.clone() }, ..sampled.clone() };

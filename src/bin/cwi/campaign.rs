@@ -5,9 +5,10 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
+use cwi_lab::campaign::figures::files;
 use cwi_lab::campaign::{read_runs_csv, CampaignPlan, CampaignSummary, Collected, Quantity, RunKey, Shard, Share};
 use cwi_lab::dynamics::run::{force_run, RunRequest};
-use cwi_lab::dynamics::Pantograph;
+use cwi_lab::dynamics::{Analysis, Pantograph};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
@@ -41,11 +42,16 @@ pub struct CampaignArgs {
     /// Run speeds at or above the contact wire's wave speed (refused otherwise: the model means nothing there).
     #[arg(long)]
     above_wave_speed: bool,
+    /// The spans each run's statistics are taken over: `middle` (EN 50318's two middle spans), `inner:N`
+    /// (every span but N at each end) or `spans:A-B` (1-based).
+    #[arg(long, default_value = "middle", value_parser = Analysis::parse)]
+    analysis: Analysis,
     /// Threads (default: all).
     #[arg(long)]
     threads: Option<usize>,
-    /// Write `runs.csv` (every run in plan order, failed ones with their reason) and `summary.json` (every
-    /// statistic per speed and quantity) into this folder.
+    /// Write `runs.csv` (every run in plan order, failed ones with their reason), `summary.json` (every
+    /// statistic per speed and quantity) and `figures/` (a boxplot and a PDF per quantity, as SVG and PNG, like the
+    /// paper's Figs. 16-23) into this folder.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Run slice K of N of the runs (run i of the plan belongs to slice i mod N + 1) into `--out`; join the
@@ -89,6 +95,7 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
         first_seed: args.seed,
         target_force: !args.preset_uplift,
         above_wave_speed: args.above_wave_speed,
+        analysis: args.analysis,
     };
     let shard = args.shard.unwrap_or(Shard::ALL);
     if shard != Shard::ALL && args.out.is_none() {
@@ -276,6 +283,9 @@ fn finish(
     report["plan"] = serde_json::to_value(plan).map_err(|e| e.to_string())?;
     if let Some(dir) = out {
         write_outputs(dir, plan, collected, &report)?;
+        let figures = dir.join("figures");
+        std::fs::create_dir_all(&figures).map_err(|e| format!("{}: {e}", figures.display()))?;
+        files::write_all(&figures, &summary).map_err(|e| e.to_string())?;
     }
     if json {
         println!("{report}");
@@ -327,7 +337,8 @@ fn summary_table(summary: &CampaignSummary) -> String {
     t
 }
 
-/// `plan.json`, `runs.csv` (every run in plan order) and `summary.json` (the plan and every statistic) in `dir`.
+/// `plan.json`, `runs.csv` (every run in plan order) and `summary.json` (the plan and every statistic) in `dir`
+/// (the figures go beside them, in `dir/figures`).
 fn write_outputs(
     dir: &Path,
     plan: &CampaignPlan,

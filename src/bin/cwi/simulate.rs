@@ -7,7 +7,7 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use cwi_lab::catenary::{self, CatenaryDesign, Irregularity, Layout, TcudSettings};
 use cwi_lab::dynamics::{
-    self, validation, CatenaryModel, DynamicsSettings, Load, Pantograph, SimulationResult, Stepper, Uplift,
+    self, validation, Analysis, CatenaryModel, DynamicsSettings, Load, Pantograph, SimulationResult, Stepper, Uplift,
 };
 
 /// Settings shared by the dynamics subcommands.
@@ -28,6 +28,10 @@ pub struct RunArgs {
     /// Run at or above the contact wire's wave speed (refused otherwise: the model means nothing there).
     #[arg(long)]
     above_wave_speed: bool,
+    /// The spans the statistics are taken over: `middle` (EN 50318's two middle spans), `inner:N` (every span
+    /// but N at each end) or `spans:A-B` (1-based).
+    #[arg(long, default_value = "middle", value_parser = Analysis::parse)]
+    analysis: Analysis,
 }
 
 impl RunArgs {
@@ -38,6 +42,7 @@ impl RunArgs {
             contact_stiffness: self.contact_stiffness,
             uplift: if self.target_force { Uplift::En50367Target } else { Uplift::Preset },
             above_wave_speed: self.above_wave_speed,
+            analysis: self.analysis,
             ..DynamicsSettings::default()
         }
     }
