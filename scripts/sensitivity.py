@@ -102,6 +102,41 @@ def row(summary):
     return cells
 
 
+def ideal_sigma(cwi, folder, d, speed):
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "design.json"
+    path.write_text(json.dumps(d))
+    done = subprocess.run([cwi, "simulate", "--catenary", str(path), "--pantograph", "dsa380", "--speed", str(speed),
+                           "--target-force", "--analysis", "inner:4", "--json"], capture_output=True, text=True)
+    if done.returncode != 0:
+        return None
+    return json.loads(done.stdout)["stats"]["std"]
+
+
+def fit(cwi, out, base, contact_kn, messenger_kn):
+    """The tensions of the 24-span, 700 N/m candidate that best give the paper's two anchors on the ideal
+    catenary: sigma 31.13 N at 300 km/h (its text), and at 370 km/h a sigma of (350 - Fm) / 3 = 49.1 N, the
+    value at which half of the samples' Fsmax would pass 350 N (the paper: 51 %; its samples sit close above the
+    ideal). Squared relative misfit of the two, over a grid of contact-wire and messenger tensions."""
+    anchors = {300: 31.13, 370: (350.0 - (0.00097 * 370 ** 2 + 70.0)) / 3.0}
+    print("| contact wire (kN) | messenger (kN) | ideal sigma at 300 km/h (N) | at 370 km/h (N) | misfit |")
+    print("|---|---|---|---|---|")
+    best = None
+    for cw in [1e3 * t for t in contact_kn]:
+        for mw in [1e3 * t for t in messenger_kn]:
+            d = design(base, spans=24, steady_arm__stiffness=700.0, contact_wire__tension=cw, messenger__tension=mw)
+            got = {v: ideal_sigma(cwi, out / f"fit-{cw:.0f}-{mw:.0f}", d, v) for v in anchors}
+            if any(g is None for g in got.values()):
+                print(f"| {cw / 1e3:g} | {mw / 1e3:g} | refused | refused | - |")
+                continue
+            misfit = sum(((got[v] - t) / t) ** 2 for v, t in anchors.items())
+            print(f"| {cw / 1e3:g} | {mw / 1e3:g} | {got[300]:.2f} | {got[370]:.2f} | {misfit:.4f} |")
+            sys.stdout.flush()
+            if best is None or misfit < best[0]:
+                best = (misfit, cw, mw)
+    print(f"\nbest: contact wire {best[1] / 1e3:g} kN, messenger {best[2] / 1e3:g} kN (misfit {best[0]:.4f})")
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--cwi", default="target/release/cwi")
@@ -109,9 +144,16 @@ def main():
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--out", default="/tmp/sensitivity")
     p.add_argument("--only", default="", help="comma-separated case numbers (1-based) to run")
+    p.add_argument("--fit", action="store_true", help="fit the tensions to the paper's anchors instead")
+    p.add_argument("--contact-kn", default="26,27,28,29,30", help="contact-wire tensions of the fit's grid, kN")
+    p.add_argument("--messenger-kn", default="16,17,18,19,21", help="messenger tensions of the fit's grid, kN")
     a = p.parse_args()
     base = json.loads(pathlib.Path("assets/catenaries/china350.json").read_text())
     out = pathlib.Path(a.out)
+    if a.fit:
+        numbers = lambda text: [float(x) for x in text.split(",")]
+        fit(a.cwi, out, base, numbers(a.contact_kn), numbers(a.messenger_kn))
+        return
     only = {int(x) for x in a.only.split(",") if x}
     header = "| case | " + " | ".join(f"{v} km/h: ideal sigma / samples' sigma / % worse sigma-Fmax-Fsmax" for v in SPEEDS.split(",")) + " | 370 km/h: % Fmax / Fsmax over 350 N | s |"
     group = None

@@ -344,3 +344,23 @@ fn a_stitched_catenary_is_refused_rather_than_simulated_without_its_stitch_wires
             .unwrap_err();
     assert!(e.to_string().contains("stitch wires"), "{e}");
 }
+
+#[test]
+fn the_fitted_china350_song2020_preset_gives_the_papers_ideal_sigma_at_300_and_370_kmh() {
+    // The preset's tensions were fitted (scripts/sensitivity.py --fit) to two anchors of the paper on the ideal
+    // catenary with DSA380 and the EN 50367 target force over the campaign window: sigma 31.13 N at 300 km/h,
+    // and at 370 km/h (350 - Fm) / 3 = 49.1 N, where half the samples' Fsmax pass 350 N (the paper: 51 %). The
+    // fit reached 3 % on both; 5 % keeps the preset honest without pinning rounding.
+    let design = CatenaryDesign::preset("china350-song2020").unwrap();
+    let pantograph = Pantograph::preset("dsa380").unwrap();
+    let settings = DynamicsSettings {
+        uplift: dynamics::Uplift::En50367Target,
+        analysis: cwi_lab::campaign::CAMPAIGN_ANALYSIS,
+        ..DynamicsSettings::default()
+    };
+    for (speed_kmh, paper) in [(300.0, 31.13), (370.0, (350.0 - (0.00097 * 370.0 * 370.0 + 70.0)) / 3.0)] {
+        let r = dynamics::simulate_design(&design, None, &pantograph, speed_kmh / 3.6, &settings).unwrap();
+        println!("{speed_kmh} km/h: sigma {:.2} N against the paper's {paper:.2} N", r.stats.std);
+        assert!((r.stats.std - paper).abs() < 0.05 * paper, "{speed_kmh} km/h: {} N against {paper} N", r.stats.std);
+    }
+}

@@ -136,7 +136,7 @@ pub fn CampaignView() -> impl IntoView {
                 first_seed,
                 target_force: true,
                 above_wave_speed: false,
-                analysis: Default::default(),
+                analysis: crate::campaign::CAMPAIGN_ANALYSIS,
             })
         })();
         match plan.and_then(|plan| runs.start(shared, plan)) {

@@ -14,6 +14,6 @@ pub mod runs;
 pub mod summary;
 
 pub use crate::dynamics::run::RunStats;
-pub use plan::{CampaignError, CampaignPlan, RunKey, Shard};
+pub use plan::{CampaignError, CampaignPlan, RunKey, Shard, CAMPAIGN_ANALYSIS};
 pub use runs::{read_runs_csv, Collected, RunFailure, RunsCsvError, SpeedResult};
 pub use summary::{boxplot, histogram_pdf, quantile, Boxplot, CampaignSummary, Quantity, Share, SpeedSummary};

@@ -26,9 +26,22 @@ pub struct CampaignPlan {
     /// Run speeds at or above the contact wire's wave speed (refused otherwise).
     #[serde(default)]
     pub above_wave_speed: bool,
-    /// The spans each run's statistics are taken over.
-    #[serde(default)]
+    /// The spans each run's statistics are taken over ([`CAMPAIGN_ANALYSIS`] unless chosen).
+    #[serde(default = "campaign_analysis")]
     pub analysis: Analysis,
+}
+
+/// A campaign's statistics window: every span but four at each end. On EN 50318's 10-span model that is its
+/// two middle spans; on a longer model it is as long a window as the run-in and the ends' reflections leave
+/// (at 370 km/h on a 30 kN wire a wave the pantograph sent forward at the first support meets it again, off
+/// the far anchor, about 11 spans before the end, so a model for campaigns needs some 20 spans or more). A
+/// sample's statistics over two spans rest on 100 m of its irregularity; over 16 spans of a 24-span model,
+/// on 800 m, and the share worse than ideal stops being a coin toss of where the window falls
+/// (docs/reproduce.md).
+pub const CAMPAIGN_ANALYSIS: Analysis = Analysis::Inner { margin: 4 };
+
+fn campaign_analysis() -> Analysis {
+    CAMPAIGN_ANALYSIS
 }
 
 /// Why a campaign cannot run as planned.

@@ -153,15 +153,16 @@ pub enum DesignError {
 }
 
 /// Names of the built-in presets.
-pub const PRESET_NAMES: [&str; 3] = ["en50318", "benchmark2015", "china350"];
+pub const PRESET_NAMES: [&str; 4] = ["en50318", "benchmark2015", "china350", "china350-song2020"];
 
 impl CatenaryDesign {
-    /// A built-in preset by name (`en50318`, `benchmark2015`, `china350`).
+    /// A built-in preset by name (`en50318`, `benchmark2015`, `china350`, `china350-song2020`).
     pub fn preset(name: &str) -> Result<Self, DesignError> {
         let text = match name {
             "en50318" => include_str!("../../assets/catenaries/en50318.json"),
             "benchmark2015" => include_str!("../../assets/catenaries/benchmark2015.json"),
             "china350" => include_str!("../../assets/catenaries/china350.json"),
+            "china350-song2020" => include_str!("../../assets/catenaries/china350-song2020.json"),
             _ => return Err(DesignError::UnknownPreset(name.to_string())),
         };
         Self::from_json(name, text)

@@ -346,3 +346,27 @@ pub fn simulate_design(
     let model = CatenaryModel::new(&design, &shape, settings.mass)?;
     simulate(&design, &model, pantograph, speed_m_s, settings)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn analysis_windows_parse_print_back_and_name_a_window_outside_the_model() {
+        for text in ["middle", "inner:4", "spans:3-9"] {
+            assert_eq!(Analysis::parse(text).unwrap().to_string(), text);
+        }
+        // EN 50318's 10 spans: the middle two, whichever way it is said.
+        assert_eq!(Analysis::MiddleSpans.spans(10).unwrap(), (4, 5));
+        assert_eq!(Analysis::Inner { margin: 4 }.spans(10).unwrap(), (4, 5));
+        assert_eq!(Analysis::parse("spans:5-6").unwrap().spans(10).unwrap(), (4, 5));
+        assert_eq!(Analysis::Inner { margin: 4 }.spans(24).unwrap(), (4, 19));
+        assert_eq!(Analysis::MiddleSpans.spans(11).unwrap(), (5, 5));
+        let e = Analysis::Inner { margin: 5 }.spans(10).unwrap_err().to_string();
+        assert!(e.contains("spans 6 to 5") && e.contains("model's 10 spans"), "{e}");
+        assert!(Analysis::Spans { first: 3, last: 12 }.spans(10).is_err());
+        for bad in ["", "inner:", "inner:x", "spans:0-3", "spans:5-4", "spans:3", "edges"] {
+            assert!(Analysis::parse(bad).unwrap_err().contains("expected `middle`"), "{bad}");
+        }
+    }
+}

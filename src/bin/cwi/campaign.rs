@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 #[derive(Args)]
 pub struct CampaignArgs {
-    /// Catenary preset (en50318, benchmark2015, china350) or a design file.
+    /// Catenary preset (en50318, benchmark2015, china350, china350-song2020) or a design file.
     #[arg(long, default_value = "en50318")]
     catenary: String,
     /// A corrected model (`cwi diagnose --model-out`): its design instead of `--catenary`, and its PSD unless
@@ -42,9 +42,10 @@ pub struct CampaignArgs {
     /// Run speeds at or above the contact wire's wave speed (refused otherwise: the model means nothing there).
     #[arg(long)]
     above_wave_speed: bool,
-    /// The spans each run's statistics are taken over: `middle` (EN 50318's two middle spans), `inner:N`
-    /// (every span but N at each end) or `spans:A-B` (1-based).
-    #[arg(long, default_value = "middle", value_parser = Analysis::parse)]
+    /// The spans each run's statistics are taken over: `inner:N` (every span but N at each end; the default
+    /// `inner:4` is EN 50318's two middle spans on its 10-span model and 800 m of a 24-span one), `middle` (the
+    /// two middle spans) or `spans:A-B` (1-based).
+    #[arg(long, default_value_t = cwi_lab::campaign::CAMPAIGN_ANALYSIS, value_parser = Analysis::parse)]
     analysis: Analysis,
     /// Threads (default: all).
     #[arg(long)]

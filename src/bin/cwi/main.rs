@@ -125,7 +125,7 @@ pub mod cli {
         /// Static shape of a catenary by TCUD, ideal or with the contact wire held at an irregularity:
         /// dropper lengths, tensions, reactions and the residual.
         Shape {
-            /// Catenary preset (en50318, benchmark2015, china350) or a design file in the presets' JSON format
+            /// Catenary preset (en50318, benchmark2015, china350, china350-song2020) or a design file in the presets' JSON format
             /// (assets/catenaries/*.json; add `"stitch": {"length": 18, "wire": {...}}` for a stitched catenary).
             #[arg(long, default_value = "china350")]
             catenary: String,

@@ -50,7 +50,7 @@ impl RunArgs {
 
 #[derive(Args)]
 pub struct SimulateArgs {
-    /// Catenary preset (en50318, benchmark2015, china350) or a design file.
+    /// Catenary preset (en50318, benchmark2015, china350, china350-song2020) or a design file.
     #[arg(long, default_value = "en50318")]
     catenary: String,
     /// A corrected model (`cwi diagnose --model-out`): its design instead of `--catenary`.

@@ -42,6 +42,15 @@ test('a campaign runs every sample at every speed and shows their spread against
   assert.ok(box.blue > 0.001 && box.red > 0.0002, `boxes and ideal markers: ${JSON.stringify(box)}`);
   const pdf = await d.plotInk('campaign-pdfs');
   assert.ok(pdf.ink > 0.02, `PDFs drawn: ${JSON.stringify(pdf)}`);
+  // Any quantity's figures, drawn by the same code as cwi campaign's SVG and PNG files.
+  const pixels = () => d.testid('campaign-boxplots').evaluate((c) => c.toDataURL());
+  const sigmaBoxes = await pixels();
+  await d.testid('campaign-quantity').selectOption('fsmax');
+  await d.page.waitForFunction((before) => document.querySelector('[data-testid=campaign-boxplots]').toDataURL() !== before, sigmaBoxes);
+  const fsmax = await d.plotInk('campaign-boxplots');
+  assert.ok(fsmax.blue > 0.001 && fsmax.red > 0.0002, `Fsmax boxes and ideal markers: ${JSON.stringify(fsmax)}`);
+  await d.screenshot('campaign-view-fsmax');
+  await d.testid('campaign-quantity').selectOption('sigma');
   const [csv] = await Promise.all([d.page.waitForEvent('download'), d.testid('campaign-csv').click()]);
   const lines = (await readFile(await csv.path(), 'utf8')).trim().split('\n');
   assert.equal(lines[0], 'speed_kmh,sample,seed,sigma_n,fm_n,fmax_n,fmin_n,fsmax_n,fsmin_n,max_uplift_mm,loss_of_contact_percent,failure');
