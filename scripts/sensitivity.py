@@ -157,6 +157,7 @@ def main():
     only = {int(x) for x in a.only.split(",") if x}
     header = "| case | " + " | ".join(f"{v} km/h: ideal sigma / samples' sigma / % worse sigma-Fmax-Fsmax" for v in SPEEDS.split(",")) + " | 370 km/h: % Fmax / Fsmax over 350 N | s |"
     group = None
+    results = {}
     for i, case in enumerate(cases(base), 1):
         if only and i not in only:
             continue
@@ -169,8 +170,31 @@ def main():
         if summary is None:
             print(f"| {i}. {case[1]} | failed: {info} |")
         else:
+            results[i] = (case, summary)
             print(f"| {i}. {case[1]} | " + " | ".join(row(summary)) + f" | {info:.0f} |")
         sys.stdout.flush()
+    rank(results)
+
+
+def rank(results, candidate=6):
+    """The parameter cases ranked by how far they move the candidate's ideal sigma (largest change over the
+    speeds), with the change in the samples' spread (the standard deviation of their sigma) beside it."""
+    if candidate not in results:
+        return
+    base = results[candidate][1]["speeds"]
+    sigma = lambda sp: next(q for q in sp["quantities"] if q["quantity"] == "sigma")
+    rows = []
+    for i, (case, summary) in results.items():
+        if case[0] != "parameter":
+            continue
+        moves = [sigma(a)["ideal"] - sigma(b)["ideal"] for a, b in zip(summary["speeds"], base)]
+        spread = [sigma(a)["std"] - sigma(b)["std"] for a, b in zip(summary["speeds"], base)]
+        rows.append((max(abs(m) for m in moves), case[1], moves, spread))
+    print("\nranked by the largest change of the ideal sigma over the speeds (N), against the candidate\n")
+    print("| parameter | ideal sigma change at " + ", ".join(SPEEDS.split(",")) + " km/h (N) | samples' spread change (N) |")
+    print("|---|---|---|")
+    for _, name, moves, spread in sorted(rows, reverse=True):
+        print(f"| {name} | " + ", ".join(f"{m:+.2f}" for m in moves) + " | " + ", ".join(f"{d:+.2f}" for d in spread) + " |")
 
 
 if __name__ == "__main__":

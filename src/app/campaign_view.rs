@@ -167,7 +167,7 @@ pub fn CampaignView() -> impl IntoView {
                 <button data-testid="campaign-run" on:click=start disabled=move || runs.running()>"Run on all workers"</button>
                 <button data-testid="campaign-cancel" on:click=move |_| runs.cancel(shared) disabled=move || !runs.running()>"Cancel"</button>
             </div>
-            <p class="hint">"Each speed runs the ideal catenary and the samples (seed, seed + 1, ...) with the EN 50367 target mean force as uplift (the paper's Eq. 13), one job a run, spread over the workers."</p>
+            <p class="hint">"Each speed runs the ideal catenary and the samples (seed, seed + 1, ...) with the EN 50367 target mean force as uplift (the paper's Eq. 13), one job a run, spread over the workers. Each run's statistics are taken over every span but four at each end (as cwi campaign: EN 50318's two middle spans on its 10-span catenary, 800 m of china350-song2020's 24 spans)."</p>
             {move || form_error.get().map(|e| view! { <p class="error" role="alert" data-testid="campaign-error">{e}</p> })}
             <Show when=move || runs.state.with(|s| s.total > 0)>
                 <div class="progress">
