@@ -177,10 +177,12 @@ impl RunRequest {
     }
 
     /// The EN 50318 reference case: its catenary and pantograph as published, ideal, with the pantograph's
-    /// own uplift (compared by value, so a design file equal to the preset is the reference case too).
+    /// own uplift, statistics over its two middle spans however the window is said (compared by value, so a
+    /// design file equal to the preset is the reference case too).
     pub fn is_reference_case(&self) -> bool {
+        let spans = self.design.spans.len();
         self.irregularity == RunIrregularity::None
-            && self.analysis == Analysis::MiddleSpans
+            && self.analysis.spans(spans).ok() == Analysis::MiddleSpans.spans(spans).ok()
             && !self.target_force
             && CatenaryDesign::preset("en50318").is_ok_and(|d| d == self.design)
             && Pantograph::preset("en50318").is_ok_and(|p| p == self.pantograph)
@@ -299,6 +301,10 @@ mod tests {
         assert!((target.stats.mean_n - target.target_mean_n).abs() < 0.05 * target.target_mean_n);
         let back: ForceRun = serde_json::from_str(&serde_json::to_string(&run).unwrap()).unwrap();
         assert_eq!(back, run);
+        // A campaign's window on the 10 spans is the same two middle spans: still the reference case.
+        let inner = RunRequest { analysis: crate::campaign::CAMPAIGN_ANALYSIS, ..request.clone() };
+        assert!(inner.is_reference_case());
+        assert!(!RunRequest { analysis: Analysis::Inner { margin: 3 }, ..request.clone() }.is_reference_case());
         let e = force_run(&RunRequest { speed_kmh: -3.0, ..request.clone() }).unwrap_err();
         assert!(e.to_string().starts_with("speed: -3 km/h is outside 10 to 500 km/h"), "{e}");
         // en50318's contact wire: 20 kN on 1.35 kg/m, c = 438 km/h. 480 km/h is refused unless asked for.
