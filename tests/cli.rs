@@ -307,8 +307,21 @@ fn diagnose_finds_a_made_effect_writes_the_corrected_model_and_the_other_command
         json(&["simulate", "--model", model, "--pantograph", "dsa380", "--speed", "300", "--target-force", "--json"]);
     let sigma = s["stats"]["std"].as_f64().unwrap();
     assert!((sigma - force["corrected"]["sigma_n"].as_f64().unwrap()).abs() < 1e-9, "{sigma} vs {force}");
-    let c =
-        json(&["campaign", "--model", model, "--pantograph", "dsa380", "--speeds", "300", "--samples", "2", "--json"]);
+    let c = json(&[
+        "campaign",
+        "--model",
+        model,
+        "--pantograph",
+        "dsa380",
+        "--speeds",
+        "300",
+        "--samples",
+        "2",
+        "--analysis",
+        "middle",
+        "--json",
+    ]);
+    // The same window as simulate's (a campaign's own default is every span but four at each end).
     assert!((c["speeds"][0]["ideal"]["std_n"].as_f64().unwrap() - sigma).abs() < 1e-9);
     assert_eq!(c["plan"]["design"]["name"], "china350-corrected");
 

@@ -75,9 +75,60 @@ impl LowPass {
     }
 }
 
+/// The ideal (brick-wall) low-pass, for comparison with the Butterworth: every Fourier component of the
+/// signal's even extension `[x, x reversed]` (periodic without a jump, so no wrap-around ringing) at or below
+/// `cutoff_hz` kept as it is, every one above removed. A flat 0-`cutoff_hz` pass band, where the zero-phase
+/// Butterworth is already -6 dB at the cut-off.
+pub fn brick_wall(x: &[f64], cutoff_hz: f64, sample_hz: f64) -> Vec<f64> {
+    let n = x.len();
+    if n < 2 {
+        return x.to_vec();
+    }
+    let m = 2 * n;
+    let mut planner = realfft::RealFftPlanner::<f64>::new();
+    let (forward, inverse) = (planner.plan_fft_forward(m), planner.plan_fft_inverse(m));
+    let mut time: Vec<f64> = x.iter().chain(x.iter().rev()).copied().collect();
+    let mut spectrum = forward.make_output_vec();
+    // The lengths are the plan's own: the transforms cannot fail.
+    forward.process(&mut time, &mut spectrum).expect("buffers of the plan's length");
+    for (k, c) in spectrum.iter_mut().enumerate() {
+        if k as f64 * sample_hz / m as f64 > cutoff_hz {
+            *c = realfft::num_complex::Complex::new(0.0, 0.0);
+        }
+    }
+    inverse.process(&mut spectrum, &mut time).expect("buffers of the plan's length");
+    time.truncate(n);
+    time.iter_mut().for_each(|v| *v /= m as f64);
+    time
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_brick_wall_keeps_what_is_below_the_cut_off_and_removes_what_is_above() {
+        let (fs, n) = (1000.0, 8000);
+        let sine =
+            |f: f64| -> Vec<f64> { (0..n).map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / fs).sin()).collect() };
+        let (low, high) = (sine(10.0), sine(30.0));
+        let mixed: Vec<f64> = low.iter().zip(&high).map(|(a, b)| a + 0.5 * b + 2.0).collect();
+        let y = brick_wall(&mixed, 20.0, fs);
+        // Middle half, away from the ends where the even extension's kinked slope leaks a little.
+        let worst = (n / 4..3 * n / 4).map(|i| (y[i] - (low[i] + 2.0)).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-3, "{worst}");
+        // At 20 Hz the Butterworth passes half the amplitude; a brick wall just above it (the even extension of a
+        // sine spreads a little around its frequency) all of it.
+        let at_cutoff = sine(20.0);
+        let (b, w) = (LowPass::butterworth(4, 20.0, fs).filtfilt(&at_cutoff), brick_wall(&at_cutoff, 22.0, fs));
+        let amplitude = |v: &[f64]| v[n / 4..3 * n / 4].iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        assert!(
+            (amplitude(&b) - 0.5).abs() < 1e-3 && (amplitude(&w) - 1.0).abs() < 0.02,
+            "{} {}",
+            amplitude(&b),
+            amplitude(&w)
+        );
+    }
 
     /// Steady sine response of the zero-phase filter against `|H|^2` of the bilinear Butterworth.
     #[test]

@@ -177,6 +177,17 @@ impl std::fmt::Display for Analysis {
     }
 }
 
+/// The shape of the contact force's low-pass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub enum ForceFilter {
+    /// Butterworth of `filter_order` run forwards and backwards: -6 dB at the cut-off (EN 50318 validation).
+    #[default]
+    Butterworth,
+    /// Ideal: every component up to the cut-off kept, every one above removed ([`filter::brick_wall`]); for
+    /// comparison, as "0-20 Hz" may be read.
+    BrickWall,
+}
+
 /// Simulation settings; `Default` is the EN 50318 practice used for validation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DynamicsSettings {
@@ -187,6 +198,7 @@ pub struct DynamicsSettings {
     /// Low-pass cut-off, Hz, and Butterworth order (even; run forwards and backwards).
     pub cutoff_hz: f64,
     pub filter_order: usize,
+    pub filter: ForceFilter,
     pub uplift: Uplift,
     pub analysis: Analysis,
     pub mass: MassKind,
@@ -209,6 +221,7 @@ impl Default for DynamicsSettings {
             contact_stiffness: 50_000.0,
             cutoff_hz: 20.0,
             filter_order: 4,
+            filter: ForceFilter::Butterworth,
             uplift: Uplift::Preset,
             analysis: Analysis::MiddleSpans,
             mass: MassKind::Consistent,
@@ -316,8 +329,13 @@ pub fn simulate(
         result.info.max_slack_droppers = result.info.max_slack_droppers.max(stepper.slack_count());
     }
     result.info.max_active_set_iterations = stepper.max_iterations;
-    let low_pass = filter::LowPass::butterworth(settings.filter_order, settings.cutoff_hz, 1.0 / settings.dt);
-    result.filtered = low_pass.filtfilt(&result.force);
+    result.filtered = match settings.filter {
+        ForceFilter::Butterworth => {
+            filter::LowPass::butterworth(settings.filter_order, settings.cutoff_hz, 1.0 / settings.dt)
+                .filtfilt(&result.force)
+        }
+        ForceFilter::BrickWall => filter::brick_wall(&result.force, settings.cutoff_hz, 1.0 / settings.dt),
+    };
     let position = &result.position;
     result.stats =
         ForceStats::of(&result.filtered, &result.force, |i| position[i] >= xa && position[i] <= xb, max_uplift)

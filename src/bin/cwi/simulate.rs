@@ -7,7 +7,8 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use cwi_lab::catenary::{self, CatenaryDesign, Irregularity, Layout, TcudSettings};
 use cwi_lab::dynamics::{
-    self, validation, Analysis, CatenaryModel, DynamicsSettings, Load, Pantograph, SimulationResult, Stepper, Uplift,
+    self, validation, Analysis, CatenaryModel, DynamicsSettings, ForceFilter, Load, Pantograph, SimulationResult,
+    Stepper, Uplift,
 };
 
 /// Settings shared by the dynamics subcommands.
@@ -32,6 +33,16 @@ pub struct RunArgs {
     /// but N at each end) or `spans:A-B` (1-based).
     #[arg(long, default_value = "middle", value_parser = Analysis::parse)]
     analysis: Analysis,
+    /// The contact force's 20 Hz low-pass: `butterworth` (4th order, forwards and backwards: -6 dB at 20 Hz, as
+    /// EN 50318 validation uses it) or `brick-wall` (every component up to 20 Hz kept, for comparison).
+    #[arg(long, value_enum, default_value_t = FilterArg::Butterworth)]
+    filter: FilterArg,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FilterArg {
+    Butterworth,
+    BrickWall,
 }
 
 impl RunArgs {
@@ -43,6 +54,10 @@ impl RunArgs {
             uplift: if self.target_force { Uplift::En50367Target } else { Uplift::Preset },
             above_wave_speed: self.above_wave_speed,
             analysis: self.analysis,
+            filter: match self.filter {
+                FilterArg::Butterworth => ForceFilter::Butterworth,
+                FilterArg::BrickWall => ForceFilter::BrickWall,
+            },
             ..DynamicsSettings::default()
         }
     }
