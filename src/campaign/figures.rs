@@ -40,7 +40,13 @@ impl Quantity {
         }
     }
 
-    /// Short name for captions and file names.
+    /// The axis title without its unit, for captions.
+    pub fn title(self) -> &'static str {
+        let t = self.axis_title();
+        t.split(" (").next().unwrap_or(t)
+    }
+
+    /// Short name for file names and the view's selector.
     pub fn name(self) -> &'static str {
         match self {
             Quantity::Sigma => "sigma",
@@ -100,10 +106,7 @@ where
     });
     let (lo, hi) = padded(values, 0.5);
     let n = speeds.len().max(1) as f64;
-    let caption = format!(
-        "{}: samples (boxes), ideal catenary (red), EN 50367 limit (dashed)",
-        quantity.axis_title().split(" (").next().unwrap_or_default()
-    );
+    let caption = format!("{}: samples (boxes), ideal catenary (red), EN 50367 limit (dashed)", quantity.title());
     let mut chart = ChartBuilder::on(root)
         .margin(12)
         .x_label_area_size(40)
@@ -179,10 +182,7 @@ where
     let peak = densities.iter().flatten().flat_map(|d| d.density.iter().copied()).fold(0.0f64, f64::max);
     // With no density at all (no spread at any speed), a unit axis for the bars below.
     let y1 = if peak > 0.0 { peak * 1.15 } else { 1.0 };
-    let caption = format!(
-        "PDF of the {}, one colour a speed (ideal catenary: vertical line)",
-        quantity.axis_title().split(" (").next().unwrap_or_default()
-    );
+    let caption = format!("PDF of the {}, one colour a speed (ideal catenary: vertical line)", quantity.title());
     let unit = quantity.axis_title().rsplit('(').next().unwrap_or(")").trim_end_matches(')');
     let mut chart = ChartBuilder::on(root)
         .margin(12)
