@@ -189,8 +189,8 @@ fn the_undamped_catenary_gains_exactly_the_work_of_the_contact_and_dropper_force
     let mut stepper = Stepper::new(&model, Load::ConstantForce(150.0), 300.0 / 3.6, 100.0, 1e-3).unwrap();
     let applied = |s: &Stepper| -> Vec<(usize, f64)> {
         let mut f: Vec<(usize, f64)> =
-            s.point.dofs().iter().zip(&s.point.shape).map(|(&i, n)| (i, n * s.contact_force)).collect();
-        for &(d, r) in &s.corrections {
+            s.point().dofs().iter().zip(&s.point().shape).map(|(&i, n)| (i, n * s.contact_force())).collect();
+        for &(d, r) in s.corrections() {
             let k = model.droppers[d].station;
             f.push((model::cw_w(k), r));
             f.push((model::mw_w(k), -r));
@@ -238,7 +238,7 @@ fn a_slack_dropper_neither_pulls_nor_damps() {
     for _ in 0..1500 {
         stepper.step().unwrap();
         let (u, v) = (stepper.displacement(), stepper.velocity());
-        for &(d, r) in &stepper.corrections {
+        for &(d, r) in stepper.corrections() {
             let link = model.droppers[d];
             let (m, c) = (model::mw_w(link.station), model::cw_w(link.station));
             let spring = link.preload + link.stiffness * (u[m] - u[c]);
@@ -363,4 +363,67 @@ fn the_fitted_china350_song2020_preset_gives_the_papers_ideal_sigma_at_300_and_3
         println!("{speed_kmh} km/h: sigma {:.2} N against the paper's {paper:.2} N", r.stats.std);
         assert!((r.stats.std - paper).abs() < 0.05 * paper, "{speed_kmh} km/h: {} N against {paper} N", r.stats.std);
     }
+}
+
+/// An irregular sample runs about its own static state with its ideal catenary's matrices
+/// (`CatenaryModel::with_dynamics_of`), so that one factorisation serves a campaign's samples. Against each
+/// sample's own matrices: on benchmark2015, whose droppers' stiffness (EA / l) and mass follow their lengths, the
+/// statistics move by under 0.05 % of sigma, far inside the samples' spread (about 10 % of sigma).
+#[test]
+fn the_ideal_catenarys_matrices_give_a_samples_statistics_to_within_rounding_of_the_model() {
+    let design = CatenaryDesign::preset("benchmark2015").unwrap();
+    let pantograph = Pantograph::preset("benchmark2015").unwrap();
+    let settings = DynamicsSettings { uplift: dynamics::Uplift::En50367Target, ..DynamicsSettings::default() };
+    let meshed = dynamics::meshed(&design, &settings);
+    let ideal = dynamics::ideal_model(&meshed, &settings).unwrap();
+    let psd = cwi_lab::signal::powerlaw::PowerLawPsd::song2020();
+    let v = 300.0 / 3.6;
+    for seed in 0..3 {
+        let heights = Irregularity::sampled(&Layout::new(&design), design.length(), &psd, seed).unwrap();
+        let shape = catenary::solve(&meshed, &heights, &TcudSettings::default()).unwrap();
+        let own = CatenaryModel::new(&meshed, &shape, settings.mass).unwrap();
+        let shared = own.clone().with_dynamics_of(&ideal).unwrap();
+        assert!(shared.same_dynamics(&ideal) && !own.same_dynamics(&ideal));
+        let a = dynamics::simulate(&meshed, &own, &pantograph, v, &settings).unwrap().stats;
+        let b = dynamics::simulate(&meshed, &shared, &pantograph, v, &settings).unwrap().stats;
+        let through = dynamics::simulate_design(&design, Some(&heights), &pantograph, v, &settings).unwrap().stats;
+        assert_eq!(through, b, "simulate_design runs a sample with the ideal catenary's matrices");
+        println!("seed {seed}: sigma {:.5} / {:.5} N, max {:.4} / {:.4} N", a.std, b.std, a.max, b.max);
+        assert!((a.std - b.std).abs() < 5e-4 * a.std, "seed {seed}: sigma {} against {}", b.std, a.std);
+        assert!((a.max - b.max).abs() < 1e-3 * a.max && (a.mean - b.mean).abs() < 1e-4 * a.mean);
+    }
+}
+
+/// Ahead of the waves the line is at rest: the passes stop at the front, which moves at the wires' wave speed
+/// (not the implicit scheme's infinite one), and nothing beyond it moves.
+#[test]
+fn the_line_ahead_of_the_wave_front_stays_at_rest_and_the_front_moves_at_the_wave_speed() {
+    let (design, pantograph) = en50318();
+    let mut meshed = design.clone();
+    meshed.element_length = 1.0;
+    let shape = catenary::solve(&meshed, &Irregularity::none(&Layout::new(&meshed)), &TcudSettings::default()).unwrap();
+    let model = CatenaryModel::new(&meshed, &shape, MassKind::Consistent).unwrap();
+    let load = Load::Pantograph { pantograph: &pantograph, uplift: 120.0, contact_stiffness: 50_000.0 };
+    let v = 300.0 / 3.6;
+    let mut lanes = dynamics::Lanes::new([&model], load, v, model.x[0], 1e-3).unwrap();
+    let c = design.wave_speed();
+    let mut seen = Vec::new();
+    for step in 1..=2500 {
+        lanes.step();
+        let front = lanes.fronts()[0];
+        let reached = model.x[(front / model::DOFS_PER_STATION).min(model.x.len() - 1)];
+        if step % 250 == 0 && front < model.unknowns() {
+            let t = lanes.time();
+            println!("t {t:.2} s: front at {reached:.1} m, c t = {:.1} m", c * t);
+            seen.push((t, reached));
+            assert!((front..model.unknowns()).all(|i| lanes.displacement(0, i) == 0.0));
+        }
+    }
+    // The start's impulse sends sub-element bending precursors ahead (at a rounding-level amplitude, but above
+    // the cut); after them the front keeps the tension waves' pace.
+    assert!(seen.len() >= 6, "{seen:?}");
+    let (a, b) = (seen[3], seen[seen.len() - 1]);
+    let pace = (b.1 - a.1) / (b.0 - a.0);
+    assert!(pace > 0.7 * c && pace < 1.3 * c, "front pace {pace:.0} m/s, c = {c:.0} m/s: {seen:?}");
+    assert!(seen.iter().all(|&(t, x)| x > c * t && x < c * t + 120.0), "{seen:?}");
 }

@@ -105,13 +105,15 @@ pub fn CampaignView() -> impl IntoView {
     let (form_error, set_form_error) = signal(None::<String>);
     let (quantity, set_quantity) = signal(Quantity::Sigma);
 
+    // The summary (boxplots, kernel densities and shares of every quantity at every speed) once per worker
+    // reply, for the figures and the shares table both.
+    let summary = Memo::new(move |_| runs.state.with(|s| (s.done > 0).then(|| CampaignSummary::of(&s.results))));
+
     Effect::new(move |_| {
         shared.layout.track();
-        runs.state.with(|s| {
-            let drawn = match (box_canvas.get(), pdf_canvas.get()) {
-                (Some(b), Some(p)) if s.done > 0 => {
-                    plot::draw_campaign(&b, &p, &CampaignSummary::of(&s.results), quantity.get())
-                }
+        summary.with(|summary| {
+            let drawn = match (box_canvas.get(), pdf_canvas.get(), summary) {
+                (Some(b), Some(p), Some(summary)) => plot::draw_campaign(&b, &p, summary, quantity.get()),
                 _ => Ok(()),
             };
             if let Err(e) = drawn {
@@ -204,7 +206,7 @@ pub fn CampaignView() -> impl IntoView {
                         </tr>
                     }
                 }).collect_view();
-                let summary = CampaignSummary::of(&s.results);
+                let summary = summary.get().unwrap_or_else(|| CampaignSummary::of(&s.results));
                 let pct = |share: Option<Share>| share.map_or("-".to_owned(), |w| format!("{:.0} % ({:.0}-{:.0})", 100.0 * w.share, 100.0 * w.lo, 100.0 * w.hi));
                 let share_rows = summary.speeds.iter().map(|sp| {
                     let worse = |q| pct(sp.quantity(q).worse_than_ideal);

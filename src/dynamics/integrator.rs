@@ -16,8 +16,23 @@
 //!    `max(0, preload + k delta + beta k delta')`: a slack dropper neither pulls nor damps), `f_c = k_c max(0, gap)`. The
 //!    few unknowns are solved exactly by an active-set iteration on a small dense system.
 //! 3. Newmark update of velocity and acceleration.
+//!
+//! Two savings on top, neither of which changes what a run computes beyond rounding:
+//! - **The wave front.** Ahead of the waves the pantograph has sent out the line is at rest. Each lane keeps the
+//!   unknown from which its state is zero, and every pass stops there: the forward substitution ends at the
+//!   first five rows past it that are all below `1e-17` of the right-hand side's largest entry
+//!   ([`BandLdlt::solve_lanes_truncated`]), so the front keeps the tension waves' pace, not the implicit
+//!   scheme's infinite one, about 60-90 m ahead of them (the start's impulse sends bending precursors shorter
+//!   than an element ahead, at a rounding-level amplitude). On china350-song2020 at 300 km/h the front reaches
+//!   the far anchor after about 8.5 s of the run's 12.6 s.
+//! - **Lanes.** [`Lanes`] steps `L` catenaries with the same linear model (the ideal one and its irregular
+//!   samples, [`CatenaryModel::with_dynamics_of`]) at one speed together: one factorisation, one contact column
+//!   and one set of dropper columns serve them all, and the substitutions run the lanes' independent chains side
+//!   by side where one run waits on its newest unknown. Each lane does exactly the arithmetic of a run of its
+//!   own, its front included, so its results are the same to the bit whatever the other lanes hold
+//!   (`run_stats_together` is tested against single runs).
 
-use super::model::{cw_w, mw_w, CatenaryModel, ContactPoint};
+use super::model::{cw_w, mw_w, CatenaryModel, ContactPoint, DOFS_PER_STATION};
 use super::newmark::{DenseNewmark, Newmark};
 use super::pantograph::Pantograph;
 use super::DynamicsError;
@@ -50,50 +65,77 @@ struct PantographPart {
     forces: Vec<f64>,
 }
 
-/// Steps the coupled system; see the module docs.
-pub struct Stepper<'m> {
-    model: &'m CatenaryModel,
-    nm: Newmark,
-    factor: BandLdlt,
-    rhs_q: f64,
-    beta_over_s: f64,
-    u: Vec<f64>,
-    v: Vec<f64>,
-    a: Vec<f64>,
-    next: Vec<f64>,
-    work: Vec<f64>,
-    extra: Vec<f64>,
-    dropper_columns: Vec<WindowedColumn>,
-    slack: Vec<bool>,
+/// One lane's own part: its pantograph, its contact and dropper states, and what its last step found.
+struct Lane {
     pantograph: Option<PantographPart>,
     constant_force: f64,
-    speed: f64,
-    x0: f64,
-    time: f64,
-    scratch: Vec<f64>,
+    slack: Vec<bool>,
     in_contact: bool,
-    /// The last step's contact point, contact force and dropper corrections (dropper, r).
-    pub point: ContactPoint,
-    pub contact_force: f64,
-    pub corrections: Vec<(usize, f64)>,
-    /// Largest number of active-set passes a step needed.
-    pub max_iterations: usize,
-    /// Droppers as two-sided linear springs (never slack): a sensitivity option, not the model.
-    pub linear_droppers: bool,
+    point: ContactPoint,
+    contact_force: f64,
+    corrections: Vec<(usize, f64)>,
+    max_iterations: usize,
+    /// Why the lane stopped (its later steps are not computed).
+    failed: Option<DynamicsError>,
     // Small dense system, reused.
     unknowns: Vec<usize>,
     matrix: Vec<f64>,
     vector: Vec<f64>,
     delta_pred: Vec<f64>,
-    /// Each dropper's stiffness with its damper's share in a step, `k s`, N/m; `s = 1 + a1 beta`.
-    dropper_stiffness: Vec<f64>,
 }
 
-impl<'m> Stepper<'m> {
-    /// At rest in the static state at chainage `x0`, moving at `speed` (m/s), time step `dt` (s).
-    pub fn new(model: &'m CatenaryModel, load: Load, speed: f64, x0: f64, dt: f64) -> Result<Self, DynamicsError> {
+/// `L` catenaries with the same linear model about their own static states ([`CatenaryModel::same_dynamics`]:
+/// the ideal catenary and its irregular samples), each under its own pantograph, at one speed, stepped together:
+/// one factorisation, one contact column and one set of dropper columns serve every lane, and the banded
+/// substitution runs the lanes' independent chains side by side. Each lane goes through exactly the arithmetic
+/// of a run of its own, so its results do not depend on the other lanes to the bit. See the module docs for a
+/// step.
+pub struct Lanes<'m, const L: usize> {
+    /// The shared matrices (lane 0's model).
+    model: &'m CatenaryModel,
+    /// Each lane's model, for its static state: contact-wire heights, sag and dropper forces.
+    statics: [&'m CatenaryModel; L],
+    nm: Newmark,
+    factor: BandLdlt,
+    rhs_q: f64,
+    beta_over_s: f64,
+    u: Vec<[f64; L]>,
+    v: Vec<[f64; L]>,
+    a: Vec<[f64; L]>,
+    next: Vec<[f64; L]>,
+    work: Vec<[f64; L]>,
+    extra: Vec<[f64; L]>,
+    dropper_columns: Vec<WindowedColumn>,
+    /// Each dropper's stiffness with its damper's share in a step, `k s`, N/m; `s = 1 + a1 beta`.
+    dropper_stiffness: Vec<f64>,
+    lanes: Vec<Lane>,
+    /// Per lane, the row from which its state is zero (the line ahead of the waves at rest), never decreasing.
+    front: [usize; L],
+    speed: f64,
+    x0: f64,
+    time: f64,
+    scratch: Vec<f64>,
+    /// Droppers as two-sided linear springs (never slack): a sensitivity option, not the model.
+    pub linear_droppers: bool,
+}
+
+impl<'m, const L: usize> Lanes<'m, L> {
+    /// Every lane at rest in its static state at chainage `x0`, moving at `speed` (m/s), time step `dt` (s).
+    /// The lanes' models must share their linear model ([`CatenaryModel::same_dynamics`]).
+    pub fn new(
+        models: [&'m CatenaryModel; L],
+        load: Load,
+        speed: f64,
+        x0: f64,
+        dt: f64,
+    ) -> Result<Self, DynamicsError> {
+        assert!(L > 0, "at least one lane");
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(crate::limits::TIME_STEP_S.out_of_range(dt).into());
+        }
+        let model = models[0];
+        if let Some(lane) = (1..L).find(|&k| !models[k].same_dynamics(model)) {
+            return Err(DynamicsError::LanesDiffer { lane });
         }
         let nm = Newmark::average_acceleration(dt);
         let Rayleigh { alpha, beta } = model.damping;
@@ -108,60 +150,69 @@ impl<'m> Stepper<'m> {
             .map(|d| factor.solve_local(cw_w(d.station), &[-1.0, 0.0, 1.0], COLUMN_TOLERANCE, &mut scratch))
             .collect();
         let n = model.unknowns();
-        let point = model.contact_point(x0);
-        let (pantograph, constant_force) = match load {
-            Load::Pantograph { pantograph, uplift, contact_stiffness } => {
-                pantograph.validate().map_err(DynamicsError::Pantograph)?;
-                if contact_stiffness.is_nan() || contact_stiffness <= 0.0 {
-                    return Err(crate::limits::CONTACT_STIFFNESS.out_of_range(contact_stiffness).into());
+        let mut lanes = Vec::with_capacity(L);
+        for statics in models {
+            let point = statics.contact_point(x0);
+            let (pantograph, constant_force) = match load {
+                Load::Pantograph { pantograph, uplift, contact_stiffness } => {
+                    pantograph.validate().map_err(DynamicsError::Pantograph)?;
+                    if contact_stiffness.is_nan() || contact_stiffness <= 0.0 {
+                        return Err(crate::limits::CONTACT_STIFFNESS.out_of_range(contact_stiffness).into());
+                    }
+                    let (m, c, k) = pantograph.matrices();
+                    let np = pantograph.stages.len();
+                    let dense = DenseNewmark::new(m, c, &k, np, nm).ok_or(DynamicsError::SingularPantograph)?;
+                    let flexibility = dense.flexibility(0, 0);
+                    let part = PantographPart {
+                        dense,
+                        uplift,
+                        contact_stiffness,
+                        head_z0: point.static_z + uplift / contact_stiffness,
+                        flexibility,
+                        forces: vec![0.0; np],
+                    };
+                    (Some(part), 0.0)
                 }
-                let (m, c, k) = pantograph.matrices();
-                let np = pantograph.stages.len();
-                let dense = DenseNewmark::new(m, c, &k, np, nm).ok_or(DynamicsError::SingularPantograph)?;
-                let flexibility = dense.flexibility(0, 0);
-                let part = PantographPart {
-                    dense,
-                    uplift,
-                    contact_stiffness,
-                    head_z0: point.static_z + uplift / contact_stiffness,
-                    flexibility,
-                    forces: vec![0.0; np],
-                };
-                (Some(part), 0.0)
-            }
-            Load::ConstantForce(f) => (None, f),
-        };
-        Ok(Stepper {
+                Load::ConstantForce(f) => (None, f),
+            };
+            lanes.push(Lane {
+                in_contact: pantograph.is_some(),
+                pantograph,
+                constant_force,
+                slack: vec![false; model.droppers.len()],
+                point,
+                contact_force: 0.0,
+                corrections: Vec::new(),
+                max_iterations: 0,
+                failed: None,
+                unknowns: Vec::new(),
+                matrix: Vec::new(),
+                vector: Vec::new(),
+                delta_pred: vec![0.0; model.droppers.len()],
+            });
+        }
+        Ok(Lanes {
             model,
+            statics: models,
             nm,
             factor,
             rhs_q: alpha - beta * c_m / s,
             beta_over_s: beta / s,
-            u: vec![0.0; n],
-            v: vec![0.0; n],
-            a: vec![0.0; n],
-            next: vec![0.0; n],
-            work: vec![0.0; n],
-            extra: vec![0.0; n],
+            u: vec![[0.0; L]; n],
+            v: vec![[0.0; L]; n],
+            a: vec![[0.0; L]; n],
+            next: vec![[0.0; L]; n],
+            work: vec![[0.0; L]; n],
+            extra: vec![[0.0; L]; n],
             dropper_columns,
-            slack: vec![false; model.droppers.len()],
-            in_contact: pantograph.is_some(),
-            pantograph,
-            constant_force,
+            dropper_stiffness: model.droppers.iter().map(|d| d.stiffness * s).collect(),
+            lanes,
+            front: [0; L],
             speed,
             x0,
             time: 0.0,
             scratch,
-            point,
-            contact_force: 0.0,
-            corrections: Vec::new(),
-            max_iterations: 0,
             linear_droppers: false,
-            unknowns: Vec::new(),
-            matrix: Vec::new(),
-            vector: Vec::new(),
-            delta_pred: vec![0.0; model.droppers.len()],
-            dropper_stiffness: model.droppers.iter().map(|d| d.stiffness * s).collect(),
         })
     }
 
@@ -174,93 +225,149 @@ impl<'m> Stepper<'m> {
         self.x0 + self.speed * self.time
     }
 
-    /// Displacements from the static state (unknown order of [`CatenaryModel`]).
-    pub fn displacement(&self) -> &[f64] {
-        &self.u
+    /// Lane `k`'s displacement of unknown `i` from its static state.
+    pub fn displacement(&self, k: usize, i: usize) -> f64 {
+        self.u[i][k]
     }
 
-    pub fn velocity(&self) -> &[f64] {
-        &self.v
+    /// Per lane, the unknown from which its state is zero: the line ahead of the waves, at rest to rounding.
+    pub fn fronts(&self) -> [usize; L] {
+        self.front
     }
 
-    /// Pantograph head displacement from its initial state, m (0 without a pantograph).
-    pub fn head_displacement(&self) -> f64 {
-        self.pantograph.as_ref().map_or(0.0, |p| p.dense.y[0])
+    /// Lane `k`'s contact force in the last step, N.
+    pub fn contact_force(&self, k: usize) -> f64 {
+        self.lanes[k].contact_force
     }
 
-    /// Slack droppers after the last step.
-    pub fn slack_count(&self) -> usize {
-        self.slack.iter().filter(|&&s| s).count()
+    /// Lane `k`'s pantograph head displacement from its initial state, m (0 without a pantograph).
+    pub fn head_displacement(&self, k: usize) -> f64 {
+        self.lanes[k].pantograph.as_ref().map_or(0.0, |p| p.dense.y[0])
     }
 
-    /// Kinetic plus strain energy of the linear catenary, `v' M v / 2 + u' K u / 2`, J (for checks; O(n b)).
-    pub fn energy(&self) -> f64 {
-        let ku = self.model.stiffness.mul_vec(&self.u);
-        let mv = self.model.mass.mul_vec(&self.v);
-        let free = |i: &usize| !self.model.fixed[*i];
-        0.5 * (0..self.u.len()).filter(free).map(|i| self.v[i] * mv[i] + self.u[i] * ku[i]).sum::<f64>()
+    /// Lane `k`'s slack droppers after the last step.
+    pub fn slack_count(&self, k: usize) -> usize {
+        self.lanes[k].slack.iter().filter(|&&s| s).count()
     }
 
-    /// Advances one time step.
+    /// Largest number of active-set passes a step of lane `k` needed.
+    pub fn max_iterations(&self, k: usize) -> usize {
+        self.lanes[k].max_iterations
+    }
+
+    /// Why lane `k` stopped, if it did.
+    pub fn failure(&self, k: usize) -> Option<&DynamicsError> {
+        self.lanes[k].failed.as_ref()
+    }
+
+    /// Advances every lane that has not failed by one time step.
     #[allow(clippy::needless_range_loop)] // One pass over several parallel vectors.
-    pub fn step(&mut self) -> Result<(), DynamicsError> {
+    pub fn step(&mut self) {
         let nm = self.nm;
         self.time += nm.dt;
         // 1. Predictor. `work` holds `p + (alpha - beta c_M / s) q` and `extra` holds `(beta / s) q`, both
-        //    computed at the end of the previous step (zero at rest).
-        if self.model.lumped {
-            for ((x, w), m) in self.next.iter_mut().zip(&self.work).zip(self.model.mass.diagonal()) {
-                *x = w * m;
+        //    computed at the end of the previous step (zero at rest). Lane `k` is at rest from row `front[k]`
+        //    on (ahead of the waves, to rounding); the product reaches one station further.
+        let n = self.u.len();
+        let reach = |f: usize| (f + 2 * DOFS_PER_STATION).min(n);
+        let rows = reach(self.front.iter().copied().max().unwrap_or(0));
+        let scale = if self.model.lumped {
+            let mut peak = [0.0f64; L];
+            for ((x, w), m) in self.next[..rows].iter_mut().zip(&self.work).zip(self.model.mass.diagonal()) {
+                for k in 0..L {
+                    x[k] = w[k] * m;
+                    peak[k] = peak[k].max(x[k].abs());
+                }
             }
+            peak
         } else {
-            self.model.mass_product_into(&self.work, &mut self.next);
+            self.model.mass_product_lanes_into(&self.work, &mut self.next, rows)
+        };
+        // Each lane's front stays where the line ahead is at rest to rounding: its check starts a band short.
+        let from = self.front.map(|f| f.saturating_sub(crate::dynamics::model::BANDWIDTH));
+        let ends = self.factor.solve_lanes_truncated(&mut self.next, rows, from, COLUMN_TOLERANCE, scale);
+        for (f, e) in self.front.iter_mut().zip(ends) {
+            *f = (*f).max(e);
         }
-        self.factor.solve_in_place(&mut self.next);
-        for (x, e) in self.next.iter_mut().zip(&self.extra) {
-            *x += e;
+        let rows = self.front.iter().copied().max().unwrap_or(0);
+        for (x, e) in self.next[..rows].iter_mut().zip(&self.extra) {
+            for k in 0..L {
+                x[k] += e[k];
+            }
         }
-        // 2. Corrections.
-        self.point = self.model.contact_point(self.position());
-        let (first, run) = self.point.load_run();
+        // 2. Corrections, lane by lane, with the contact column every lane shares.
+        let x = self.position();
+        let (first, run) = self.model.contact_point(x).load_run();
         let h = self.factor.solve_local(first, &run, COLUMN_TOLERANCE, &mut self.scratch);
-        self.corrections.clear();
-        let fc = self.solve_nonlinear(&h)?;
-        h.add_to(fc, &mut self.next);
-        for &(d, r) in &self.corrections {
-            self.dropper_columns[d].add_to(-r, &mut self.next);
+        for k in 0..L {
+            if self.lanes[k].failed.is_some() {
+                continue;
+            }
+            self.lanes[k].point = self.statics[k].contact_point(x);
+            self.lanes[k].corrections.clear();
+            match self.solve_nonlinear(k, &h) {
+                Ok(fc) => {
+                    for (i, v) in (h.start..h.end()).zip(&h.values) {
+                        self.next[i][k] += fc * v;
+                    }
+                    let mut front = self.front[k].max(h.end());
+                    let lane = &mut self.lanes[k];
+                    for &(d, r) in &lane.corrections {
+                        let c = &self.dropper_columns[d];
+                        for (i, v) in (c.start..c.end()).zip(&c.values) {
+                            self.next[i][k] += -r * v;
+                        }
+                        front = front.max(c.end());
+                    }
+                    self.front[k] = front;
+                    lane.contact_force = fc;
+                }
+                Err(e) => self.lanes[k].failed = Some(e),
+            }
         }
-        self.contact_force = fc;
         // 3. Newmark update, and the next step's predictor input.
         let (rq, bs) = (self.rhs_q, self.beta_over_s);
-        for i in 0..self.u.len() {
-            let un = self.next[i];
-            let (u, v, a) = (self.u[i], self.v[i], self.a[i]);
-            let an = nm.a0 * (un - u) - nm.a2 * v - nm.a3 * a;
-            let vn = v + nm.a6 * a + nm.a7 * an;
-            self.u[i] = un;
-            self.v[i] = vn;
-            self.a[i] = an;
-            let p = nm.a0 * un + nm.a2 * vn + nm.a3 * an;
-            let q = nm.a1 * un + nm.a4 * vn + nm.a5 * an;
-            self.work[i] = p + rq * q;
-            self.extra[i] = bs * q;
+        let rows = self.front.iter().copied().max().unwrap_or(0);
+        for i in 0..rows {
+            let (next, u, v, a) = (&self.next[i], &mut self.u[i], &mut self.v[i], &mut self.a[i]);
+            let (work, extra) = (&mut self.work[i], &mut self.extra[i]);
+            for k in 0..L {
+                let un = next[k];
+                let (uk, vk, ak) = (u[k], v[k], a[k]);
+                let an = nm.a0 * (un - uk) - nm.a2 * vk - nm.a3 * ak;
+                let vn = vk + nm.a6 * ak + nm.a7 * an;
+                u[k] = un;
+                v[k] = vn;
+                a[k] = an;
+                let p = nm.a0 * un + nm.a2 * vn + nm.a3 * an;
+                let q = nm.a1 * un + nm.a4 * vn + nm.a5 * an;
+                work[k] = p + rq * q;
+                extra[k] = bs * q;
+            }
         }
-        if let Some(p) = self.pantograph.as_mut() {
-            p.forces[0] = p.uplift - fc;
-            p.dense.finish(&p.forces);
+        for lane in self.lanes.iter_mut().filter(|l| l.failed.is_none()) {
+            if let Some(p) = lane.pantograph.as_mut() {
+                p.forces[0] = p.uplift - lane.contact_force;
+                p.dense.finish(&p.forces);
+            }
         }
-        Ok(())
     }
 
-    /// The contact force and the slack droppers' corrections for this step (active set, exact per set).
-    fn solve_nonlinear(&mut self, h: &WindowedColumn) -> Result<f64, DynamicsError> {
+    /// Lane `k`'s contact force and slack droppers' corrections for this step (active set, exact per set).
+    fn solve_nonlinear(&mut self, k: usize, h: &WindowedColumn) -> Result<f64, DynamicsError> {
         let model = self.model;
-        let shape = self.point.shape;
-        let dofs = self.point.dofs();
+        let preloads = &self.statics[k].droppers;
+        let (next, extra) = (&self.next, &self.extra);
+        let columns = &self.dropper_columns;
+        let time = self.time;
+        let linear_droppers = self.linear_droppers;
+        let lane = &mut self.lanes[k];
+        let shape = lane.point.shape;
+        let dofs = lane.point.dofs();
         let at_point = |c: &WindowedColumn| -> f64 { dofs.iter().zip(&shape).map(|(&i, s)| s * c.at(i)).sum() };
         let across = |c: &WindowedColumn, d: usize| -> f64 {
-            let k = model.droppers[d].station;
-            c.at(mw_w(k)) - c.at(cw_w(k))
+            let s = model.droppers[d].station;
+            c.at(mw_w(s)) - c.at(cw_w(s))
         };
         // A dropper's force in the linear model is its spring and its share of the Rayleigh `beta K` damper:
         // `preload + k delta + beta k delta'` with `delta' = a1 delta - q_delta` (Newmark), that is
@@ -268,66 +375,65 @@ impl<'m> Stepper<'m> {
         // the active set works with the effective stiffness `k s` and the extension less `e_delta`.
         for (d, link) in model.droppers.iter().enumerate() {
             let (m, c) = (mw_w(link.station), cw_w(link.station));
-            self.delta_pred[d] = self.next[m] - self.next[c] - (self.extra[m] - self.extra[c]);
+            lane.delta_pred[d] = next[m][k] - next[c][k] - (extra[m][k] - extra[c][k]);
         }
         // Gap with no contact force and no corrections.
-        let (gap_pred, s_contact, kc) = match self.pantograph.as_mut() {
+        let (gap_pred, s_contact, kc) = match lane.pantograph.as_mut() {
             Some(p) => {
                 let y = p.dense.predict()[0] + p.flexibility * p.uplift;
-                let wire = self.point.static_z + self.point.deflection(&self.next);
+                let wire = lane.point.static_z + dofs.iter().zip(&shape).map(|(&i, s)| s * next[i][k]).sum::<f64>();
                 (p.head_z0 + y - wire, p.flexibility + at_point(h), p.contact_stiffness)
             }
             None => (0.0, 0.0, 0.0),
         };
-        let with_pantograph = self.pantograph.is_some();
-        let mut contact = with_pantograph && (self.in_contact || gap_pred > 0.0);
-        for (d, link) in model.droppers.iter().enumerate() {
-            let fc0 = if with_pantograph { 0.0 } else { self.constant_force };
+        let with_pantograph = lane.pantograph.is_some();
+        let mut contact = with_pantograph && (lane.in_contact || gap_pred > 0.0);
+        let fixed_force = if with_pantograph { 0.0 } else { lane.constant_force };
+        for d in 0..model.droppers.len() {
             let k = self.dropper_stiffness[d];
-            if !self.linear_droppers && link.preload + k * (self.delta_pred[d] + fc0 * across(h, d)) < 0.0 {
-                self.slack[d] = true;
+            if !linear_droppers && preloads[d].preload + k * (lane.delta_pred[d] + fixed_force * across(h, d)) < 0.0 {
+                lane.slack[d] = true;
             }
         }
         for iteration in 1..=MAX_ACTIVE_SET_ITERATIONS {
             // Unknowns: the contact force (if in contact), then each slack dropper's correction.
-            self.unknowns.clear();
-            self.unknowns.extend((0..self.slack.len()).filter(|&d| self.slack[d]));
+            lane.unknowns.clear();
+            lane.unknowns.extend((0..lane.slack.len()).filter(|&d| lane.slack[d]));
             let off = usize::from(contact);
-            let m = off + self.unknowns.len();
-            self.matrix.clear();
-            self.matrix.resize(m * m, 0.0);
-            self.vector.clear();
-            self.vector.resize(m, 0.0);
+            let m = off + lane.unknowns.len();
+            lane.matrix.clear();
+            lane.matrix.resize(m * m, 0.0);
+            lane.vector.clear();
+            lane.vector.resize(m, 0.0);
             if contact {
-                self.matrix[0] = 1.0 + kc * s_contact;
-                for (j, &d) in self.unknowns.iter().enumerate() {
-                    self.matrix[off + j] = -kc * at_point(&self.dropper_columns[d]);
+                lane.matrix[0] = 1.0 + kc * s_contact;
+                for (j, &d) in lane.unknowns.iter().enumerate() {
+                    lane.matrix[off + j] = -kc * at_point(&columns[d]);
                 }
-                self.vector[0] = kc * gap_pred;
+                lane.vector[0] = kc * gap_pred;
             }
-            let fixed_force = if with_pantograph { 0.0 } else { self.constant_force };
-            for (i, &d) in self.unknowns.iter().enumerate() {
-                let (preload, k) = (model.droppers[d].preload, self.dropper_stiffness[d]);
+            for (i, &d) in lane.unknowns.iter().enumerate() {
+                let (preload, k) = (preloads[d].preload, self.dropper_stiffness[d]);
                 let row = (off + i) * m;
                 if contact {
-                    self.matrix[row] = k * across(h, d);
+                    lane.matrix[row] = k * across(h, d);
                 }
-                for (j, &e) in self.unknowns.iter().enumerate() {
-                    self.matrix[row + off + j] = -k * across(&self.dropper_columns[e], d);
+                for (j, &e) in lane.unknowns.iter().enumerate() {
+                    lane.matrix[row + off + j] = -k * across(&columns[e], d);
                 }
-                self.matrix[row + off + i] += 1.0;
-                self.vector[off + i] = -(preload + k * (self.delta_pred[d] + fixed_force * across(h, d)));
+                lane.matrix[row + off + i] += 1.0;
+                lane.vector[off + i] = -(preload + k * (lane.delta_pred[d] + fixed_force * across(h, d)));
             }
-            solve_dense(&mut self.matrix, &mut self.vector, m)
-                .ok_or(DynamicsError::ActiveSet { time: self.time, iterations: iteration })?;
-            let fc = if contact { self.vector[0] } else { fixed_force };
-            let r = |j: usize| self.vector[off + j];
+            solve_dense(&mut lane.matrix, &mut lane.vector, m)
+                .ok_or(DynamicsError::ActiveSet { time, iterations: iteration })?;
+            let fc = if contact { lane.vector[0] } else { fixed_force };
+            let r = |j: usize| lane.vector[off + j];
             // Check the set.
             let mut changed = false;
             if with_pantograph {
                 let mut gap = gap_pred - s_contact * fc;
-                for (j, &d) in self.unknowns.iter().enumerate() {
-                    gap += r(j) * at_point(&self.dropper_columns[d]);
+                for (j, &d) in lane.unknowns.iter().enumerate() {
+                    gap += r(j) * at_point(&columns[d]);
                 }
                 let want = if contact { fc > 0.0 } else { gap > 0.0 };
                 if want != contact {
@@ -335,38 +441,122 @@ impl<'m> Stepper<'m> {
                     changed = true;
                 }
             }
-            for (d, link) in model.droppers.iter().enumerate().filter(|_| !self.linear_droppers) {
+            let mut slack_changes = Vec::new();
+            for (d, link) in model.droppers.iter().enumerate().filter(|_| !linear_droppers) {
                 // A taut dropper outside every column's window keeps its predicted extension, already checked.
                 let cw = cw_w(link.station);
                 let inside = |c: &WindowedColumn| cw + 2 >= c.start && cw < c.end();
-                if !self.slack[d] && !inside(h) && !self.unknowns.iter().any(|&e| inside(&self.dropper_columns[e])) {
+                if !lane.slack[d] && !inside(h) && !lane.unknowns.iter().any(|&e| inside(&columns[e])) {
                     continue;
                 }
-                let mut delta = self.delta_pred[d] + fc * across(h, d);
+                let mut delta = lane.delta_pred[d] + fc * across(h, d);
                 let mut own = 0.0;
-                for (j, &e) in self.unknowns.iter().enumerate() {
-                    delta -= r(j) * across(&self.dropper_columns[e], d);
+                for (j, &e) in lane.unknowns.iter().enumerate() {
+                    delta -= r(j) * across(&columns[e], d);
                     if e == d {
                         own = r(j);
                     }
                 }
                 let k = self.dropper_stiffness[d];
-                let slack = if self.slack[d] { own >= 0.0 } else { link.preload + k * delta < 0.0 };
-                if slack != self.slack[d] {
-                    self.slack[d] = slack;
-                    changed = true;
+                let slack = if lane.slack[d] { own >= 0.0 } else { preloads[d].preload + k * delta < 0.0 };
+                if slack != lane.slack[d] {
+                    slack_changes.push((d, slack));
                 }
             }
+            for &(d, slack) in &slack_changes {
+                lane.slack[d] = slack;
+                changed = true;
+            }
             if !changed {
-                self.max_iterations = self.max_iterations.max(iteration);
-                self.in_contact = contact;
-                for (j, &d) in self.unknowns.iter().enumerate() {
-                    self.corrections.push((d, r(j)));
+                lane.max_iterations = lane.max_iterations.max(iteration);
+                lane.in_contact = contact;
+                for (j, &d) in lane.unknowns.iter().enumerate() {
+                    lane.corrections.push((d, lane.vector[off + j]));
                 }
                 return Ok(fc);
             }
         }
-        Err(DynamicsError::ActiveSet { time: self.time, iterations: MAX_ACTIVE_SET_ITERATIONS })
+        Err(DynamicsError::ActiveSet { time, iterations: MAX_ACTIVE_SET_ITERATIONS })
+    }
+}
+
+/// One catenary stepped on its own: [`Lanes`] of one lane, with its state as slices.
+pub struct Stepper<'m> {
+    lanes: Lanes<'m, 1>,
+    /// Droppers as two-sided linear springs (never slack): a sensitivity option, not the model.
+    pub linear_droppers: bool,
+}
+
+impl<'m> Stepper<'m> {
+    /// At rest in the static state at chainage `x0`, moving at `speed` (m/s), time step `dt` (s).
+    pub fn new(model: &'m CatenaryModel, load: Load, speed: f64, x0: f64, dt: f64) -> Result<Self, DynamicsError> {
+        Ok(Stepper { lanes: Lanes::new([model], load, speed, x0, dt)?, linear_droppers: false })
+    }
+
+    pub fn time(&self) -> f64 {
+        self.lanes.time()
+    }
+
+    /// Pantograph position, m.
+    pub fn position(&self) -> f64 {
+        self.lanes.position()
+    }
+
+    /// Displacements from the static state (unknown order of [`CatenaryModel`]).
+    pub fn displacement(&self) -> &[f64] {
+        self.lanes.u.as_flattened()
+    }
+
+    pub fn velocity(&self) -> &[f64] {
+        self.lanes.v.as_flattened()
+    }
+
+    /// Pantograph head displacement from its initial state, m (0 without a pantograph).
+    pub fn head_displacement(&self) -> f64 {
+        self.lanes.head_displacement(0)
+    }
+
+    /// Slack droppers after the last step.
+    pub fn slack_count(&self) -> usize {
+        self.lanes.slack_count(0)
+    }
+
+    /// The last step's contact point, contact force and dropper corrections (dropper, r).
+    pub fn point(&self) -> ContactPoint {
+        self.lanes.lanes[0].point
+    }
+
+    pub fn contact_force(&self) -> f64 {
+        self.lanes.contact_force(0)
+    }
+
+    pub fn corrections(&self) -> &[(usize, f64)] {
+        &self.lanes.lanes[0].corrections
+    }
+
+    /// Largest number of active-set passes a step needed.
+    pub fn max_iterations(&self) -> usize {
+        self.lanes.max_iterations(0)
+    }
+
+    /// Kinetic plus strain energy of the linear catenary, `v' M v / 2 + u' K u / 2`, J (for checks; O(n b)).
+    pub fn energy(&self) -> f64 {
+        let model = self.lanes.model;
+        let (u, v) = (self.displacement(), self.velocity());
+        let ku = model.stiffness.mul_vec(u);
+        let mv = model.mass.mul_vec(v);
+        let free = |i: &usize| !model.fixed[*i];
+        0.5 * (0..u.len()).filter(free).map(|i| v[i] * mv[i] + u[i] * ku[i]).sum::<f64>()
+    }
+
+    /// Advances one time step.
+    pub fn step(&mut self) -> Result<(), DynamicsError> {
+        self.lanes.linear_droppers = self.linear_droppers;
+        self.lanes.step();
+        match self.lanes.failure(0) {
+            Some(e) => Err(e.clone()),
+            None => Ok(()),
+        }
     }
 }
 

@@ -19,7 +19,7 @@ pub mod run;
 pub mod stats;
 pub mod validation;
 
-pub use integrator::{Load, Stepper};
+pub use integrator::{Lanes, Load, Stepper};
 pub use model::{CatenaryModel, MassKind, ModelParts, WireLine};
 pub use pantograph::{en50367_target, Pantograph, PantographError, PantographStage, PANTOGRAPH_PRESETS};
 pub use stats::ForceStats;
@@ -42,6 +42,10 @@ pub enum DynamicsError {
     TooFewStations { stations: usize },
     #[error("dynamics model: each wire needs one tension and one mass per element")]
     ElementData,
+    #[error("lane {lane}'s linear model differs from lane 0's: only catenaries with the same matrices step together")]
+    LanesDiffer { lane: usize },
+    #[error("the irregular catenary's stations, supports or droppers differ from its ideal catenary's")]
+    NotTheSameLine,
     #[error("dynamics model: stations {0} and {1} do not increase")]
     StationsNotIncreasing(usize, usize),
     #[error(transparent)]
@@ -266,7 +270,7 @@ pub struct SimulationResult {
     pub info: SimulationInfo,
 }
 
-/// Runs a pantograph over the whole catenary (from the first to the last support) at `speed_m_s`.
+/// Runs a pantograph at `speed_m_s` from the first support to [`run_end`], past the analysis section.
 pub fn simulate(
     design: &CatenaryDesign,
     model: &CatenaryModel,
@@ -274,11 +278,46 @@ pub fn simulate(
     speed_m_s: f64,
     settings: &DynamicsSettings,
 ) -> Result<SimulationResult, DynamicsError> {
+    let [result] = simulate_lanes(design, [model], pantograph, speed_m_s, settings)?;
+    result
+}
+
+/// Travel after the analysis section, s: the zero-phase filter's backward pass starts there, and its slowest pole
+/// (4th-order Butterworth at 20 Hz: 48 /s) forgets that start by `exp(-24)` over the section.
+pub const RUN_PAST_SECTION_S: f64 = 0.5;
+
+/// Where a run ends, m: one span past the analysis section (whose last span is `last`) and at least
+/// [`RUN_PAST_SECTION_S`] of travel past it, or at the last support. Nothing after it acts on the section's
+/// contact force (the time stepping is causal) but the filter's start, which the margin covers; the rest of the
+/// line would cost time and add the end anchor's spike to the histories.
+pub fn run_end(model: &CatenaryModel, last: usize, speed_m_s: f64) -> f64 {
+    let supports = &model.supports;
+    let section_end = model.x[supports[last + 1]];
+    let next_support = model.x[supports[(last + 2).min(supports.len() - 1)]];
+    next_support.max(section_end + RUN_PAST_SECTION_S * speed_m_s).min(model.x[model.x.len() - 1])
+}
+
+/// [`simulate`] for `L` catenaries of `design` with the same linear model ([`CatenaryModel::same_dynamics`]),
+/// stepped together ([`Lanes`]): each lane's result is the one [`simulate`] gives it alone, to the bit. The outer
+/// error is one every lane shares (settings, speed, model); the inner one a lane's own (its active set).
+pub fn simulate_lanes<const L: usize>(
+    design: &CatenaryDesign,
+    models: [&CatenaryModel; L],
+    pantograph: &Pantograph,
+    speed_m_s: f64,
+    settings: &DynamicsSettings,
+) -> Result<[Result<SimulationResult, DynamicsError>; L], DynamicsError> {
     settings.check()?;
     check_speed(design, speed_m_s, settings.above_wave_speed)?;
-    let steps = model.length() / (speed_m_s * settings.dt);
+    let model = models[0];
+    let spans = model.supports.len() - 1;
+    let (first, last) = settings.analysis.spans(spans)?;
+    let (xa, xb) = (model.x[model.supports[first]], model.x[model.supports[last + 1]]);
+    let x0 = model.x[0];
+    let run_end = run_end(model, last, speed_m_s);
+    let steps = (run_end - x0) / (speed_m_s * settings.dt);
     if steps.is_nan() || steps > limits::MAX_STEPS as f64 {
-        let (length_m, dt, max) = (model.length(), settings.dt, limits::MAX_STEPS);
+        let (length_m, dt, max) = (run_end - x0, settings.dt, limits::MAX_STEPS);
         return Err(DynamicsError::TooManySteps { steps: steps.ceil(), length_m, speed_m_s, dt, max });
     }
     let uplift = match settings.uplift {
@@ -286,64 +325,105 @@ pub fn simulate(
         Uplift::En50367Target => en50367_target(speed_m_s),
         Uplift::Constant(f) => f,
     };
-    let spans = model.supports.len() - 1;
-    let (first, last) = settings.analysis.spans(spans)?;
-    let (xa, xb) = (model.x[model.supports[first]], model.x[model.supports[last + 1]]);
     let load = Load::Pantograph { pantograph, uplift, contact_stiffness: settings.contact_stiffness };
-    let x0 = model.x[0];
-    let mut stepper = Stepper::new(model, load, speed_m_s, x0, settings.dt)?;
+    let mut stepper = Lanes::new(models, load, speed_m_s, x0, settings.dt)?;
     stepper.linear_droppers = !settings.slack_droppers;
     let steps = steps.floor() as usize;
     let watched: Vec<usize> = model.supports[first..=last + 1].iter().map(|&k| model::cw_w(k)).collect();
-    let mut max_uplift = f64::NEG_INFINITY;
-    let mut result = SimulationResult {
+    let mut max_uplift = [f64::NEG_INFINITY; L];
+    let info = SimulationInfo {
+        steps,
+        unknowns: model.unknowns(),
+        dt: settings.dt,
+        speed_m_s,
+        uplift_n: uplift,
+        speed_ratio: speed_m_s / design.wave_speed(),
+        section_start_m: xa,
+        section_end_m: xb,
+        max_slack_droppers: 0,
+        max_active_set_iterations: 0,
+    };
+    let mut results: [SimulationResult; L] = std::array::from_fn(|_| SimulationResult {
         time: Vec::with_capacity(steps),
         position: Vec::with_capacity(steps),
         force: Vec::with_capacity(steps),
         filtered: Vec::new(),
         head_displacement: Vec::with_capacity(steps),
         stats: ForceStats::of(&[0.0], &[0.0], |_| true, 0.0).expect("one sample"),
-        info: SimulationInfo {
-            steps,
-            unknowns: model.unknowns(),
-            dt: settings.dt,
-            speed_m_s,
-            uplift_n: uplift,
-            speed_ratio: speed_m_s / design.wave_speed(),
-            section_start_m: xa,
-            section_end_m: xb,
-            max_slack_droppers: 0,
-            max_active_set_iterations: 0,
-        },
-    };
+        info,
+    });
+    let mut time = Vec::with_capacity(steps);
+    let mut position = Vec::with_capacity(steps);
     for _ in 0..steps {
-        stepper.step()?;
-        result.time.push(stepper.time());
-        result.position.push(stepper.position());
-        result.force.push(stepper.contact_force);
-        result.head_displacement.push(stepper.head_displacement());
-        let u = stepper.displacement();
-        for &i in &watched {
-            max_uplift = max_uplift.max(u[i]);
+        stepper.step();
+        time.push(stepper.time());
+        position.push(stepper.position());
+        for (k, result) in results.iter_mut().enumerate() {
+            result.force.push(stepper.contact_force(k));
+            result.head_displacement.push(stepper.head_displacement(k));
+            for &i in &watched {
+                max_uplift[k] = max_uplift[k].max(stepper.displacement(k, i));
+            }
+            result.info.max_slack_droppers = result.info.max_slack_droppers.max(stepper.slack_count(k));
         }
-        result.info.max_slack_droppers = result.info.max_slack_droppers.max(stepper.slack_count());
+        if (0..L).all(|k| stepper.failure(k).is_some()) {
+            break;
+        }
     }
-    result.info.max_active_set_iterations = stepper.max_iterations;
-    result.filtered = match settings.filter {
-        ForceFilter::Butterworth => {
-            filter::LowPass::butterworth(settings.filter_order, settings.cutoff_hz, 1.0 / settings.dt)
-                .filtfilt(&result.force)
+    let mut results = results.map(Some);
+    Ok(std::array::from_fn(|k| {
+        if let Some(e) = stepper.failure(k) {
+            return Err(e.clone());
         }
-        ForceFilter::BrickWall => filter::brick_wall(&result.force, settings.cutoff_hz, 1.0 / settings.dt),
-    };
-    let position = &result.position;
-    result.stats =
-        ForceStats::of(&result.filtered, &result.force, |i| position[i] >= xa && position[i] <= xb, max_uplift)
-            .ok_or(DynamicsError::Analysis { first, last, spans })?;
-    Ok(result)
+        let mut result = results[k].take().expect("each lane's result is taken once");
+        result.time = time.clone();
+        result.position = position.clone();
+        result.info.max_active_set_iterations = stepper.max_iterations(k);
+        result.filtered = match settings.filter {
+            ForceFilter::Butterworth => {
+                filter::LowPass::butterworth(settings.filter_order, settings.cutoff_hz, 1.0 / settings.dt)
+                    .filtfilt(&result.force)
+            }
+            ForceFilter::BrickWall => filter::brick_wall(&result.force, settings.cutoff_hz, 1.0 / settings.dt),
+        };
+        let position = &result.position;
+        result.stats =
+            ForceStats::of(&result.filtered, &result.force, |i| position[i] >= xa && position[i] <= xb, max_uplift[k])
+                .ok_or(DynamicsError::Analysis { first, last, spans })?;
+        Ok(result)
+    }))
 }
 
-/// Shape-finds `design` with `irregularity`, builds its linear model and runs [`simulate`].
+/// `design` meshed as the settings ask (elements no longer than [`DynamicsSettings::element_length`]).
+pub fn meshed(design: &CatenaryDesign, settings: &DynamicsSettings) -> CatenaryDesign {
+    let mut design = design.clone();
+    if let Some(h) = settings.element_length {
+        design.element_length = h;
+    }
+    design
+}
+
+/// The ideal catenary's linear model of `design` (already [`meshed`]).
+pub fn ideal_model(design: &CatenaryDesign, settings: &DynamicsSettings) -> Result<CatenaryModel, DynamicsError> {
+    let none = Irregularity::none(&catenary::Layout::new(design));
+    let shape = catenary::solve(design, &none, &TcudSettings::default())?;
+    CatenaryModel::new(design, &shape, settings.mass)
+}
+
+/// An irregular catenary of `design` (already [`meshed`]): shape-found with its heights, about its own static
+/// state with `ideal`'s linear model ([`CatenaryModel::with_dynamics_of`]).
+pub fn irregular_model(
+    design: &CatenaryDesign,
+    irregularity: &Irregularity,
+    ideal: &CatenaryModel,
+    settings: &DynamicsSettings,
+) -> Result<CatenaryModel, DynamicsError> {
+    let shape = catenary::solve(design, irregularity, &TcudSettings::default())?;
+    CatenaryModel::new(design, &shape, settings.mass)?.with_dynamics_of(ideal).ok_or(DynamicsError::NotTheSameLine)
+}
+
+/// Shape-finds `design` with `irregularity`, builds its linear model (an irregular one about its own static
+/// state with the ideal catenary's matrices: [`irregular_model`]) and runs [`simulate`].
 pub fn simulate_design(
     design: &CatenaryDesign,
     irregularity: Option<&Irregularity>,
@@ -354,14 +434,12 @@ pub fn simulate_design(
     // The cheap checks before the shape-finding; [`simulate`] makes them again for its own callers.
     settings.check()?;
     check_speed(design, speed_m_s, settings.above_wave_speed)?;
-    let mut design = design.clone();
-    if let Some(h) = settings.element_length {
-        design.element_length = h;
-    }
-    let layout = catenary::Layout::new(&design);
-    let none = Irregularity::none(&layout);
-    let shape = catenary::solve(&design, irregularity.unwrap_or(&none), &TcudSettings::default())?;
-    let model = CatenaryModel::new(&design, &shape, settings.mass)?;
+    let design = meshed(design, settings);
+    let ideal = ideal_model(&design, settings)?;
+    let model = match irregularity {
+        None => ideal,
+        Some(irregularity) => irregular_model(&design, irregularity, &ideal, settings)?,
+    };
     simulate(&design, &model, pantograph, speed_m_s, settings)
 }
 

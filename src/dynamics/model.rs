@@ -12,6 +12,8 @@
 //!   is far smaller, so coarser elements converge) or lumped HRZ (the consistent diagonal scaled to the element
 //!   mass: `m_e / 2` on each deflection, `m_e h^2 / 78` on each slope), `m_e` the element's mass (unstrained length
 //!   times mass per length). Point masses (clamps, droppers, steady arms) on the deflections.
+//! - Irregular samples: about their own static state (heights, sag, dropper forces) with the ideal catenary's
+//!   matrices ([`CatenaryModel::with_dynamics_of`]), so that one factorisation serves them all.
 //! - Damping: Rayleigh `C = alpha M + beta K` with this `K` (all droppers taut, supports' springs in), never
 //!   changed when droppers slacken (the integrator's corrections cancel a slack dropper's spring and its share of
 //!   the `beta K` damper).
@@ -272,20 +274,86 @@ impl CatenaryModel {
 
     /// `y = M x` using that each wire's mass couples only with itself.
     pub fn mass_product_into(&self, x: &[f64], y: &mut [f64]) {
+        let _ = self.mass_product_lanes_into(x.as_chunks::<1>().0, y.as_chunks_mut::<1>().0, x.len());
+    }
+
+    /// [`Self::mass_product_into`] for `L` vectors stored lane by lane (`x[i][lane]`), each lane with the
+    /// arithmetic of a product of its own, over the first `rows` rows of `y` (the others left as they are).
+    /// Returns each lane's largest magnitude in `y`.
+    pub fn mass_product_lanes_into<const L: usize>(&self, x: &[[f64; L]], y: &mut [[f64; L]], rows: usize) -> [f64; L] {
+        let mut peak = [0.0f64; L];
         let n = self.unknowns();
-        assert!(x.len() == n && y.len() == n, "vector lengths");
-        for (i, (yi, row)) in y.iter_mut().zip(&self.wire_mass).enumerate() {
+        assert!(x.len() == n && y.len() == n && rows <= n, "vector lengths");
+        for (i, (yi, row)) in y[..rows].iter_mut().zip(&self.wire_mass).enumerate() {
             let (k, w) = (i / DOFS_PER_STATION, i % DOFS_PER_STATION / 2 * 2);
             let mid = DOFS_PER_STATION * k + w;
-            let mut s = row[2] * x[mid] + row[3] * x[mid + 1];
+            let (here, slope) = (&x[mid], &x[mid + 1]);
+            for lane in 0..L {
+                yi[lane] = row[2] * here[lane] + row[3] * slope[lane];
+            }
             if k > 0 {
-                s += row[0] * x[mid - DOFS_PER_STATION] + row[1] * x[mid - DOFS_PER_STATION + 1];
+                let (w0, w1) = (&x[mid - DOFS_PER_STATION], &x[mid - DOFS_PER_STATION + 1]);
+                for lane in 0..L {
+                    yi[lane] += row[0] * w0[lane] + row[1] * w1[lane];
+                }
             }
             if mid + DOFS_PER_STATION < n {
-                s += row[4] * x[mid + DOFS_PER_STATION] + row[5] * x[mid + DOFS_PER_STATION + 1];
+                let (w0, w1) = (&x[mid + DOFS_PER_STATION], &x[mid + DOFS_PER_STATION + 1]);
+                for lane in 0..L {
+                    yi[lane] += row[4] * w0[lane] + row[5] * w1[lane];
+                }
             }
-            *yi = s;
+            for lane in 0..L {
+                peak[lane] = peak[lane].max(yi[lane].abs());
+            }
         }
+        peak
+    }
+
+    /// Whether `other` has the same linear model: stations, matrices, droppers' places and stiffnesses,
+    /// damping (its static state, the heights and dropper forces, may differ). [`super::Lanes`] steps such
+    /// models together.
+    pub fn same_dynamics(&self, other: &CatenaryModel) -> bool {
+        self.x == other.x
+            && self.lumped == other.lumped
+            && self.mass == other.mass
+            && self.stiffness == other.stiffness
+            && self.fixed == other.fixed
+            && self.damping == other.damping
+            && self.supports == other.supports
+            && self.droppers.len() == other.droppers.len()
+            && self
+                .droppers
+                .iter()
+                .zip(&other.droppers)
+                .all(|(a, b)| a.station == b.station && a.stiffness == b.stiffness)
+    }
+
+    /// This catenary's static state (contact-wire heights, sag, dropper forces) with `reference`'s linear model
+    /// (mass, stiffness, dropper stiffnesses): an irregular sample about its own static state with its ideal
+    /// catenary's matrices. The irregularity moves the wires by millimetres, which changes the horizontal
+    /// tensions by about 1e-5 of themselves and the droppers' masses by grams (china350-song2020: at most
+    /// 1.2 N/m of 1.8e5 N/m in `K`, 2.2 g of 1.9 kg in `M`), and the contact force by far less than the
+    /// model's other errors (`tests/dynamics.rs`); shared matrices let one factorisation serve every sample
+    /// ([`super::Lanes`]). `None` if the two are not the same line (stations, supports or droppers differ).
+    pub fn with_dynamics_of(mut self, reference: &CatenaryModel) -> Option<Self> {
+        let same_line = self.x == reference.x
+            && self.supports == reference.supports
+            && self.droppers.len() == reference.droppers.len()
+            && self.droppers.iter().zip(&reference.droppers).all(|(a, b)| a.station == b.station);
+        if !same_line {
+            return None;
+        }
+        self.mass = reference.mass.clone();
+        self.wire_mass = reference.wire_mass.clone();
+        self.lumped = reference.lumped;
+        self.stiffness = reference.stiffness.clone();
+        self.fixed = reference.fixed.clone();
+        self.damping = reference.damping;
+        for (d, r) in self.droppers.iter_mut().zip(&reference.droppers) {
+            d.stiffness = r.stiffness;
+        }
+        Some(self)
     }
 
     pub fn unknowns(&self) -> usize {

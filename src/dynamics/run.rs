@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 
 use super::pantograph::PantographError;
 use super::{
-    check_speed, en50367_target, simulate_design, validation, Analysis, DynamicsError, DynamicsSettings, ForceStats,
-    Pantograph, Uplift,
+    self as dynamics, check_speed, en50367_target, simulate_design, validation, Analysis, CatenaryModel, DynamicsError,
+    DynamicsSettings, ForceStats, Pantograph, Uplift,
 };
 use crate::catenary::{CatenaryDesign, DesignError, Irregularity, Layout};
 use crate::limits::OutOfRange;
@@ -227,27 +227,121 @@ pub fn en50367(mean: f64, std: f64, max: f64, speed_kmh: f64) -> Vec<Criterion> 
     c
 }
 
-/// Runs `request`: shape-finding, the linear model, the time integration, the statistics and the criteria.
-pub fn force_run(request: &RunRequest) -> Result<ForceRun, RunError> {
-    request.check()?;
-    let design = &request.design;
-    let irregularity = request.irregularity.heights(design)?;
-    let settings = DynamicsSettings {
-        uplift: if request.target_force { Uplift::En50367Target } else { Uplift::Preset },
-        above_wave_speed: request.above_wave_speed,
-        analysis: request.analysis,
-        ..DynamicsSettings::default()
-    };
-    let v = request.speed_kmh / 3.6;
-    let r = simulate_design(design, irregularity.as_ref(), &request.pantograph, v, &settings)?;
-    let s = r.stats;
-    let st = RunStats::of(&s);
+impl RunRequest {
+    /// The simulation settings the request asks for (the rest as [`DynamicsSettings::default`]).
+    fn settings(&self) -> DynamicsSettings {
+        DynamicsSettings {
+            uplift: if self.target_force { Uplift::En50367Target } else { Uplift::Preset },
+            above_wave_speed: self.above_wave_speed,
+            analysis: self.analysis,
+            ..DynamicsSettings::default()
+        }
+    }
+
+    /// Whether `other` runs the same line, pantograph, speed and settings (it may differ in its irregularity):
+    /// such runs step together ([`run_stats_together`]).
+    pub fn same_run_but_irregularity(&self, other: &RunRequest) -> bool {
+        self.design == other.design
+            && self.pantograph == other.pantograph
+            && self.speed_kmh == other.speed_kmh
+            && self.target_force == other.target_force
+            && self.above_wave_speed == other.above_wave_speed
+            && self.analysis == other.analysis
+    }
+}
+
+/// A run's statistics, or [`RunError::Diverged`] if any is not finite.
+fn finite_stats(s: &ForceStats) -> Result<RunStats, RunError> {
+    let st = RunStats::of(s);
     if ![st.mean_n, st.std_n, st.max_n, st.min_n, st.loss_of_contact_percent, st.max_uplift_mm]
         .iter()
         .all(|v| v.is_finite())
     {
         return Err(RunError::Diverged { mean_n: st.mean_n, std_n: st.std_n });
     }
+    Ok(st)
+}
+
+/// How many runs a campaign steps together ([`run_stats_together`]): four lanes keep the substitution's
+/// arithmetic units busy while their vectors still sit in the caches (eight measured slower per run,
+/// `docs/perf.md`).
+pub const LANES: usize = 4;
+
+/// The statistics of runs that differ at most in their irregularity, as `force_run(request).stats` gives each
+/// of them, to the bit, whatever the others are: runs with the same line, pantograph, speed and settings
+/// ([`RunRequest::same_run_but_irregularity`]) are stepped [`LANES`] at a time on one factorisation
+/// ([`crate::dynamics::simulate_lanes`]); the results in the requests' order.
+pub fn run_stats_together(requests: &[RunRequest]) -> Vec<Result<RunStats, RunError>> {
+    let mut out: Vec<Option<Result<RunStats, RunError>>> = vec![None; requests.len()];
+    let mut pending: Vec<usize> = (0..requests.len()).collect();
+    while let Some(&lead) = pending.first() {
+        let group: Vec<usize> = pending
+            .iter()
+            .copied()
+            .filter(|&i| requests[i].same_run_but_irregularity(&requests[lead]))
+            .take(LANES)
+            .collect();
+        pending.retain(|i| !group.contains(i));
+        for (i, result) in stats_of_lanes(requests, &group) {
+            out[i] = Some(result);
+        }
+    }
+    out.into_iter().map(|r| r.expect("every request is run")).collect()
+}
+
+/// Up to [`LANES`] runs of one line, pantograph and speed (`group`: indices into `requests`) in one
+/// [`crate::dynamics::simulate_lanes`]; the empty lanes run the ideal catenary and are dropped.
+fn stats_of_lanes(requests: &[RunRequest], group: &[usize]) -> Vec<(usize, Result<RunStats, RunError>)> {
+    let lead = &requests[group[0]];
+    let settings = lead.settings();
+    let design = dynamics::meshed(&lead.design, &settings);
+    let ideal = match lead.check().map_err(RunError::from).and_then(|()| Ok(dynamics::ideal_model(&design, &settings)?))
+    {
+        Ok(m) => m,
+        Err(e) => {
+            return group.iter().map(|&i| (i, Err(requests[i].check().err().unwrap_or_else(|| e.clone())))).collect()
+        }
+    };
+    let mut out = Vec::new();
+    let mut lanes: Vec<(usize, CatenaryModel)> = Vec::new();
+    for &i in group {
+        let model = requests[i].check().and_then(|()| requests[i].irregularity.heights(&lead.design)).and_then(|h| {
+            Ok(match h {
+                None => ideal.clone(),
+                Some(h) => dynamics::irregular_model(&design, &h, &ideal, &settings)?,
+            })
+        });
+        match model {
+            Ok(m) => lanes.push((i, m)),
+            Err(e) => out.push((i, Err(e))),
+        }
+    }
+    if lanes.is_empty() {
+        return out;
+    }
+    let models: [&CatenaryModel; LANES] = std::array::from_fn(|k| lanes.get(k).map_or(&ideal, |(_, m)| m));
+    let v = lead.speed_kmh / 3.6;
+    match dynamics::simulate_lanes(&design, models, &lead.pantograph, v, &settings) {
+        Ok(results) => {
+            for ((i, _), result) in lanes.iter().zip(results) {
+                out.push((*i, result.map_err(RunError::from).and_then(|r| finite_stats(&r.stats))));
+            }
+        }
+        Err(e) => out.extend(lanes.iter().map(|(i, _)| (*i, Err(RunError::from(e.clone()))))),
+    }
+    out
+}
+
+/// Runs `request`: shape-finding, the linear model, the time integration, the statistics and the criteria.
+pub fn force_run(request: &RunRequest) -> Result<ForceRun, RunError> {
+    request.check()?;
+    let design = &request.design;
+    let irregularity = request.irregularity.heights(design)?;
+    let settings = request.settings();
+    let v = request.speed_kmh / 3.6;
+    let r = simulate_design(design, irregularity.as_ref(), &request.pantograph, v, &settings)?;
+    let s = r.stats;
+    let st = finite_stats(&s)?;
     let mut criteria = st.criteria(request.speed_kmh);
     let whole_kmh = request.speed_kmh.round();
     if request.is_reference_case() && (request.speed_kmh - whole_kmh).abs() < 1e-9 {
@@ -337,6 +431,34 @@ mod tests {
         let e =
             force_run(&RunRequest { irregularity: RunIrregularity::Given { heights: short }, ..sampled }).unwrap_err();
         assert!(matches!(e, RunError::GivenHeights { .. }), "{e}");
+    }
+
+    #[test]
+    fn runs_stepped_together_give_each_run_as_it_runs_alone_to_the_bit_whatever_runs_beside_it() {
+        let design = CatenaryDesign::preset("en50318").unwrap();
+        let psd = PowerLawPsd::song2020();
+        let request = |seed: Option<u64>| RunRequest {
+            design: design.clone(),
+            pantograph: Pantograph::preset("en50318").unwrap(),
+            speed_kmh: 300.0,
+            irregularity: RunIrregularity::sampled(seed.map(|_| psd.clone()), seed.unwrap_or(0)),
+            target_force: true,
+            above_wave_speed: false,
+            analysis: Default::default(),
+        };
+        // Five runs: a group of four lanes and one of a single run beside three idle lanes.
+        let requests: Vec<RunRequest> = [None, Some(1), Some(2), Some(3), Some(4)].map(request).to_vec();
+        let together = run_stats_together(&requests);
+        for (r, t) in requests.iter().zip(&together) {
+            assert_eq!(t.as_ref().unwrap(), &force_run(r).unwrap().stats, "{:?}", r.irregularity);
+        }
+        // Sample 3 beside others, and a run that cannot be made beside good ones: each keeps its own result.
+        let mut bad = request(Some(9));
+        bad.speed_kmh = 480.0;
+        let other = run_stats_together(&[request(Some(7)), request(Some(3)), bad]);
+        assert_eq!(other[1], together[3]);
+        assert!(matches!(other[2], Err(RunError::Dynamics(DynamicsError::AboveWaveSpeed { .. }))), "{:?}", other[2]);
+        assert_ne!(together[1], together[2]);
     }
 
     #[test]

@@ -177,6 +177,21 @@ impl SymBandMatrix {
     }
 }
 
+/// One row of the forward substitution at half-bandwidth 5, every lane: the four older terms in two
+/// accumulators, the newest (`y[4]`) last, as [`BandLdlt::solve_in_place`] orders them.
+#[inline(always)]
+fn forward_five<const L: usize>(row: &[f64; 5], y: [&[f64; L]; 5], ri: &mut [f64; L]) {
+    for k in 0..L {
+        let mut even = 0.0;
+        even += row[0] * y[0][k];
+        let mut odd = 0.0;
+        odd += row[1] * y[1][k];
+        even += row[2] * y[2][k];
+        odd += row[3] * y[3][k];
+        ri[k] = (ri[k] - (even + odd)) - row[4] * y[4][k];
+    }
+}
+
 /// A symmetric band matrix stored by full rows: row `i` holds columns `i - b ..= i + b`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandRows {
@@ -290,6 +305,175 @@ impl BandLdlt {
                 }
             }
             r[i] = (r[i] * self.inverse_d[i] - (even + odd)) - row[0] * xs[0];
+        }
+    }
+
+    /// `A^-1 r` for `L` right-hand sides at once, stored lane by lane (`r[i][lane]`), kept where it is not
+    /// negligible. `r` is zero from row `written` on. Lane `k`'s forward substitution stops at the first `b`
+    /// consecutive rows at or past `from[k]` that are all at most `relative_tolerance` times `scale[k]` (the
+    /// right-hand side's largest entry, say), and its rows from there on are set to zero, the right-hand side's
+    /// too; returned: the row each lane is zero from. For the Newmark effective matrix this is the wave front:
+    /// ahead of it the line is at rest to rounding.
+    ///
+    /// Each lane goes through exactly the operations of a solve of its own, in the same order (the other lanes
+    /// only run alongside), so its result is the same to the bit whatever the other lanes hold; the lanes'
+    /// independent chains keep the arithmetic units busy where one solve waits on its newest unknown. With
+    /// `relative_tolerance = 0` it is the full solve, as [`Self::solve_in_place`] does it.
+    #[allow(clippy::needless_range_loop)] // Band substitutions read clearest with explicit indices.
+    pub fn solve_lanes_truncated<const L: usize>(
+        &self,
+        r: &mut [[f64; L]],
+        written: usize,
+        from: [usize; L],
+        relative_tolerance: f64,
+        scale: [f64; L],
+    ) -> [usize; L] {
+        let (n, b) = (self.n, self.b);
+        assert!(r.len() == n && written <= n, "right-hand side length");
+        if n == 0 {
+            return [0; L];
+        }
+        let given = from;
+        let check_from = given.iter().copied().min().unwrap_or(0).min(n);
+        if b == 5 && check_from > 5 {
+            for i in 1..5 {
+                self.forward_step(r, i);
+            }
+            self.forward_window(r, 5, check_from);
+        } else {
+            for i in 1..check_from {
+                self.forward_step(r, i);
+            }
+        }
+        let mut end = [n; L];
+        let mut quiet = [0usize; L];
+        let mut open = [true; L];
+        let mut remaining = L;
+        let mut last = n;
+        for i in check_from..n {
+            if i > 0 {
+                self.forward_step(r, i);
+            }
+            let ri = &r[i];
+            for k in 0..L {
+                if open[k] && i >= given[k] {
+                    quiet[k] = if ri[k].abs() <= relative_tolerance * scale[k] { quiet[k] + 1 } else { 0 };
+                    if quiet[k] >= b.max(1) {
+                        end[k] = i + 1;
+                        open[k] = false;
+                        remaining -= 1;
+                    }
+                }
+            }
+            if remaining == 0 {
+                last = i + 1;
+                break;
+            }
+        }
+        for k in 0..L {
+            for ri in &mut r[end[k]..last.max(written)] {
+                ri[k] = 0.0;
+            }
+        }
+        // The rows near the end with fewer than `b` below them, then (half-bandwidth 5) the rest with the five
+        // newest unknowns held in registers.
+        let windowed = if b == 5 { last.min(n.saturating_sub(5)) } else { 0 };
+        for i in (windowed..last).rev() {
+            if i == n - 1 || b == 0 {
+                for x in r[i].iter_mut() {
+                    *x *= self.inverse_d[i];
+                }
+            } else {
+                self.backward_row(r, i);
+            }
+        }
+        if windowed > 0 {
+            let mut x = [r[windowed], r[windowed + 1], r[windowed + 2], r[windowed + 3], r[windowed + 4]];
+            for i in (0..windowed).rev() {
+                let row: &[f64; 5] = self.lt[i * 5..i * 5 + 5].try_into().expect("row of 5");
+                let d = self.inverse_d[i];
+                let mut ri = r[i];
+                for k in 0..L {
+                    let mut odd = 0.0;
+                    odd += row[1] * x[1][k];
+                    let mut even = 0.0;
+                    even += row[2] * x[2][k];
+                    odd += row[3] * x[3][k];
+                    even += row[4] * x[4][k];
+                    ri[k] = (ri[k] * d - (even + odd)) - row[0] * x[0][k];
+                }
+                r[i] = ri;
+                x = [ri, x[0], x[1], x[2], x[3]];
+            }
+        }
+        end
+    }
+
+    /// Rows `start..stop` (`start >= 5`) of the forward substitution at half-bandwidth 5, the five newest
+    /// unknowns held in registers (a store and reload would sit in the chain of dependent operations).
+    fn forward_window<const L: usize>(&self, r: &mut [[f64; L]], start: usize, stop: usize) {
+        let mut y = [r[start - 5], r[start - 4], r[start - 3], r[start - 2], r[start - 1]];
+        for i in start..stop {
+            let row: &[f64; 5] = self.l[i * 5..i * 5 + 5].try_into().expect("row of 5");
+            let mut ri = r[i];
+            forward_five(row, [&y[0], &y[1], &y[2], &y[3], &y[4]], &mut ri);
+            r[i] = ri;
+            y = [y[1], y[2], y[3], y[4], ri];
+        }
+    }
+
+    /// Row `i >= 1` of the forward substitution, every lane.
+    #[inline(always)]
+    fn forward_step<const L: usize>(&self, r: &mut [[f64; L]], i: usize) {
+        if self.b == 5 && i >= 5 {
+            let row: &[f64; 5] = self.l[i * 5..i * 5 + 5].try_into().expect("row of 5");
+            let (head, tail) = r.split_at_mut(i);
+            let ys: &[[f64; L]; 5] = head[i - 5..i].try_into().expect("5 rows");
+            forward_five(row, [&ys[0], &ys[1], &ys[2], &ys[3], &ys[4]], &mut tail[0]);
+        } else if self.b > 0 {
+            self.forward_row(r, i);
+        }
+    }
+
+    /// One row of the forward substitution, any bandwidth (as [`Self::solve_in_place`]).
+    fn forward_row<const L: usize>(&self, r: &mut [[f64; L]], i: usize) {
+        let b = self.b;
+        let lo = i.saturating_sub(b);
+        let row = &self.l[i * b + (lo + b - i)..(i + 1) * b];
+        let m = i - lo;
+        let (head, tail) = r.split_at_mut(i);
+        let ys = &head[lo..i];
+        let (mut even, mut odd) = ([0.0; L], [0.0; L]);
+        for k in 0..m - 1 {
+            let acc = if k % 2 == 0 { &mut even } else { &mut odd };
+            for lane in 0..L {
+                acc[lane] += row[k] * ys[k][lane];
+            }
+        }
+        let ri = &mut tail[0];
+        for lane in 0..L {
+            ri[lane] = (ri[lane] - (even[lane] + odd[lane])) - row[m - 1] * ys[m - 1][lane];
+        }
+    }
+
+    /// One row of the backward substitution below the last, any bandwidth (as [`Self::solve_in_place`]).
+    fn backward_row<const L: usize>(&self, r: &mut [[f64; L]], i: usize) {
+        let (n, b) = (self.n, self.b);
+        let hi = (i + 1 + b).min(n);
+        let row = &self.lt[i * b..i * b + (hi - i - 1)];
+        let (head, tail) = r.split_at_mut(i + 1);
+        let xs = &tail[..hi - i - 1];
+        let (mut even, mut odd) = ([0.0; L], [0.0; L]);
+        for k in 1..xs.len() {
+            let acc = if k % 2 == 0 { &mut even } else { &mut odd };
+            for lane in 0..L {
+                acc[lane] += row[k] * xs[k][lane];
+            }
+        }
+        let d = self.inverse_d[i];
+        let ri = &mut head[i];
+        for lane in 0..L {
+            ri[lane] = (ri[lane] * d - (even[lane] + odd[lane])) - row[0] * xs[0][lane];
         }
     }
 
@@ -439,6 +623,54 @@ mod tests {
             let exact = f.solve_local(first, entries, 0.0, &mut work);
             assert_eq!(exact.start, 0);
             assert_eq!(exact.values.len(), n);
+        }
+    }
+
+    /// Lane `k` of `lanes`, as a vector.
+    fn lane<const L: usize>(lanes: &[[f64; L]], k: usize) -> Vec<f64> {
+        lanes.iter().map(|v| v[k]).collect()
+    }
+
+    #[test]
+    fn lanes_solve_as_one_solve_each_to_the_bit_and_stop_at_the_front() {
+        for &(n, b) in &[(1, 0), (7, 1), (9, 5), (50, 5), (64, 7), (300, 5)] {
+            let f = spd(n, b, 2.0 * b as f64 + 0.5).factor().unwrap();
+            let rhs = |k: usize| -> Vec<f64> { (0..n).map(|i| ((i * (k + 3)) as f64 * 0.37).cos()).collect() };
+            let mut lanes: Vec<[f64; 3]> = (0..n).map(|i| [rhs(0)[i], rhs(1)[i], rhs(2)[i]]).collect();
+            let ends = f.solve_lanes_truncated(&mut lanes, n, [0; 3], 0.0, [1.0; 3]);
+            assert_eq!(ends, [n; 3], "{n} {b}: no truncation with a zero tolerance");
+            for k in 0..3 {
+                let mut single = rhs(k);
+                f.solve_in_place(&mut single);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&lane(&lanes, k)), bits(&single), "{n} {b}: lane {k}");
+            }
+        }
+        // Right-hand sides that end early: each lane stops where its solution has decayed to 1e-17 of its
+        // right-hand side, the same with or without the other lanes, and within rounding of the full solve.
+        let (n, b) = (600, 5);
+        let f = spd(n, b, 12.0).factor().unwrap();
+        let supports = [40usize, 150, 333];
+        let rhs = |k: usize| -> Vec<f64> {
+            (0..n).map(|i| if i < supports[k] { (i as f64 * 0.3).sin() + 1.5 } else { 0.0 }).collect()
+        };
+        let mut lanes: Vec<[f64; 3]> = (0..n).map(|i| [rhs(0)[i], rhs(1)[i], rhs(2)[i]]).collect();
+        let ends = f.solve_lanes_truncated(&mut lanes, 333, supports, 1e-17, [2.5; 3]);
+        for k in 0..3 {
+            assert!(ends[k] > supports[k] && ends[k] < supports[k] + 60, "lane {k} ends at {}", ends[k]);
+            assert!(lane(&lanes, k)[ends[k]..].iter().all(|&v| v == 0.0));
+            let mut alone = vec![[0.0; 1]; n];
+            for (a, v) in alone.iter_mut().zip(rhs(k)) {
+                a[0] = v;
+            }
+            let end = f.solve_lanes_truncated(&mut alone, supports[k], [supports[k]], 1e-17, [2.5]);
+            assert_eq!(end[0], ends[k]);
+            assert!(alone.iter().zip(&lanes).all(|(a, l)| a[0].to_bits() == l[k].to_bits()), "lane {k} alone");
+            let full = f.solve(&rhs(k));
+            let peak = full.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, v) in full.iter().enumerate() {
+                assert!((lanes[i][k] - v).abs() <= 1e-15 * peak, "lane {k}, row {i}: {} vs {v}", lanes[i][k]);
+            }
         }
     }
 

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use cwi_lab::campaign::figures::files;
 use cwi_lab::campaign::{read_runs_csv, CampaignPlan, CampaignSummary, Collected, Quantity, RunKey, Shard, Share};
-use cwi_lab::dynamics::run::{force_run, RunRequest};
+use cwi_lab::dynamics::run::{run_stats_together, RunRequest, LANES};
 use cwi_lab::dynamics::{Analysis, Pantograph};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -118,16 +118,29 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
     let mut stopped = None;
     for b in 0..batches {
         let batch: Vec<&(RunKey, RunRequest)> = runs.iter().filter(|(k, _)| batch_of(k) == b).collect();
-        results.extend(pool.install(|| {
-            batch
-                .par_iter()
-                .map(|(key, request)| {
-                    let result = force_run(request).map(|r| r.stats);
-                    bar.inc(1);
-                    (*key, result)
-                })
-                .collect::<Vec<_>>()
-        }));
+        // Runs at one speed go LANES at a time through one factorisation (each result as if run alone).
+        let mut groups: Vec<Vec<&(RunKey, RunRequest)>> = Vec::new();
+        for run in batch {
+            match groups.last_mut() {
+                Some(g) if g.len() < LANES && g[0].0.speed == run.0.speed => g.push(run),
+                _ => groups.push(vec![run]),
+            }
+        }
+        results.extend(
+            pool.install(|| {
+                groups
+                    .par_iter()
+                    .map(|group| {
+                        let requests: Vec<RunRequest> = group.iter().map(|(_, r)| r.clone()).collect();
+                        let stats = run_stats_together(&requests);
+                        bar.inc(group.len() as u64);
+                        group.iter().map(|(key, _)| *key).zip(stats).collect::<Vec<_>>()
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .into_iter()
+            .flatten(),
+        );
         if let Some(w) = args.precision {
             let widest = CampaignSummary::of(&plan.collect(results.iter().cloned())).widest_interval;
             if b + 1 < batches && widest.is_some_and(|x| x < w) {

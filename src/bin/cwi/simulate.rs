@@ -265,7 +265,7 @@ pub fn run_bench(args: &BenchArgs) -> Result<(), String> {
         let mut force = Vec::with_capacity(steps);
         for _ in 0..steps {
             stepper.step().map_err(|e| e.to_string())?;
-            force.push(stepper.contact_force);
+            force.push(stepper.contact_force());
         }
         let t3 = Instant::now();
         let f = dynamics::filter::LowPass::butterworth(settings.filter_order, settings.cutoff_hz, 1.0 / settings.dt);
