@@ -261,7 +261,7 @@ pub fn run_bench(args: &BenchArgs) -> Result<(), String> {
         };
         let mut stepper = Stepper::new(&model, load, speed, model.x[0], settings.dt).map_err(|e| e.to_string())?;
         let t2 = Instant::now();
-        let steps = (model.length() / (speed * settings.dt)).floor() as usize;
+        let steps = last.as_ref().map_or(0, |r: &dynamics::SimulationResult| r.info.steps);
         let mut force = Vec::with_capacity(steps);
         for _ in 0..steps {
             stepper.step().map_err(|e| e.to_string())?;
