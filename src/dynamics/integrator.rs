@@ -99,12 +99,12 @@ pub struct Lanes<'m, const L: usize> {
     factor: BandLdlt,
     rhs_q: f64,
     beta_over_s: f64,
-    u: Vec<[f64; L]>,
-    v: Vec<[f64; L]>,
-    a: Vec<[f64; L]>,
+    /// The state, two vectors a lane (see [`Lanes::step`]): `next` holds the displacement between steps (and
+    /// the predictor within one), `work` the predictor's input `p + (alpha - beta c_M / s) q` and `q` the
+    /// velocity-like `a1 u + a4 v + a5 a`; `p = a0 u + a2 v + a3 a` is `work - (alpha - beta c_M / s) q`.
     next: Vec<[f64; L]>,
     work: Vec<[f64; L]>,
-    extra: Vec<[f64; L]>,
+    q: Vec<[f64; L]>,
     dropper_columns: Vec<WindowedColumn>,
     /// Each dropper's stiffness with its damper's share in a step, `k s`, N/m; `s = 1 + a1 beta`.
     dropper_stiffness: Vec<f64>,
@@ -198,12 +198,9 @@ impl<'m, const L: usize> Lanes<'m, L> {
             factor,
             rhs_q: alpha - beta * c_m / s,
             beta_over_s: beta / s,
-            u: vec![[0.0; L]; n],
-            v: vec![[0.0; L]; n],
-            a: vec![[0.0; L]; n],
             next: vec![[0.0; L]; n],
             work: vec![[0.0; L]; n],
-            extra: vec![[0.0; L]; n],
+            q: vec![[0.0; L]; n],
             dropper_columns,
             dropper_stiffness: model.droppers.iter().map(|d| d.stiffness * s).collect(),
             lanes,
@@ -227,7 +224,7 @@ impl<'m, const L: usize> Lanes<'m, L> {
 
     /// Lane `k`'s displacement of unknown `i` from its static state.
     pub fn displacement(&self, k: usize, i: usize) -> f64 {
-        self.u[i][k]
+        self.next[i][k]
     }
 
     /// Per lane, the unknown from which its state is zero: the line ahead of the waves, at rest to rounding.
@@ -265,10 +262,10 @@ impl<'m, const L: usize> Lanes<'m, L> {
     pub fn step(&mut self) {
         let nm = self.nm;
         self.time += nm.dt;
-        // 1. Predictor. `work` holds `p + (alpha - beta c_M / s) q` and `extra` holds `(beta / s) q`, both
+        // 1. Predictor. `work` holds `p + (alpha - beta c_M / s) q` and `q` gives the extra `(beta / s) q`, both
         //    computed at the end of the previous step (zero at rest). Lane `k` is at rest from row `front[k]`
         //    on (ahead of the waves, to rounding); the product reaches one station further.
-        let n = self.u.len();
+        let n = self.next.len();
         let reach = |f: usize| (f + 2 * DOFS_PER_STATION).min(n);
         let rows = reach(self.front.iter().copied().max().unwrap_or(0));
         let scale = if self.model.lumped {
@@ -290,9 +287,10 @@ impl<'m, const L: usize> Lanes<'m, L> {
             *f = (*f).max(e);
         }
         let rows = self.front.iter().copied().max().unwrap_or(0);
-        for (x, e) in self.next[..rows].iter_mut().zip(&self.extra) {
+        let bs = self.beta_over_s;
+        for (x, q) in self.next[..rows].iter_mut().zip(&self.q) {
             for k in 0..L {
-                x[k] += e[k];
+                x[k] += bs * q[k];
             }
         }
         // 2. Corrections, lane by lane, with the contact column every lane shares.
@@ -326,23 +324,23 @@ impl<'m, const L: usize> Lanes<'m, L> {
             }
         }
         // 3. Newmark update, and the next step's predictor input.
-        let (rq, bs) = (self.rhs_q, self.beta_over_s);
+        let rq = self.rhs_q;
         let rows = self.front.iter().copied().max().unwrap_or(0);
+        // With `p = a0 u + a2 v + a3 a` and `q = a1 u + a4 v + a5 a` of the step's start, Newmark's update is
+        // `a' = a0 u' - p` and `v' = a1 u' - q`: the state is `u` (in `next`), `work` and `q`, three vectors a
+        // lane instead of six, and each pass over them costs that much less memory traffic.
         for i in 0..rows {
-            let (next, u, v, a) = (&self.next[i], &mut self.u[i], &mut self.v[i], &mut self.a[i]);
-            let (work, extra) = (&mut self.work[i], &mut self.extra[i]);
+            let (next, work, q) = (&self.next[i], &mut self.work[i], &mut self.q[i]);
             for k in 0..L {
                 let un = next[k];
-                let (uk, vk, ak) = (u[k], v[k], a[k]);
-                let an = nm.a0 * (un - uk) - nm.a2 * vk - nm.a3 * ak;
-                let vn = vk + nm.a6 * ak + nm.a7 * an;
-                u[k] = un;
-                v[k] = vn;
-                a[k] = an;
+                let q_old = q[k];
+                let p_old = work[k] - rq * q_old;
+                let an = nm.a0 * un - p_old;
+                let vn = nm.a1 * un - q_old;
                 let p = nm.a0 * un + nm.a2 * vn + nm.a3 * an;
-                let q = nm.a1 * un + nm.a4 * vn + nm.a5 * an;
-                work[k] = p + rq * q;
-                extra[k] = bs * q;
+                let qn = nm.a1 * un + nm.a4 * vn + nm.a5 * an;
+                work[k] = p + rq * qn;
+                q[k] = qn;
             }
         }
         for lane in self.lanes.iter_mut().filter(|l| l.failed.is_none()) {
@@ -357,7 +355,7 @@ impl<'m, const L: usize> Lanes<'m, L> {
     fn solve_nonlinear(&mut self, k: usize, h: &WindowedColumn) -> Result<f64, DynamicsError> {
         let model = self.model;
         let preloads = &self.statics[k].droppers;
-        let (next, extra) = (&self.next, &self.extra);
+        let (next, q, bs) = (&self.next, &self.q, self.beta_over_s);
         let columns = &self.dropper_columns;
         let time = self.time;
         let linear_droppers = self.linear_droppers;
@@ -371,11 +369,11 @@ impl<'m, const L: usize> Lanes<'m, L> {
         };
         // A dropper's force in the linear model is its spring and its share of the Rayleigh `beta K` damper:
         // `preload + k delta + beta k delta'` with `delta' = a1 delta - q_delta` (Newmark), that is
-        // `preload + k s (delta - e_delta)`, `e = (beta / s) q` (`extra`). A slack dropper carries neither, so
+        // `preload + k s (delta - e_delta)`, `e = (beta / s) q`. A slack dropper carries neither, so
         // the active set works with the effective stiffness `k s` and the extension less `e_delta`.
         for (d, link) in model.droppers.iter().enumerate() {
             let (m, c) = (mw_w(link.station), cw_w(link.station));
-            lane.delta_pred[d] = next[m][k] - next[c][k] - (extra[m][k] - extra[c][k]);
+            lane.delta_pred[d] = next[m][k] - next[c][k] - (bs * q[m][k] - bs * q[c][k]);
         }
         // Gap with no contact force and no corrections.
         let (gap_pred, s_contact, kc) = match lane.pantograph.as_mut() {
@@ -504,11 +502,13 @@ impl<'m> Stepper<'m> {
 
     /// Displacements from the static state (unknown order of [`CatenaryModel`]).
     pub fn displacement(&self) -> &[f64] {
-        self.lanes.u.as_flattened()
+        self.lanes.next.as_flattened()
     }
 
-    pub fn velocity(&self) -> &[f64] {
-        self.lanes.v.as_flattened()
+    /// Velocities, m/s and rad/s: `v = q - a1 u` (average acceleration: `a4 = 1`, `a5 = 0`).
+    pub fn velocity(&self) -> Vec<f64> {
+        let a1 = self.lanes.nm.a1;
+        self.lanes.q.iter().zip(&self.lanes.next).map(|(q, u)| q[0] - a1 * u[0]).collect()
     }
 
     /// Pantograph head displacement from its initial state, m (0 without a pantograph).
@@ -544,7 +544,7 @@ impl<'m> Stepper<'m> {
         let model = self.lanes.model;
         let (u, v) = (self.displacement(), self.velocity());
         let ku = model.stiffness.mul_vec(u);
-        let mv = model.mass.mul_vec(v);
+        let mv = model.mass.mul_vec(&v);
         let free = |i: &usize| !model.fixed[*i];
         0.5 * (0..u.len()).filter(free).map(|i| v[i] * mv[i] + u[i] * ku[i]).sum::<f64>()
     }
