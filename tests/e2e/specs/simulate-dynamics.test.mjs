@@ -36,7 +36,9 @@ test('the EN 50318 reference case meets every range in the browser; an irregular
   const [csv] = await Promise.all([d.page.waitForEvent('download'), d.testid('dynamics-csv').click()]);
   const lines = (await readFile(await csv.path(), 'utf8')).trim().split('\n');
   assert.equal(lines[0], 'position_m,force_n,filtered_n');
-  assert.ok(lines.length > 7000, `one row per 1 ms step: ${lines.length}`);
+  // One row per 1 ms step to one span past the section (420 m at 83.3 m/s: 5040 steps), the last position there.
+  assert.equal(lines.length, 1 + 5040, `one row per 1 ms step: ${lines.length}`);
+  assert.ok(Math.abs(Number(lines[lines.length - 1].split(',')[0]) - 420) < 0.1, lines[lines.length - 1]);
   // Table 1 irregularity and the EN 50367 target mean force: no longer the reference case.
   await d.testid('dynamics-source').selectOption('song2020');
   await d.testid('dynamics-uplift').selectOption('target');
