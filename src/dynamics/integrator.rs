@@ -387,9 +387,9 @@ impl<'m, const L: usize> Lanes<'m, L> {
         let with_pantograph = lane.pantograph.is_some();
         let mut contact = with_pantograph && (lane.in_contact || gap_pred > 0.0);
         let fixed_force = if with_pantograph { 0.0 } else { lane.constant_force };
-        for d in 0..model.droppers.len() {
+        for (d, link) in preloads.iter().enumerate() {
             let k = self.dropper_stiffness[d];
-            if !linear_droppers && preloads[d].preload + k * (lane.delta_pred[d] + fixed_force * across(h, d)) < 0.0 {
+            if !linear_droppers && link.preload + k * (lane.delta_pred[d] + fixed_force * across(h, d)) < 0.0 {
                 lane.slack[d] = true;
             }
         }

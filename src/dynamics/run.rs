@@ -262,9 +262,8 @@ fn finite_stats(s: &ForceStats) -> Result<RunStats, RunError> {
     Ok(st)
 }
 
-/// How many runs a campaign steps together ([`run_stats_together`]): four lanes keep the substitution's
-/// arithmetic units busy while their vectors still sit in the caches (eight measured slower per run,
-/// `docs/perf.md`).
+/// How many runs a campaign steps together ([`run_stats_together`]): four independent chains keep the
+/// substitution's arithmetic units busy; eight measured no faster, for twice the memory (`docs/perf.md`).
 pub const LANES: usize = 4;
 
 /// The statistics of runs that differ at most in their irregularity, as `force_run(request).stats` gives each
@@ -295,8 +294,7 @@ fn stats_of_lanes(requests: &[RunRequest], group: &[usize]) -> Vec<(usize, Resul
     let lead = &requests[group[0]];
     let settings = lead.settings();
     let design = dynamics::meshed(&lead.design, &settings);
-    let ideal = match lead.check().map_err(RunError::from).and_then(|()| Ok(dynamics::ideal_model(&design, &settings)?))
-    {
+    let ideal = match lead.check().and_then(|()| Ok(dynamics::ideal_model(&design, &settings)?)) {
         Ok(m) => m,
         Err(e) => {
             return group.iter().map(|&i| (i, Err(requests[i].check().err().unwrap_or_else(|| e.clone())))).collect()

@@ -411,6 +411,7 @@ impl BandLdlt {
 
     /// Rows `start..stop` (`start >= 5`) of the forward substitution at half-bandwidth 5, the five newest
     /// unknowns held in registers (a store and reload would sit in the chain of dependent operations).
+    #[allow(clippy::needless_range_loop)] // The window slides along the rows; `r[i]` is read and written.
     fn forward_window<const L: usize>(&self, r: &mut [[f64; L]], start: usize, stop: usize) {
         let mut y = [r[start - 5], r[start - 4], r[start - 3], r[start - 2], r[start - 1]];
         for i in start..stop {
