@@ -15,7 +15,12 @@
 //!    compression in the linear model: its spring and its share of the `beta K` damper (true force
 //!    `max(0, preload + k delta + beta k delta')`: a slack dropper neither pulls nor damps), `f_c = k_c max(0, gap)`. The
 //!    few unknowns are solved exactly by an active-set iteration on a small dense system.
-//! 3. Newmark update of velocity and acceleration.
+//! 3. Newmark update of velocity and acceleration, with the predictor's `(beta / s) q` added here rather than in
+//!    step 1 (the corrections read it where they need it): one pass over the state, the same coefficients for
+//!    every row and lane ([`StateUpdate`]), so it runs as one flat vector loop.
+//!
+//! On x86-64 with AVX2 the step is compiled a second time for 256-bit vectors and chosen at run time: the same
+//! operations in the same order (no fused multiply-add), so the same results to the bit as the portable build.
 //!
 //! Two savings on top, neither of which changes what a run computes beyond rounding:
 //! - **The wave front.** Ahead of the waves the pantograph has sent out the line is at rest. Each lane keeps the
@@ -97,8 +102,7 @@ pub struct Lanes<'m, const L: usize> {
     statics: [&'m CatenaryModel; L],
     nm: Newmark,
     factor: BandLdlt,
-    rhs_q: f64,
-    beta_over_s: f64,
+    update: StateUpdate,
     /// The state, two vectors a lane (see [`Lanes::step`]): `next` holds the displacement between steps (and
     /// the predictor within one), `work` the predictor's input `p + (alpha - beta c_M / s) q` and `q` the
     /// velocity-like `a1 u + a4 v + a5 a`; `p = a0 u + a2 v + a3 a` is `work - (alpha - beta c_M / s) q`.
@@ -115,6 +119,9 @@ pub struct Lanes<'m, const L: usize> {
     x0: f64,
     time: f64,
     scratch: Vec<f64>,
+    /// Whether the processor has AVX2 ([`Self::step`]).
+    #[cfg(target_arch = "x86_64")]
+    wide_vectors: bool,
     /// Droppers as two-sided linear springs (never slack): a sensitivity option, not the model.
     pub linear_droppers: bool,
 }
@@ -196,8 +203,7 @@ impl<'m, const L: usize> Lanes<'m, L> {
             statics: models,
             nm,
             factor,
-            rhs_q: alpha - beta * c_m / s,
-            beta_over_s: beta / s,
+            update: StateUpdate::new(nm, alpha - beta * c_m / s, beta / s),
             next: vec![[0.0; L]; n],
             work: vec![[0.0; L]; n],
             q: vec![[0.0; L]; n],
@@ -209,6 +215,8 @@ impl<'m, const L: usize> Lanes<'m, L> {
             x0,
             time: 0.0,
             scratch,
+            #[cfg(target_arch = "x86_64")]
+            wide_vectors: std::arch::is_x86_feature_detected!("avx2"),
             linear_droppers: false,
         })
     }
@@ -258,8 +266,27 @@ impl<'m, const L: usize> Lanes<'m, L> {
     }
 
     /// Advances every lane that has not failed by one time step.
-    #[allow(clippy::needless_range_loop)] // One pass over several parallel vectors.
+    ///
+    /// On a processor with AVX2 the step runs with 256-bit vectors (four lanes an instruction instead of two):
+    /// the same operations in the same order, so the same results to the bit, in about a third less time.
     pub fn step(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if self.wide_vectors {
+            // SAFETY: `new` found AVX2 on this processor.
+            return unsafe { self.step_avx2() };
+        }
+        self.step_any();
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn step_avx2(&mut self) {
+        self.step_any();
+    }
+
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // One pass over several parallel vectors.
+    fn step_any(&mut self) {
         let nm = self.nm;
         self.time += nm.dt;
         // 1. Predictor. `work` holds `p + (alpha - beta c_M / s) q` and `q` gives the extra `(beta / s) q`, both
@@ -273,8 +300,8 @@ impl<'m, const L: usize> Lanes<'m, L> {
             for ((x, w), m) in self.next[..rows].iter_mut().zip(&self.work).zip(self.model.mass.diagonal()) {
                 for k in 0..L {
                     x[k] = w[k] * m;
-                    peak[k] = peak[k].max(x[k].abs());
                 }
+                super::model::accumulate_peak(&mut peak, x);
             }
             peak
         } else {
@@ -286,13 +313,8 @@ impl<'m, const L: usize> Lanes<'m, L> {
         for (f, e) in self.front.iter_mut().zip(ends) {
             *f = (*f).max(e);
         }
-        let rows = self.front.iter().copied().max().unwrap_or(0);
-        let bs = self.beta_over_s;
-        for (x, q) in self.next[..rows].iter_mut().zip(&self.q) {
-            for k in 0..L {
-                x[k] += bs * q[k];
-            }
-        }
+        // `next` now holds `K_eff^-1 M work`; the predictor's extra `(beta / s) q` is added in the update pass
+        // below, after the corrections, which read it where they need it (one pass over the vectors fewer).
         // 2. Corrections, lane by lane, with the contact column every lane shares.
         let x = self.position();
         let (first, run) = self.model.contact_point(x).load_run();
@@ -323,25 +345,18 @@ impl<'m, const L: usize> Lanes<'m, L> {
                 Err(e) => self.lanes[k].failed = Some(e),
             }
         }
-        // 3. Newmark update, and the next step's predictor input.
-        let rq = self.rhs_q;
+        // 3. Newmark update, and the next step's predictor input ([`StateUpdate`]). The same coefficients serve
+        //    every lane, so the pass runs over the lanes' entries as one flat vector, which the compiler
+        //    vectorises (row by row it did not).
         let rows = self.front.iter().copied().max().unwrap_or(0);
-        // With `p = a0 u + a2 v + a3 a` and `q = a1 u + a4 v + a5 a` of the step's start, Newmark's update is
-        // `a' = a0 u' - p` and `v' = a1 u' - q`: the state is `u` (in `next`), `work` and `q`, three vectors a
-        // lane instead of six, and each pass over them costs that much less memory traffic.
-        for i in 0..rows {
-            let (next, work, q) = (&self.next[i], &mut self.work[i], &mut self.q[i]);
-            for k in 0..L {
-                let un = next[k];
-                let q_old = q[k];
-                let p_old = work[k] - rq * q_old;
-                let an = nm.a0 * un - p_old;
-                let vn = nm.a1 * un - q_old;
-                let p = nm.a0 * un + nm.a2 * vn + nm.a3 * an;
-                let qn = nm.a1 * un + nm.a4 * vn + nm.a5 * an;
-                work[k] = p + rq * qn;
-                q[k] = qn;
-            }
+        let update = self.update;
+        let (next, work, q) = (
+            self.next[..rows].as_flattened_mut(),
+            self.work[..rows].as_flattened_mut(),
+            self.q[..rows].as_flattened_mut(),
+        );
+        for ((u, w), q) in next.iter_mut().zip(work.iter_mut()).zip(q.iter_mut()) {
+            (*u, *w, *q) = update.apply(*u, *w, *q);
         }
         for lane in self.lanes.iter_mut().filter(|l| l.failed.is_none()) {
             if let Some(p) = lane.pantograph.as_mut() {
@@ -355,7 +370,7 @@ impl<'m, const L: usize> Lanes<'m, L> {
     fn solve_nonlinear(&mut self, k: usize, h: &WindowedColumn) -> Result<f64, DynamicsError> {
         let model = self.model;
         let preloads = &self.statics[k].droppers;
-        let (next, q, bs) = (&self.next, &self.q, self.beta_over_s);
+        let (next, q, bs) = (&self.next, &self.q, self.update.bs);
         let columns = &self.dropper_columns;
         let time = self.time;
         let linear_droppers = self.linear_droppers;
@@ -370,16 +385,18 @@ impl<'m, const L: usize> Lanes<'m, L> {
         // A dropper's force in the linear model is its spring and its share of the Rayleigh `beta K` damper:
         // `preload + k delta + beta k delta'` with `delta' = a1 delta - q_delta` (Newmark), that is
         // `preload + k s (delta - e_delta)`, `e = (beta / s) q`. A slack dropper carries neither, so
-        // the active set works with the effective stiffness `k s` and the extension less `e_delta`.
+        // the active set works with the effective stiffness `k s` and the extension less `e_delta`: the
+        // extension of `next`, which does not hold the predictor's `e` yet (the update pass adds it).
         for (d, link) in model.droppers.iter().enumerate() {
             let (m, c) = (mw_w(link.station), cw_w(link.station));
-            lane.delta_pred[d] = next[m][k] - next[c][k] - (bs * q[m][k] - bs * q[c][k]);
+            lane.delta_pred[d] = next[m][k] - next[c][k];
         }
         // Gap with no contact force and no corrections.
         let (gap_pred, s_contact, kc) = match lane.pantograph.as_mut() {
             Some(p) => {
                 let y = p.dense.predict()[0] + p.flexibility * p.uplift;
-                let wire = lane.point.static_z + dofs.iter().zip(&shape).map(|(&i, s)| s * next[i][k]).sum::<f64>();
+                let predicted = |i: usize| next[i][k] + bs * q[i][k];
+                let wire = lane.point.static_z + dofs.iter().zip(&shape).map(|(&i, s)| s * predicted(i)).sum::<f64>();
                 (p.head_z0 + y - wire, p.flexibility + at_point(h), p.contact_stiffness)
             }
             None => (0.0, 0.0, 0.0),
@@ -475,6 +492,47 @@ impl<'m, const L: usize> Lanes<'m, L> {
             }
         }
         Err(DynamicsError::ActiveSet { time, iterations: MAX_ACTIVE_SET_ITERATIONS })
+    }
+}
+
+/// Newmark's update of one entry of the state, `(u, work, q)`: the same coefficients for every row and lane.
+///
+/// With `p = a0 u + a2 v + a3 a` and `q = a1 u + a4 v + a5 a` of the step's start, the update is
+/// `a' = a0 u' - p`, `v' = a1 u' - q`, so the next step's `p` and `q` are linear in `u'`, `p` and `q`: the state
+/// is `u`, `work = p + rq q` and `q`, three vectors a lane instead of six, and the update a 3 x 3 map applied
+/// to `u' = x + bs q` (the solve `x` plus the predictor's extra `(beta / s) q`).
+#[derive(Debug, Clone, Copy)]
+struct StateUpdate {
+    /// `beta / s`: the predictor is the solve plus `bs q`.
+    bs: f64,
+    /// `q' = q_u u' + q_q q + q_w work` and `work' = w_u u' + w_q q + w_w work`.
+    q_u: f64,
+    q_q: f64,
+    q_w: f64,
+    w_u: f64,
+    w_q: f64,
+    w_w: f64,
+}
+
+impl StateUpdate {
+    /// `rq = alpha - beta c_M / s` (`work = p + rq q`), `bs = beta / s`.
+    fn new(nm: Newmark, rq: f64, bs: f64) -> Self {
+        // `p_old = work - rq q`, `a' = a0 u' - p_old`, `v' = a1 u' - q`:
+        // `p' = a0 u' + a2 v' + a3 a' = (a0 + a2 a1 + a3 a0) u' - a2 q - a3 p_old`,
+        // `q' = a1 u' + a4 v' + a5 a' = (a1 + a4 a1 + a5 a0) u' - a4 q - a5 p_old`.
+        let (p_u, p_q, p_p) = (nm.a0 + nm.a2 * nm.a1 + nm.a3 * nm.a0, -nm.a2, -nm.a3);
+        let (q_u, q_q, q_p) = (nm.a1 + nm.a4 * nm.a1 + nm.a5 * nm.a0, -nm.a4, -nm.a5);
+        // In `work` and `q`: `p_old = work - rq q`.
+        let (q_w, q_q) = (q_p, q_q - rq * q_p);
+        let (w_u, w_q, w_w) = (p_u + rq * q_u, p_q - rq * p_p + rq * q_q, p_p + rq * q_w);
+        StateUpdate { bs, q_u, q_q, q_w, w_u, w_q, w_w }
+    }
+
+    /// `(u', work', q')` from the solve `x` (with the corrections) and the step's start `work`, `q`.
+    #[inline(always)]
+    fn apply(&self, x: f64, work: f64, q: f64) -> (f64, f64, f64) {
+        let u = x + self.bs * q;
+        (u, self.w_u * u + self.w_q * q + self.w_w * work, self.q_u * u + self.q_q * q + self.q_w * work)
     }
 }
 
@@ -588,4 +646,35 @@ fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<()> {
         b[col] = (b[col] - s) / a[col * n + col];
     }
     Some(())
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::catenary::{self, CatenaryDesign, Irregularity, Layout, TcudSettings};
+    use crate::dynamics::MassKind;
+
+    /// The AVX2 build of the step and the portable one give the same state to the bit (on a processor without
+    /// AVX2 both are the portable one, and the test checks nothing).
+    #[test]
+    fn the_avx2_step_gives_the_portable_steps_state_to_the_bit() {
+        let mut design = CatenaryDesign::preset("en50318").unwrap();
+        design.element_length = 1.0;
+        let shape =
+            catenary::solve(&design, &Irregularity::none(&Layout::new(&design)), &TcudSettings::default()).unwrap();
+        let model = CatenaryModel::new(&design, &shape, MassKind::Consistent).unwrap();
+        let pantograph = Pantograph::preset("en50318").unwrap();
+        let load = Load::Pantograph { pantograph: &pantograph, uplift: 120.0, contact_stiffness: 50_000.0 };
+        let new = || Lanes::new([&model; 8], load, 300.0 / 3.6, model.x[0] + 60.0, 1e-3).unwrap();
+        let (mut wide, mut portable) = (new(), new());
+        portable.wide_vectors = false;
+        for step in 1..=1500 {
+            wide.step();
+            portable.step();
+            assert_eq!(wide.contact_force(3).to_bits(), portable.contact_force(3).to_bits(), "step {step}");
+        }
+        assert!(wide.contact_force(0) > 50.0, "in contact: {} N", wide.contact_force(0));
+        assert_eq!(wide.next, portable.next);
+        assert_eq!((wide.work, wide.q), (portable.work, portable.q));
+    }
 }

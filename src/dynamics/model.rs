@@ -280,34 +280,50 @@ impl CatenaryModel {
     /// [`Self::mass_product_into`] for `L` vectors stored lane by lane (`x[i][lane]`), each lane with the
     /// arithmetic of a product of its own, over the first `rows` rows of `y` (the others left as they are).
     /// Returns each lane's largest magnitude in `y`.
+    #[inline(always)] // Into `Lanes::step`, which is compiled for AVX2 too.
+    #[allow(clippy::needless_range_loop)] // Row `i` of `y` reads `x` about row `i`.
     pub fn mass_product_lanes_into<const L: usize>(&self, x: &[[f64; L]], y: &mut [[f64; L]], rows: usize) -> [f64; L] {
         let mut peak = [0.0f64; L];
         let n = self.unknowns();
         assert!(x.len() == n && y.len() == n && rows <= n, "vector lengths");
-        for (i, (yi, row)) in y[..rows].iter_mut().zip(&self.wire_mass).enumerate() {
-            let (k, w) = (i / DOFS_PER_STATION, i % DOFS_PER_STATION / 2 * 2);
-            let mid = DOFS_PER_STATION * k + w;
-            let (here, slope) = (&x[mid], &x[mid + 1]);
-            for lane in 0..L {
-                yi[lane] = row[2] * here[lane] + row[3] * slope[lane];
-            }
-            if k > 0 {
-                let (w0, w1) = (&x[mid - DOFS_PER_STATION], &x[mid - DOFS_PER_STATION + 1]);
-                for lane in 0..L {
-                    yi[lane] += row[0] * w0[lane] + row[1] * w1[lane];
-                }
-            }
-            if mid + DOFS_PER_STATION < n {
-                let (w0, w1) = (&x[mid + DOFS_PER_STATION], &x[mid + DOFS_PER_STATION + 1]);
-                for lane in 0..L {
-                    yi[lane] += row[4] * w0[lane] + row[5] * w1[lane];
-                }
-            }
-            for lane in 0..L {
-                peak[lane] = peak[lane].max(yi[lane].abs());
-            }
+        // The first and last stations lack a neighbour; the rows between have both, and go without a branch.
+        let first = DOFS_PER_STATION.min(rows);
+        let last = rows.min(n.saturating_sub(DOFS_PER_STATION)).max(first);
+        for i in (0..first).chain(last..rows) {
+            y[i] = self.wire_mass_row(x, i, i >= DOFS_PER_STATION, i + DOFS_PER_STATION < n);
+            accumulate_peak(&mut peak, &y[i]);
+        }
+        for i in first..last {
+            y[i] = self.wire_mass_row(x, i, true, true);
+            accumulate_peak(&mut peak, &y[i]);
         }
         peak
+    }
+
+    /// Row `i` of `M x` (every lane), its wire's neighbours before and after as told.
+    #[inline(always)]
+    fn wire_mass_row<const L: usize>(&self, x: &[[f64; L]], i: usize, before: bool, after: bool) -> [f64; L] {
+        let row = &self.wire_mass[i];
+        let (k, w) = (i / DOFS_PER_STATION, i % DOFS_PER_STATION / 2 * 2);
+        let mid = DOFS_PER_STATION * k + w;
+        let (here, slope) = (&x[mid], &x[mid + 1]);
+        let mut yi = [0.0; L];
+        for lane in 0..L {
+            yi[lane] = row[2] * here[lane] + row[3] * slope[lane];
+        }
+        if before {
+            let (w0, w1) = (&x[mid - DOFS_PER_STATION], &x[mid - DOFS_PER_STATION + 1]);
+            for lane in 0..L {
+                yi[lane] += row[0] * w0[lane] + row[1] * w1[lane];
+            }
+        }
+        if after {
+            let (w0, w1) = (&x[mid + DOFS_PER_STATION], &x[mid + DOFS_PER_STATION + 1]);
+            for lane in 0..L {
+                yi[lane] += row[4] * w0[lane] + row[5] * w1[lane];
+            }
+        }
+        yi
     }
 
     /// Whether `other` has the same linear model: stations, matrices, droppers' places and stiffnesses,
@@ -406,6 +422,16 @@ impl ContactPoint {
     pub fn load_run(&self) -> (usize, [f64; 6]) {
         let s = self.shape;
         (cw_w(self.element), [s[0], s[1], 0.0, 0.0, s[2], s[3]])
+    }
+}
+
+/// Each lane's largest magnitude so far, `peak[k] = max(peak[k], |y[k]|)`, written so that it compiles to one
+/// `max` instruction (`f64::max`'s NaN rule costs four more, and a NaN lane has failed anyway).
+#[inline(always)]
+pub(super) fn accumulate_peak<const L: usize>(peak: &mut [f64; L], y: &[f64; L]) {
+    for (p, v) in peak.iter_mut().zip(y) {
+        let a = v.abs();
+        *p = if a > *p { a } else { *p };
     }
 }
 

@@ -262,9 +262,10 @@ fn finite_stats(s: &ForceStats) -> Result<RunStats, RunError> {
     Ok(st)
 }
 
-/// How many runs a campaign steps together ([`run_stats_together`]): four independent chains keep the
-/// substitution's arithmetic units busy; eight measured no faster, for twice the memory (`docs/perf.md`).
-pub const LANES: usize = 4;
+/// How many runs a campaign steps together ([`run_stats_together`]): independent chains keep the
+/// substitution's arithmetic units busy. With AVX2 eight lanes (two 256-bit vectors a row) take a fifth less
+/// time than four; sixteen no less than eight, and without AVX2 eight no less than four (`docs/perf.md`).
+pub const LANES: usize = 8;
 
 /// The statistics of runs that differ at most in their irregularity, as `force_run(request).stats` gives each
 /// of them, to the bit, whatever the others are: runs with the same line, pantograph, speed and settings
@@ -444,8 +445,9 @@ mod tests {
             above_wave_speed: false,
             analysis: Default::default(),
         };
-        // Five runs: a group of four lanes and one of a single run beside three idle lanes.
-        let requests: Vec<RunRequest> = [None, Some(1), Some(2), Some(3), Some(4)].map(request).to_vec();
+        // LANES + 1 runs: a full group, and one of a single run beside idle lanes.
+        let requests: Vec<RunRequest> =
+            std::iter::once(None).chain((1..=LANES as u64).map(Some)).map(request).collect();
         let together = run_stats_together(&requests);
         for (r, t) in requests.iter().zip(&together) {
             assert_eq!(t.as_ref().unwrap(), &force_run(r).unwrap().stats, "{:?}", r.irregularity);

@@ -320,6 +320,7 @@ impl BandLdlt {
     /// independent chains keep the arithmetic units busy where one solve waits on its newest unknown. With
     /// `relative_tolerance = 0` it is the full solve, as [`Self::solve_in_place`] does it.
     #[allow(clippy::needless_range_loop)] // Band substitutions read clearest with explicit indices.
+    #[inline(always)] // Into `Lanes::step`, which is compiled for AVX2 too.
     pub fn solve_lanes_truncated<const L: usize>(
         &self,
         r: &mut [[f64; L]],
@@ -412,6 +413,7 @@ impl BandLdlt {
     /// Rows `start..stop` (`start >= 5`) of the forward substitution at half-bandwidth 5, the five newest
     /// unknowns held in registers (a store and reload would sit in the chain of dependent operations).
     #[allow(clippy::needless_range_loop)] // The window slides along the rows; `r[i]` is read and written.
+    #[inline(always)] // Into `Lanes::step`, which is compiled for AVX2 too.
     fn forward_window<const L: usize>(&self, r: &mut [[f64; L]], start: usize, stop: usize) {
         let mut y = [r[start - 5], r[start - 4], r[start - 3], r[start - 2], r[start - 1]];
         for i in start..stop {
@@ -437,6 +439,7 @@ impl BandLdlt {
     }
 
     /// One row of the forward substitution, any bandwidth (as [`Self::solve_in_place`]).
+    #[inline(always)] // Into `Lanes::step`, which is compiled for AVX2 too.
     fn forward_row<const L: usize>(&self, r: &mut [[f64; L]], i: usize) {
         let b = self.b;
         let lo = i.saturating_sub(b);
@@ -458,6 +461,7 @@ impl BandLdlt {
     }
 
     /// One row of the backward substitution below the last, any bandwidth (as [`Self::solve_in_place`]).
+    #[inline(always)] // Into `Lanes::step`, which is compiled for AVX2 too.
     fn backward_row<const L: usize>(&self, r: &mut [[f64; L]], i: usize) {
         let (n, b) = (self.n, self.b);
         let hi = (i + 1 + b).min(n);
