@@ -1,5 +1,6 @@
 # The two commands of the README:
-#   make serve   set up what is missing, then serve the dashboard on http://127.0.0.1:8080
+#   make serve   set up what is missing, then serve the dashboard (release build: the engine at full speed) on
+#                http://127.0.0.1:8080
 #   make test    set up what is missing, then run every test: native, wasm in Chromium, end-to-end in Chromium
 # and, for CI and before a commit:
 #   make lint    cargo fmt --check and clippy -D warnings, native and wasm32
@@ -11,7 +12,7 @@ WASM := wasm32-unknown-unknown
 .PHONY: serve test test-native test-wasm test-e2e build-web lint setup-serve setup-test
 
 serve: setup-serve
-	trunk serve --address 127.0.0.1 --port 8080
+	trunk serve --release --address 127.0.0.1 --port 8080
 
 test: setup-test test-native test-wasm test-e2e
 

@@ -4,7 +4,7 @@
 
 use leptos::prelude::*;
 
-use super::irregularity::{Source, SourceSelect};
+use super::irregularity::{chosen, Source, SourceSelect};
 use super::presets::PresetSelect;
 use super::tracked::TrackedRun;
 use super::{export, plot, Shared};
@@ -96,12 +96,12 @@ pub fn CampaignView() -> impl IntoView {
     let runs = shared.campaign;
     let box_canvas = NodeRef::<leptos::html::Canvas>::new();
     let pdf_canvas = NodeRef::<leptos::html::Canvas>::new();
-    let (catenary, set_catenary) = signal("en50318".to_owned());
-    let (pantograph, set_pantograph) = signal("en50318".to_owned());
-    let (speeds, set_speeds) = signal("250, 300".to_owned());
-    let (samples, set_samples) = signal("20".to_owned());
-    let (seed, set_seed) = signal("0".to_owned());
-    let (source, set_source) = signal(Source::Table1);
+    // The inputs belong to the session: they stay when the view is left, and across reloads.
+    let forms = shared.forms;
+    let (catenary, pantograph, source) = (forms.campaign_catenary, forms.campaign_pantograph, forms.campaign_source);
+    let (speeds, set_speeds) = forms.campaign_speeds.split();
+    let (samples, set_samples) = forms.campaign_samples.split();
+    let (seed, set_seed) = forms.campaign_seed.split();
     let (form_error, set_form_error) = signal(None::<String>);
     let (quantity, set_quantity) = signal(Quantity::Sigma);
 
@@ -128,7 +128,9 @@ pub fn CampaignView() -> impl IntoView {
                 forms::numbers("speeds", &speeds.get_untracked(), "a speed in km/h").map_err(|e| e.to_string())?;
             let samples = forms::count("samples", &samples.get_untracked()).map_err(|e| e.to_string())?;
             let first_seed = forms::whole("first seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
-            let psd = source.get_untracked().psd(shared)?.ok_or("choose a PSD to sample: the fit or Table 1")?;
+            let psd = chosen(shared, source, Source::Table1)
+                .psd(shared)?
+                .ok_or("choose a PSD to sample: the fit or Table 1")?;
             Ok(CampaignPlan {
                 design: CatenaryDesign::preset(&catenary.get_untracked()).map_err(|e| e.to_string())?,
                 pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
@@ -160,11 +162,11 @@ pub fn CampaignView() -> impl IntoView {
         <section class="view" data-testid="view-campaign">
             <h2>"Campaign"</h2>
             <div class="controls">
-                <label>"catenary " <PresetSelect testid="campaign-catenary" names=&PRESET_NAMES set=set_catenary /></label>
-                <label>"pantograph " <PresetSelect testid="campaign-pantograph" names=&PANTOGRAPH_PRESETS set=set_pantograph /></label>
+                <label>"catenary " <PresetSelect testid="campaign-catenary" names=&PRESET_NAMES value=catenary /></label>
+                <label>"pantograph " <PresetSelect testid="campaign-pantograph" names=&PANTOGRAPH_PRESETS value=pantograph /></label>
                 <label>"speeds (km/h) " <input type="text" size="14" data-testid="campaign-speeds" prop:value=speeds on:change=move |ev| set_speeds.set(event_target_value(&ev)) /></label>
                 <label>"samples per speed " <input type="text" size="5" data-testid="campaign-samples" prop:value=samples on:change=move |ev| set_samples.set(event_target_value(&ev)) /></label>
-                <SourceSelect testid="campaign-source" initial=Source::Table1 set=set_source />
+                <SourceSelect testid="campaign-source" value=source fallback=Source::Table1 />
                 <label>"first seed " <input type="text" size="5" data-testid="campaign-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
                 <button data-testid="campaign-run" on:click=start disabled=move || runs.running()>"Run on all workers"</button>
                 <button data-testid="campaign-cancel" on:click=move |_| runs.cancel(shared) disabled=move || !runs.running()>"Cancel"</button>

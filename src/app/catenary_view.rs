@@ -4,7 +4,7 @@
 
 use leptos::prelude::*;
 
-use super::irregularity::{Source, SourceSelect};
+use super::irregularity::{chosen, Source, SourceSelect};
 use super::presets::PresetSelect;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
@@ -18,9 +18,10 @@ pub fn CatenaryView() -> impl IntoView {
     let session = shared.session;
     let canvas = NodeRef::<leptos::html::Canvas>::new();
     let zoom = ChainageZoom::new();
-    let (preset, set_preset) = signal("en50318".to_owned());
-    let (source, set_source) = signal(Source::Table1);
-    let (seed, set_seed) = signal("0".to_owned());
+    // The inputs belong to the session: they stay when the view is left, and across reloads.
+    let forms = shared.forms;
+    let (preset, source) = (forms.catenary_preset, forms.catenary_source);
+    let (seed, set_seed) = forms.catenary_seed.split();
     let (form_error, set_form_error) = signal(None::<String>);
 
     zoom.draw_with(shared.layout, canvas, move |c, w| {
@@ -48,7 +49,7 @@ pub fn CatenaryView() -> impl IntoView {
 
     let run = move |_| {
         let job = (|| -> Result<Job, String> {
-            let psd = source.get_untracked().psd(shared)?;
+            let psd = chosen(shared, source, Source::Table1).psd(shared)?;
             let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let design = CatenaryDesign::preset(&preset.get_untracked()).map_err(|e| e.to_string())?;
             Ok(Job::Shape { design: Box::new(design), psd, seed })
@@ -92,9 +93,9 @@ pub fn CatenaryView() -> impl IntoView {
             <div class="controls">
                 <label>
                     "design "
-                    <PresetSelect testid="catenary-preset" names=&PRESET_NAMES set=set_preset />
+                    <PresetSelect testid="catenary-preset" names=&PRESET_NAMES value=preset />
                 </label>
-                <SourceSelect testid="catenary-source" initial=Source::Table1 set=set_source />
+                <SourceSelect testid="catenary-source" value=source fallback=Source::Table1 />
                 <label>"sample (seed) " <input type="text" size="5" data-testid="catenary-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
                 <button data-testid="catenary-run" on:click=run disabled=move || session.with(|s| s.shaping)>"Shape-find in a worker"</button>
             </div>

@@ -4,7 +4,7 @@
 
 use leptos::prelude::*;
 
-use super::irregularity::{Source, SourceSelect};
+use super::irregularity::{chosen, Source, SourceSelect};
 use super::presets::PresetSelect;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
@@ -20,12 +20,12 @@ pub fn DynamicsView() -> impl IntoView {
     let session = shared.session;
     let canvas = NodeRef::<leptos::html::Canvas>::new();
     let zoom = ChainageZoom::new();
-    let (catenary, set_catenary) = signal("en50318".to_owned());
-    let (pantograph, set_pantograph) = signal("en50318".to_owned());
-    let (speed, set_speed) = signal("300".to_owned());
-    let (source, set_source) = signal(Source::Ideal);
-    let (seed, set_seed) = signal("0".to_owned());
-    let (uplift, set_uplift) = signal("preset".to_owned());
+    // The inputs belong to the session: they stay when the view is left, and across reloads.
+    let forms = shared.forms;
+    let (catenary, pantograph, source) = (forms.dynamics_catenary, forms.dynamics_pantograph, forms.dynamics_source);
+    let (speed, set_speed) = forms.dynamics_speed.split();
+    let (seed, set_seed) = forms.dynamics_seed.split();
+    let (uplift, set_uplift) = forms.dynamics_uplift.split();
     let (form_error, set_form_error) = signal(None::<String>);
 
     zoom.draw_with(shared.layout, canvas, move |c, w| {
@@ -48,7 +48,7 @@ pub fn DynamicsView() -> impl IntoView {
             let speed_kmh =
                 forms::number("speed", &speed.get_untracked(), "a number of km/h").map_err(|e| e.to_string())?;
             let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
-            let psd = source.get_untracked().psd(shared)?;
+            let psd = chosen(shared, source, Source::Ideal).psd(shared)?;
             let request = RunRequest {
                 design: CatenaryDesign::preset(&catenary.get_untracked()).map_err(|e| e.to_string())?,
                 pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
@@ -97,16 +97,16 @@ pub fn DynamicsView() -> impl IntoView {
         <section class="view" data-testid="view-dynamics">
             <h2>"Dynamics"</h2>
             <div class="controls">
-                <label>"catenary " <PresetSelect testid="dynamics-catenary" names=&PRESET_NAMES set=set_catenary /></label>
-                <label>"pantograph " <PresetSelect testid="dynamics-pantograph" names=&PANTOGRAPH_PRESETS set=set_pantograph /></label>
+                <label>"catenary " <PresetSelect testid="dynamics-catenary" names=&PRESET_NAMES value=catenary /></label>
+                <label>"pantograph " <PresetSelect testid="dynamics-pantograph" names=&PANTOGRAPH_PRESETS value=pantograph /></label>
                 <label>"speed (km/h) " <input type="text" size="5" data-testid="dynamics-speed" prop:value=speed on:change=move |ev| set_speed.set(event_target_value(&ev)) /></label>
-                <SourceSelect testid="dynamics-source" initial=Source::Ideal set=set_source />
+                <SourceSelect testid="dynamics-source" value=source fallback=Source::Ideal />
                 <label>"sample (seed) " <input type="text" size="5" data-testid="dynamics-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
                 <label>
                     "uplift "
-                    <select data-testid="dynamics-uplift" on:change=move |ev| set_uplift.set(event_target_value(&ev))>
-                        <option value="preset" selected>"the pantograph's"</option>
-                        <option value="target">"EN 50367 target mean (Eq. 13)"</option>
+                    <select data-testid="dynamics-uplift" prop:value=uplift on:change=move |ev| set_uplift.set(event_target_value(&ev))>
+                        <option value="preset" selected=move || uplift.get() == "preset">"the pantograph's"</option>
+                        <option value="target" selected=move || uplift.get() == "target">"EN 50367 target mean (Eq. 13)"</option>
                     </select>
                 </label>
                 <button data-testid="dynamics-run" on:click=run disabled=move || session.with(|s| s.running)>"Simulate in a worker"</button>

@@ -7,7 +7,7 @@ use super::Shared;
 use crate::signal::powerlaw::PowerLawPsd;
 
 /// Where the irregularity comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Source {
     Ideal,
     Fit,
@@ -37,11 +37,20 @@ impl Source {
     }
 }
 
-/// A labelled select of the three sources, starting at `initial`, writing the choice to `set`.
+/// The irregularity a view runs with: the user's choice, or by default the PSD view's fit once there is one,
+/// else `fallback`.
+pub fn chosen(shared: Shared, value: RwSignal<Option<Source>>, fallback: Source) -> Source {
+    let has_fit = shared.session.with_untracked(|s| s.fit.is_some());
+    value.get_untracked().unwrap_or(if has_fit { Source::Fit } else { fallback })
+}
+
+/// A labelled select of the three sources showing `value` (its default as [`chosen`] gives it), writing the
+/// choice to `value`.
 #[component]
-pub fn SourceSelect(#[prop(into)] testid: String, initial: Source, set: WriteSignal<Source>) -> impl IntoView {
+pub fn SourceSelect(#[prop(into)] testid: String, value: RwSignal<Option<Source>>, fallback: Source) -> impl IntoView {
     let session = expect_context::<Shared>().session;
     let has_fit = move || session.with(|s| s.fit.is_some());
+    let current = move || value.get().unwrap_or(if has_fit() { Source::Fit } else { fallback });
     let choices = [
         (Source::Ideal, "none (the ideal catenary)"),
         (Source::Fit, "a sample of the PSD view's fit"),
@@ -50,18 +59,18 @@ pub fn SourceSelect(#[prop(into)] testid: String, initial: Source, set: WriteSig
     let on_change = move |ev| {
         let v = event_target_value(&ev);
         if let Some(&(s, _)) = choices.iter().find(|(s, _)| s.value() == v) {
-            set.set(s);
+            value.set(Some(s));
         }
     };
     view! {
         <label>
             "irregularity "
-            <select data-testid=testid on:change=on_change>
+            <select data-testid=testid on:change=on_change prop:value=move || current().value()>
                 {choices
                     .into_iter()
                     .map(|(s, label)| {
                         let disabled = move || s == Source::Fit && !has_fit();
-                        view! { <option value=s.value() selected=s == initial disabled=disabled>{label}</option> }
+                        view! { <option value=s.value() selected=move || s == current() disabled=disabled>{label}</option> }
                     })
                     .collect_view()}
             </select>

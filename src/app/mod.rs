@@ -9,6 +9,7 @@ mod eemd_run;
 mod eemd_view;
 mod envelope_view;
 mod export;
+mod form_values;
 mod irregularity;
 mod persist;
 mod plot;
@@ -88,6 +89,8 @@ pub struct Shared {
     pub campaign: campaign_view::CampaignRuns,
     /// The session's `cleaned_revision`: views that draw the cleaning stage's result track this, not the session.
     pub cleaned_revision: Memo<u64>,
+    /// Every view's form inputs, kept while the page lives and across reloads.
+    pub forms: form_values::Forms,
     /// Changes when the window has been resized (settled for 150 ms): plots track it to redraw at their new
     /// width.
     pub layout: RwSignal<u32>,
@@ -103,7 +106,9 @@ pub fn App() -> impl IntoView {
         eemd: eemd_run::EemdRuns::new(),
         layout: RwSignal::new(0),
         campaign: campaign_view::CampaignRuns::new(),
+        forms: form_values::Forms::load(),
     };
+    shared.forms.keep();
     provide_context(shared);
     redraw_on_resize(shared.layout);
     let (stage, set_stage) = signal(Stage::Data);

@@ -1,4 +1,4 @@
-//! A select of named presets (catenaries, pantographs), starting at the EN 50318 reference one.
+//! A select of named presets (catenaries, pantographs), showing and writing a form's value.
 
 use leptos::prelude::*;
 
@@ -6,11 +6,11 @@ use leptos::prelude::*;
 pub fn PresetSelect(
     #[prop(into)] testid: String,
     names: &'static [&'static str],
-    set: WriteSignal<String>,
+    value: RwSignal<String>,
 ) -> impl IntoView {
     view! {
-        <select data-testid=testid on:change=move |ev| set.set(event_target_value(&ev))>
-            {names.iter().map(|&n| view! { <option value=n selected=n == "en50318">{n}</option> }).collect_view()}
+        <select data-testid=testid on:change=move |ev| value.set(event_target_value(&ev)) prop:value=move || value.get()>
+            {names.iter().map(|&n| view! { <option value=n selected=move || value.get() == n>{n}</option> }).collect_view()}
         </select>
     }
 }

@@ -3,7 +3,7 @@
 
 use leptos::prelude::*;
 
-use super::irregularity::Source;
+use super::irregularity::{chosen, Source};
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
 use crate::forms;
@@ -18,10 +18,13 @@ pub fn SamplesView() -> impl IntoView {
     let history_canvas = NodeRef::<leptos::html::Canvas>::new();
     let psd_canvas = NodeRef::<leptos::html::Canvas>::new();
     let has_fit = move || session.with(|s| s.fit.is_some());
-    let (source, set_source) = signal(if has_fit() { Source::Fit } else { Source::Table1 });
-    let (count, set_count) = signal("20".to_owned());
-    let (length, set_length) = signal("2000".to_owned());
-    let (seed, set_seed) = signal("0".to_owned());
+    // The inputs belong to the session: they stay when the view is left, and across reloads.
+    let forms = shared.forms;
+    let source = forms.samples_source;
+    let shown_source = move || source.get().unwrap_or(if has_fit() { Source::Fit } else { Source::Table1 });
+    let (count, set_count) = forms.samples_count.split();
+    let (length, set_length) = forms.samples_length.split();
+    let (seed, set_seed) = forms.samples_seed.split();
     let (form_error, set_form_error) = signal(None::<String>);
 
     let zoom = ChainageZoom::new();
@@ -74,7 +77,9 @@ pub fn SamplesView() -> impl IntoView {
 
     let generate = move |_| {
         let request = (|| -> Result<SampleRequest, String> {
-            let psd = source.get_untracked().psd(shared)?.ok_or("choose a PSD to sample: the fit or Table 1")?;
+            let psd = chosen(shared, source, Source::Table1)
+                .psd(shared)?
+                .ok_or("choose a PSD to sample: the fit or Table 1")?;
             let count = forms::count("samples", &count.get_untracked()).map_err(|e| e.to_string())?;
             let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let length_m =
@@ -113,9 +118,9 @@ pub fn SamplesView() -> impl IntoView {
             <div class="controls">
                 <label>
                     "PSD "
-                    <select data-testid="samples-source" on:change=move |ev| set_source.set(if event_target_value(&ev) == Source::Fit.value() { Source::Fit } else { Source::Table1 })>
-                        <option value=Source::Fit.value() selected=has_fit disabled=move || !has_fit()>"the fit of the PSD view"</option>
-                        <option value=Source::Table1.value() selected=move || !has_fit()>"the paper's Table 1"</option>
+                    <select data-testid="samples-source" prop:value=move || shown_source().value() on:change=move |ev| source.set(Some(if event_target_value(&ev) == Source::Fit.value() { Source::Fit } else { Source::Table1 }))>
+                        <option value=Source::Fit.value() selected=move || shown_source() == Source::Fit disabled=move || !has_fit()>"the fit of the PSD view"</option>
+                        <option value=Source::Table1.value() selected=move || shown_source() == Source::Table1>"the paper's Table 1"</option>
                     </select>
                 </label>
                 <label>"samples " <input type="text" size="5" data-testid="samples-count" prop:value=count on:change=move |ev| set_count.set(event_target_value(&ev)) /></label>

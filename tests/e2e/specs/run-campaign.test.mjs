@@ -11,6 +11,9 @@ const text = async (d, id) => (await d.testid(id).textContent()).trim();
 test('a campaign runs every sample at every speed and shows their spread against the ideal catenary', async () => {
   const d = await open();
   await d.testid('nav-campaign').click();
+  // The view opens on the paper's study; the reference catenary and pantograph run faster.
+  await d.testid('campaign-catenary').selectOption('en50318');
+  await d.testid('campaign-pantograph').selectOption('en50318');
   await d.testid('campaign-speeds').fill('250, fast');
   await d.testid('campaign-speeds').press('Enter');
   await d.testid('campaign-run').click();
@@ -69,16 +72,17 @@ test('a campaign runs every sample at every speed and shows their spread against
 test('Cancel stops a long campaign and keeps what it had', async () => {
   const d = await open();
   await d.testid('nav-campaign').click();
+  // The paper's study as the view opens on it, with the paper's 500 samples a speed.
   await d.testid('campaign-samples').fill('500');
   await d.testid('campaign-samples').press('Enter');
   await d.testid('campaign-run').click();
-  await d.page.waitForFunction(() => /^[1-9]\d* of 1002 runs$/.test(document.querySelector('[data-testid=campaign-progress-text]')?.textContent ?? ''), null, { timeout: 60000 });
+  await d.page.waitForFunction(() => /^[1-9]\d* of 2004 runs$/.test(document.querySelector('[data-testid=campaign-progress-text]')?.textContent ?? ''), null, { timeout: 60000 });
   await d.testid('campaign-cancel').click();
   const stopped = await text(d, 'campaign-progress-text');
-  const m = stopped.match(/^cancelled after (\d+) of 1002 runs; the results below are of those$/);
-  assert.ok(m && Number(m[1]) < 1002, stopped);
+  const m = stopped.match(/^cancelled after (\d+) of 2004 runs; the results below are of those$/);
+  assert.ok(m && Number(m[1]) < 2004, stopped);
   const rows = await d.page.locator('[data-testid=campaign-table] tr').allTextContents();
-  assert.equal(rows.length, 3, `the runs done before the cancel stay: ${rows.join(' | ')}`);
+  assert.equal(rows.length, 5, `the runs done before the cancel stay, a row a speed: ${rows.join(' | ')}`);
   await d.page.waitForTimeout(1500);
   assert.equal(await text(d, 'campaign-progress-text'), stopped, 'no run lands after Cancel');
   assert.equal(await d.testid('campaign-run').isEnabled(), true);

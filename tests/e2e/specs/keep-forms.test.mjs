@@ -1,0 +1,57 @@
+// A person sets up a campaign and a run, looks at another view, clicks a tab again, reloads: what they typed
+// stays (issue 20: "Forms forget"). The Campaign view opens on the paper's study.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { useDashboard } from '../lib/fixture.mjs';
+
+const open = useDashboard();
+const values = (d, ids) => Promise.all(ids.map((id) => d.testid(id).inputValue()));
+const campaignIds = ['campaign-catenary', 'campaign-pantograph', 'campaign-speeds', 'campaign-samples', 'campaign-seed', 'campaign-source'];
+const dynamicsIds = ['dynamics-catenary', 'dynamics-pantograph', 'dynamics-speed', 'dynamics-source', 'dynamics-seed', 'dynamics-uplift'];
+
+test('form inputs stay when the view is left, its tab clicked again, and the page reloaded', async () => {
+  const d = await open();
+  await d.testid('nav-campaign').click();
+  assert.deepEqual(await values(d, campaignIds), ['china350-song2020', 'dsa380', '300, 330, 350, 370', '20', '0', 'song2020'], "the paper's study");
+  await d.testid('campaign-catenary').selectOption('china350');
+  await d.testid('campaign-speeds').fill('300, 370');
+  await d.testid('campaign-speeds').press('Enter');
+  await d.testid('campaign-samples').fill('10');
+  await d.testid('campaign-samples').press('Enter');
+  await d.testid('campaign-seed').fill('42');
+  await d.testid('campaign-seed').press('Enter');
+  const campaign = ['china350', 'dsa380', '300, 370', '10', '42', 'song2020'];
+  assert.deepEqual(await values(d, campaignIds), campaign);
+
+  await d.testid('nav-dynamics').click();
+  assert.deepEqual(await values(d, dynamicsIds), ['en50318', 'en50318', '300', 'none', '0', 'preset']);
+  await d.testid('dynamics-pantograph').selectOption('dsa380');
+  await d.testid('dynamics-speed').fill('370');
+  await d.testid('dynamics-speed').press('Enter');
+  await d.testid('dynamics-source').selectOption('song2020');
+  await d.testid('dynamics-seed').fill('7');
+  await d.testid('dynamics-seed').press('Enter');
+  await d.testid('dynamics-uplift').selectOption('target');
+  const dynamics = ['en50318', 'dsa380', '370', 'song2020', '7', 'target'];
+
+  await d.testid('nav-campaign').click();
+  assert.deepEqual(await values(d, campaignIds), campaign, 'back in Campaign');
+  await d.testid('nav-campaign').click();
+  assert.deepEqual(await values(d, campaignIds), campaign, 'its tab clicked again');
+  await d.testid('nav-dynamics').click();
+  assert.deepEqual(await values(d, dynamicsIds), dynamics, 'back in Dynamics');
+
+  // What is typed is what runs: the run's summary names the speed and the pantograph kept.
+  await d.testid('dynamics-run').click();
+  await d.testid('dynamics-summary').waitFor({ timeout: 120000 });
+  assert.match((await d.testid('dynamics-summary').textContent()).trim(), /^370 km\/h over en50318 with dsa380/);
+
+  await d.page.reload();
+  await d.testid('dropzone').waitFor();
+  await d.testid('nav-dynamics').click();
+  assert.deepEqual(await values(d, dynamicsIds), dynamics, 'after a reload, Dynamics');
+  await d.testid('nav-campaign').click();
+  assert.deepEqual(await values(d, campaignIds), campaign, 'after a reload, Campaign');
+  await d.screenshot('campaign-view-kept-inputs');
+  assert.deepEqual(d.consoleErrors, []);
+});
