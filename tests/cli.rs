@@ -343,8 +343,11 @@ fn diagnose_finds_a_made_effect_writes_the_corrected_model_and_the_other_command
 fn a_campaign_draws_a_boxplot_and_a_pdf_of_every_quantity_as_svg_and_png() {
     let dir = std::env::temp_dir().join(format!("cwi-figures-{}", std::process::id()));
     let out = dir.display().to_string();
-    let (ok, _, err) = cwi(&["campaign", "--speeds", "250,300", "--samples", "6", "--seed", "3", "--out", &out]);
+    let (ok, stdout, err) = cwi(&["campaign", "--speeds", "250,300", "--samples", "6", "--seed", "3", "--out", &out]);
     assert!(ok, "{err}");
+    // Each speed against the wave speed (en50318: c = 438 km/h), 300 km/h within EN 50119's 0.7 c.
+    assert!(stdout.contains("at 250 km/h: contact-wire wave speed c = 438 km/h; v / c = 0.57\n"), "{stdout}");
+    assert!(stdout.contains("at 300 km/h: contact-wire wave speed c = 438 km/h; v / c = 0.68\n"), "{stdout}");
     let names = ["sigma", "fm", "fmax", "fmin", "fsmax", "fsmin", "uplift", "loss_of_contact"];
     for name in names {
         for kind in ["boxplot", "pdf"] {

@@ -131,11 +131,17 @@ pub fn DynamicsView() -> impl IntoView {
                 view! {
                     <p data-testid="dynamics-summary">
                         {format!(
-                            "{} km/h over {} with {}: over the analysis section {:.0}-{:.0} m, Fm {:.1} N (EN 50367 target {:.1} N), std {:.1} N, max {:.1} N, min {:.1} N, loss of contact {:.2} %, largest uplift {:.1} mm.",
+                            "{} km/h over {} with {}: over the analysis section {:.0}-{:.0} m, Fm {:.1} N (EN 50367 target {:.1} N), std {:.1} N, max {:.1} N, min {:.1} N (these of the force filtered to 20 Hz), loss of contact {:.2} % (of the section's time steps with the computed force at zero), largest uplift {:.1} mm (at the section's supports).",
                             r.request.speed_kmh, r.request.design.name, r.request.pantograph.name, r.section_m.0, r.section_m.1,
                             r.stats.mean_n, r.target_mean_n, r.stats.std_n, r.stats.max_n, r.stats.min_n, r.stats.loss_of_contact_percent, r.stats.max_uplift_mm
                         )}
                     </p>
+                    <ul class="notes" data-testid="dynamics-speed-notes">
+                        {crate::dynamics::run::speed_notes(&r.request.design, r.request.speed_kmh)
+                            .into_iter()
+                            .map(|n| view! { <li>{n}</li> })
+                            .collect_view()}
+                    </ul>
                     <table class="criteria" data-testid="dynamics-criteria">
                         <tr><th>"criterion"</th><th>"value"</th><th>"admissible"</th><th>""</th></tr>
                         {rows}

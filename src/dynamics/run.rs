@@ -366,6 +366,35 @@ pub fn force_run(request: &RunRequest) -> Result<ForceRun, RunError> {
     })
 }
 
+/// The highest speed EN 50119 allows as a share of the contact wire's wave speed (`docs/validation.md`).
+pub const EN50119_MAX_SPEED_RATIO: f64 = 0.7;
+
+/// The highest speed at which EN 50318 gives reference ranges for its reference catenary, km/h.
+pub const EN50318_HIGHEST_REFERENCE_KMH: f64 = 300.0;
+
+/// What a reader of a run at `speed_kmh` over `design` should know about the speed: the contact wire's wave
+/// speed and the ratio `v / c` always; a warning above EN 50119's 0.7 c; and for EN 50318's reference catenary
+/// above 300 km/h, that its reference ranges do not reach that far (the run is not validated there).
+pub fn speed_notes(design: &CatenaryDesign, speed_kmh: f64) -> Vec<String> {
+    let c_kmh = design.wave_speed() * 3.6;
+    let ratio = speed_kmh / c_kmh;
+    let mut notes = vec![format!("contact-wire wave speed c = {c_kmh:.0} km/h; v / c = {ratio:.2}")];
+    if ratio > EN50119_MAX_SPEED_RATIO {
+        notes.push(format!(
+            "above {EN50119_MAX_SPEED_RATIO} c ({:.0} km/h), the most EN 50119 allows: no line is run this fast, and the \
+             wire's waves ahead of the pantograph grow as v nears c",
+            EN50119_MAX_SPEED_RATIO * c_kmh
+        ));
+    }
+    if speed_kmh > EN50318_HIGHEST_REFERENCE_KMH && CatenaryDesign::preset("en50318").is_ok_and(|d| d == *design) {
+        notes.push(format!(
+            "EN 50318's reference ranges validate this model on its reference catenary up to {EN50318_HIGHEST_REFERENCE_KMH:.0} km/h; \
+             at {speed_kmh} km/h it is not validated"
+        ));
+    }
+    notes
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -459,6 +488,22 @@ mod tests {
         assert_eq!(other[1], together[3]);
         assert!(matches!(other[2], Err(RunError::Dynamics(DynamicsError::AboveWaveSpeed { .. }))), "{:?}", other[2]);
         assert_ne!(together[1], together[2]);
+    }
+
+    #[test]
+    fn speed_notes_give_the_wave_speed_and_warn_above_en50119_and_past_en50318s_ranges() {
+        let design = CatenaryDesign::preset("en50318").unwrap();
+        let c_kmh = design.wave_speed() * 3.6;
+        let at = |v: f64| speed_notes(&design, v);
+        assert_eq!(at(250.0).len(), 1, "{:?}", at(250.0));
+        assert!(at(250.0)[0].contains(&format!("c = {c_kmh:.0} km/h")) && at(250.0)[0].contains("v / c = "));
+        let fast = at(0.75 * c_kmh);
+        assert_eq!(fast.len(), 3, "{fast:?}");
+        assert!(fast[1].contains("EN 50119") && fast[2].contains("not validated"), "{fast:?}");
+        assert!(0.7 * c_kmh > 301.0, "c = {c_kmh} km/h");
+        assert_eq!(at(301.0).len(), 2, "past 300 km/h, below 0.7 c: {:?}", at(301.0));
+        let china = CatenaryDesign::preset("china350").unwrap();
+        assert_eq!(speed_notes(&china, 350.0).len(), 1, "{:?}", speed_notes(&china, 350.0));
     }
 
     #[test]

@@ -313,6 +313,10 @@ fn finish(
             if plan.target_force { "the EN 50367 target mean force" } else { "the pantograph's" }
         );
         print!("{}", summary_table(&summary));
+        for &v in &plan.speeds_kmh {
+            let notes = cwi_lab::dynamics::run::speed_notes(&plan.design, v);
+            println!("at {v} km/h: {}", notes.join("; "));
+        }
     }
     Ok(())
 }

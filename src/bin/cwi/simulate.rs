@@ -173,6 +173,9 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
             s.loss_of_contact_percent
         );
         println!("  uplift {:.1} N, up to {} droppers slack at once", r.info.uplift_n, r.info.max_slack_droppers);
+        for note in cwi_lab::dynamics::run::speed_notes(&design, args.speed) {
+            println!("  {note}");
+        }
     }
     Ok(())
 }

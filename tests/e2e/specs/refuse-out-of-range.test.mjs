@@ -18,6 +18,8 @@ const type = async (d, id, value) => {
 test('the Campaign view refuses an overflowing seed, a tiny speed and one above the wave speed, then runs', async () => {
   const d = await open();
   await d.testid('nav-campaign').click();
+  await d.testid('campaign-catenary').selectOption('en50318');
+  await d.testid('campaign-pantograph').selectOption('en50318');
   await type(d, 'campaign-speeds', '300');
   await type(d, 'campaign-samples', '2');
   await type(d, 'campaign-seed', '18446744073709551615');

@@ -24,6 +24,9 @@ test('the EN 50318 reference case meets every range in the browser; an irregular
   const verdicts = await d.testid('dynamics-verdict').allTextContents();
   assert.equal(verdicts.length, 3 + 8, 'EN 50367 criteria and the eight EN 50318 ranges');
   assert.deepEqual([...new Set(verdicts)], ['met']);
+  // The speed against the wave speed (en50318: 20 kN on 1.35 kg/m, c = 438 km/h), within EN 50119's 0.7 c.
+  const notes = await d.page.locator('[data-testid=dynamics-speed-notes] li').allTextContents();
+  assert.deepEqual(notes, ['contact-wire wave speed c = 438 km/h; v / c = 0.68']);
   const ink = await d.plotInk('dynamics-plot');
   assert.ok(ink.blue > 0.002, `force drawn: ${JSON.stringify(ink)}`);
   await d.testid('dynamics-section').click();
@@ -46,5 +49,15 @@ test('the EN 50318 reference case meets every range in the browser; an irregular
   await d.page.waitForFunction(() => document.querySelectorAll('[data-testid=dynamics-verdict]').length === 3, null, { timeout: 60000 });
   const fm = Number((await text(d, 'dynamics-summary')).match(/Fm ([\d.]+) N/)[1]);
   assert.ok(Math.abs(fm - 157.3) < 8, `the mean force follows the target uplift: ${fm} N`);
+  // Past 0.7 c and past the reference ranges: the run is shown, and says what it is not.
+  await d.testid('dynamics-speed').fill('320');
+  await d.testid('dynamics-speed').press('Enter');
+  await d.testid('dynamics-run').click();
+  await d.page.waitForFunction(() => /^320 km\/h/.test(document.querySelector('[data-testid=dynamics-summary]')?.textContent ?? ''), null, { timeout: 60000 });
+  const fast = await d.page.locator('[data-testid=dynamics-speed-notes] li').allTextContents();
+  assert.equal(fast.length, 3, fast.join(' | '));
+  assert.match(fast[0], /v \/ c = 0\.73$/);
+  assert.match(fast[1], /^above 0\.7 c \(307 km\/h\), the most EN 50119 allows/);
+  assert.match(fast[2], /up to 300 km\/h; at 320 km\/h it is not validated$/);
   assert.deepEqual(d.consoleErrors, []);
 });
