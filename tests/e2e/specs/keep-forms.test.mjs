@@ -5,6 +5,10 @@ import assert from 'node:assert/strict';
 import { useDashboard } from '../lib/fixture.mjs';
 
 const open = useDashboard();
+const type = async (d, id, value) => {
+  await d.testid(id).fill(value);
+  await d.testid(id).press('Enter');
+};
 const values = (d, ids) => Promise.all(ids.map((id) => d.testid(id).inputValue()));
 const campaignIds = ['campaign-catenary', 'campaign-pantograph', 'campaign-speeds', 'campaign-samples', 'campaign-seed', 'campaign-source'];
 const dynamicsIds = ['dynamics-catenary', 'dynamics-pantograph', 'dynamics-speed', 'dynamics-source', 'dynamics-seed', 'dynamics-uplift'];
@@ -14,23 +18,18 @@ test('form inputs stay when the view is left, its tab clicked again, and the pag
   await d.testid('nav-campaign').click();
   assert.deepEqual(await values(d, campaignIds), ['china350-song2020', 'dsa380', '300, 330, 350, 370', '20', '0', 'song2020'], "the paper's study");
   await d.testid('campaign-catenary').selectOption('china350');
-  await d.testid('campaign-speeds').fill('300, 370');
-  await d.testid('campaign-speeds').press('Enter');
-  await d.testid('campaign-samples').fill('10');
-  await d.testid('campaign-samples').press('Enter');
-  await d.testid('campaign-seed').fill('42');
-  await d.testid('campaign-seed').press('Enter');
+  await type(d, 'campaign-speeds', '300, 370');
+  await type(d, 'campaign-samples', '10');
+  await type(d, 'campaign-seed', '42');
   const campaign = ['china350', 'dsa380', '300, 370', '10', '42', 'song2020'];
   assert.deepEqual(await values(d, campaignIds), campaign);
 
   await d.testid('nav-dynamics').click();
   assert.deepEqual(await values(d, dynamicsIds), ['en50318', 'en50318', '300', 'none', '0', 'preset']);
   await d.testid('dynamics-pantograph').selectOption('dsa380');
-  await d.testid('dynamics-speed').fill('370');
-  await d.testid('dynamics-speed').press('Enter');
+  await type(d, 'dynamics-speed', '370');
   await d.testid('dynamics-source').selectOption('song2020');
-  await d.testid('dynamics-seed').fill('7');
-  await d.testid('dynamics-seed').press('Enter');
+  await type(d, 'dynamics-seed', '7');
   await d.testid('dynamics-uplift').selectOption('target');
   const dynamics = ['en50318', 'dsa380', '370', 'song2020', '7', 'target'];
 
