@@ -4,7 +4,7 @@
 use leptos::prelude::*;
 
 use super::{export, Shared};
-use crate::session::Project;
+use crate::view_state::session::Project;
 
 const KEY: &str = "cwi-lab-project";
 
@@ -26,13 +26,23 @@ pub fn load() -> Option<Project> {
     }
 }
 
-/// Keeps the project for the next visit. Fails (with the reason) when the browser refuses, e.g. over its quota.
+/// Keeps the project for the next visit. Fails (with the reason) when the browser refuses, e.g. over its quota;
+/// then the copy an earlier save kept is removed too, so that a reload never brings back an older session in
+/// this one's place.
 pub fn save(project: &Project) -> Result<(), String> {
     let text = serde_json::to_string(project).map_err(|e| e.to_string())?;
-    storage()?.set_item(KEY, &text).map_err(|_| {
+    let storage = storage()?;
+    storage.set_item(KEY, &text).map_err(|_| {
+        let removed = storage.remove_item(KEY).is_ok();
         format!(
-            "the session ({:.1} MB) does not fit in this browser's local storage: save a project file to keep it",
-            text.len() as f64 / 1e6
+            "the session ({:.1} MB) does not fit in this browser's local storage: save a project file to keep it \
+             ({})",
+            text.len() as f64 / 1e6,
+            if removed {
+                "the copy kept before was removed: a reload starts afresh rather than from an older session"
+            } else {
+                "the copy kept before could not be removed: a reload may bring back an older session"
+            }
         )
     })
 }

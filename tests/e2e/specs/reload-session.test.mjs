@@ -53,3 +53,21 @@ test('a saved project file dropped in a fresh browser restores the session', asy
   await expectRestored(fresh, b2);
   assert.deepEqual(fresh.consoleErrors, []);
 });
+
+test('a session too big for local storage says so, and a reload never brings back the one before it', async () => {
+  const d = await open();
+  await d.dropFile(join(samples, 'line_b.tsv'));
+  await d.waitForReport('line_b.tsv');
+  // 600 000 samples (150 km at 0.25 m): about 13 MB as the saved session, over Chromium's 5 MB a site.
+  const rows = ['chainage_m,height_mm'];
+  for (let i = 0; i < 600000; i++) rows.push(`${(i * 0.25).toFixed(2)},${(5300 + 10 * Math.sin(i / 200)).toFixed(1)}`);
+  await d.dropText(rows.join('\n'), 'long.csv');
+  await d.waitForReport('long.csv');
+  await d.testid('keep-warning').waitFor({ timeout: 30000 });
+  assert.match(await d.testid('keep-warning').textContent(), /does not fit in this browser's local storage: save a project file to keep it \(the copy kept before was removed: a reload starts afresh/);
+  await d.page.reload();
+  await d.testid('dropzone').waitFor();
+  await d.page.waitForTimeout(500);
+  assert.equal(await d.testid('report-file').count(), 0, 'no record comes back: neither long.csv nor the older line_b.tsv');
+  assert.deepEqual(d.consoleErrors, []);
+});
