@@ -17,25 +17,21 @@
 //!   --synth--> samples --catenary::tcud--> static catenary --dynamics--> contact force --stochastic--> campaign
 //! ```
 //!
-//! Stages land one by one; [`stage::Stage`] lists all of them with what exists today.
-//! The web app (`src/app`, wasm32 only) and the CLI (`src/bin/cwi.rs`) are thin shells over these functions.
+//! Three layers: the engine's stages (the modules above `view_state`), the dashboard's view state
+//! ([`view_state`]: plain structs, native and tested, one file a view or concern; [`view_state::stages::Stage`]
+//! lists the pipeline's stages), and the Leptos components over them (`src/app`, wasm32 only). The CLI
+//! (`src/bin/cwi`) is a thin shell over the engine too.
 
 pub mod campaign;
 pub mod catenary;
 pub mod diagnose;
 pub mod dynamics;
-pub mod fitting;
-pub mod forms;
 pub mod io;
 pub mod jobs;
 pub mod limits;
 pub mod linalg;
-pub mod plotdata;
-pub mod sampling;
-pub mod session;
 pub mod signal;
-pub mod stage;
-pub mod viewport;
+pub mod view_state;
 pub mod workload;
 
 #[cfg(target_arch = "wasm32")]

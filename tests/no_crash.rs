@@ -16,11 +16,11 @@ use cwi_lab::dynamics::run::{RunIrregularity, RunRequest};
 use cwi_lab::dynamics::Pantograph;
 use cwi_lab::io::ImportSettings;
 use cwi_lab::jobs::{handle_message, Job, JobReply, JobRequest};
-use cwi_lab::sampling::SampleRequest;
 use cwi_lab::signal::eemd::EemdSettings;
 use cwi_lab::signal::emd::SiftStop;
 use cwi_lab::signal::powerlaw::PowerLawPsd;
 use cwi_lab::signal::synth::SynthSettings;
+use cwi_lab::view_state::samples::SampleRequest;
 use proptest::prelude::*;
 use serde_json::Value;
 

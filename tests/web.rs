@@ -3,7 +3,7 @@
 #![cfg(target_arch = "wasm32")]
 
 use cwi_lab::io::{import_text, ImportSettings};
-use cwi_lab::stage::Stage;
+use cwi_lab::view_state::stages::Stage;
 use wasm_bindgen::JsCast;
 use wasm_bindgen_test::*;
 

@@ -5,14 +5,15 @@
 use leptos::prelude::*;
 
 use super::irregularity::{chosen, Source, SourceSelect};
-use super::presets::PresetSelect;
+use super::presets::{design_of, CatenarySelect, PresetSelect};
+use super::seed::NewSeedButton;
 use super::tracked::TrackedRun;
 use super::{export, plot, Shared};
 use crate::campaign::{CampaignPlan, CampaignSummary, Collected, Quantity, Share};
-use crate::catenary::{CatenaryDesign, PRESET_NAMES};
+
 use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
-use crate::forms;
 use crate::jobs::{Job, JobOutput};
+use crate::view_state::fields;
 
 /// A campaign's results so far: per speed, the failures with their runs, and runs done of all.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -25,6 +26,19 @@ pub struct CampaignState {
     pub cancelled: Option<usize>,
     /// Why the campaign could not start (no workers).
     pub failure: Option<String>,
+    /// The previous campaign, shown until this one's first run arrives (and kept if it is cancelled before).
+    pub earlier: Option<Box<CampaignState>>,
+}
+
+impl CampaignState {
+    /// The campaign whose results are shown: this one once a run has arrived, else the one before it.
+    pub fn shown(&self) -> Option<&CampaignState> {
+        if self.done > 0 {
+            Some(self)
+        } else {
+            self.earlier.as_deref().filter(|e| e.done > 0)
+        }
+    }
 }
 
 /// The page's campaign: one at a time; a newer one or a cancel makes older replies stale.
@@ -49,7 +63,14 @@ impl CampaignRuns {
         let runs = *self;
         let current = self.run.begin();
         let results = Collected { speeds: plan.empty_results(), failures: Vec::new() };
-        self.state.set(CampaignState { total: requests.len(), plan: Some(plan), results, ..CampaignState::default() });
+        self.state.update(|s| {
+            let earlier = s.shown().cloned().map(|mut e| {
+                e.earlier = None;
+                Box::new(e)
+            });
+            *s =
+                CampaignState { total: requests.len(), plan: Some(plan), results, earlier, ..CampaignState::default() };
+        });
         let ids = shared.pool.with_value(|pool| {
             let Ok(pool) = pool else {
                 runs.state.update(|s| {
@@ -72,6 +93,7 @@ impl CampaignRuns {
                         };
                         runs.state.update(|s| {
                             s.done += 1;
+                            s.earlier = None;
                             if let Some(plan) = &s.plan {
                                 s.results.add(plan, key, stats);
                             }
@@ -107,7 +129,7 @@ pub fn CampaignView() -> impl IntoView {
 
     // The summary (boxplots, kernel densities and shares of every quantity at every speed) once per worker
     // reply, for the figures and the shares table both.
-    let summary = Memo::new(move |_| runs.state.with(|s| (s.done > 0).then(|| CampaignSummary::of(&s.results))));
+    let summary = Memo::new(move |_| runs.state.with(|s| s.shown().map(|s| CampaignSummary::of(&s.results))));
 
     Effect::new(move |_| {
         shared.layout.track();
@@ -125,14 +147,14 @@ pub fn CampaignView() -> impl IntoView {
     let start = move |_| {
         let plan = (|| -> Result<CampaignPlan, String> {
             let speeds_kmh =
-                forms::numbers("speeds", &speeds.get_untracked(), "a speed in km/h").map_err(|e| e.to_string())?;
-            let samples = forms::count("samples", &samples.get_untracked()).map_err(|e| e.to_string())?;
-            let first_seed = forms::whole("first seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
+                fields::numbers("speeds", &speeds.get_untracked(), "a speed in km/h").map_err(|e| e.to_string())?;
+            let samples = fields::count("samples", &samples.get_untracked()).map_err(|e| e.to_string())?;
+            let first_seed = fields::whole("first seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let psd = chosen(shared, source, Source::Table1)
                 .psd(shared)?
                 .ok_or("choose a PSD to sample: the fit or Table 1")?;
             Ok(CampaignPlan {
-                design: CatenaryDesign::preset(&catenary.get_untracked()).map_err(|e| e.to_string())?,
+                design: design_of(shared, &catenary.get_untracked())?,
                 pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
                 speeds_kmh,
                 samples,
@@ -150,7 +172,7 @@ pub fn CampaignView() -> impl IntoView {
     };
     let csv = move |_| {
         runs.state.with_untracked(|s| {
-            let Some(plan) = s.plan.as_ref() else { return };
+            let Some((plan, s)) = s.shown().and_then(|s| Some((s.plan.as_ref()?, s))) else { return };
             let text = s.results.runs_csv(plan);
             if let Err(e) = export::download_text("campaign.csv", "text/csv", &text) {
                 web_sys::console::error_1(&e.into());
@@ -162,12 +184,13 @@ pub fn CampaignView() -> impl IntoView {
         <section class="view" data-testid="view-campaign">
             <h2>"Campaign"</h2>
             <div class="controls">
-                <label>"catenary " <PresetSelect testid="campaign-catenary" names=&PRESET_NAMES value=catenary /></label>
+                <label>"catenary " <CatenarySelect testid="campaign-catenary" value=catenary /></label>
                 <label>"pantograph " <PresetSelect testid="campaign-pantograph" names=&PANTOGRAPH_PRESETS value=pantograph /></label>
                 <label>"speeds (km/h) " <input type="text" size="14" data-testid="campaign-speeds" prop:value=speeds on:change=move |ev| set_speeds.set(event_target_value(&ev)) /></label>
                 <label>"samples per speed " <input type="text" size="5" data-testid="campaign-samples" prop:value=samples on:change=move |ev| set_samples.set(event_target_value(&ev)) /></label>
                 <SourceSelect testid="campaign-source" value=source fallback=Source::Table1 />
-                <label>"first seed " <input type="text" size="5" data-testid="campaign-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <label>"first seed " <input type="text" size="10" data-testid="campaign-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <NewSeedButton testid="campaign-new-seed" value=forms.campaign_seed error=set_form_error />
                 <button data-testid="campaign-run" on:click=start disabled=move || runs.running()>"Run on all workers"</button>
                 <button data-testid="campaign-cancel" on:click=move |_| runs.cancel(shared) disabled=move || !runs.running()>"Cancel"</button>
             </div>
@@ -181,7 +204,9 @@ pub fn CampaignView() -> impl IntoView {
                         value=move || runs.state.with(|s| s.done)
                     ></progress>
                     <span data-testid="campaign-progress-text">{move || runs.state.with(|s| match s.cancelled {
+                        Some(0) if s.shown().is_some() => format!("cancelled before any of its {} runs; the results below are of the previous campaign", s.total),
                         Some(done) => format!("cancelled after {done} of {} runs; the results below are of those", s.total),
+                        None if s.done == 0 && s.shown().is_some() => format!("0 of {} runs; the results below are of the previous campaign until the first run arrives", s.total),
                         None => format!("{} of {} runs", s.done, s.total),
                     })}</span>
                 </div>
@@ -191,7 +216,7 @@ pub fn CampaignView() -> impl IntoView {
                 let text = s.failure.clone().or_else(|| f.first().map(|first| format!("{} runs failed, kept out of the statistics; the first: {first}", f.len())))?;
                 Some(view! { <p class="error" role="alert" data-testid="campaign-failures">{text}</p> })
             })}
-            {move || runs.state.with(|s| (s.done > 0).then(|| {
+            {move || runs.state.with(|s| s.shown().map(|s| {
                 let rows = s.results.speeds.iter().map(|r| {
                     let b = r.std_boxplot();
                     let ideal = r.ideal.map_or("-".to_owned(), |i| format!("{:.1}", i.std_n));
@@ -240,7 +265,7 @@ pub fn CampaignView() -> impl IntoView {
                     </div>
                 }
             }))}
-            <label class:hidden=move || runs.state.with(|s| s.done == 0)>
+            <label class:hidden=move || runs.state.with(|s| s.shown().is_none())>
                 "Figures of "
                 <select data-testid="campaign-quantity" on:change=move |ev| {
                     let name = event_target_value(&ev);
@@ -253,8 +278,8 @@ pub fn CampaignView() -> impl IntoView {
                     }).collect_view()}
                 </select>
             </label>
-            <canvas node_ref=box_canvas width="1100" height="380" data-testid="campaign-boxplots" class:hidden=move || runs.state.with(|s| s.done == 0)></canvas>
-            <canvas node_ref=pdf_canvas width="1100" height="340" data-testid="campaign-pdfs" class:hidden=move || runs.state.with(|s| s.done == 0)></canvas>
+            <canvas node_ref=box_canvas width="1100" height="380" data-testid="campaign-boxplots" class:hidden=move || runs.state.with(|s| s.shown().is_none())></canvas>
+            <canvas node_ref=pdf_canvas width="1100" height="340" data-testid="campaign-pdfs" class:hidden=move || runs.state.with(|s| s.shown().is_none())></canvas>
         </section>
     }
 }

@@ -5,12 +5,13 @@
 use leptos::prelude::*;
 
 use super::irregularity::{chosen, Source, SourceSelect};
-use super::presets::PresetSelect;
+use super::presets::{design_of, CatenarySelect};
+use super::seed::NewSeedButton;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
-use crate::catenary::{CatenaryDesign, PRESET_NAMES};
-use crate::forms;
+
 use crate::jobs::{Job, JobOutput};
+use crate::view_state::fields;
 
 #[component]
 pub fn CatenaryView() -> impl IntoView {
@@ -31,7 +32,7 @@ pub fn CatenaryView() -> impl IntoView {
         let x = zoom.hover.get()?;
         session.with(|s| {
             let p = s.shape.as_ref()?;
-            let k = crate::plotdata::index_at(&p.x_m, x)?;
+            let k = crate::view_state::plot_data::index_at(&p.x_m, x)?;
             let d = p.droppers.iter().min_by(|a, b| (a.x_m - x).abs().total_cmp(&(b.x_m - x).abs()))?;
             Some(format!(
                 "x = {:.2} m: contact wire {:+.1} mm, messenger {:.3} m; nearest dropper (span {}, {}) at {:.2} m: {:.1} mm long unloaded, {:.1} N",
@@ -50,8 +51,8 @@ pub fn CatenaryView() -> impl IntoView {
     let run = move |_| {
         let job = (|| -> Result<Job, String> {
             let psd = chosen(shared, source, Source::Table1).psd(shared)?;
-            let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
-            let design = CatenaryDesign::preset(&preset.get_untracked()).map_err(|e| e.to_string())?;
+            let seed = fields::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
+            let design = design_of(shared, &preset.get_untracked())?;
             Ok(Job::Shape { design: Box::new(design), psd, seed })
         })();
         let job = match job {
@@ -93,10 +94,11 @@ pub fn CatenaryView() -> impl IntoView {
             <div class="controls">
                 <label>
                     "design "
-                    <PresetSelect testid="catenary-preset" names=&PRESET_NAMES value=preset />
+                    <CatenarySelect testid="catenary-preset" value=preset />
                 </label>
                 <SourceSelect testid="catenary-source" value=source fallback=Source::Table1 />
-                <label>"sample (seed) " <input type="text" size="5" data-testid="catenary-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <label>"sample (seed) " <input type="text" size="10" data-testid="catenary-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <NewSeedButton testid="catenary-new-seed" value=forms.catenary_seed error=set_form_error />
                 <button data-testid="catenary-run" on:click=run disabled=move || session.with(|s| s.shaping)>"Shape-find in a worker"</button>
             </div>
             <p class="hint">"TCUD: cable and truss elements, the contact wire held at nominal height minus pre-sag plus the irregularity at every dropper and registration; the same shape as "<code>"cwi shape --catenary NAME --psd song2020 --seed S"</code>"."</p>
@@ -109,9 +111,10 @@ pub fn CatenaryView() -> impl IntoView {
                 view! {
                     <p data-testid="catenary-summary">
                         {format!(
-                            "{}: {spans} spans, {:.0} m, {} droppers; converged in {} iterations (largest force residual {:.1e} N); anchor tensions: contact wire {:.0} N, messenger {:.0} N.",
+                            "{}: {spans} spans, {:.0} m, {} droppers; converged in {} iterations (largest force residual {:.1e} N); anchor tensions: contact wire {:.0} N, messenger {:.0} N; {}.",
                             p.catenary, p.x_m.last().copied().unwrap_or(0.0), p.droppers.len(), p.iterations, p.residual_n,
-                            p.contact_anchor_tension_n, p.messenger_anchor_tension_n
+                            p.contact_anchor_tension_n, p.messenger_anchor_tension_n,
+                            p.sample_seed.map_or("the ideal catenary".to_owned(), |s| format!("irregularity: sample (seed) {s}"))
                         )}
                     </p>
                 }

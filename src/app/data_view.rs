@@ -11,7 +11,7 @@ use crate::io::{
     decode_text, ColumnKind, ColumnQuestion, ColumnRef, ImportSettings, LengthUnit, NominalHeight, Record,
 };
 use crate::jobs::{Job, JobOutput};
-use crate::session::Project;
+use crate::view_state::session::Project;
 
 #[component]
 pub fn DataView() -> impl IntoView {
@@ -20,6 +20,7 @@ pub fn DataView() -> impl IntoView {
     let (hover, set_hover) = signal(false);
     let canvas = NodeRef::<leptos::html::Canvas>::new();
     let zoom = ChainageZoom::new();
+    let picker = NodeRef::<leptos::html::Input>::new();
 
     let on_drop = move |ev: DragEvent| {
         ev.prevent_default();
@@ -43,7 +44,7 @@ pub fn DataView() -> impl IntoView {
         let x = zoom.hover.get()?;
         session.with(|s| {
             s.record.as_ref().and_then(|r| {
-                let i = crate::plotdata::nearest_sample(r.x0_m, r.dx_m, r.cwi_m.len(), x)?;
+                let i = crate::view_state::plot_data::nearest_sample(r.x0_m, r.dx_m, r.cwi_m.len(), x)?;
                 Some(format!("x = {:.2} m, CWI = {:.1} mm", r.x_m(i), r.cwi_m[i] * 1e3))
             })
         })
@@ -68,12 +69,16 @@ pub fn DataView() -> impl IntoView {
                 }
                 on:dragleave=move |_| set_hover.set(false)
                 on:drop=on_drop
+                tabindex="0"
+                role="button"
+                aria-label="Drop a measurement file here, or press Enter to choose one"
+                on:keydown=move |ev| open_picker_on_key(&ev, picker)
             >
                 <p>"Drop a contact-wire height file here (CSV, TSV or text: chainage and height columns), or a CWI Lab project file"</p>
                 <p class="hint">"The browser takes records of up to 1 000 000 samples (250 km at 0.25 m); the CLI takes longer ones."</p>
                 <label class="picker">
                     "or choose a file "
-                    <input type="file" accept=".csv,.tsv,.txt,.dat,text/plain" data-testid="file-input" on:change=on_pick />
+                    <input type="file" accept=".csv,.tsv,.txt,.dat,text/plain" data-testid="file-input" node_ref=picker on:change=on_pick />
                 </label>
                 <p class="samples">
                     "or load a bundled sample (synthetic, made like an inspection car's export): "
@@ -239,9 +244,22 @@ fn report_view(record: &Record) -> impl IntoView {
     }
 }
 
+/// Enter or Space on a drop zone (it takes the focus like a button) opens its file picker: the keyboard's
+/// way to a file, where a mouse would drop one.
+pub(super) fn open_picker_on_key(ev: &leptos::ev::KeyboardEvent, picker: NodeRef<leptos::html::Input>) {
+    // Keys typed in the zone's own controls (its file input, its buttons) are theirs.
+    let on_zone = ev.target().zip(ev.current_target()).is_some_and(|(t, c)| t == c);
+    if on_zone && (ev.key() == "Enter" || ev.key() == " ") {
+        ev.prevent_default();
+        if let Some(input) = picker.get_untracked() {
+            input.click();
+        }
+    }
+}
+
 /// Reads the file's bytes, checks they are text, and imports them in a worker. The session keeps the
 /// previous record until the import succeeds.
-fn load(shared: Shared, file: File) {
+pub(super) fn load(shared: Shared, file: File) {
     let name = file.name();
     let what = name.clone();
     let bytes = async move {
@@ -317,7 +335,7 @@ fn import(shared: Shared, name: String, text: String, settings: ImportSettings) 
 /// The import's question: which column is the contact-wire height? Each candidate with its name, unit, range
 /// and a sparkline of its first rows; a button reads the file again with that column.
 #[component]
-fn ColumnPicker(question: ColumnQuestion) -> impl IntoView {
+pub(super) fn ColumnPicker(question: ColumnQuestion) -> impl IntoView {
     let shared = expect_context::<Shared>();
     let pick = move |column: usize| {
         let Some((name, text)) = shared.session.with_untracked(|s| s.source.clone()) else { return };

@@ -5,14 +5,15 @@
 use leptos::prelude::*;
 
 use super::irregularity::{chosen, Source, SourceSelect};
-use super::presets::PresetSelect;
+use super::presets::{design_of, CatenarySelect, PresetSelect};
+use super::seed::NewSeedButton;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
-use crate::catenary::{CatenaryDesign, PRESET_NAMES};
+
 use crate::dynamics::run::{RunIrregularity, RunRequest};
 use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
-use crate::forms;
 use crate::jobs::{Job, JobOutput};
+use crate::view_state::fields;
 
 #[component]
 pub fn DynamicsView() -> impl IntoView {
@@ -28,6 +29,9 @@ pub fn DynamicsView() -> impl IntoView {
     let (uplift, set_uplift) = forms.dynamics_uplift.split();
     let (form_error, set_form_error) = signal(None::<String>);
 
+    if let Some(section) = session.with_untracked(|s| s.run.as_ref().map(|r| r.section_m)) {
+        zoom.set(Some(section));
+    }
     zoom.draw_with(shared.layout, canvas, move |c, w| {
         session.with(|s| s.run.as_ref().map(|r| plot::draw_force(c, r, w)))
     });
@@ -35,7 +39,7 @@ pub fn DynamicsView() -> impl IntoView {
         let x = zoom.hover.get()?;
         session.with(|s| {
             let r = s.run.as_ref()?;
-            let i = crate::plotdata::index_at(&r.position_m, x)?;
+            let i = crate::view_state::plot_data::index_at(&r.position_m, x)?;
             Some(format!(
                 "x = {:.2} m: contact force {:.1} N computed, {:.1} N filtered",
                 r.position_m[i], r.force_n[i], r.filtered_n[i]
@@ -46,11 +50,11 @@ pub fn DynamicsView() -> impl IntoView {
     let run = move |_| {
         let request = (|| -> Result<RunRequest, String> {
             let speed_kmh =
-                forms::number("speed", &speed.get_untracked(), "a number of km/h").map_err(|e| e.to_string())?;
-            let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
+                fields::number("speed", &speed.get_untracked(), "a number of km/h").map_err(|e| e.to_string())?;
+            let seed = fields::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let psd = chosen(shared, source, Source::Ideal).psd(shared)?;
             let request = RunRequest {
-                design: CatenaryDesign::preset(&catenary.get_untracked()).map_err(|e| e.to_string())?,
+                design: design_of(shared, &catenary.get_untracked())?,
                 pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
                 speed_kmh,
                 irregularity: RunIrregularity::sampled(psd, seed),
@@ -72,7 +76,14 @@ pub fn DynamicsView() -> impl IntoView {
             other => Err(other),
         };
         let job = Job::Simulate { request: Box::new(request) };
-        super::run_job(shared, job, "a simulation job", pick, move |r| session.update(|s| s.finish_run(r)));
+        super::run_job(shared, job, "a simulation job", pick, move |r| {
+            // The plot opens on the analysis section, where the statistics are taken (the model's ends spike).
+            let section = r.as_ref().ok().map(|r| r.section_m);
+            session.update(|s| s.finish_run(r));
+            if section.is_some() {
+                zoom.set(section);
+            }
+        });
     };
     let csv = move |_| {
         session.with_untracked(|s| {
@@ -97,11 +108,12 @@ pub fn DynamicsView() -> impl IntoView {
         <section class="view" data-testid="view-dynamics">
             <h2>"Dynamics"</h2>
             <div class="controls">
-                <label>"catenary " <PresetSelect testid="dynamics-catenary" names=&PRESET_NAMES value=catenary /></label>
+                <label>"catenary " <CatenarySelect testid="dynamics-catenary" value=catenary /></label>
                 <label>"pantograph " <PresetSelect testid="dynamics-pantograph" names=&PANTOGRAPH_PRESETS value=pantograph /></label>
                 <label>"speed (km/h) " <input type="text" size="5" data-testid="dynamics-speed" prop:value=speed on:change=move |ev| set_speed.set(event_target_value(&ev)) /></label>
                 <SourceSelect testid="dynamics-source" value=source fallback=Source::Ideal />
-                <label>"sample (seed) " <input type="text" size="5" data-testid="dynamics-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <label>"sample (seed) " <input type="text" size="10" data-testid="dynamics-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <NewSeedButton testid="dynamics-new-seed" value=forms.dynamics_seed error=set_form_error />
                 <label>
                     "uplift "
                     <select data-testid="dynamics-uplift" prop:value=uplift on:change=move |ev| set_uplift.set(event_target_value(&ev))>
@@ -131,8 +143,8 @@ pub fn DynamicsView() -> impl IntoView {
                 view! {
                     <p data-testid="dynamics-summary">
                         {format!(
-                            "{} km/h over {} with {}: over the analysis section {:.0}-{:.0} m, Fm {:.1} N (EN 50367 target {:.1} N), std {:.1} N, max {:.1} N, min {:.1} N (these of the force filtered to 20 Hz), loss of contact {:.2} % (of the section's time steps with the computed force at zero), largest uplift {:.1} mm (at the section's supports).",
-                            r.request.speed_kmh, r.request.design.name, r.request.pantograph.name, r.section_m.0, r.section_m.1,
+                            "{} km/h over {} ({}) with {}: over the analysis section {:.0}-{:.0} m, Fm {:.1} N (EN 50367 target {:.1} N), std {:.1} N, max {:.1} N, min {:.1} N (these of the force filtered to 20 Hz), loss of contact {:.2} % (of the section's time steps with the computed force at zero), largest uplift {:.1} mm (at the section's supports).",
+                            r.request.speed_kmh, r.request.design.name, irregularity_of(&r.request.irregularity), r.request.pantograph.name, r.section_m.0, r.section_m.1,
                             r.stats.mean_n, r.target_mean_n, r.stats.std_n, r.stats.max_n, r.stats.min_n, r.stats.loss_of_contact_percent, r.stats.max_uplift_mm
                         )}
                     </p>
@@ -155,6 +167,7 @@ pub fn DynamicsView() -> impl IntoView {
                 <button data-testid="dynamics-png" on:click=move |_| export::save_plot(canvas, "contact-force.png")>"Plot as PNG"</button>
                 <button data-testid="dynamics-csv" on:click=csv>"Force as CSV"</button>
             </div>
+            <p class="hint" data-testid="dynamics-outside">{move || session.with(|s| s.run.as_ref().map(outside_section))}</p>
             <p class="readout" data-testid="dynamics-readout">{move || readout().unwrap_or_default()}</p>
             <ZoomCanvas
                 zoom=zoom
@@ -166,4 +179,27 @@ pub fn DynamicsView() -> impl IntoView {
             />
         </section>
     }
+}
+
+/// The irregularity a run had, in words, with its seed so the run can be repeated.
+fn irregularity_of(irregularity: &RunIrregularity) -> String {
+    match irregularity {
+        RunIrregularity::None => "the ideal catenary".to_owned(),
+        RunIrregularity::Sampled { seed, .. } => format!("sample (seed) {seed}"),
+        RunIrregularity::Given { .. } => "given heights".to_owned(),
+    }
+}
+
+/// What the plot leaves out when it shows the analysis section: the force outside it, where the model's ends
+/// disturb the run.
+fn outside_section(r: &crate::dynamics::run::ForceRun) -> String {
+    let (a, b) = r.section_m;
+    let outside = r.position_m.iter().zip(&r.force_n).filter(|(x, _)| **x < a || **x > b).map(|(_, f)| *f);
+    let (lo, hi) = outside.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), f| (lo.min(f), hi.max(f)));
+    if lo > hi {
+        return "The run lies within the analysis section.".to_owned();
+    }
+    format!(
+        "The plot opens on the analysis section ({a:.0}-{b:.0} m); outside it, over the model's first and last spans, the computed force runs from {lo:.0} N to {hi:.0} N (the ends' disturbance, kept out of the statistics): \"Whole run\" shows it."
+    )
 }

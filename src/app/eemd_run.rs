@@ -13,8 +13,8 @@ use super::tracked::TrackedRun;
 use super::{next_task, Shared};
 use crate::jobs::ensemble::EnsembleAssembly;
 use crate::jobs::JobOutput;
-use crate::session::analyse;
 use crate::signal::clean::{from_decomposition, prepare, CleanSettings};
+use crate::view_state::session::analyse;
 
 /// How far a run has come: trials done of all, and the page clock (ms) at its start and at the last block.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -223,7 +223,7 @@ fn Reconstruction() -> impl IntoView {
         let x = with_zoom.hover.get()?;
         session.with(|s| {
             let (r, c) = (s.record.as_ref()?, s.cleaned.as_ref()?);
-            let i = crate::plotdata::nearest_sample(r.x0_m, r.dx_m, c.cleaned_m.len(), x)?;
+            let i = crate::view_state::plot_data::nearest_sample(r.x0_m, r.dx_m, c.cleaned_m.len(), x)?;
             let overlap = c.overlaps.iter().find(|o| (o.start_m..=o.end_m).contains(&r.x_m(i)));
             let note = overlap.map_or(String::new(), |o| format!(" (overlap {:.0}-{:.0} m)", o.start_m, o.end_m));
             Some(format!(

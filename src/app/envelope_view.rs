@@ -27,7 +27,7 @@ pub fn EnvelopeView() -> impl IntoView {
         let x = zoom.hover.get()?;
         session.with(|s| {
             let (r, c) = (s.record.as_ref()?, s.cleaned.as_ref()?);
-            let i = crate::plotdata::nearest_sample(r.x0_m, r.dx_m, c.cleaned_m.len(), x)?;
+            let i = crate::view_state::plot_data::nearest_sample(r.x0_m, r.dx_m, c.cleaned_m.len(), x)?;
             let cue = match record_to_spliced(&c.segments, i) {
                 Some(p) => format!("CUE = {:.1} mm", c.envelope.cue_m[p] * 1e3),
                 None => "in an overlap (cut out)".to_owned(),

@@ -1,5 +1,5 @@
 //! The dashboard (wasm32 only): Leptos components over the engine. Domain state lives in
-//! [`crate::session::Session`]; effects only talk to the outside world (canvas, workers).
+//! [`crate::view_state::session::Session`]; effects only talk to the outside world (canvas, workers).
 
 mod campaign_view;
 mod catenary_view;
@@ -16,7 +16,10 @@ mod plot;
 mod pool;
 mod presets;
 mod psd_view;
+mod residual_plots;
+mod residual_view;
 mod samples_view;
+mod seed;
 mod tracked;
 pub mod worker;
 mod zoom;
@@ -24,8 +27,8 @@ mod zoom;
 use leptos::prelude::*;
 
 use crate::jobs::{Job, JobOutput};
-use crate::session::Session;
-use crate::stage::{Availability, Stage};
+use crate::view_state::session::Session;
+use crate::view_state::stages::{Availability, Stage};
 pub use pool::WorkerPool;
 
 /// Runs `job` in the pool and gives `done` the output `pick` expects (or a message naming what came instead,
@@ -175,6 +178,7 @@ pub fn App() -> impl IntoView {
                         Stage::Catenary => view! { <catenary_view::CatenaryView /> }.into_any(),
                         Stage::Dynamics => view! { <dynamics_view::DynamicsView /> }.into_any(),
                         Stage::Campaign => view! { <campaign_view::CampaignView /> }.into_any(),
+                        Stage::Residual => view! { <residual_view::ResidualView /> }.into_any(),
                         _ => view! { <data_view::DataView /> }.into_any(),
                     },
                     Availability::Planned { what, issue } => view! { <PlannedView stage=s what=what issue=issue /> }.into_any(),

@@ -4,25 +4,25 @@ use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
 
-use crate::fitting::Spectra;
 use crate::io::{ChannelRole, Record};
-use crate::plotdata::min_max_decimate;
 use crate::signal::clean::{spliced_to_record, Cleaned};
 use crate::signal::fit::BandFit;
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::psd::Spectrum;
+use crate::view_state::plot_data::min_max_decimate;
+use crate::view_state::psd_fit::Spectra;
 
 pub use crate::campaign::figures::PlotError;
 
-type Root = DrawingArea<CanvasBackend, plotters::coord::Shift>;
-type MmChart<'a> = ChartContext<
+pub(super) type Root = DrawingArea<CanvasBackend, plotters::coord::Shift>;
+pub(super) type MmChart<'a> = ChartContext<
     'a,
     CanvasBackend,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
 /// The canvas as a white drawing area, its drawing buffer first matched to the width it is laid out at.
-fn blank(canvas: &HtmlCanvasElement) -> Result<Root, PlotError> {
+pub(super) fn blank(canvas: &HtmlCanvasElement) -> Result<Root, PlotError> {
     fit_to_layout(canvas);
     let root = CanvasBackend::with_canvas_object(canvas.clone()).ok_or(PlotError::NoContext)?.into_drawing_area();
     root.fill(&WHITE)?;
@@ -83,6 +83,7 @@ fn chainage_chart_including<'a>(
     let pad = ((hi - lo) * pad).max(1e-5);
     let mut chart = ChartBuilder::on(root)
         .margin(12)
+        .margin_right(28)
         .x_label_area_size(40)
         .y_label_area_size(60)
         .caption(caption, ("sans-serif", 16))
@@ -117,7 +118,7 @@ fn window_indices(x0: f64, dx: f64, n: usize, window: Option<(f64, f64)>) -> (us
 }
 
 impl LinearAxis {
-    fn of(chart: &MmChart, x: (f64, f64), extent: (f64, f64)) -> Self {
+    pub(super) fn of(chart: &MmChart, x: (f64, f64), extent: (f64, f64)) -> Self {
         let px = chart.plotting_area().get_pixel_range().0;
         LinearAxis { px: (px.start, px.end), x, extent }
     }
@@ -316,10 +317,13 @@ type PsdChart<'a> = ChartContext<
     Cartesian2d<plotters::coord::combinators::LogCoord<f64>, plotters::coord::combinators::LogCoord<f64>>,
 >;
 
-/// Log-log axes of PSD (m^2/(1/m)) against spatial frequency (1/m) over `f` and `y`, with their labels.
+/// Log-log axes of PSD (m^2/(1/m)) against spatial frequency (1/m) over `f` and `y`, with their labels: one
+/// at every decade of the PSD drawn (plotters labels every other decade past ten unless asked for more).
 fn psd_chart<'a>(root: &'a Root, caption: &str, f: (f64, f64), y: (f64, f64)) -> Result<PsdChart<'a>, PlotError> {
+    let decades = ((y.1 / y.0).log10().floor().max(1.0) as usize) + 1;
     let mut chart = ChartBuilder::on(root)
         .margin(12)
+        .margin_right(28)
         .x_label_area_size(40)
         .y_label_area_size(80)
         .caption(caption, ("sans-serif", 16))
@@ -328,6 +332,7 @@ fn psd_chart<'a>(root: &'a Root, caption: &str, f: (f64, f64), y: (f64, f64)) ->
         .configure_mesh()
         .x_desc("spatial frequency (1/m)")
         .y_desc("PSD (m^2/(1/m))")
+        .y_labels(decades)
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .x_label_formatter(&|v| format!("{v:.3}"))
         .label_style(("sans-serif", 13))
@@ -396,7 +401,10 @@ pub fn draw_history(
 }
 
 /// The samples' mean Welch PSD (blue) against the target (red), log-log.
-pub fn draw_sample_psd(canvas: &HtmlCanvasElement, set: &crate::sampling::SampleSet) -> Result<LogAxis, PlotError> {
+pub fn draw_sample_psd(
+    canvas: &HtmlCanvasElement,
+    set: &crate::view_state::samples::SampleSet,
+) -> Result<LogAxis, PlotError> {
     let root = blank(canvas)?;
     let both: Vec<(f64, f64, f64)> = set
         .mean_welch
@@ -469,6 +477,7 @@ pub fn draw_profile(
     let grey = RGBColor(160, 160, 160);
     let mut upper = ChartBuilder::on(&top)
         .margin(12)
+        .margin_right(28)
         .x_label_area_size(10)
         .y_label_area_size(70)
         .caption(
@@ -481,6 +490,7 @@ pub fn draw_profile(
         .draw_series(LineSeries::new(stations.iter().map(|&k| (p.x_m[k], p.messenger_z_m[k])), BLUE.stroke_width(1)))?;
     let mut lower = ChartBuilder::on(&bottom)
         .margin(12)
+        .margin_right(28)
         .x_label_area_size(40)
         .y_label_area_size(70)
         .build_cartesian_2d(from..to, (c_lo - pad(c_lo, c_hi, 1.0))..(c_hi + pad(c_lo, c_hi, 1.0)))?;
@@ -495,7 +505,7 @@ pub fn draw_profile(
         lower.draw_series(LineSeries::new([(s, y0), (s, y1)], grey.stroke_width(1)))?;
     }
     lower.draw_series(LineSeries::new(stations.iter().map(|&k| (p.x_m[k], contact_mm(k))), BLUE.stroke_width(1)))?;
-    let at = |x: f64| crate::plotdata::index_at(&p.x_m, x).map_or(0.0, contact_mm);
+    let at = |x: f64| crate::view_state::plot_data::index_at(&p.x_m, x).map_or(0.0, contact_mm);
     lower.draw_series(
         p.droppers
             .iter()
@@ -525,6 +535,7 @@ pub fn draw_force(
     let pad = (hi - lo) * 0.06 + 1.0;
     let mut chart = ChartBuilder::on(&root)
         .margin(12)
+        .margin_right(28)
         .x_label_area_size(40)
         .y_label_area_size(60)
         .caption(

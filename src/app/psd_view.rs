@@ -64,7 +64,7 @@ pub fn PsdView() -> impl IntoView {
             let text = (f >= a.f.0 && f <= a.f.1).then(|| {
                 session.with_untracked(|s| {
                     let estimate = s.spectra.as_ref().and_then(|sp| {
-                        let k = crate::plotdata::index_at(&sp.ar.f, f)?;
+                        let k = crate::view_state::plot_data::index_at(&sp.ar.f, f)?;
                         sp.ar.psd.get(k).copied()
                     });
                     let fit = s

@@ -3,13 +3,14 @@
 
 use leptos::prelude::*;
 
-use super::irregularity::{chosen, Source};
+use super::irregularity::{chosen, Source, SourceSelect};
+use super::seed::NewSeedButton;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{export, plot, Shared};
-use crate::forms;
 use crate::jobs::{Job, JobOutput};
-use crate::sampling::SampleRequest;
 use crate::signal::synth::SynthSettings;
+use crate::view_state::fields;
+use crate::view_state::samples::SampleRequest;
 
 #[component]
 pub fn SamplesView() -> impl IntoView {
@@ -17,11 +18,9 @@ pub fn SamplesView() -> impl IntoView {
     let session = shared.session;
     let history_canvas = NodeRef::<leptos::html::Canvas>::new();
     let psd_canvas = NodeRef::<leptos::html::Canvas>::new();
-    let has_fit = move || session.with(|s| s.fit.is_some());
     // The inputs belong to the session: they stay when the view is left, and across reloads.
     let forms = shared.forms;
     let source = forms.samples_source;
-    let shown_source = move || source.get().unwrap_or(if has_fit() { Source::Fit } else { Source::Table1 });
     let (count, set_count) = forms.samples_count.split();
     let (length, set_length) = forms.samples_length.split();
     let (seed, set_seed) = forms.samples_seed.split();
@@ -50,7 +49,7 @@ pub fn SamplesView() -> impl IntoView {
         session.with(|s| {
             let set = s.samples.as_ref()?;
             let dx = set.request.settings.dx_m;
-            let i = crate::plotdata::nearest_sample(0.0, dx, set.first.len(), x)?;
+            let i = crate::view_state::plot_data::nearest_sample(0.0, dx, set.first.len(), x)?;
             Some(format!("x = {:.2} m, CWI = {:.2} mm", i as f64 * dx, set.first[i] * 1e3))
         })
     };
@@ -58,7 +57,7 @@ pub fn SamplesView() -> impl IntoView {
         let f = psd_hover.get()?;
         session.with(|s| {
             let set = s.samples.as_ref()?;
-            let k = crate::plotdata::index_at(&set.mean_welch.f, f)?;
+            let k = crate::view_state::plot_data::index_at(&set.mean_welch.f, f)?;
             let fk = set.mean_welch.f[k];
             Some(format!(
                 "f = {fk:.4} 1/m (wavelength {:.2} m): mean of the samples {:.3e}, target {:.3e} m^2/(1/m)",
@@ -79,11 +78,11 @@ pub fn SamplesView() -> impl IntoView {
         let request = (|| -> Result<SampleRequest, String> {
             let psd = chosen(shared, source, Source::Table1)
                 .psd(shared)?
-                .ok_or("choose a PSD to sample: the fit or Table 1")?;
-            let count = forms::count("samples", &count.get_untracked()).map_err(|e| e.to_string())?;
-            let seed = forms::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
+                .ok_or("choose a PSD to sample: the fit, the corrected model or Table 1")?;
+            let count = fields::count("samples", &count.get_untracked()).map_err(|e| e.to_string())?;
+            let seed = fields::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let length_m =
-                forms::number("length", &length.get_untracked(), "a length in m").map_err(|e| e.to_string())?;
+                fields::number("length", &length.get_untracked(), "a length in m").map_err(|e| e.to_string())?;
             let settings = SynthSettings { length_m, seed, ..SynthSettings::default() };
             let request = SampleRequest { psd, settings, count };
             request.check().map_err(|e| e.to_string())?;
@@ -116,16 +115,11 @@ pub fn SamplesView() -> impl IntoView {
         <section class="view" data-testid="view-samples">
             <h2>"Samples"</h2>
             <div class="controls">
-                <label>
-                    "PSD "
-                    <select data-testid="samples-source" prop:value=move || shown_source().value() on:change=move |ev| source.set(Some(if event_target_value(&ev) == Source::Fit.value() { Source::Fit } else { Source::Table1 }))>
-                        <option value=Source::Fit.value() selected=move || shown_source() == Source::Fit disabled=move || !has_fit()>"the fit of the PSD view"</option>
-                        <option value=Source::Table1.value() selected=move || shown_source() == Source::Table1>"the paper's Table 1"</option>
-                    </select>
-                </label>
+                <SourceSelect testid="samples-source" value=source fallback=Source::Table1 ideal=false label="PSD " />
                 <label>"samples " <input type="text" size="5" data-testid="samples-count" prop:value=count on:change=move |ev| set_count.set(event_target_value(&ev)) /></label>
                 <label>"length (m) " <input type="text" size="6" data-testid="samples-length" prop:value=length on:change=move |ev| set_length.set(event_target_value(&ev)) /></label>
-                <label>"seed " <input type="text" size="5" data-testid="samples-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <label>"seed " <input type="text" size="10" data-testid="samples-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                <NewSeedButton testid="samples-new-seed" value=forms.samples_seed error=set_form_error />
                 <button data-testid="samples-run" on:click=generate disabled=move || session.with(|s| s.sampling)>"Generate in a worker"</button>
                 <button data-testid="samples-export" on:click=csv disabled=move || session.with(|s| s.samples.is_none())>"Sample 0 as CSV"</button>
                 <button data-testid="samples-png" disabled=move || session.with(|s| s.samples.is_none()) on:click=move |_| export::save_plot(psd_canvas, "samples-psd.png")>"PSD plot as PNG"</button>
@@ -140,8 +134,8 @@ pub fn SamplesView() -> impl IntoView {
                 view! {
                     <p data-testid="samples-summary">
                         {format!(
-                            "{} histories of {} m: RMS {:.2} mm each on average; the PSD gives {:.2} mm.",
-                            set.rms_m.len(), set.request.settings.length_m, mean * 1e3, set.expected_rms_m * 1e3
+                            "{} histories of {} m (seed {}): RMS {:.2} mm each on average; the PSD gives {:.2} mm.",
+                            set.rms_m.len(), set.request.settings.length_m, set.request.settings.seed, mean * 1e3, set.expected_rms_m * 1e3
                         )}
                     </p>
                 }

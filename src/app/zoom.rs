@@ -6,7 +6,7 @@ use leptos::prelude::*;
 use web_sys::{HtmlCanvasElement, MouseEvent, WheelEvent};
 
 use super::plot::LinearAxis;
-use crate::viewport::Viewport;
+use crate::view_state::viewport::Viewport;
 
 /// Narrowest window, m: about a dropper interval.
 const MIN_WIDTH_M: f64 = 5.0;

@@ -25,6 +25,9 @@ pub struct ShapeProfile {
     pub residual_n: f64,
     pub contact_anchor_tension_n: f64,
     pub messenger_anchor_tension_n: f64,
+    /// The sample held, when the irregularity is a PSD's sample (its seed), so the shape can be found again.
+    #[serde(default)]
+    pub sample_seed: Option<u64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -69,6 +72,7 @@ impl ShapeProfile {
             residual_n: shape.info.residual_n,
             contact_anchor_tension_n: shape.contact[0].tension_left,
             messenger_anchor_tension_n: shape.messenger[0].tension_left,
+            sample_seed: None,
         }
     }
 
@@ -119,7 +123,7 @@ pub fn shape_profile(
         None => Irregularity::none(&layout),
     };
     let shape = solve(design, &irregularity, &TcudSettings::default())?;
-    Ok(ShapeProfile::of(design, &shape, &irregularity))
+    Ok(ShapeProfile { sample_seed: psd.map(|_| seed), ..ShapeProfile::of(design, &shape, &irregularity) })
 }
 
 #[cfg(test)]

@@ -39,7 +39,7 @@ use layout::{find_layout, LayoutSettings, LineLayout, PointKind};
 use line::{fit_heights, Trace};
 use model::{corrected_design, declared_presag_at, CorrectedModel, Deterministic, MeasurementCorrection};
 use points::{select_points, PointHeights};
-use report::{ForceComparison, ForceFigures, LayoutReport, LevelError, Report};
+use report::{ForceComparison, ForceFigures, LayoutReport, LevelError, Report, ResidualTrace};
 use select::{select_geometry, SelectSettings, Selection, Site};
 
 /// Why a record cannot be diagnosed.
@@ -127,11 +127,12 @@ impl Default for DiagnoseSettings {
     }
 }
 
-/// A diagnosis: the report and the corrected model.
-#[derive(Debug, Clone)]
+/// A diagnosis: the report, the corrected model, and the residual along the record.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Diagnosis {
     pub report: Report,
     pub model: CorrectedModel,
+    pub trace: ResidualTrace,
 }
 
 /// The points the record shows the wire held at: every layout point unless its force is far below what its
@@ -514,6 +515,15 @@ pub fn diagnose(
 
     let contact_force =
         if settings.contact_force { contact_force(design, &model.design, settings) } else { Vec::new() };
+    let trace = ResidualTrace {
+        x0_m: p.x0,
+        dx_m: p.dx,
+        measured_m: p.z.clone(),
+        before_m: base_residual,
+        after_m: final_prediction.residual.clone(),
+        supports_m: layout.supports_m.clone(),
+        held_m: pass.knots.iter().zip(&pass.held).filter(|(_, h)| **h).map(|(x, _)| *x).collect(),
+    };
     let mut considered = sel.considered.clone();
     considered.extend(point_sel.considered.iter().cloned());
     let report = Report {
@@ -549,7 +559,7 @@ pub fn diagnose(
         considered,
         contact_force,
     };
-    Ok(Diagnosis { report, model })
+    Ok(Diagnosis { report, model, trace })
 }
 
 /// The residual's strongest line (1.5-150 m) when it stands `min_ratio` times over its neighbourhood, as an
@@ -589,7 +599,17 @@ pub fn contact_force(
     corrected: &CatenaryDesign,
     settings: &DiagnoseSettings,
 ) -> Vec<ForceComparison> {
-    let pantograph = &settings.pantograph;
+    settings.speeds_kmh.iter().map(|&v| force_comparison(base, corrected, &settings.pantograph, v)).collect()
+}
+
+/// The ideal catenary's contact force at `speed_kmh`, declared design against corrected (two runs with the
+/// EN 50367 target uplift; the dashboard runs each speed in a worker of its own).
+pub fn force_comparison(
+    base: &CatenaryDesign,
+    corrected: &CatenaryDesign,
+    pantograph: &Pantograph,
+    speed_kmh: f64,
+) -> ForceComparison {
     let dynamics = DynamicsSettings { uplift: Uplift::En50367Target, ..DynamicsSettings::default() };
     let run = |d: &CatenaryDesign, v: f64| -> Result<ForceFigures, String> {
         let c = d.wave_speed();
@@ -604,16 +624,10 @@ pub fn contact_force(
             fsmin_n: r.stats.stat_min,
         })
     };
-    settings
-        .speeds_kmh
-        .iter()
-        .map(|&v| {
-            let (b, c) = (run(base, v), run(corrected, v));
-            let note = match (&b, &c) {
-                (Err(e), _) | (_, Err(e)) => Some(e.clone()),
-                _ => None,
-            };
-            ForceComparison { speed_kmh: v, base: b.ok(), corrected: c.ok(), note }
-        })
-        .collect()
+    let (b, c) = (run(base, speed_kmh), run(corrected, speed_kmh));
+    let note = match (&b, &c) {
+        (Err(e), _) | (_, Err(e)) => Some(e.clone()),
+        _ => None,
+    };
+    ForceComparison { speed_kmh, base: b.ok(), corrected: c.ok(), note }
 }

@@ -57,6 +57,45 @@ pub struct ForceFigures {
     pub fsmin_n: f64,
 }
 
+/// The record and its residual along the chainage, before and after, on the record's grid: what the
+/// dashboard's Residual view draws (kept beside the [`Report`], out of `cwi diagnose --json`, which prints
+/// figures, not the record again).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ResidualTrace {
+    /// Chainage of the first sample and the sampling interval, m.
+    pub x0_m: f64,
+    pub dx_m: f64,
+    /// The record as diagnosed (spikes out), m.
+    #[serde(with = "crate::io::missing::values")]
+    pub measured_m: Vec<f64>,
+    /// The declared design's residual (its wire between the held points) and the corrected model's, m; NaN
+    /// (`null` in JSON) where the record holds no sample the diagnosis used (overlaps).
+    #[serde(with = "crate::io::missing::values")]
+    pub before_m: Vec<f64>,
+    #[serde(with = "crate::io::missing::values")]
+    pub after_m: Vec<f64>,
+    /// The supports the layout found, and the points the wire is held at, m.
+    pub supports_m: Vec<f64>,
+    pub held_m: Vec<f64>,
+}
+
+impl ResidualTrace {
+    /// The three series end to end (to travel as one typed array), and back.
+    pub fn take_series(&mut self) -> Vec<f64> {
+        let mut all = std::mem::take(&mut self.measured_m);
+        all.append(&mut self.before_m);
+        all.append(&mut self.after_m);
+        all
+    }
+
+    pub fn put_series(&mut self, mut all: Vec<f64>) {
+        let n = all.len() / 3;
+        self.after_m = all.split_off(2 * n);
+        self.before_m = all.split_off(n);
+        self.measured_m = all;
+    }
+}
+
 /// Everything `cwi diagnose --json` prints.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {

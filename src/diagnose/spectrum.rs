@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::signal::fit::{fit_bands, BandFit, FitSettings};
 use crate::signal::powerlaw::{PowerLawBand, PowerLawPsd};
-use crate::signal::psd::{ar_model, welch, ArSettings, FrequencyGrid};
+use crate::signal::psd::{ar_model, welch, ArSettings, FrequencyGrid, Spectrum};
 use crate::signal::stats::chi_square_sf;
 
 /// One band's error: RMS of `log10(Welch / fit)` over its Welch bins.
@@ -58,6 +58,8 @@ pub struct SpectrumLevel {
     pub lines: Vec<Line>,
     /// The mean of the bands' errors.
     pub log10_rms: f64,
+    /// The Welch periodogram the errors and lines are read from.
+    pub welch: Spectrum,
 }
 
 /// The CUE on the record's grid: straight lines between the held points `(x, h)`, each tension section's
@@ -156,5 +158,5 @@ pub fn spectrum_level(signal: &[f64], dx: f64, span_m: f64, interval_m: f64) -> 
         .collect();
     lines.sort_by(|a, b| b.ratio.total_cmp(&a.ratio));
     let log10_rms = bands.iter().map(|b| b.log10_rms).sum::<f64>() / bands.len().max(1) as f64;
-    Some(SpectrumLevel { fits, bands, lines, log10_rms })
+    Some(SpectrumLevel { fits, bands, lines, log10_rms, welch: w })
 }

@@ -101,9 +101,9 @@ impl ColumnRef {
 impl ColumnRef {
     /// What a user typed in a column field: empty for "detect", a 1-based number or a header name; 0 is
     /// refused (columns are numbered from 1).
-    pub fn parse_field(field: &str, text: &str) -> Result<Option<ColumnRef>, crate::forms::FieldError> {
+    pub fn parse_field(field: &str, text: &str) -> Result<Option<ColumnRef>, crate::view_state::fields::FieldError> {
         if text.trim() == "0" {
-            return Err(crate::forms::FieldError {
+            return Err(crate::view_state::fields::FieldError {
                 field: field.to_owned(),
                 text: "0".to_owned(),
                 expected: "a column number from 1, or a header name (columns are numbered from 1)".to_owned(),

@@ -13,14 +13,14 @@ use serde::{Deserialize, Serialize};
 use crate::campaign::RunStats;
 use crate::catenary::{CatenaryDesign, ShapeProfile};
 use crate::diagnose::model::CorrectedModel;
-use crate::diagnose::report::Report;
+use crate::diagnose::report::{ForceComparison, Report, ResidualTrace};
 use crate::diagnose::DiagnoseSettings;
 use crate::dynamics::run::{force_run, ForceRun, RunRequest};
 use crate::io::{self, ColumnQuestion, ImportSettings, Record};
-use crate::sampling::{sample_set, SampleRequest, SampleSet};
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
 use crate::signal::emd::{EmdSettings, SiftStop};
 use crate::signal::powerlaw::PowerLawPsd;
+use crate::view_state::samples::{sample_set, SampleRequest, SampleSet};
 use crate::workload;
 
 /// One unit of work.
@@ -47,6 +47,16 @@ pub enum Job {
         import: ImportSettings,
         design: Box<CatenaryDesign>,
         settings: Box<DiagnoseSettings>,
+    },
+    /// The residual loop on a record already imported (the dashboard's loaded record).
+    DiagnoseRecord { record: Box<Record>, design: Box<CatenaryDesign>, settings: Box<DiagnoseSettings> },
+    /// The contact-force comparison of a diagnosis at one speed: the ideal catenary of the declared design and
+    /// of the corrected model (`diagnose::force_comparison`).
+    DiagnoseForce {
+        base: Box<CatenaryDesign>,
+        corrected: Box<CatenaryDesign>,
+        pantograph: Box<crate::dynamics::Pantograph>,
+        speed_kmh: f64,
     },
     /// EEMD of the benchmark workload (`workload::cwi_like`), the same work as `cwi bench eemd`.
     BenchEemd { samples: usize, trials: usize, stop: SiftStop },
@@ -80,9 +90,14 @@ pub enum JobOutput {
     SimulateStats {
         stats: RunStats,
     },
+    /// The trace's three series travel outside the JSON text ([`split_payload`]).
     Diagnose {
         report: Box<Report>,
         model: Box<CorrectedModel>,
+        trace: Box<ResidualTrace>,
+    },
+    DiagnoseForce {
+        comparison: ForceComparison,
     },
     /// A block's sum of trial decompositions, row after row. Large: it travels outside the JSON text
     /// ([`split_payload`]).
@@ -118,6 +133,7 @@ impl JobOutput {
             JobOutput::Simulate { .. } => "a simulation",
             JobOutput::SimulateStats { .. } => "run statistics",
             JobOutput::Diagnose { .. } => "a diagnosis",
+            JobOutput::DiagnoseForce { .. } => "a contact-force comparison",
             JobOutput::EemdBlock { .. } => "an EEMD block",
             JobOutput::BenchEemd { .. } | JobOutput::BenchSimulate { .. } | JobOutput::BenchPsd { .. } => {
                 "a benchmark result"
@@ -154,13 +170,15 @@ pub enum JobError {
     #[error("EEMD block {block}: the decomposition is not finite (a signal too large or too rough for its noise)")]
     NotFinite { block: usize },
     #[error(transparent)]
-    Samples(#[from] crate::sampling::SampleError),
+    Samples(#[from] crate::view_state::samples::SampleError),
     #[error(transparent)]
     Run(#[from] crate::dynamics::run::RunError),
     #[error(transparent)]
     Shape(#[from] crate::catenary::ProfileError),
     #[error("{file}: {error}; nothing claimed")]
     Diagnose { file: String, error: crate::diagnose::DiagnoseError },
+    #[error("contact-force comparison: {0}")]
+    ForceComparison(String),
     #[error(transparent)]
     Workload(#[from] workload::WorkloadError),
 }
@@ -189,9 +207,17 @@ pub fn run(job: Job) -> Result<JobOutput, JobError> {
         Job::Simulate { request } => Ok(JobOutput::Simulate { run: Box::new(force_run(&request)?) }),
         Job::Diagnose { file, text, import, design, settings } => {
             let record = io::import_text(&file, &text, &import)?;
-            crate::diagnose::diagnose(&record, &design, &settings)
-                .map(|d| JobOutput::Diagnose { report: Box::new(d.report), model: Box::new(d.model) })
-                .map_err(|error| JobError::Diagnose { file, error })
+            diagnosis(&record, &design, &settings)
+        }
+        Job::DiagnoseRecord { record, design, settings } => diagnosis(&record, &design, &settings),
+        Job::DiagnoseForce { base, corrected, pantograph, speed_kmh } => {
+            let invalid = |what: String| JobError::ForceComparison(what);
+            crate::limits::SPEED_KMH.check(speed_kmh).map_err(|e| invalid(e.to_string()))?;
+            pantograph.validate().map_err(|e| invalid(format!("the pantograph: {e}")))?;
+            base.validate().map_err(|e| invalid(format!("the declared design: {e}")))?;
+            corrected.validate().map_err(|e| invalid(format!("the corrected design: {e}")))?;
+            let comparison = crate::diagnose::force_comparison(&base, &corrected, &pantograph, speed_kmh);
+            Ok(JobOutput::DiagnoseForce { comparison })
         }
         Job::SimulateStats { request } => Ok(JobOutput::SimulateStats { stats: force_run(&request)?.stats }),
         Job::Shape { design, psd, seed } => {
@@ -218,6 +244,12 @@ pub fn run(job: Job) -> Result<JobOutput, JobError> {
             Ok(JobOutput::BenchEemd { samples, trials, imf1_energy: d.imfs[0].iter().map(|v| v * v).sum() })
         }
     }
+}
+
+fn diagnosis(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSettings) -> Result<JobOutput, JobError> {
+    crate::diagnose::diagnose(record, design, settings)
+        .map(|d| JobOutput::Diagnose { report: Box::new(d.report), model: Box::new(d.model), trace: Box::new(d.trace) })
+        .map_err(|error| JobError::Diagnose { file: record.report.file.clone(), error })
 }
 
 /// The worker's whole job: a JSON [`JobRequest`] in, a JSON [`JobReply`] out. Never panics on bad input.
@@ -278,14 +310,17 @@ pub fn join_request_payload(request: &mut JobRequest, numbers: Vec<f64>) {
 pub fn split_payload(reply: &mut JobReply) -> Option<Vec<f64>> {
     match &mut reply.result {
         Ok(JobOutput::EemdBlock { sum, .. }) => Some(std::mem::take(sum)),
+        Ok(JobOutput::Diagnose { trace, .. }) => Some(trace.take_series()),
         _ => None,
     }
 }
 
 /// Puts a payload taken by [`split_payload`] back.
 pub fn join_payload(reply: &mut JobReply, payload: Vec<f64>) {
-    if let Ok(JobOutput::EemdBlock { sum, .. }) = &mut reply.result {
-        *sum = payload;
+    match &mut reply.result {
+        Ok(JobOutput::EemdBlock { sum, .. }) => *sum = payload,
+        Ok(JobOutput::Diagnose { trace, .. }) => trace.put_series(payload),
+        _ => {}
     }
 }
 
@@ -336,18 +371,73 @@ mod tests {
         };
         let message = serde_json::to_string(&JobRequest { id: 3, job: job(&made.text) }).unwrap();
         let reply: JobReply = serde_json::from_str(&handle_message(&message)).unwrap();
-        let Ok(JobOutput::Diagnose { report, model }) = reply.result else { panic!("{:?}", reply.result) };
+        let Ok(JobOutput::Diagnose { report, model, trace }) = reply.result else { panic!("{:?}", reply.result) };
         let record = io::import_text("r.csv", &made.text, &ImportSettings::default()).unwrap();
         let direct = crate::diagnose::diagnose(&record, &design, &settings).unwrap();
         // The same diagnosis as in-process, missing values (NaN) and all.
         assert_eq!(format!("{:?}", report), format!("{:?}", direct.report));
         assert_eq!(*model, direct.model);
+        assert_eq!(format!("{:?}", trace), format!("{:?}", direct.trace));
         assert_eq!(report.effects.len(), 1);
         let short = (0..100).fold("x_m,z_mm\n".to_owned(), |s, i| s + &format!("{},5300\n", i as f64 * 0.25));
         let message = serde_json::to_string(&JobRequest { id: 4, job: job(&short) }).unwrap();
         let reply: JobReply = serde_json::from_str(&handle_message(&message)).unwrap();
         let Err(e) = reply.result else { panic!("{:?}", reply.result) };
         assert!(e.contains("24.8 m long") && e.contains("nothing claimed"), "{e}");
+    }
+
+    #[test]
+    fn a_loaded_records_diagnosis_brings_its_residual_back_beside_the_text_and_each_speeds_force_comparison() {
+        use crate::diagnose::synth::{synth_record, Effect, RecordSpec};
+        let spec =
+            RecordSpec { length_m: 1500.0, effects: vec![Effect::MissingDropper { x_m: 700.0 }], ..Default::default() };
+        let made = synth_record(&spec).unwrap();
+        let record = io::import_text("r.csv", &made.text, &ImportSettings::default()).unwrap();
+        let mut design = CatenaryDesign::preset("china350").unwrap();
+        design.contact_wire.tension = spec.tension_n;
+        let settings = DiagnoseSettings { contact_force: false, ..Default::default() };
+        let direct = crate::diagnose::diagnose(&record, &design, &settings).unwrap();
+        let job = Job::DiagnoseRecord {
+            record: Box::new(record.clone()),
+            design: Box::new(design.clone()),
+            settings: Box::new(settings),
+        };
+        // As a worker sends it: the three series as numbers beside the text.
+        let message = serde_json::to_string(&JobRequest { id: 5, job }).unwrap();
+        let (text, payload) = handle_message_parts(&message, None, || None);
+        let payload = payload.expect("the residual travels beside the text");
+        assert_eq!(payload.len(), 3 * record.cwi_m.len());
+        let mut reply: JobReply = serde_json::from_str(&text).unwrap();
+        join_payload(&mut reply, payload);
+        let Ok(JobOutput::Diagnose { report, trace, .. }) = reply.result else { panic!("{:?}", reply.result) };
+        assert_eq!(format!("{report:?}"), format!("{:?}", direct.report));
+        // Bit for bit, holes (NaN in the overlaps) and all.
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&trace.before_m), bits(&direct.trace.before_m));
+        assert_eq!(bits(&trace.after_m), bits(&direct.trace.after_m));
+        assert_eq!(bits(&trace.measured_m), bits(&direct.trace.measured_m));
+        // The missing dropper's residual is there before and gone after, down to the 1 mm noise: its RMS over
+        // the 8 m about it.
+        let near = |v: &[f64]| {
+            let i = ((700.0 - trace.x0_m) / trace.dx_m) as usize;
+            let w = (4.0 / trace.dx_m) as usize;
+            (v[i - w..i + w].iter().map(|x| x * x).sum::<f64>() / (2 * w) as f64).sqrt()
+        };
+        let (before, after) = (near(&trace.before_m), near(&trace.after_m));
+        assert!(before > 2.0 * after && after < 1.3e-3, "{before} {after}");
+
+        let pantograph = crate::dynamics::Pantograph::preset("dsa380").unwrap();
+        let force = |speed_kmh: f64| Job::DiagnoseForce {
+            base: Box::new(design.clone()),
+            corrected: Box::new(direct.model.design.clone()),
+            pantograph: Box::new(pantograph.clone()),
+            speed_kmh,
+        };
+        let Ok(JobOutput::DiagnoseForce { comparison }) = run(force(300.0)) else { panic!("no comparison") };
+        assert_eq!(comparison, crate::diagnose::force_comparison(&design, &direct.model.design, &pantograph, 300.0));
+        assert!(comparison.base.is_some() && comparison.corrected.is_some(), "{comparison:?}");
+        let e = run(force(5.0)).unwrap_err().to_string();
+        assert!(e.starts_with("contact-force comparison: speed: 5 km/h is outside 10 to 500 km/h"), "{e}");
     }
 
     #[test]

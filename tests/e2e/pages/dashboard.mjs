@@ -23,19 +23,19 @@ export class Dashboard {
   }
 
   /** Drops a file on the drop zone as a browser does: a drop event carrying a DataTransfer. */
-  async dropFile(path, name = basename(path)) {
-    return this.dropText(await readFile(path, 'latin1'), name);
+  async dropFile(path, name = basename(path), zone = 'dropzone') {
+    return this.dropText(await readFile(path, 'latin1'), name, zone);
   }
 
-  async dropText(text, name) {
+  async dropText(text, name, zone = 'dropzone') {
     const transfer = await this.page.evaluateHandle(([text, name]) => {
       const dt = new DataTransfer();
       const bytes = Uint8Array.from(text, (c) => c.charCodeAt(0));
       dt.items.add(new File([bytes], name, { type: 'text/plain' }));
       return dt;
     }, [text, name]);
-    await this.testid('dropzone').dispatchEvent('dragover', { dataTransfer: transfer });
-    await this.testid('dropzone').dispatchEvent('drop', { dataTransfer: transfer });
+    await this.testid(zone).dispatchEvent('dragover', { dataTransfer: transfer });
+    await this.testid(zone).dispatchEvent('drop', { dataTransfer: transfer });
   }
 
   async pickFile(path) {

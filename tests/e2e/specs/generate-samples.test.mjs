@@ -23,7 +23,7 @@ test('Table 1 samples have the PSD RMS, are drawn, and export as a CSV the CLI r
   await d.testid('samples-run').click();
   await d.testid('samples-summary').waitFor({ timeout: 60000 });
   // Phases only: each history has the PSD's RMS exactly (Table 1 over 0.5 m to 2 km: about 8 mm).
-  const m = (await text(d, 'samples-summary')).match(/^12 histories of 2000 m: RMS ([\d.]+) mm each on average; the PSD gives ([\d.]+) mm\.$/);
+  const m = (await text(d, 'samples-summary')).match(/^12 histories of 2000 m \(seed \d+\): RMS ([\d.]+) mm each on average; the PSD gives ([\d.]+) mm\.$/);
   assert.ok(m, await text(d, 'samples-summary'));
   assert.equal(m[1], m[2]);
   assert.ok(Number(m[2]) > 5 && Number(m[2]) < 12, m[2]);
@@ -64,7 +64,16 @@ test('samples from the fit of a cleaned line', async () => {
   assert.equal(await d.testid('samples-source').inputValue(), 'fit');
   await d.testid('samples-run').click();
   await d.testid('samples-summary').waitFor({ timeout: 60000 });
-  assert.match(await text(d, 'samples-summary'), /^20 histories of 2000 m/);
+  assert.match(await text(d, 'samples-summary'), /^20 histories of 2000 m \(seed 0\)/);
+  // A new seed from the browser's randomness: shown in the field, used by the run, named in its summary, kept.
+  await d.testid('samples-new-seed').click();
+  const seed = await d.testid('samples-seed').inputValue();
+  assert.match(seed, /^\d{1,9}$/);
+  await d.testid('samples-new-seed').click();
+  const another = await d.testid('samples-seed').inputValue();
+  assert.notEqual(another, seed, 'two draws differ (equal with odds of one in a billion)');
+  await d.testid('samples-run').click();
+  await d.page.waitForFunction((s) => document.querySelector('[data-testid=samples-summary]')?.textContent.includes(`(seed ${s})`), another, { timeout: 60000 });
   await d.screenshot('samples-view-fit');
   assert.deepEqual(d.consoleErrors, []);
 });

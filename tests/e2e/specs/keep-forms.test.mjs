@@ -43,7 +43,7 @@ test('form inputs stay when the view is left, its tab clicked again, and the pag
   // What is typed is what runs: the run's summary names the speed and the pantograph kept.
   await d.testid('dynamics-run').click();
   await d.testid('dynamics-summary').waitFor({ timeout: 120000 });
-  assert.match((await d.testid('dynamics-summary').textContent()).trim(), /^370 km\/h over en50318 with dsa380/);
+  assert.match((await d.testid('dynamics-summary').textContent()).trim(), /^370 km\/h over en50318 \((the ideal catenary|sample \(seed\) \d+)\) with dsa380/);
 
   await d.page.reload();
   await d.testid('dropzone').waitFor();

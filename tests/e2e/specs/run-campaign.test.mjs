@@ -86,5 +86,20 @@ test('Cancel stops a long campaign and keeps what it had', async () => {
   await d.page.waitForTimeout(1500);
   assert.equal(await text(d, 'campaign-progress-text'), stopped, 'no run lands after Cancel');
   assert.equal(await d.testid('campaign-run').isEnabled(), true);
+  // A new campaign keeps the last one's results on screen until its own first run arrives; cancelled before
+  // that, the last one's results stay.
+  await d.testid('campaign-speeds').fill('250');
+  await d.testid('campaign-speeds').press('Enter');
+  await d.testid('campaign-run').click();
+  await d.testid('campaign-cancel').click();
+  const again = await text(d, 'campaign-progress-text');
+  if (/^cancelled before any/.test(again)) {
+    assert.equal(again, 'cancelled before any of its 501 runs; the results below are of the previous campaign');
+    const kept = await d.page.locator('[data-testid=campaign-table] tr').allTextContents();
+    assert.deepEqual(kept, rows, 'the previous campaign\'s rows stay');
+  } else {
+    // A run had already arrived (a fast machine): its results replace the last one's.
+    assert.match(again, /^cancelled after [1-9]\d* of 501 runs; the results below are of those$/);
+  }
   assert.deepEqual(d.consoleErrors, []);
 });

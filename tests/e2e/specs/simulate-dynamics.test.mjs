@@ -20,7 +20,7 @@ test('the EN 50318 reference case meets every range in the browser; an irregular
   await d.testid('dynamics-run').click();
   await d.testid('dynamics-summary').waitFor({ timeout: 60000 });
   // EN 50318:2002 at 300 km/h (cwi validate en50318: Fm 116.42 N, std 32.83 N).
-  assert.match(await text(d, 'dynamics-summary'), /^300 km\/h over en50318 with en50318: .* Fm 116\.4 N \(EN 50367 target 157\.3 N\), std 32\.8 N/);
+  assert.match(await text(d, 'dynamics-summary'), /^300 km\/h over en50318 \(the ideal catenary\) with en50318: .* Fm 116\.4 N \(EN 50367 target 157\.3 N\), std 32\.8 N/);
   const verdicts = await d.testid('dynamics-verdict').allTextContents();
   assert.equal(verdicts.length, 3 + 8, 'EN 50367 criteria and the eight EN 50318 ranges');
   assert.deepEqual([...new Set(verdicts)], ['met']);
@@ -29,9 +29,14 @@ test('the EN 50318 reference case meets every range in the browser; an irregular
   assert.deepEqual(notes, ['contact-wire wave speed c = 438 km/h; v / c = 0.68']);
   const ink = await d.plotInk('dynamics-plot');
   assert.ok(ink.blue > 0.002, `force drawn: ${JSON.stringify(ink)}`);
-  await d.testid('dynamics-section').click();
+  // The plot opens on the analysis section and says what lies outside it.
   const [from, to] = [Number(await d.testid('dynamics-from').inputValue()), Number(await d.testid('dynamics-to').inputValue())];
   assert.ok(from > 200 && to < 400 && to - from > 100, `the two middle spans: ${from}-${to}`);
+  assert.match(await text(d, 'dynamics-outside'), /^The plot opens on the analysis section \(\d+-\d+ m\); outside it, .* the computed force runs from -?\d+ N to \d+ N/);
+  await d.testid('dynamics-whole').click();
+  assert.equal(await d.testid('dynamics-from').inputValue(), '');
+  await d.testid('dynamics-section').click();
+  assert.equal(Number(await d.testid('dynamics-from').inputValue()), from);
   await d.pointAt('dynamics-plot', 0.5);
   const m = (await text(d, 'dynamics-readout')).match(/^x = ([\d.]+) m: contact force (-?[\d.]+) N computed, (-?[\d.]+) N filtered$/);
   assert.ok(m && Number(m[1]) > from && Number(m[1]) < to, await text(d, 'dynamics-readout'));

@@ -4,14 +4,17 @@
 use serde::{Deserialize, Serialize};
 
 use crate::catenary::ShapeProfile;
+use crate::diagnose::model::CorrectedModel;
+use crate::diagnose::report::ForceComparison;
+use crate::diagnose::Diagnosis;
 use crate::dynamics::run::ForceRun;
-use crate::fitting::{spectra, FitState, Spectra};
 use crate::io::{ColumnQuestion, ImportSettings, Record};
-use crate::sampling::SampleSet;
 use crate::signal::clean::{from_decomposition, CleanSettings, Cleaned};
 use crate::signal::fit::FitSettings;
 use crate::signal::imf::ImfSelection;
 use crate::signal::psd::ArSettings;
+use crate::view_state::psd_fit::{spectra, FitState, Spectra};
+use crate::view_state::samples::SampleSet;
 
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Session {
@@ -54,6 +57,39 @@ pub struct Session {
     pub import_settings: ImportSettings,
     /// The last import's question (which column is the height?), shown until it is answered.
     pub question: Option<ColumnQuestion>,
+    /// The last diagnosis (the residual loop); its contact-force comparisons arrive speed by speed.
+    pub diagnosis: Option<Diagnosis>,
+    /// The diagnosis under way, if any, and the last attempt's error.
+    pub diagnosing: Option<DiagnoseProgress>,
+    pub diagnosis_error: Option<String>,
+    /// Diagnoses started so far: each has its number, so that replies of one superseded are dropped.
+    pub diagnoses_started: u64,
+    /// Counts the diagnoses that have come back (views drawing one redraw when it changes).
+    pub diagnosis_revision: u64,
+    /// The corrected model taken into Samples, Catenary, Dynamics and Campaign (kept across reloads).
+    pub model: Option<CorrectedModel>,
+    /// A declared design read from a file in the Residual view.
+    pub design_file: Option<crate::catenary::CatenaryDesign>,
+}
+
+/// What tells one project from another without copying its record: the record's name, length and start,
+/// whether it is cleaned, the fit's settings, the corrected model's origin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProjectKey {
+    record: Option<(String, usize, u64)>,
+    cleaned: bool,
+    fit: String,
+    model: Option<String>,
+}
+
+/// How far a diagnosis is: the record first, then the contact-force comparison speed by speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DiagnoseProgress {
+    pub id: u64,
+    /// Whether the record's diagnosis has come back (the comparisons run after it).
+    pub record_done: bool,
+    pub speeds_done: usize,
+    pub speeds: usize,
 }
 
 /// What a project file (and the copy kept across reloads) holds: the record and the user's choices. Results are
@@ -69,6 +105,9 @@ pub struct Project {
     pub cleaned: bool,
     #[serde(default)]
     pub fit: Option<FitSettings>,
+    /// The corrected model the user took from the Residual view.
+    #[serde(default)]
+    pub model: Option<CorrectedModel>,
 }
 
 impl Project {
@@ -103,17 +142,19 @@ impl Session {
             record: self.record.clone(),
             cleaned: self.will_be_cleaned(),
             fit: self.fit_settings().cloned(),
+            model: self.model.clone(),
         }
     }
 
     /// Changes whenever [`Session::project`] would, without copying the record (the page checks it on every
     /// change of the session to decide when to save).
-    pub fn project_key(&self) -> (Option<(String, usize, u64)>, bool, String) {
-        (
-            self.record.as_ref().map(|r| (r.report.file.clone(), r.cwi_m.len(), r.x0_m.to_bits())),
-            self.will_be_cleaned(),
-            format!("{:?}", self.fit_settings()),
-        )
+    pub fn project_key(&self) -> ProjectKey {
+        ProjectKey {
+            record: self.record.as_ref().map(|r| (r.report.file.clone(), r.cwi_m.len(), r.x0_m.to_bits())),
+            cleaned: self.will_be_cleaned(),
+            fit: format!("{:?}", self.fit_settings()),
+            model: self.model.as_ref().map(|m| format!("{:?}", (&m.record, &m.declared, &m.deterministic, &m.psd))),
+        }
     }
 
     fn will_be_cleaned(&self) -> bool {
@@ -128,7 +169,8 @@ impl Session {
     /// again (the caller starts that job; [`Session::finish_clean`] then applies the saved fit settings).
     pub fn restore(&mut self, project: Project) -> bool {
         let clean = project.cleaned && project.record.is_some();
-        *self = Session { record: project.record, pending_fit: project.fit, ..Session::default() };
+        *self =
+            Session { record: project.record, pending_fit: project.fit, model: project.model, ..Session::default() };
         if clean {
             self.begin_clean();
         }
@@ -242,6 +284,72 @@ impl Session {
 }
 
 impl Session {
+    /// Starts a diagnosis whose contact-force comparison runs at `speeds` speeds (0: none); returns its
+    /// number, which its replies carry. The previous diagnosis stays until this one's record comes back.
+    pub fn begin_diagnosis(&mut self, speeds: usize) -> u64 {
+        self.diagnoses_started += 1;
+        let id = self.diagnoses_started;
+        self.diagnosing = Some(DiagnoseProgress { id, record_done: false, speeds_done: 0, speeds });
+        self.diagnosis_error = None;
+        id
+    }
+
+    fn current(&self, id: u64) -> bool {
+        self.diagnosing.is_some_and(|p| p.id == id)
+    }
+
+    /// The record's diagnosis of diagnosis `id` (dropped if another has started since). A failure keeps the
+    /// previous diagnosis and ends this one: its comparisons are not run.
+    pub fn finish_diagnosis(&mut self, id: u64, result: Result<Diagnosis, String>) {
+        if !self.current(id) {
+            return;
+        }
+        match result {
+            Ok(mut d) => {
+                d.report.contact_force.clear();
+                self.diagnosis = Some(d);
+                self.diagnosis_revision += 1;
+                let p = self.diagnosing.as_mut().expect("current");
+                p.record_done = true;
+                if p.speeds == 0 {
+                    self.diagnosing = None;
+                }
+            }
+            Err(e) => {
+                self.diagnosing = None;
+                self.diagnosis_error = Some(e);
+            }
+        }
+    }
+
+    /// One speed's contact-force comparison of diagnosis `id`, in speed order in the report; a run that could
+    /// not be made is a comparison with its reason.
+    pub fn add_force_comparison(&mut self, id: u64, speed_kmh: f64, result: Result<ForceComparison, String>) {
+        if !self.current(id) {
+            return;
+        }
+        let comparison =
+            result.unwrap_or_else(|e| ForceComparison { speed_kmh, base: None, corrected: None, note: Some(e) });
+        if let Some(d) = self.diagnosis.as_mut() {
+            let list = &mut d.report.contact_force;
+            let at = list.partition_point(|c| c.speed_kmh <= speed_kmh);
+            list.insert(at, comparison);
+        }
+        let p = self.diagnosing.as_mut().expect("current");
+        p.speeds_done += 1;
+        if p.speeds_done >= p.speeds {
+            self.diagnosing = None;
+        }
+    }
+
+    /// Takes the diagnosis' corrected model into the other views; returns whether there was one.
+    pub fn take_model(&mut self) -> bool {
+        self.model = self.diagnosis.as_ref().map(|d| d.model.clone()).or(self.model.take());
+        self.diagnosis.is_some()
+    }
+}
+
+impl Session {
     /// The cleaning settings of a new run on this session's record: the paper's, with the user's envelope
     /// window.
     pub fn clean_settings(&self) -> CleanSettings {
@@ -304,7 +412,7 @@ mod tests {
 
     #[test]
     fn cleaning_brings_the_spectrum_and_a_fit_and_a_failure_keeps_them() {
-        let text = include_str!("../assets/samples/line_b.tsv");
+        let text = include_str!("../../assets/samples/line_b.tsv");
         let record = import_text("line_b.tsv", text, &ImportSettings::default()).unwrap();
         let mut s = Session::default();
         s.finish_load(Ok(record.clone()));
@@ -345,8 +453,51 @@ mod tests {
     }
 
     #[test]
+    fn a_diagnosis_arrives_record_first_then_speed_by_speed_and_a_superseded_ones_replies_are_dropped() {
+        use crate::diagnose::synth::{synth_record, Effect, RecordSpec};
+        let spec =
+            RecordSpec { length_m: 1500.0, effects: vec![Effect::MissingDropper { x_m: 700.0 }], ..Default::default() };
+        let record = import_text("r.csv", &synth_record(&spec).unwrap().text, &ImportSettings::default()).unwrap();
+        let mut design = crate::catenary::CatenaryDesign::preset("china350").unwrap();
+        design.contact_wire.tension = spec.tension_n;
+        let settings = crate::diagnose::DiagnoseSettings { contact_force: false, ..Default::default() };
+        let d = crate::diagnose::diagnose(&record, &design, &settings).unwrap();
+        let comparison = |v: f64| ForceComparison { speed_kmh: v, base: None, corrected: None, note: None };
+
+        let mut s = Session::default();
+        let old = s.begin_diagnosis(2);
+        let id = s.begin_diagnosis(2);
+        s.finish_diagnosis(old, Ok(d.clone()));
+        assert!(s.diagnosis.is_none(), "a superseded diagnosis is dropped");
+        s.finish_diagnosis(id, Ok(d.clone()));
+        assert_eq!(s.diagnosing, Some(DiagnoseProgress { id, record_done: true, speeds_done: 0, speeds: 2 }));
+        s.add_force_comparison(old, 250.0, Ok(comparison(250.0)));
+        s.add_force_comparison(id, 350.0, Ok(comparison(350.0)));
+        s.add_force_comparison(id, 300.0, Err("worker died".into()));
+        assert!(s.diagnosing.is_none());
+        let speeds: Vec<f64> = s.diagnosis.as_ref().unwrap().report.contact_force.iter().map(|c| c.speed_kmh).collect();
+        assert_eq!(speeds, [300.0, 350.0], "in speed order, whatever the order of arrival");
+        assert_eq!(s.diagnosis.as_ref().unwrap().report.contact_force[0].note.as_deref(), Some("worker died"));
+
+        // A failed diagnosis keeps the last one; its model, once taken, survives a project round trip.
+        let kept = s.diagnosis.clone();
+        let next = s.begin_diagnosis(0);
+        s.finish_diagnosis(next, Err("r.csv: too short".into()));
+        // (Compared as text: NaN marks the overlaps' residual, and NaN is not equal to itself.)
+        assert!(format!("{:?}", s.diagnosis) == format!("{kept:?}"), "the last diagnosis stays");
+        assert_eq!((s.diagnosis_error.as_deref(), s.diagnosing), (Some("r.csv: too short"), None));
+        let key = s.project_key();
+        assert!(s.take_model());
+        assert_ne!(s.project_key(), key, "a model taken is a project change");
+        let text = serde_json::to_string(&s.project()).unwrap();
+        let mut back = Session::default();
+        back.restore(Project::from_json("p.json", &text).unwrap());
+        assert!(format!("{:?}", back.model) == format!("{:?}", Some(&d.model)), "the model comes back");
+    }
+
+    #[test]
     fn a_new_imf_choice_or_window_reruns_what_follows_the_decomposition_only() {
-        let text = include_str!("../assets/samples/line_b.tsv");
+        let text = include_str!("../../assets/samples/line_b.tsv");
         let record = import_text("line_b.tsv", text, &ImportSettings::default()).unwrap();
         let mut s = Session::default();
         s.reselect(Some(vec![1]), None);

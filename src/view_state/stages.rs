@@ -69,7 +69,6 @@ impl Stage {
     }
 
     pub fn availability(self) -> Availability {
-        use Availability::Planned;
         match self {
             Stage::Data => Availability::Ready,
             Stage::Eemd => Availability::Ready,
@@ -79,10 +78,7 @@ impl Stage {
             Stage::Catenary => Availability::Ready,
             Stage::Dynamics => Availability::Ready,
             Stage::Campaign => Availability::Ready,
-            Stage::Residual => Planned {
-                what: "The residual between model and measurement, traced to the effect the model lacks, with the error before and after adding it.",
-                issue: None,
-            },
+            Stage::Residual => Availability::Ready,
         }
     }
 }
