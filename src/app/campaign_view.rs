@@ -14,6 +14,7 @@ use crate::campaign::{CampaignPlan, CampaignSummary, Collected, Quantity, Share}
 use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
 use crate::jobs::{Job, JobOutput};
 use crate::view_state::fields;
+use crate::view_state::kept::KeptCampaign;
 
 /// A campaign's results so far: per speed, the failures with their runs, and runs done of all.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -106,9 +107,161 @@ impl CampaignRuns {
         Ok(())
     }
 
+    /// The results shown, as a project keeps them: once no run is under way (a campaign under way is kept
+    /// when it ends or is cancelled).
+    pub fn kept(&self) -> Option<KeptCampaign> {
+        self.state.with_untracked(|s| {
+            let s = s.shown()?;
+            let finished = s.done >= s.total || s.cancelled.is_some();
+            Some(KeptCampaign {
+                plan: s.plan.clone().filter(|_| finished)?,
+                results: s.results.clone(),
+                done: s.done,
+                total: s.total,
+                cancelled: s.cancelled,
+            })
+        })
+    }
+
+    /// Changes when what [`CampaignRuns::kept`] gives would (not on every run's reply).
+    pub fn kept_key(&self) -> Option<(usize, usize, Option<usize>)> {
+        self.state.with(|s| {
+            let s = s.shown()?;
+            (s.done >= s.total || s.cancelled.is_some()).then_some((s.done, s.total, s.cancelled))
+        })
+    }
+
+    /// Shows a kept campaign's results again (a restored project).
+    pub fn restore(&self, kept: KeptCampaign) {
+        self.run.stop();
+        self.state.set(CampaignState {
+            plan: Some(kept.plan),
+            results: kept.results,
+            done: kept.done,
+            total: kept.total,
+            cancelled: kept.cancelled,
+            ..CampaignState::default()
+        });
+    }
+
     fn cancel(&self, shared: Shared) {
         self.run.cancel(shared);
         self.state.update(|s| s.cancelled = Some(s.done));
+    }
+}
+
+/// The quick look: the ideal catenary and the first sample at the speeds just typed.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct QuickState {
+    pub plan: Option<CampaignPlan>,
+    pub results: Collected,
+    pub done: usize,
+    pub total: usize,
+    pub error: Option<String>,
+    /// When it started (ms, the page's clock), and how long it took once done.
+    pub started_ms: f64,
+    pub took_ms: Option<f64>,
+}
+
+#[derive(Clone, Copy)]
+struct QuickLook {
+    state: RwSignal<Option<QuickState>>,
+    run: TrackedRun,
+}
+
+fn now_ms() -> f64 {
+    web_sys::window().and_then(|w| w.performance()).map_or(0.0, |p| p.now())
+}
+
+impl QuickLook {
+    fn new() -> Self {
+        QuickLook { state: RwSignal::new(None), run: TrackedRun::new() }
+    }
+
+    /// Runs `plan` (one sample a speed), replacing a quick look under way.
+    fn start(&self, shared: Shared, plan: CampaignPlan) {
+        let requests = match plan.runs() {
+            Ok(r) => r,
+            Err(e) => return self.state.set(Some(QuickState { error: Some(e.to_string()), ..QuickState::default() })),
+        };
+        self.run.cancel(shared);
+        let current = self.run.begin();
+        let state = self.state;
+        let results = Collected { speeds: plan.empty_results(), failures: Vec::new() };
+        state.set(Some(QuickState {
+            total: requests.len(),
+            plan: Some(plan),
+            results,
+            started_ms: now_ms(),
+            ..QuickState::default()
+        }));
+        let ids = shared.pool.with_value(|pool| {
+            let Ok(pool) = pool else { return Vec::new() };
+            requests
+                .into_iter()
+                .map(|(key, request)| {
+                    pool.run_tracked(Job::SimulateStats { request: Box::new(request) }, move |result| {
+                        if !current() {
+                            return;
+                        }
+                        let stats = match result {
+                            Ok(JobOutput::SimulateStats { stats }) => Ok(stats),
+                            Ok(other) => Err(format!("a worker answered a quick run with {}", other.kind())),
+                            Err(e) => Err(e),
+                        };
+                        state.update(|s| {
+                            let Some(s) = s.as_mut() else { return };
+                            s.done += 1;
+                            if let Some(plan) = &s.plan {
+                                s.results.add(plan, key, stats);
+                            }
+                            if s.done == s.total {
+                                s.took_ms = Some(now_ms() - s.started_ms);
+                            }
+                        });
+                    })
+                })
+                .collect()
+        });
+        self.run.set_jobs(ids);
+    }
+}
+
+/// The quick look's table: per speed, the ideal catenary's and the first sample's statistics.
+fn quick_table(q: &QuickState) -> impl IntoView {
+    let seed = q.plan.as_ref().map_or(0, |p| p.first_seed);
+    let cells = |r: Option<&crate::campaign::RunStats>| match r {
+        Some(r) => format!("{:.1} / {:.1} / {:.1}", r.std_n, r.max_n, r.mean_n + 3.0 * r.std_n),
+        None => "…".to_owned(),
+    };
+    let rows = q
+        .results
+        .speeds
+        .iter()
+        .map(|r| {
+            view! {
+                <tr>
+                    <td>{r.speed_kmh}</td>
+                    <td>{cells(r.ideal.as_ref())}</td>
+                    <td>{cells(r.samples.first())}</td>
+                </tr>
+            }
+        })
+        .collect_view();
+    let status = match (q.took_ms, &q.error) {
+        (_, Some(e)) => e.clone(),
+        (Some(ms), None) => format!("{} runs in {:.2} s", q.total, ms / 1e3),
+        (None, None) => format!("{} of {} runs…", q.done, q.total),
+    };
+    let failures = q.results.failures.iter().map(|f| f.reason.clone()).collect::<Vec<_>>().join("; ");
+    view! {
+        <div class="quick" data-testid="campaign-quick">
+            <p class="hint">{format!("Quick look at the speeds just typed (before any campaign): {status}. {failures}")}</p>
+            <table class="criteria">
+                <tr><th>"speed (km/h)"</th><th>"ideal: sigma / Fmax / Fsmax (N)"</th><th>{format!("sample (seed) {seed}: sigma / Fmax / Fsmax (N)")}</th></tr>
+                {rows}
+            </table>
+        </div>
     }
 }
 
@@ -144,32 +297,50 @@ pub fn CampaignView() -> impl IntoView {
         })
     });
 
-    let start = move |_| {
-        let plan = (|| -> Result<CampaignPlan, String> {
-            let speeds_kmh =
-                fields::numbers("speeds", &speeds.get_untracked(), "a speed in km/h").map_err(|e| e.to_string())?;
-            let samples = fields::count("samples", &samples.get_untracked()).map_err(|e| e.to_string())?;
-            let first_seed = fields::whole("first seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
-            let psd = chosen(shared, source, Source::Table1)
-                .psd(shared)?
-                .ok_or("choose a PSD to sample: the fit or Table 1")?;
-            Ok(CampaignPlan {
-                design: design_of(shared, &catenary.get_untracked())?,
-                pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
-                speeds_kmh,
-                samples,
-                psd,
-                first_seed,
-                target_force: true,
-                above_wave_speed: false,
-                analysis: crate::campaign::CAMPAIGN_ANALYSIS,
-            })
-        })();
-        match plan.and_then(|plan| runs.start(shared, plan)) {
-            Ok(()) => set_form_error.set(None),
-            Err(e) => set_form_error.set(Some(e)),
-        }
+    // The plan the form describes; `speeds_kmh` and `samples` given replace the typed ones (the quick look).
+    let plan_of = move |only: Option<(Vec<f64>, usize)>| -> Result<CampaignPlan, String> {
+        let (speeds_kmh, samples) = match only {
+            Some(given) => given,
+            None => (
+                fields::numbers("speeds", &speeds.get_untracked(), "a speed in km/h").map_err(|e| e.to_string())?,
+                fields::count("samples", &samples.get_untracked()).map_err(|e| e.to_string())?,
+            ),
+        };
+        let first_seed = fields::whole("first seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
+        let psd = chosen(shared, source, Source::Table1)
+            .psd(shared)?
+            .ok_or("choose a PSD to sample: the fit, the corrected model or Table 1")?;
+        Ok(CampaignPlan {
+            design: design_of(shared, &catenary.get_untracked())?,
+            pantograph: Pantograph::preset(&pantograph.get_untracked()).map_err(|e| e.to_string())?,
+            speeds_kmh,
+            samples,
+            psd,
+            first_seed,
+            target_force: true,
+            above_wave_speed: false,
+            analysis: crate::campaign::CAMPAIGN_ANALYSIS,
+        })
     };
+    let start = move |_| match plan_of(None).and_then(|plan| runs.start(shared, plan)) {
+        Ok(()) => set_form_error.set(None),
+        Err(e) => set_form_error.set(Some(e)),
+    };
+    // A speed changed or added runs the ideal catenary and the first sample there at once, before any campaign.
+    let quick = QuickLook::new();
+    Effect::new(move |before: Option<Vec<f64>>| {
+        let now = fields::numbers("speeds", &speeds.get(), "a speed in km/h").unwrap_or_default();
+        if let Some(before) = before {
+            let new: Vec<f64> = now.iter().copied().filter(|v| !before.contains(v)).collect();
+            if !new.is_empty() {
+                match plan_of(Some((new, 1))) {
+                    Ok(plan) => quick.start(shared, plan),
+                    Err(e) => quick.state.set(Some(QuickState { error: Some(e), ..QuickState::default() })),
+                }
+            }
+        }
+        now
+    });
     let csv = move |_| {
         runs.state.with_untracked(|s| {
             let Some((plan, s)) = s.shown().and_then(|s| Some((s.plan.as_ref()?, s))) else { return };
@@ -196,6 +367,7 @@ pub fn CampaignView() -> impl IntoView {
             </div>
             <p class="hint">"Each speed runs the ideal catenary and the samples (seed, seed + 1, ...) with the EN 50367 target mean force as uplift (the paper's Eq. 13), one job a run, spread over the workers. Each run's statistics are taken over every span but four at each end (as cwi campaign: EN 50318's two middle spans on its 10-span catenary, 800 m of china350-song2020's 24 spans)."</p>
             {move || form_error.get().map(|e| view! { <p class="error" role="alert" data-testid="campaign-error">{e}</p> })}
+            {move || quick.state.with(|q| q.as_ref().map(quick_table))}
             <Show when=move || runs.state.with(|s| s.total > 0)>
                 <div class="progress">
                     <progress

@@ -12,6 +12,19 @@ use super::{export, plot, Shared};
 
 use crate::jobs::{Job, JobOutput};
 use crate::view_state::fields;
+use crate::view_state::kept::ShapeRequest;
+
+/// Shape-finds `request` in a worker; the session keeps the last shape until the new one arrives.
+pub fn find_shape(shared: Shared, request: ShapeRequest) {
+    let session = shared.session;
+    let job = Job::Shape { design: Box::new(request.design.clone()), psd: request.psd.clone(), seed: request.seed };
+    session.update(|s| s.begin_shape(request));
+    let pick = |o| match o {
+        JobOutput::Shape { profile } => Ok(*profile),
+        other => Err(other),
+    };
+    super::run_job(shared, job, "a shape-finding job", pick, move |r| session.update(|s| s.finish_shape(r)));
+}
 
 #[component]
 pub fn CatenaryView() -> impl IntoView {
@@ -49,23 +62,19 @@ pub fn CatenaryView() -> impl IntoView {
     };
 
     let run = move |_| {
-        let job = (|| -> Result<Job, String> {
+        let request = (|| -> Result<ShapeRequest, String> {
             let psd = chosen(shared, source, Source::Table1).psd(shared)?;
             let seed = fields::whole("seed", &seed.get_untracked()).map_err(|e| e.to_string())?;
             let design = design_of(shared, &preset.get_untracked())?;
-            Ok(Job::Shape { design: Box::new(design), psd, seed })
+            Ok(ShapeRequest { design, psd, seed })
         })();
-        let job = match job {
-            Ok(job) => job,
-            Err(e) => return set_form_error.set(Some(e)),
-        };
-        set_form_error.set(None);
-        session.update(|s| s.begin_shape());
-        let pick = |o| match o {
-            JobOutput::Shape { profile } => Ok(*profile),
-            other => Err(other),
-        };
-        super::run_job(shared, job, "a shape-finding job", pick, move |r| session.update(|s| s.finish_shape(r)));
+        match request {
+            Ok(request) => {
+                set_form_error.set(None);
+                find_shape(shared, request);
+            }
+            Err(e) => set_form_error.set(Some(e)),
+        }
     };
     let csv = move |_| {
         session.with_untracked(|s| {

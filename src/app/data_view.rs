@@ -70,8 +70,8 @@ pub fn DataView() -> impl IntoView {
                 on:dragleave=move |_| set_hover.set(false)
                 on:drop=on_drop
                 tabindex="0"
-                role="button"
-                aria-label="Drop a measurement file here, or press Enter to choose one"
+                role="group"
+                aria-label="Drop zone for a measurement file (Enter opens the file picker)"
                 on:keydown=move |ev| open_picker_on_key(&ev, picker)
             >
                 <p>"Drop a contact-wire height file here (CSV, TSV or text: chainage and height columns), or a CWI Lab project file"</p>
@@ -95,6 +95,7 @@ pub fn DataView() -> impl IntoView {
             })}
             {move || session.with(|s| s.question.clone()).map(|q| view! { <ColumnPicker question=q /> })}
             {move || session.with(|s| s.record.as_ref().map(report_view))}
+            {move || session.with(|s| s.survey.as_ref().map(survey_view))}
             <Show when=move || session.with(|s| s.source.is_some())>
                 <Overrides />
             </Show>
@@ -115,6 +116,29 @@ pub fn DataView() -> impl IntoView {
             />
         </section>
     }
+}
+
+/// What the import survey found, as `cwi inspect` says it: spikes (the largest few with their places) and
+/// overlaps, before any cleaning.
+fn survey_view(survey: &crate::signal::survey::Survey) -> impl IntoView {
+    let mut spikes: Vec<_> = survey.spikes.iter().collect();
+    spikes.sort_by(|a, b| b.jump_m.abs().total_cmp(&a.jump_m.abs()));
+    let largest = spikes
+        .iter()
+        .take(3)
+        .map(|s| format!("{:+.1} mm at {:.2} m", s.jump_m * 1e3, s.chainage_m))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let overlaps =
+        survey.overlaps.iter().map(|o| format!("{:.1}-{:.1} m", o.start_m, o.end_m)).collect::<Vec<_>>().join(", ");
+    let text = format!(
+        "Import survey (as cwi inspect, before any cleaning): {} spike(s){}; {} overlap(s){}. Cleaning removes the spikes and cuts the overlaps out.",
+        survey.spikes.len(),
+        if largest.is_empty() { String::new() } else { format!(", the largest {largest}") },
+        survey.overlaps.len(),
+        if overlaps.is_empty() { String::new() } else { format!(" at {overlaps}") },
+    );
+    view! { <p data-testid="report-survey">{text}</p> }
 }
 
 fn report_view(record: &Record) -> impl IntoView {
@@ -319,13 +343,16 @@ fn import(shared: Shared, name: String, text: String, settings: ImportSettings) 
     let job = Job::Import { file: name, text, settings };
     let session = shared.session;
     let pick = |o| match o {
-        JobOutput::Import { record } => Ok(Ok(*record)),
+        JobOutput::Import { record, survey } => Ok(Ok((*record, survey))),
         JobOutput::ImportQuestion { question } => Ok(Err(question)),
         other => Err(other),
     };
     super::run_job(shared, job, "an import", pick, move |r| {
         session.update(|s| match r {
-            Ok(Ok(record)) => s.finish_load(Ok(record)),
+            Ok(Ok((record, survey))) => {
+                s.finish_load(Ok(record));
+                s.survey = Some(survey);
+            }
             Ok(Err(question)) => s.ask(question),
             Err(message) => s.finish_load(Err(message)),
         })

@@ -15,6 +15,25 @@ use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
 use crate::jobs::{Job, JobOutput};
 use crate::view_state::fields;
 
+/// Runs `request` in a worker; the session keeps the last run until the new one arrives. `done` gets the new
+/// run's analysis section.
+pub fn simulate(shared: Shared, request: RunRequest, done: impl FnOnce((f64, f64)) + 'static) {
+    let session = shared.session;
+    session.update(|s| s.begin_run());
+    let pick = |o| match o {
+        JobOutput::Simulate { run } => Ok(*run),
+        other => Err(other),
+    };
+    let job = Job::Simulate { request: Box::new(request) };
+    super::run_job(shared, job, "a simulation job", pick, move |r| {
+        let section = r.as_ref().ok().map(|r| r.section_m);
+        session.update(|s| s.finish_run(r));
+        if let Some(section) = section {
+            done(section);
+        }
+    });
+}
+
 #[component]
 pub fn DynamicsView() -> impl IntoView {
     let shared = expect_context::<Shared>();
@@ -70,20 +89,8 @@ pub fn DynamicsView() -> impl IntoView {
             Err(e) => return set_form_error.set(Some(e)),
         };
         set_form_error.set(None);
-        session.update(|s| s.begin_run());
-        let pick = |o| match o {
-            JobOutput::Simulate { run } => Ok(*run),
-            other => Err(other),
-        };
-        let job = Job::Simulate { request: Box::new(request) };
-        super::run_job(shared, job, "a simulation job", pick, move |r| {
-            // The plot opens on the analysis section, where the statistics are taken (the model's ends spike).
-            let section = r.as_ref().ok().map(|r| r.section_m);
-            session.update(|s| s.finish_run(r));
-            if section.is_some() {
-                zoom.set(section);
-            }
-        });
+        // The plot opens on the analysis section, where the statistics are taken (the model's ends spike).
+        simulate(shared, request, move |section| zoom.set(Some(section)));
     };
     let csv = move |_| {
         session.with_untracked(|s| {

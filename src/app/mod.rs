@@ -122,14 +122,12 @@ pub fn App() -> impl IntoView {
     // Kept for the next visit whenever the record or a choice changes (not on every job's progress).
     let (keep_error, set_keep_error) = signal(None::<String>);
     let kept = Memo::new(move |_| shared.session.with(Session::project_key));
+    let campaign_kept = Memo::new(move |_| shared.campaign.kept_key());
     Effect::new(move |_| {
-        // Reading the memo (not only tracking it) computes it, so it has sources to be notified by.
-        let _ = kept.get();
+        // Reading the memos (not only tracking them) computes them, so they have sources to be notified by.
+        let _ = (kept.get(), campaign_kept.get());
         // Saved in a task of its own, after the change has been drawn.
-        next_task(move || {
-            let project = shared.session.with_untracked(|s| s.project());
-            set_keep_error.set(persist::save(&project).err());
-        });
+        next_task(move || set_keep_error.set(persist::save(&persist::project(shared)).err()));
     });
     let save_project = move |_| {
         if let Err(e) = persist::download(shared) {

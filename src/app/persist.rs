@@ -47,9 +47,16 @@ pub fn save(project: &Project) -> Result<(), String> {
     })
 }
 
+/// The project to keep: the session's, with the campaign's results.
+pub fn project(shared: Shared) -> Project {
+    let mut project = shared.session.with_untracked(|s| s.project());
+    project.kept.campaign = shared.campaign.kept();
+    project
+}
+
 /// Offers the project as a file that the Data view's drop zone reads back.
 pub fn download(shared: Shared) -> Result<(), String> {
-    let project = shared.session.with_untracked(|s| s.project());
+    let project = project(shared);
     let name = project
         .record
         .as_ref()
@@ -59,11 +66,27 @@ pub fn download(shared: Shared) -> Result<(), String> {
     export::download_text(&name, "application/json", &text)
 }
 
-/// Restores a project into the session and starts cleaning its record again if it had been cleaned.
+/// Restores a project into the session: starts cleaning its record again if it had been cleaned, runs the
+/// Samples, Catenary and Dynamics views' last requests again (each gives its result bit for bit) and shows the
+/// campaign's results as they were.
 pub fn restore(shared: Shared, project: Project) {
+    let kept = project.kept.clone();
     let mut clean = false;
     shared.session.update(|s| clean = s.restore(project));
     if clean {
         super::envelope_view::run_clean(shared);
+    }
+    if let Some(request) = kept.samples {
+        super::samples_view::generate(shared, request);
+    }
+    if let Some(request) = kept.shape {
+        super::catenary_view::find_shape(shared, request);
+    }
+    if let Some(request) = kept.run {
+        super::dynamics_view::simulate(shared, request, |_| {});
+    }
+    match kept.campaign {
+        Some(campaign) => shared.campaign.restore(campaign),
+        None => shared.campaign.state.set(Default::default()),
     }
 }

@@ -244,8 +244,8 @@ pub fn ResidualView() -> impl IntoView {
                 on:dragleave=move |_| set_hover.set(false)
                 on:drop=on_drop
                 tabindex="0"
-                role="button"
-                aria-label="Drop a record to diagnose here, or press Enter to choose one"
+                role="group"
+                aria-label="Drop zone for a record to diagnose (Enter opens the file picker)"
                 on:keydown=move |ev| open_picker_on_key(&ev, picker)
             >
                 <p data-testid="residual-record">
@@ -272,9 +272,9 @@ pub fn ResidualView() -> impl IntoView {
             <div class="controls">
                 <label>
                     <input type="checkbox" data-testid="residual-force" prop:checked=move || force.get() on:change=move |ev| force.set(event_target_checked(&ev)) />
-                    " compare the ideal catenary's contact force, declared against corrected, with "
+                    " compare the ideal catenary's contact force, declared against corrected"
                 </label>
-                <PresetSelect testid="residual-pantograph" names=&PANTOGRAPH_PRESETS value=pantograph />
+                <label>" with " <PresetSelect testid="residual-pantograph" names=&PANTOGRAPH_PRESETS value=pantograph /></label>
                 <label>" at (km/h) " <input type="text" size="10" data-testid="residual-speeds" prop:value=speeds on:change=move |ev| set_speeds.set(event_target_value(&ev)) /></label>
                 <button data-testid="residual-run" on:click=run disabled=running>"Diagnose in a worker"</button>
             </div>

@@ -12,6 +12,18 @@ use crate::signal::synth::SynthSettings;
 use crate::view_state::fields;
 use crate::view_state::samples::SampleRequest;
 
+/// Generates `request`'s sample set in a worker; the session keeps the last set until the new one arrives.
+pub fn generate(shared: Shared, request: SampleRequest) {
+    let session = shared.session;
+    session.update(|s| s.begin_samples());
+    let pick = |o| match o {
+        JobOutput::Samples { set } => Ok(*set),
+        other => Err(other),
+    };
+    let job = Job::Samples { request: Box::new(request) };
+    super::run_job(shared, job, "a sample job", pick, move |r| session.update(|s| s.finish_samples(r)));
+}
+
 #[component]
 pub fn SamplesView() -> impl IntoView {
     let shared = expect_context::<Shared>();
@@ -93,13 +105,7 @@ pub fn SamplesView() -> impl IntoView {
             Err(e) => return set_form_error.set(Some(e)),
         };
         set_form_error.set(None);
-        session.update(|s| s.begin_samples());
-        let pick = |o| match o {
-            JobOutput::Samples { set } => Ok(*set),
-            other => Err(other),
-        };
-        let job = Job::Samples { request: Box::new(request) };
-        super::run_job(shared, job, "a sample job", pick, move |r| session.update(|s| s.finish_samples(r)));
+        generate(shared, request);
     };
     let csv = move |_| {
         session.with_untracked(|s| {

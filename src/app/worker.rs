@@ -59,6 +59,32 @@ fn warm_up() {
     let signal = crate::workload::cwi_like(WARM_UP_SAMPLES);
     let settings = EemdSettings { trials: 1, ..EemdSettings::default() };
     std::hint::black_box(block_sum(&signal, &settings, 0));
+    warm_up_dynamics();
+}
+
+/// The same for a pantograph run, on four of EN 50318's spans at 250 km/h: without it the Campaign view's
+/// quick look at a speed just typed (the ideal catenary and one sample of china350-song2020, one run a worker)
+/// took 3.5 s on a fresh page and 0.74-0.89 s after (2 workers, headless Chromium on this 2-core machine).
+fn warm_up_dynamics() {
+    use crate::dynamics::run::{force_run, RunIrregularity, RunRequest};
+    let (Ok(mut design), Ok(pantograph)) =
+        (crate::catenary::CatenaryDesign::preset("en50318"), crate::dynamics::Pantograph::preset("en50318"))
+    else {
+        return;
+    };
+    design.spans.truncate(4);
+    let request = RunRequest {
+        design,
+        pantograph,
+        speed_kmh: 250.0,
+        irregularity: RunIrregularity::None,
+        target_force: true,
+        above_wave_speed: false,
+        analysis: Default::default(),
+    };
+    if let Err(e) = std::hint::black_box(force_run(&request)) {
+        web_sys::console::warn_1(&format!("the worker's warm-up run: {e}").into());
+    }
 }
 
 /// Samples of the warm-up signal (1 km at 0.25 m).

@@ -19,7 +19,10 @@ use crate::dynamics::run::{force_run, ForceRun, RunRequest};
 use crate::io::{self, ColumnQuestion, ImportSettings, Record};
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
 use crate::signal::emd::{EmdSettings, SiftStop};
+use crate::signal::overlap::OverlapSettings;
 use crate::signal::powerlaw::PowerLawPsd;
+use crate::signal::spikes::SpikeSettings;
+use crate::signal::survey::{survey, Survey};
 use crate::view_state::samples::{sample_set, SampleRequest, SampleSet};
 use crate::workload;
 
@@ -71,8 +74,10 @@ pub enum Job {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum JobOutput {
+    /// The record, and what the import survey finds in it (spikes, overlaps), as `cwi inspect` reports it.
     Import {
         record: Box<Record>,
+        survey: Survey,
     },
     /// The import could not tell which column is the height, and asks.
     ImportQuestion {
@@ -187,7 +192,10 @@ pub enum JobError {
 pub fn run(job: Job) -> Result<JobOutput, JobError> {
     match job {
         Job::Import { file, text, settings } => match io::import_text(&file, &text, &settings) {
-            Ok(record) => Ok(JobOutput::Import { record: Box::new(record) }),
+            Ok(record) => {
+                let survey = survey(&record, &SpikeSettings::default(), &OverlapSettings::default());
+                Ok(JobOutput::Import { record: Box::new(record), survey })
+            }
             // Not a failure: the user is asked which column is the height.
             Err(e) => e.question().map(|question| JobOutput::ImportQuestion { question }).ok_or(JobError::Import(e)),
         },
@@ -445,8 +453,9 @@ mod tests {
         let text = "chainage_m,height_mm\n0,5300\n0.25,5301\n0.5,5302\n0.75,5301\n1.0,5300\n";
         let reply: JobReply = serde_json::from_str(&handle_message(&request(text))).unwrap();
         assert_eq!(reply.id, 7);
-        let Ok(JobOutput::Import { record }) = reply.result else { panic!("{:?}", reply.result) };
+        let Ok(JobOutput::Import { record, survey: found }) = reply.result else { panic!("{:?}", reply.result) };
         assert_eq!(record.report.rows, 5);
+        assert_eq!(found, survey(&record, &SpikeSettings::default(), &OverlapSettings::default()));
         assert_eq!(record.dx_m, 0.25);
         assert!((record.cwi_m[2] - 0.001).abs() < 1e-12);
     }
@@ -456,7 +465,7 @@ mod tests {
         // A second wire present on two rows only: its holes (NaN) travel as null and come back as NaN.
         let text = "chainage_m,Height 1 [mm],Height 2 [mm]\n0,5300,\n0.25,5301,5500\n0.5,5302,5490\n0.75,5301,\n";
         let reply: JobReply = serde_json::from_str(&handle_message(&request(text))).unwrap();
-        let Ok(JobOutput::Import { record }) = reply.result else { panic!("{:?}", reply.result) };
+        let Ok(JobOutput::Import { record, .. }) = reply.result else { panic!("{:?}", reply.result) };
         let direct = io::import_text("t.csv", text, &ImportSettings::default()).unwrap();
         let (a, b) = (&record.channels[0].values, &direct.channels[0].values);
         assert_eq!(format!("{a:?}"), format!("{b:?}"));

@@ -13,6 +13,7 @@ use crate::signal::clean::{from_decomposition, CleanSettings, Cleaned};
 use crate::signal::fit::FitSettings;
 use crate::signal::imf::ImfSelection;
 use crate::signal::psd::ArSettings;
+use crate::view_state::kept::{KeptResults, ShapeRequest};
 use crate::view_state::psd_fit::{spectra, FitState, Spectra};
 use crate::view_state::samples::SampleSet;
 
@@ -20,6 +21,8 @@ use crate::view_state::samples::SampleSet;
 pub struct Session {
     /// The record the views work on.
     pub record: Option<Record>,
+    /// What the import survey found in `record` (spikes, overlaps), when it was imported in this session.
+    pub survey: Option<crate::signal::survey::Survey>,
     /// The file being imported, if any.
     pub loading: Option<String>,
     /// The last load's error, shown until the next successful load.
@@ -39,8 +42,11 @@ pub struct Session {
     pub samples: Option<SampleSet>,
     pub sampling: bool,
     pub samples_error: Option<String>,
-    /// The last shape-found catenary, whether one is being found, and the last attempt's error.
+    /// The last shape-found catenary and what it was asked for, whether one is being found (and for what),
+    /// and the last attempt's error.
     pub shape: Option<ShapeProfile>,
+    pub shape_request: Option<ShapeRequest>,
+    pub shape_pending: Option<ShapeRequest>,
     pub shaping: bool,
     pub shape_error: Option<String>,
     /// The last pantograph run, whether one is running, and the last attempt's error.
@@ -68,6 +74,9 @@ pub struct Session {
     pub diagnosis_revision: u64,
     /// The corrected model taken into Samples, Catenary, Dynamics and Campaign (kept across reloads).
     pub model: Option<CorrectedModel>,
+    /// The results a restored project had, until they are computed again (kept meanwhile, so a save in
+    /// between loses nothing).
+    pub restored: KeptResults,
     /// A declared design read from a file in the Residual view.
     pub design_file: Option<crate::catenary::CatenaryDesign>,
 }
@@ -80,6 +89,8 @@ pub struct ProjectKey {
     cleaned: bool,
     fit: String,
     model: Option<String>,
+    /// The last sample set's, shape's and run's requests, by what changes with each new one.
+    results: String,
 }
 
 /// How far a diagnosis is: the record first, then the contact-force comparison speed by speed.
@@ -108,6 +119,10 @@ pub struct Project {
     /// The corrected model the user took from the Residual view.
     #[serde(default)]
     pub model: Option<CorrectedModel>,
+    /// The views' last results (the Samples, Catenary and Dynamics requests, run again on restore; the
+    /// campaign's results).
+    #[serde(default, deserialize_with = "KeptResults::or_none")]
+    pub kept: KeptResults,
 }
 
 impl Project {
@@ -143,6 +158,12 @@ impl Session {
             cleaned: self.will_be_cleaned(),
             fit: self.fit_settings().cloned(),
             model: self.model.clone(),
+            kept: KeptResults {
+                samples: self.samples.as_ref().map(|s| s.request.clone()).or(self.restored.samples.clone()),
+                shape: self.shape.as_ref().and(self.shape_request.clone()).or(self.restored.shape.clone()),
+                run: self.run.as_ref().map(|r| r.request.clone()).or(self.restored.run.clone()),
+                campaign: None,
+            },
         }
     }
 
@@ -154,6 +175,14 @@ impl Session {
             cleaned: self.will_be_cleaned(),
             fit: format!("{:?}", self.fit_settings()),
             model: self.model.as_ref().map(|m| format!("{:?}", (&m.record, &m.declared, &m.deterministic, &m.psd))),
+            results: format!(
+                "{:?}",
+                (
+                    self.samples.as_ref().map(|s| (&s.request.settings, s.request.count, &s.request.psd)),
+                    self.shape_request.as_ref().map(|r| (&r.design.name, &r.psd, r.seed, r.design.spans.len())),
+                    self.run.as_ref().map(|r| (r.request.speed_kmh, &r.request.design.name, r.stats.std_n.to_bits())),
+                )
+            ),
         }
     }
 
@@ -169,8 +198,14 @@ impl Session {
     /// again (the caller starts that job; [`Session::finish_clean`] then applies the saved fit settings).
     pub fn restore(&mut self, project: Project) -> bool {
         let clean = project.cleaned && project.record.is_some();
-        *self =
-            Session { record: project.record, pending_fit: project.fit, model: project.model, ..Session::default() };
+        let restored = KeptResults { campaign: None, ..project.kept };
+        *self = Session {
+            record: project.record,
+            pending_fit: project.fit,
+            model: project.model,
+            restored,
+            ..Session::default()
+        };
         if clean {
             self.begin_clean();
         }
@@ -188,6 +223,7 @@ impl Session {
         match result {
             Ok(record) => {
                 self.record = Some(record);
+                self.survey = None;
                 self.error = None;
                 self.cleaned = None;
                 self.cleaned_revision += 1;
@@ -221,16 +257,21 @@ impl Session {
         }
     }
 
-    pub fn begin_shape(&mut self) {
+    pub fn begin_shape(&mut self, request: ShapeRequest) {
         self.shaping = true;
         self.shape_error = None;
+        self.shape_pending = Some(request);
     }
 
-    /// A finished shape-finding; a failure keeps the previous shape.
+    /// A finished shape-finding; a failure keeps the previous shape (and what it was asked for).
     pub fn finish_shape(&mut self, result: Result<ShapeProfile, String>) {
         self.shaping = false;
+        let request = self.shape_pending.take();
         match result {
-            Ok(p) => self.shape = Some(p),
+            Ok(p) => {
+                self.shape = Some(p);
+                self.shape_request = request;
+            }
             Err(e) => self.shape_error = Some(e),
         }
     }
@@ -493,6 +534,38 @@ mod tests {
         let mut back = Session::default();
         back.restore(Project::from_json("p.json", &text).unwrap());
         assert!(format!("{:?}", back.model) == format!("{:?}", Some(&d.model)), "the model comes back");
+    }
+
+    #[test]
+    fn the_last_samples_shape_and_run_are_kept_in_the_project_as_their_requests() {
+        use crate::view_state::samples::{sample_set, SampleRequest};
+        let mut s = Session::default();
+        let request = SampleRequest {
+            psd: crate::signal::powerlaw::PowerLawPsd::song2020(),
+            settings: crate::signal::synth::SynthSettings { length_m: 200.0, seed: 4, ..Default::default() },
+            count: 2,
+        };
+        let key = s.project_key();
+        s.begin_samples();
+        s.finish_samples(Ok(sample_set(&request).unwrap()));
+        assert_ne!(s.project_key(), key, "a new sample set is a project change");
+        let design = crate::catenary::CatenaryDesign::preset("en50318").unwrap();
+        let shape = ShapeRequest { design: design.clone(), psd: None, seed: 0 };
+        s.begin_shape(shape.clone());
+        s.finish_shape(Ok(crate::catenary::shape_profile(&design, None, 0).unwrap()));
+        // A failed shape-finding keeps the last shape and what it was asked for.
+        s.begin_shape(ShapeRequest { seed: 9, ..shape.clone() });
+        s.finish_shape(Err("worker died".into()));
+        let text = serde_json::to_string(&s.project()).unwrap();
+        let back = Project::from_json("p.json", &text).unwrap();
+        assert_eq!(back.kept.samples, Some(request));
+        assert_eq!(back.kept.shape, Some(shape));
+        assert_eq!(back.kept.run, None);
+        // Results a later version wrote in another form drop out; the project around them stays.
+        let mut odd: serde_json::Value = serde_json::from_str(&text).unwrap();
+        odd["kept"]["samples"] = serde_json::json!(7);
+        let back = Project::from_json("p.json", &odd.to_string()).unwrap();
+        assert_eq!((back.kept, back.record), (KeptResults::default(), s.record.clone()));
     }
 
     #[test]

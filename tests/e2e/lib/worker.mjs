@@ -10,7 +10,9 @@ export async function runJobsInWorker(page, jobs) {
     const replies = [];
     for (const [i, job] of jobs.entries()) {
       worker.postMessage(JSON.stringify({ id: i + 1, job }));
-      const reply = JSON.parse(await next());
+      // A reply is its JSON text, or [text, Float64Array] when large numbers travel beside it.
+      const data = await next();
+      const reply = JSON.parse(Array.isArray(data) ? data[0] : data);
       if (!reply.result.Ok) throw new Error(JSON.stringify(reply.result));
       replies.push(reply);
     }

@@ -8,6 +8,9 @@ export class Dashboard {
     this.page = page;
     this.url = url;
     this.consoleErrors = [];
+    // Every request the page and its workers make, to check that none leaves the origin.
+    this.requests = [];
+    page.on('request', (r) => this.requests.push(r.url()));
     page.on('console', (m) => { if (m.type() === 'error') this.consoleErrors.push(m.text()); if (process.env.CWI_CONSOLE) console.log('console:', m.text()); });
     page.on('pageerror', (e) => this.consoleErrors.push(String(e)));
   }

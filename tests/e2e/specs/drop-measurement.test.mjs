@@ -15,6 +15,8 @@ test('dropping line_a.csv shows the worker report and draws the record', async (
   assert.equal(await d.reportValue('spacing'), '0.25 m');
   assert.equal(await d.reportValue('length'), '3999.75 m');
   assert.match(await d.reportValue('units'), /chainage m, height mm/);
+  // What the import survey finds, as `cwi inspect assets/samples/line_a.csv` says: 34 spikes, two overlaps.
+  assert.match(await d.reportValue('survey'), /^Import survey \(as cwi inspect, before any cleaning\): 34 spike\(s\), the largest .* mm at [\d.]+ m; 2 overlap\(s\) at 1338\.2-1405\.0 m, 2736\.5-2805\.0 m\./);
   const ink = await d.plotInk();
   assert.ok(ink.ink > 0.02, `canvas has axes and data, ink ${ink.ink}`);
   assert.ok(ink.blue > 0.002, `the record is drawn in blue, ${ink.blue}`);

@@ -71,3 +71,54 @@ test('a session too big for local storage says so, and a reload never brings bac
   assert.equal(await d.testid('report-file').count(), 0, 'no record comes back: neither long.csv nor the older line_b.tsv');
   assert.deepEqual(d.consoleErrors, []);
 });
+
+test('the Samples, Catenary, Dynamics and Campaign results come back after a reload, the same', async () => {
+  const d = await open();
+  const text = async (id) => (await d.testid(id).textContent()).trim();
+  const type = async (id, value) => {
+    await d.testid(id).fill(value);
+    await d.testid(id).press('Enter');
+  };
+  await d.testid('nav-samples').click();
+  await type('samples-count', '3');
+  await d.testid('samples-run').click();
+  await d.testid('samples-summary').waitFor({ timeout: 60000 });
+  await d.testid('nav-catenary').click();
+  await type('catenary-seed', '5');
+  await d.testid('catenary-run').click();
+  await d.testid('catenary-summary').waitFor({ timeout: 60000 });
+  await d.testid('nav-dynamics').click();
+  await d.testid('dynamics-run').click();
+  await d.testid('dynamics-summary').waitFor({ timeout: 60000 });
+  await d.testid('nav-campaign').click();
+  await d.testid('campaign-catenary').selectOption('en50318');
+  await d.testid('campaign-pantograph').selectOption('en50318');
+  await type('campaign-speeds', '250');
+  await type('campaign-samples', '2');
+  await d.testid('campaign-run').click();
+  await d.page.waitForFunction(() => /^3 of 3 runs/.test(document.querySelector('[data-testid=campaign-progress-text]')?.textContent ?? ''), null, { timeout: 60000 });
+  const before = { campaign: await d.testid('campaign-table').textContent() };
+  await d.testid('nav-samples').click();
+  before.samples = await text('samples-summary');
+  await d.testid('nav-catenary').click();
+  before.catenary = await text('catenary-summary');
+  await d.testid('nav-dynamics').click();
+  before.dynamics = await text('dynamics-summary');
+
+  await d.page.waitForTimeout(300);
+  await d.page.reload();
+  await d.testid('dropzone').waitFor();
+  await d.testid('nav-samples').click();
+  await d.testid('samples-summary').waitFor({ timeout: 60000 });
+  assert.equal(await text('samples-summary'), before.samples);
+  await d.testid('nav-catenary').click();
+  await d.testid('catenary-summary').waitFor({ timeout: 60000 });
+  assert.equal(await text('catenary-summary'), before.catenary);
+  await d.testid('nav-dynamics').click();
+  await d.testid('dynamics-summary').waitFor({ timeout: 60000 });
+  assert.equal(await text('dynamics-summary'), before.dynamics);
+  await d.testid('nav-campaign').click();
+  assert.equal(await d.testid('campaign-table').textContent(), before.campaign);
+  assert.match(await text('campaign-progress-text'), /^3 of 3 runs/);
+  assert.deepEqual(d.consoleErrors, []);
+});

@@ -103,3 +103,29 @@ test('Cancel stops a long campaign and keeps what it had', async () => {
   }
   assert.deepEqual(d.consoleErrors, []);
 });
+
+test('a speed typed runs the ideal catenary and the first sample there at once, as the campaign then does', async () => {
+  const d = await open();
+  await d.testid('nav-campaign').click();
+  await d.testid('campaign-speeds').fill('300, 330, 350, 370, 320');
+  await d.testid('campaign-speeds').press('Enter');
+  await d.page.waitForFunction(() => /2 runs in [\d.]+ s/.test(document.querySelector('[data-testid=campaign-quick]')?.textContent ?? ''), null, { timeout: 30000 });
+  const rows = await d.testid('campaign-quick').locator('tr').allTextContents();
+  assert.equal(rows.length, 2, `one row, the new speed: ${rows.join(' | ')}`);
+  const quick = await d.testid('campaign-quick').locator('tr').nth(1).locator('td').allTextContents();
+  assert.equal(quick[0], '320');
+  const [ideal, sample] = quick.slice(1).map((c) => c.match(/^([\d.]+) \/ ([\d.]+) \/ ([\d.]+)$/));
+  assert.ok(ideal && sample, quick.join(' | '));
+  await d.screenshot('campaign-quick-look');
+  // The campaign at that speed gives the same ideal sigma and the same first sample.
+  await d.testid('campaign-speeds').fill('320');
+  await d.testid('campaign-speeds').press('Enter');
+  await d.testid('campaign-samples').fill('1');
+  await d.testid('campaign-samples').press('Enter');
+  await d.testid('campaign-run').click();
+  await d.page.waitForFunction(() => /^2 of 2 runs/.test(document.querySelector('[data-testid=campaign-progress-text]')?.textContent ?? ''), null, { timeout: 60000 });
+  const cells = await d.testid('campaign-table').locator('tr').nth(1).locator('td').allTextContents();
+  assert.equal(cells[2], ideal[1], 'the ideal sigma');
+  assert.equal(cells[3], sample[1], 'the one sample\'s sigma is the median');
+  assert.deepEqual(d.consoleErrors, []);
+});

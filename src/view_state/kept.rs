@@ -1,0 +1,48 @@
+//! The views' last results as a project keeps them across reloads and in project files: the requests of the
+//! Samples, Catenary and Dynamics views (each is deterministic, so it is run again on restore and gives its
+//! result bit for bit, in a few hundred bytes rather than megabytes), and the Campaign view's results as they
+//! were (runs are costly; their statistics are small).
+
+use serde::{Deserialize, Deserializer, Serialize};
+
+use crate::campaign::{CampaignPlan, Collected};
+use crate::catenary::CatenaryDesign;
+use crate::dynamics::run::RunRequest;
+use crate::signal::powerlaw::PowerLawPsd;
+use crate::view_state::samples::SampleRequest;
+
+/// What the Catenary view shape-found: the design, ideal or holding sample `seed` of `psd`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShapeRequest {
+    pub design: CatenaryDesign,
+    pub psd: Option<PowerLawPsd>,
+    pub seed: u64,
+}
+
+/// A campaign's results as the view showed them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KeptCampaign {
+    pub plan: CampaignPlan,
+    pub results: Collected,
+    pub done: usize,
+    pub total: usize,
+    pub cancelled: Option<usize>,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct KeptResults {
+    pub samples: Option<SampleRequest>,
+    pub shape: Option<ShapeRequest>,
+    pub run: Option<RunRequest>,
+    pub campaign: Option<KeptCampaign>,
+}
+
+impl KeptResults {
+    /// For `#[serde(deserialize_with)]`: results a later version cannot read are dropped (the views start
+    /// empty), never the project around them.
+    pub fn or_none<'de, D: Deserializer<'de>>(d: D) -> Result<KeptResults, D::Error> {
+        let value = serde_json::Value::deserialize(d)?;
+        Ok(serde_json::from_value(value).unwrap_or_default())
+    }
+}
