@@ -1,5 +1,5 @@
 //! The Campaign view: at several speeds, the ideal catenary and many irregular ones (samples of the fitted PSD
-//! or of Table 1) run on every worker, one job a run; the contact-force standard deviation per speed as
+//! or of Table 1) run on every worker, eight runs of a speed a job (stepped together); the contact-force standard deviation per speed as
 //! boxplots and PDFs beside the ideal catenary's value and the EN 50367 limit (the paper's Figs. 13-15).
 
 use leptos::prelude::*;
@@ -9,7 +9,9 @@ use super::presets::{design_of, CatenarySelect, PresetSelect};
 use super::seed::NewSeedButton;
 use super::tracked::TrackedRun;
 use super::{export, plot, Shared};
-use crate::campaign::{CampaignPlan, CampaignSummary, Collected, Quantity, Share};
+use crate::campaign::{CampaignPlan, CampaignSummary, Collected, Quantity, RunKey, RunStats, Share};
+use crate::dynamics::run::RunRequest;
+use crate::jobs::BATCH_RUNS;
 
 use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
 use crate::jobs::{Job, JobOutput};
@@ -80,23 +82,38 @@ impl CampaignRuns {
                 });
                 return Vec::new();
             };
-            requests
+            // A job a batch of runs of one speed, stepped together on one factorisation in the worker (as the
+            // CLI steps them on a thread).
+            let mut batches: Vec<Vec<(RunKey, RunRequest)>> = Vec::new();
+            for (key, request) in requests {
+                match batches.last_mut() {
+                    Some(b) if b.len() < BATCH_RUNS && b[0].0.speed == key.speed => b.push((key, request)),
+                    _ => batches.push(vec![(key, request)]),
+                }
+            }
+            batches
                 .into_iter()
-                .map(|(key, request)| {
-                    pool.run_tracked(Job::SimulateStats { request: Box::new(request) }, move |result| {
+                .map(|batch| {
+                    let (keys, requests): (Vec<RunKey>, Vec<RunRequest>) = batch.into_iter().unzip();
+                    pool.run_tracked(Job::SimulateStatsBatch { requests }, move |result| {
                         if !current() {
                             return;
                         }
-                        let stats = match result {
-                            Ok(JobOutput::SimulateStats { stats }) => Ok(stats),
-                            Ok(other) => Err(format!("a worker answered a campaign run with {}", other.kind())),
-                            Err(e) => Err(e),
+                        let stats: Vec<Result<RunStats, String>> = match result {
+                            Ok(JobOutput::SimulateStatsBatch { stats }) if stats.len() == keys.len() => stats,
+                            Ok(other) => {
+                                let e = format!("a worker answered a batch of campaign runs with {}", other.kind());
+                                vec![Err(e); keys.len()]
+                            }
+                            Err(e) => vec![Err(e); keys.len()],
                         };
                         runs.state.update(|s| {
-                            s.done += 1;
+                            s.done += keys.len();
                             s.earlier = None;
                             if let Some(plan) = &s.plan {
-                                s.results.add(plan, key, stats);
+                                for (key, stats) in keys.iter().zip(stats) {
+                                    s.results.add(plan, *key, stats);
+                                }
                             }
                         });
                     })
@@ -365,7 +382,7 @@ pub fn CampaignView() -> impl IntoView {
                 <button data-testid="campaign-run" on:click=start disabled=move || runs.running()>"Run on all workers"</button>
                 <button data-testid="campaign-cancel" on:click=move |_| runs.cancel(shared) disabled=move || !runs.running()>"Cancel"</button>
             </div>
-            <p class="hint">"Each speed runs the ideal catenary and the samples (seed, seed + 1, ...) with the EN 50367 target mean force as uplift (the paper's Eq. 13), one job a run, spread over the workers. Each run's statistics are taken over every span but four at each end (as cwi campaign: EN 50318's two middle spans on its 10-span catenary, 800 m of china350-song2020's 24 spans)."</p>
+            <p class="hint">"Each speed runs the ideal catenary and the samples (seed, seed + 1, ...) with the EN 50367 target mean force as uplift (the paper's Eq. 13), eight runs of a speed a job stepped together on one factorisation (as cwi campaign steps them), spread over the workers. Each run's statistics are taken over every span but four at each end (as cwi campaign: EN 50318's two middle spans on its 10-span catenary, 800 m of china350-song2020's 24 spans)."</p>
             {move || form_error.get().map(|e| view! { <p class="error" role="alert" data-testid="campaign-error">{e}</p> })}
             {move || quick.state.with(|q| q.as_ref().map(quick_table))}
             <Show when=move || runs.state.with(|s| s.total > 0)>

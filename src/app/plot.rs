@@ -80,6 +80,19 @@ fn chainage_chart_including<'a>(
     let columns = root.dim_in_pixel().0.max(100) as usize;
     let points = min_max_decimate(x0, dx, y, columns);
     let (lo, hi) = points.iter().fold(include, |(a, b), p| (a.min(p.1), b.max(p.2)));
+    chainage_chart_over(root, (caption, x_desc), x_range, &points, pad, (lo, hi))
+}
+
+/// A chart of CWI (mm) over `x_range` and `y` (m, padded by `pad` of its span either side) with `points` (min
+/// and max per pixel column, m) drawn; what lies outside `y` is clipped at the plot's edge.
+fn chainage_chart_over<'a>(
+    root: &'a Root,
+    (caption, x_desc): (&str, &str),
+    x_range: (f64, f64),
+    points: &[(f64, f64, f64)],
+    pad: f64,
+    (lo, hi): (f64, f64),
+) -> Result<MmChart<'a>, PlotError> {
     let pad = ((hi - lo) * pad).max(1e-5);
     let mut chart = ChartBuilder::on(root)
         .margin(12)
@@ -89,7 +102,9 @@ fn chainage_chart_including<'a>(
         .caption(caption, ("sans-serif", 16))
         .build_cartesian_2d(x_range.0..x_range.1, (lo - pad) * 1e3..(hi + pad) * 1e3)?;
     chart.configure_mesh().x_desc(x_desc).y_desc("CWI (mm)").label_style(("sans-serif", 13)).draw()?;
-    let path = points.iter().flat_map(|&(x, lo, hi)| [(x, lo * 1e3), (x, hi * 1e3)]);
+    // Plotters does not clip: a value past the range would be drawn over the labels.
+    let (y0, y1) = ((lo - pad) * 1e3, (hi + pad) * 1e3);
+    let path = points.iter().flat_map(|&(x, lo, hi)| [(x, (lo * 1e3).clamp(y0, y1)), (x, (hi * 1e3).clamp(y0, y1))]);
     chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1)))?;
     Ok(chart)
 }
@@ -261,9 +276,39 @@ pub fn draw_cleaned(
         .map(|(p, &v)| (record.x_m(spliced_to_record(&cleaned.segments, p)), v))
         .filter(|(x, _)| *x >= from && *x <= to)
         .collect();
-    let caption = "Cleaned CWI (blue), upper envelope CUE (red), dropper points (dots)";
-    let labels = (caption, "chainage (m)");
-    let mut chart = chainage_chart(&root, labels, (from, to), (record.x_m(i0), record.dx_m, slice), 0.08)?;
+    // The scale follows the wire, not the overlaps: their ramps (the second wire rising out of reach, about
+    // 500 mm) would flatten the plot, so they are shaded and clipped, and the caption says how far they rise.
+    let in_overlap = |i: usize| cleaned.overlaps.iter().any(|o| i >= o.start && i < o.end);
+    let (mut lo, mut hi, mut rise) = (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for (k, &v) in slice.iter().enumerate().filter(|(_, v)| v.is_finite()) {
+        if in_overlap(i0 + k) {
+            rise = rise.max(v);
+        } else {
+            (lo, hi) = (lo.min(v), hi.max(v));
+        }
+    }
+    if lo > hi {
+        (lo, hi) = (rise.min(0.0), rise.max(0.0));
+    }
+    let clipped = rise > hi + 0.05 * (hi - lo);
+    let caption = if clipped {
+        format!(
+            "Cleaned CWI (blue), upper envelope CUE (red), dropper points (dots); overlaps shaded, rising to {:.0} mm off the scale",
+            rise * 1e3
+        )
+    } else {
+        "Cleaned CWI (blue), upper envelope CUE (red), dropper points (dots); overlaps shaded".to_owned()
+    };
+    let labels = (caption.as_str(), "chainage (m)");
+    let columns = root.dim_in_pixel().0.max(100) as usize;
+    let points = min_max_decimate(record.x_m(i0), record.dx_m, slice, columns);
+    let mut chart = chainage_chart_over(&root, labels, (from, to), &points, 0.08, (lo, hi))?;
+    let (y_lo, y_hi) = (chart.y_range().start, chart.y_range().end);
+    let shade = RGBColor(220, 60, 60).mix(0.12);
+    let shown = cleaned.overlaps.iter().filter(|o| o.end_m >= from && o.start_m <= to);
+    chart.draw_series(
+        shown.map(|o| Rectangle::new([(o.start_m.max(from), y_lo), (o.end_m.min(to), y_hi)], shade.filled())),
+    )?;
     // The CUE is drawn per segment, so the cut-out overlaps stay gaps.
     let mut run: Vec<(f64, f64)> = Vec::new();
     let mut runs = Vec::new();

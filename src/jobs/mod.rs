@@ -15,7 +15,7 @@ use crate::catenary::{CatenaryDesign, ShapeProfile};
 use crate::diagnose::model::CorrectedModel;
 use crate::diagnose::report::{ForceComparison, Report, ResidualTrace};
 use crate::diagnose::DiagnoseSettings;
-use crate::dynamics::run::{force_run, ForceRun, RunRequest};
+use crate::dynamics::run::{force_run, run_stats_together, ForceRun, RunRequest, LANES};
 use crate::io::{self, ColumnQuestion, ImportSettings, Record};
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
 use crate::signal::emd::{EmdSettings, SiftStop};
@@ -25,6 +25,13 @@ use crate::signal::spikes::SpikeSettings;
 use crate::signal::survey::{survey, Survey};
 use crate::view_state::samples::{sample_set, SampleRequest, SampleSet};
 use crate::workload;
+
+/// Runs a campaign sends in one job: one step of [`LANES`] lanes (more would hold a worker longer for
+/// nothing: a job's runs are stepped [`LANES`] at a time whatever their number).
+pub const BATCH_RUNS: usize = LANES;
+
+/// Most runs one batch job takes (a request holds its design; this bounds a message's size).
+pub const MAX_BATCH_RUNS: usize = 64;
 
 /// One unit of work.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -38,6 +45,9 @@ pub enum Job {
     Simulate { request: Box<RunRequest> },
     /// The same run reduced to its statistics (one run of a campaign).
     SimulateStats { request: Box<RunRequest> },
+    /// Runs of one line, pantograph and speed that differ in their irregularity, stepped together
+    /// ([`crate::dynamics::run::run_stats_together`]): a campaign's runs in the browser, [`BATCH_RUNS`] a job.
+    SimulateStatsBatch { requests: Vec<RunRequest> },
     /// TCUD shape-finding of a catenary design, ideal or holding sample `seed` of `psd` (the Catenary view).
     Shape { design: Box<CatenaryDesign>, psd: Option<PowerLawPsd>, seed: u64 },
     /// One block of EEMD trials of `signal` (see `ensemble`): the dashboard's EEMD split over its workers.
@@ -95,6 +105,10 @@ pub enum JobOutput {
     SimulateStats {
         stats: RunStats,
     },
+    /// Each run's statistics or why it failed, in the requests' order.
+    SimulateStatsBatch {
+        stats: Vec<Result<RunStats, String>>,
+    },
     /// The trace's three series travel outside the JSON text ([`split_payload`]).
     Diagnose {
         report: Box<Report>,
@@ -137,6 +151,7 @@ impl JobOutput {
             JobOutput::Shape { .. } => "a shape",
             JobOutput::Simulate { .. } => "a simulation",
             JobOutput::SimulateStats { .. } => "run statistics",
+            JobOutput::SimulateStatsBatch { .. } => "a batch of run statistics",
             JobOutput::Diagnose { .. } => "a diagnosis",
             JobOutput::DiagnoseForce { .. } => "a contact-force comparison",
             JobOutput::EemdBlock { .. } => "an EEMD block",
@@ -184,6 +199,8 @@ pub enum JobError {
     Diagnose { file: String, error: crate::diagnose::DiagnoseError },
     #[error("contact-force comparison: {0}")]
     ForceComparison(String),
+    #[error("{0}")]
+    Batch(String),
     #[error(transparent)]
     Workload(#[from] workload::WorkloadError),
 }
@@ -228,6 +245,17 @@ pub fn run(job: Job) -> Result<JobOutput, JobError> {
             Ok(JobOutput::DiagnoseForce { comparison })
         }
         Job::SimulateStats { request } => Ok(JobOutput::SimulateStats { stats: force_run(&request)?.stats }),
+        Job::SimulateStatsBatch { requests } => {
+            crate::limits::check_count(
+                "runs in a batch",
+                requests.len() as u64,
+                MAX_BATCH_RUNS as u64,
+                "one job's runs",
+            )
+            .map_err(|e| JobError::Batch(e.to_string()))?;
+            let stats = run_stats_together(&requests).into_iter().map(|r| r.map_err(|e| e.to_string())).collect();
+            Ok(JobOutput::SimulateStatsBatch { stats })
+        }
         Job::Shape { design, psd, seed } => {
             Ok(JobOutput::Shape { profile: Box::new(crate::catenary::shape_profile(&design, psd.as_ref(), seed)?) })
         }
@@ -446,6 +474,35 @@ mod tests {
         assert!(comparison.base.is_some() && comparison.corrected.is_some(), "{comparison:?}");
         let e = run(force(5.0)).unwrap_err().to_string();
         assert!(e.starts_with("contact-force comparison: speed: 5 km/h is outside 10 to 500 km/h"), "{e}");
+    }
+
+    #[test]
+    fn a_batch_of_runs_gives_each_runs_statistics_as_its_own_job_does_to_the_bit() {
+        use crate::dynamics::run::RunIrregularity;
+        let mut design = CatenaryDesign::preset("en50318").unwrap();
+        design.spans.truncate(4);
+        let request = |seed: Option<u64>| RunRequest {
+            design: design.clone(),
+            pantograph: crate::dynamics::Pantograph::preset("en50318").unwrap(),
+            speed_kmh: 250.0,
+            irregularity: RunIrregularity::sampled(seed.map(|_| PowerLawPsd::song2020()), seed.unwrap_or(0)),
+            target_force: true,
+            above_wave_speed: false,
+            analysis: Default::default(),
+        };
+        let requests = vec![request(None), request(Some(1)), request(Some(2))];
+        let message =
+            serde_json::to_string(&JobRequest { id: 9, job: Job::SimulateStatsBatch { requests: requests.clone() } })
+                .unwrap();
+        let reply: JobReply = serde_json::from_str(&handle_message(&message)).unwrap();
+        let Ok(JobOutput::SimulateStatsBatch { stats }) = reply.result else { panic!("{:?}", reply.result) };
+        assert_eq!(stats.len(), 3);
+        for (r, s) in requests.iter().zip(&stats) {
+            let alone = force_run(r).unwrap().stats;
+            assert_eq!(format!("{alone:?}"), format!("{:?}", s.as_ref().unwrap()));
+        }
+        let e = run(Job::SimulateStatsBatch { requests: vec![request(None); MAX_BATCH_RUNS + 1] }).unwrap_err();
+        assert!(e.to_string().starts_with("runs in a batch: 65"), "{e}");
     }
 
     #[test]

@@ -20,13 +20,17 @@ test('picking line_b.tsv imports the km and m columns', async () => {
 
 test('the drop zone is reached with Tab and Enter opens the file picker', async () => {
   const d = await open();
+  // Listening first: Playwright starts intercepting file choosers asynchronously, so a listener added just
+  // before the key would race the chooser.
+  const chosen = d.page.waitForEvent('filechooser');
   let focused = '';
   for (let i = 0; i < 30 && focused !== 'dropzone'; i++) {
     await d.page.keyboard.press('Tab');
     focused = await d.page.evaluate(() => document.activeElement?.getAttribute('data-testid') ?? '');
   }
   assert.equal(focused, 'dropzone', 'Tab reaches the drop zone');
-  const [chooser] = await Promise.all([d.page.waitForEvent('filechooser'), d.page.keyboard.press('Enter')]);
+  await d.page.keyboard.press('Enter');
+  const chooser = await chosen;
   await chooser.setFiles(join(samples, 'line_b.tsv'));
   await d.waitForReport('line_b.tsv');
   assert.equal(await d.reportValue('rows-read'), '12000');
