@@ -3,8 +3,9 @@
 use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use wasm_bindgen_futures::{spawn_local, JsFuture};
-use web_sys::{DragEvent, File, HtmlInputElement};
+use web_sys::File;
 
+use super::drop_zone::DropZone;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{plot, Shared};
 use crate::io::{
@@ -17,25 +18,8 @@ use crate::view_state::session::Project;
 pub fn DataView() -> impl IntoView {
     let shared = expect_context::<Shared>();
     let session = shared.session;
-    let (hover, set_hover) = signal(false);
     let canvas = NodeRef::<leptos::html::Canvas>::new();
     let zoom = ChainageZoom::new();
-    let picker = NodeRef::<leptos::html::Input>::new();
-
-    let on_drop = move |ev: DragEvent| {
-        ev.prevent_default();
-        set_hover.set(false);
-        if let Some(file) = ev.data_transfer().and_then(|dt| dt.files()).and_then(|f| f.get(0)) {
-            load(shared, file);
-        }
-    };
-    let on_pick = move |ev: leptos::ev::Event| {
-        let input: HtmlInputElement = ev.target().expect("change has a target").unchecked_into();
-        if let Some(file) = input.files().and_then(|f| f.get(0)) {
-            load(shared, file);
-        }
-        input.set_value("");
-    };
 
     zoom.draw_with(shared.layout, canvas, move |c, w| {
         session.with(|s| s.record.as_ref().map(|record| plot::draw_record(c, record, w)))
@@ -59,34 +43,23 @@ pub fn DataView() -> impl IntoView {
     view! {
         <section class="view" data-testid="view-data">
             <h2>"Data"</h2>
-            <div
-                class="dropzone"
-                class:hover=hover
-                data-testid="dropzone"
-                on:dragover=move |ev: DragEvent| {
-                    ev.prevent_default();
-                    set_hover.set(true);
-                }
-                on:dragleave=move |_| set_hover.set(false)
-                on:drop=on_drop
-                tabindex="0"
-                role="group"
-                aria-label="Drop zone for a measurement file (Enter opens the file picker)"
-                on:keydown=move |ev| open_picker_on_key(&ev, picker)
+            <DropZone
+                testid="dropzone"
+                input_testid="file-input"
+                label="Drop zone for a measurement file (Enter opens the file picker)"
+                picker="or choose a file "
+                below=Box::new(move || view! {
+                    <p class="samples">
+                        "or load a bundled sample (synthetic, made like an inspection car's export): "
+                        <button data-testid="sample-line_a" on:click=move |_| load_sample(shared, "line_a.csv")>"line_a.csv (4 km, m and mm)"</button>
+                        " "
+                        <button data-testid="sample-line_b" on:click=move |_| load_sample(shared, "line_b.tsv")>"line_b.tsv (3 km, km and m, tabs)"</button>
+                    </p>
+                }.into_any())
             >
                 <p>"Drop a contact-wire height file here (CSV, TSV or text: chainage and height columns), or a CWI Lab project file"</p>
                 <p class="hint">"The browser takes records of up to 1 000 000 samples (250 km at 0.25 m); the CLI takes longer ones."</p>
-                <label class="picker">
-                    "or choose a file "
-                    <input type="file" accept=".csv,.tsv,.txt,.dat,text/plain" data-testid="file-input" node_ref=picker on:change=on_pick />
-                </label>
-                <p class="samples">
-                    "or load a bundled sample (synthetic, made like an inspection car's export): "
-                    <button data-testid="sample-line_a" on:click=move |_| load_sample(shared, "line_a.csv")>"line_a.csv (4 km, m and mm)"</button>
-                    " "
-                    <button data-testid="sample-line_b" on:click=move |_| load_sample(shared, "line_b.tsv")>"line_b.tsv (3 km, km and m, tabs)"</button>
-                </p>
-            </div>
+            </DropZone>
             {move || session.with(|s| s.loading.clone()).map(|f| view! {
                 <p class="status" data-testid="import-status">{format!("Reading {f} in a worker…")}</p>
             })}
@@ -265,19 +238,6 @@ fn report_view(record: &Record) -> impl IntoView {
                 {warnings.into_iter().map(|w| view! { <li>{w}</li> }).collect_view()}
             </ul>
         </div>
-    }
-}
-
-/// Enter or Space on a drop zone (it takes the focus like a button) opens its file picker: the keyboard's
-/// way to a file, where a mouse would drop one.
-pub(super) fn open_picker_on_key(ev: &leptos::ev::KeyboardEvent, picker: NodeRef<leptos::html::Input>) {
-    // Keys typed in the zone's own controls (its file input, its buttons) are theirs.
-    let on_zone = ev.target().zip(ev.current_target()).is_some_and(|(t, c)| t == c);
-    if on_zone && (ev.key() == "Enter" || ev.key() == " ") {
-        ev.prevent_default();
-        if let Some(input) = picker.get_untracked() {
-            input.click();
-        }
     }
 }
 

@@ -4,6 +4,7 @@
 mod campaign_view;
 mod catenary_view;
 mod data_view;
+mod drop_zone;
 mod dynamics_view;
 mod eemd_run;
 mod eemd_view;

@@ -5,14 +5,28 @@
 use plotters::prelude::*;
 use web_sys::HtmlCanvasElement;
 
-use super::plot::{blank, LinearAxis, PlotError};
+use super::plot::{blank, LinearAxis, PlotError, Root};
 use crate::diagnose::report::{Report, ResidualTrace};
 use crate::diagnose::spectrum::SpectrumLevel;
 use crate::signal::powerlaw::{PowerLawBand, PowerLawPsd};
 use crate::view_state::plot_data::min_max_decimate;
+use plotters_canvas::CanvasBackend;
 
 const GREY: RGBColor = RGBColor(150, 150, 150);
 const ORANGE: RGBColor = RGBColor(230, 120, 20);
+
+/// A chart builder with the view's margins (room on the right for the last tick label), label areas and
+/// `caption`.
+fn framed<'a, 'b>(root: &'a Root, caption: &'b str) -> ChartBuilder<'a, 'b, CanvasBackend> {
+    let mut builder = ChartBuilder::on(root);
+    builder
+        .margin(12)
+        .margin_right(28)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .caption(caption, ("sans-serif", 16));
+    builder
+}
 
 /// The stretches a list of locations marks, m: a point as `width` either side of it, pairs as stretches.
 fn stretches(locations: &[f64], width: f64) -> Vec<(f64, f64)> {
@@ -59,15 +73,7 @@ pub fn draw_residual(
     let (lo, hi) = if lo <= hi { (lo * 1e3, hi * 1e3) } else { (-1.0, 1.0) };
     let pad = ((hi - lo) * 0.08).max(0.05);
     let (y0, y1) = (lo - pad, hi + pad);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(12)
-        .margin_right(28)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .caption(
-            "Residual along the record: declared design (grey), corrected model (blue); effects (orange), unexplained (red)",
-            ("sans-serif", 16),
-        )
+    let mut chart = framed(&root, "Residual along the record: declared design (grey), corrected model (blue); effects (orange), unexplained (red)")
         .build_cartesian_2d(from..to, y0..y1)?;
     chart.configure_mesh().x_desc("chainage (m)").y_desc("residual (mm)").label_style(("sans-serif", 13)).draw()?;
     let shade = |(a, b): (f64, f64), colour: RGBColor| {
@@ -117,15 +123,7 @@ pub fn draw_folded(canvas: &HtmlCanvasElement, report: &Report) -> Result<(), Pl
         .collect();
     let (lo, hi) = bars.iter().flatten().fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.2)));
     let pad = ((hi - lo) * 0.1).max(0.1);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(12)
-        .margin_right(28)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .caption(
-            "Dropper points by place in the span (support at 0): mean and 2 standard errors, before (grey) and after (blue)",
-            ("sans-serif", 16),
-        )
+    let mut chart = framed(&root, "Dropper points by place in the span (support at 0): mean and 2 standard errors, before (grey) and after (blue)")
         .build_cartesian_2d(-0.03 * span..span, (lo - pad)..(hi + pad))?;
     chart
         .configure_mesh()
@@ -167,15 +165,7 @@ pub fn draw_spectrum_error(canvas: &HtmlCanvasElement, report: &Report) -> Resul
     let (f0, f1) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let (f0, f1) = if f0 < f1 { (f0, f1) } else { (1e-3, 1.0) };
     let top = all().fold(1.0f64, |m, p| m.max(p.1.abs())).min(4.0);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(12)
-        .margin_right(28)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .caption(
-            "Spectrum of the dropper points' line against its band fit: before (grey), after (blue); lines (red: tied to nothing)",
-            ("sans-serif", 16),
-        )
+    let mut chart = framed(&root, "Spectrum of the dropper points' line against its band fit: before (grey), after (blue); lines (red: tied to nothing)")
         .build_cartesian_2d((f0..f1).log_scale(), -top * 1.05..top * 1.05)?;
     chart
         .configure_mesh()

@@ -7,9 +7,10 @@
 use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use wasm_bindgen_futures::{spawn_local, JsFuture};
-use web_sys::{DragEvent, File, HtmlInputElement};
+use web_sys::{File, HtmlInputElement};
 
-use super::data_view::{load, open_picker_on_key, ColumnPicker};
+use super::data_view::ColumnPicker;
+use super::drop_zone::DropZone;
 use super::irregularity::Source;
 use super::presets::{PresetSelect, MODEL_CHOICE};
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
@@ -112,8 +113,6 @@ pub fn ResidualView() -> impl IntoView {
     let (speeds, set_speeds) = forms.residual_speeds.split();
     let (form_error, set_form_error) = signal(None::<String>);
     let (taken, set_taken) = signal(false);
-    let (hover, set_hover) = signal(false);
-    let picker = NodeRef::<leptos::html::Input>::new();
     let zoom = ChainageZoom::new();
     let residual_canvas = NodeRef::<leptos::html::Canvas>::new();
     let folded_canvas = NodeRef::<leptos::html::Canvas>::new();
@@ -206,20 +205,6 @@ pub fn ResidualView() -> impl IntoView {
             }
         })
     };
-    let on_drop = move |ev: DragEvent| {
-        ev.prevent_default();
-        set_hover.set(false);
-        if let Some(file) = ev.data_transfer().and_then(|dt| dt.files()).and_then(|f| f.get(0)) {
-            load(shared, file);
-        }
-    };
-    let on_pick_record = move |ev: leptos::ev::Event| {
-        let input: HtmlInputElement = ev.target().expect("change has a target").unchecked_into();
-        if let Some(file) = input.files().and_then(|f| f.get(0)) {
-            load(shared, file);
-        }
-        input.set_value("");
-    };
     let on_pick_design = move |ev: leptos::ev::Event| {
         let input: HtmlInputElement = ev.target().expect("change has a target").unchecked_into();
         if let Some(file) = input.files().and_then(|f| f.get(0)) {
@@ -233,20 +218,12 @@ pub fn ResidualView() -> impl IntoView {
     view! {
         <section class="view" data-testid="view-residual">
             <h2>"Residual loop"</h2>
-            <div
-                class="dropzone compact"
-                class:hover=hover
-                data-testid="residual-dropzone"
-                on:dragover=move |ev: DragEvent| {
-                    ev.prevent_default();
-                    set_hover.set(true);
-                }
-                on:dragleave=move |_| set_hover.set(false)
-                on:drop=on_drop
-                tabindex="0"
-                role="group"
-                aria-label="Drop zone for a record to diagnose (Enter opens the file picker)"
-                on:keydown=move |ev| open_picker_on_key(&ev, picker)
+            <DropZone
+                testid="residual-dropzone"
+                input_testid="residual-file-input"
+                label="Drop zone for a record to diagnose (Enter opens the file picker)"
+                picker="or choose a record "
+                compact=true
             >
                 <p data-testid="residual-record">
                     {move || session.with(|s| match s.record.as_ref() {
@@ -254,8 +231,7 @@ pub fn ResidualView() -> impl IntoView {
                         None => "No record loaded: drop a contact-wire height file here (or load one in the Data view).".to_owned(),
                     })}
                 </p>
-                <label class="picker">"or choose a record " <input type="file" accept=".csv,.tsv,.txt,.dat,text/plain" data-testid="residual-file-input" node_ref=picker on:change=on_pick_record /></label>
-            </div>
+            </DropZone>
             {move || session.with(|s| s.loading.clone()).map(|f| view! { <p class="status">{format!("Reading {f} in a worker…")}</p> })}
             {move || session.with(|s| s.error.clone()).map(|e| view! { <p class="error" role="alert" data-testid="residual-import-error">{e}</p> })}
             {move || session.with(|s| s.question.clone()).map(|q| view! { <ColumnPicker question=q /> })}
