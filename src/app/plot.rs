@@ -123,7 +123,7 @@ pub struct LinearAxis {
 
 /// Sample indices `[i0, i1]` of a uniform series (`n` samples from `x0` every `dx`) covering `window` (m;
 /// `None`: all), at least two samples when there are.
-fn window_indices(x0: f64, dx: f64, n: usize, window: Option<(f64, f64)>) -> (usize, usize) {
+pub(super) fn window_indices(x0: f64, dx: f64, n: usize, window: Option<(f64, f64)>) -> (usize, usize) {
     let last = n.saturating_sub(1);
     let index = |x: f64| (((x - x0) / dx).round().max(0.0) as usize).min(last);
     window.map_or((0, last), |(a, b)| {

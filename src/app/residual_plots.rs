@@ -5,7 +5,7 @@
 use plotters::prelude::*;
 use web_sys::HtmlCanvasElement;
 
-use super::plot::{blank, LinearAxis, PlotError, Root};
+use super::plot::{blank, window_indices, LinearAxis, PlotError, Root};
 use crate::diagnose::report::{Report, ResidualTrace};
 use crate::diagnose::spectrum::SpectrumLevel;
 use crate::signal::powerlaw::{PowerLawBand, PowerLawPsd};
@@ -59,8 +59,7 @@ pub fn draw_residual(
     let n = trace.after_m.len().min(trace.before_m.len());
     let extent = (trace.x0_m, trace.x0_m + (n.max(2) - 1) as f64 * trace.dx_m);
     let (from, to) = window.unwrap_or(extent);
-    let index = |x: f64| (((x - trace.x0_m) / trace.dx_m).round().max(0.0) as usize).min(n.saturating_sub(1));
-    let (i0, i1) = (index(from), index(to).max(index(from) + 1).min(n.saturating_sub(1)));
+    let (i0, i1) = window_indices(trace.x0_m, trace.dx_m, n, window);
     let columns = root.dim_in_pixel().0.max(100) as usize;
     let x_start = trace.x0_m + i0 as f64 * trace.dx_m;
     let before = min_max_decimate(x_start, trace.dx_m, &trace.before_m[i0..=i1], columns);
