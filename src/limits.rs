@@ -146,15 +146,34 @@ pub const MAX_HISTORY_SAMPLES: usize = 1 << 24;
 /// Most histories one `cwi generate` writes.
 pub const MAX_HISTORIES: u64 = 100_000;
 
-/// Most samples of a record the browser takes: the EEMD keeps `floor(log2 N)` IMFs of the record for each
-/// worker's block of trials (8 N log2 N bytes, 160 MB at a million samples) inside a wasm32 page's 4 GB; a
-/// million samples is 250 km at 0.25 m. The CLI takes [`MAX_HISTORY_SAMPLES`].
-pub const MAX_BROWSER_SAMPLES: usize = 1_000_000;
+/// Most samples of a record the browser takes: 2^23, 419 km at 0.05 m. The page holds the record, its cleaning
+/// and the envelope (about 50 bytes a sample with the plots' copies, 420 MB at this count) inside a wasm32
+/// page's 4 GB; the decomposition's memory is bounded apart (a record over [`MAX_BROWSER_DECOMPOSED`] is
+/// cleaned section by section, `signal::sections`). The CLI takes [`MAX_HISTORY_SAMPLES`].
+pub const MAX_BROWSER_SAMPLES: usize = 1 << 23;
+
+/// Most samples the browser decomposes in one piece: the EEMD keeps `floor(log2 N)` IMFs of the signal for
+/// each worker's block of trials (8 N log2 N bytes, 160 MB at a million samples). Longer records are cleaned
+/// in sections of 2^18 samples, under 100 MB a worker.
+pub const MAX_BROWSER_DECOMPOSED: usize = 1_000_000;
+
+/// Largest file the browser reads: 48 bytes a row for [`MAX_BROWSER_SAMPLES`] rows (an inspection export's
+/// rows are 15-40 bytes). Checked before the file is read, so that an oversized file is refused at once.
+pub const MAX_BROWSER_FILE_BYTES: f64 = 48.0 * MAX_BROWSER_SAMPLES as f64;
 
 /// Most samples of a record on this build.
 pub const fn max_record_samples() -> usize {
     if cfg!(target_arch = "wasm32") {
         MAX_BROWSER_SAMPLES
+    } else {
+        MAX_HISTORY_SAMPLES
+    }
+}
+
+/// Most samples this build decomposes in one piece.
+pub const fn max_decomposed_samples() -> usize {
+    if cfg!(target_arch = "wasm32") {
+        MAX_BROWSER_DECOMPOSED
     } else {
         MAX_HISTORY_SAMPLES
     }

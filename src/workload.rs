@@ -41,7 +41,7 @@ pub enum WorkloadError {
 /// A benchmark's size: `samples` within a record's limit on this build, `repeat` (trials, repetitions) 1 to
 /// 100 000.
 pub fn check_size(samples: usize, repeat: usize) -> Result<(), WorkloadError> {
-    let max = crate::limits::max_record_samples() as u64;
+    let max = crate::limits::max_decomposed_samples() as u64;
     crate::limits::check_count("benchmark samples", samples as u64, max, "a record's size on this build")?;
     crate::limits::check_count("benchmark repetitions", repeat as u64, 100_000, "trials or repeats of one benchmark")?;
     Ok(())

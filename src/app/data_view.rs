@@ -58,7 +58,7 @@ pub fn DataView() -> impl IntoView {
                 }.into_any())
             >
                 <p>"Drop a contact-wire height file here (CSV, TSV or text: chainage and height columns), or a CWI Lab project file"</p>
-                <p class="hint">"The browser takes records of up to 1 000 000 samples (250 km at 0.25 m); the CLI takes longer ones."</p>
+                <p class="hint">"The browser takes records of up to 8 388 608 samples (419 km at 0.05 m) and files of up to 402 MB; records over a million samples are cleaned section by section. The CLI takes longer ones."</p>
             </DropZone>
             {move || session.with(|s| s.loading.clone()).map(|f| view! {
                 <p class="status" data-testid="import-status">{format!("Reading {f} in a worker…")}</p>
@@ -91,6 +91,9 @@ pub fn DataView() -> impl IntoView {
     }
 }
 
+/// Overlaps named in a sentence (the rest are counted).
+const LISTED: usize = 8;
+
 /// What the import survey found, as `cwi inspect` says it: spikes (the largest few with their places) and
 /// overlaps, before any cleaning.
 fn survey_view(survey: &crate::signal::survey::Survey) -> impl IntoView {
@@ -102,8 +105,8 @@ fn survey_view(survey: &crate::signal::survey::Survey) -> impl IntoView {
         .map(|s| format!("{:+.1} mm at {:.2} m", s.jump_m * 1e3, s.chainage_m))
         .collect::<Vec<_>>()
         .join(", ");
-    let overlaps =
-        survey.overlaps.iter().map(|o| format!("{:.1}-{:.1} m", o.start_m, o.end_m)).collect::<Vec<_>>().join(", ");
+    let overlaps: Vec<String> = survey.overlaps.iter().map(|o| format!("{:.1}-{:.1} m", o.start_m, o.end_m)).collect();
+    let overlaps = crate::view_state::listing::first_of(&overlaps, LISTED);
     let text = format!(
         "Import survey (as cwi inspect, before any cleaning): {} spike(s){}; {} overlap(s){}. Cleaning removes the spikes and cuts the overlaps out.",
         survey.spikes.len(),
@@ -245,6 +248,20 @@ fn report_view(record: &Record) -> impl IntoView {
 /// previous record until the import succeeds.
 pub(super) fn load(shared: Shared, file: File) {
     let name = file.name();
+    let max = crate::limits::MAX_BROWSER_FILE_BYTES;
+    if file.size() > max {
+        let message = format!(
+            "{name}: {:.1} MB, more than the {:.1} MB a file may have here (48 bytes a row for the browser's \
+             {} samples); nothing was read: split the file, or clean it with the CLI",
+            file.size() / 1e6,
+            max / 1e6,
+            crate::limits::MAX_BROWSER_SAMPLES
+        );
+        return shared.session.update(|s| {
+            s.begin_load(&name);
+            s.finish_load(Err(message));
+        });
+    }
     let what = name.clone();
     let bytes = async move {
         JsFuture::from(file.array_buffer())

@@ -13,16 +13,20 @@ use super::tracked::TrackedRun;
 use super::{next_task, Shared};
 use crate::jobs::ensemble::EnsembleAssembly;
 use crate::jobs::JobOutput;
-use crate::signal::clean::{from_decomposition, prepare, CleanSettings};
+use crate::signal::clean::{from_decomposition, from_sections, prepare, section_plan, CleanSettings};
+use crate::signal::sections::{noise_amplitude, Section, SectionClean, SectionSettings};
 use crate::view_state::session::analyse;
 
-/// How far a run has come: trials done of all, and the page clock (ms) at its start and at the last block.
+/// How far a run has come: trials (or, for a long record, sections) done of all, and the page clock (ms) at its
+/// start and at the last block.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Progress {
     pub done: usize,
     pub total: usize,
     pub started_ms: f64,
     pub now_ms: f64,
+    /// What is counted: "trials" or "sections".
+    pub unit: &'static str,
 }
 
 impl Progress {
@@ -34,8 +38,29 @@ impl Progress {
         } else {
             String::new()
         };
-        format!("{} of {} trials in {elapsed:.1} s{eta}", self.done, self.total)
+        format!("{} of {} {} in {elapsed:.1} s{eta}", self.done, self.total, self.unit)
     }
+}
+
+/// The cleaning after the decomposition (`clean`), then the CUE's spectra and first fit, then the session
+/// update with its redraw, each in a task of its own; a run superseded meanwhile (`current` false) is dropped.
+fn finish(
+    session: RwSignal<crate::view_state::session::Session>,
+    current: impl Fn() -> bool + 'static,
+    record: Rc<crate::io::Record>,
+    clean: impl FnOnce(&crate::io::Record) -> Result<crate::signal::clean::Cleaned, String> + 'static,
+) {
+    next_task(move || {
+        let cleaned = clean(&record);
+        next_task(move || {
+            let analysed = cleaned.and_then(|c| analyse(c, record.dx_m));
+            next_task(move || {
+                if current() {
+                    session.update(|s| s.finish_analysed(analysed));
+                }
+            });
+        });
+    });
 }
 
 /// The shortest time between two progress updates, ms.
@@ -65,12 +90,18 @@ impl EemdRuns {
     /// Cleans the session's record with `settings` on every worker; the session takes the result (or the
     /// error) when the last block is in. The result is taken in four short tasks: progress, the cleaning that
     /// follows the decomposition, the CUE's spectra and first fit, the session update with its redraw.
-    pub fn start(&self, shared: Shared, settings: CleanSettings) {
+    pub fn start(&self, shared: Shared, mut settings: CleanSettings) {
         let session = shared.session;
         let Some(record) = session.with_untracked(|s| s.record.clone()) else {
             return session.update(|s| s.finish_clean(Err("no record to clean".into())));
         };
+        if record.cwi_m.len() > crate::limits::MAX_BROWSER_DECOMPOSED {
+            settings.sections.get_or_insert_with(SectionSettings::default);
+        }
         let (signal, spikes) = prepare(&record, &settings);
+        if let Some(plan) = section_plan(signal.len(), record.dx_m, &settings) {
+            return self.start_sections(shared, record, settings, signal, spikes, plan);
+        }
         let assembly = Rc::new(RefCell::new(EnsembleAssembly::new(&settings.eemd, signal.len())));
         let runs = *self;
         let current = self.run.begin();
@@ -80,6 +111,7 @@ impl EemdRuns {
             total: settings.eemd.trials,
             started_ms: started,
             now_ms: started,
+            unit: "trials",
         }));
         session.update(|s| s.begin_clean());
         let blocks: Vec<usize> = assembly.borrow().blocks().collect();
@@ -121,18 +153,9 @@ impl EemdRuns {
                         });
                     }
                     let Some(decomposition) = assembly.borrow_mut().finish() else { return };
-                    next_task(move || {
-                        let spikes = Rc::unwrap_or_clone(spikes);
-                        let cleaned =
-                            from_decomposition(&record, spikes, decomposition, &settings).map_err(|e| e.to_string());
-                        next_task(move || {
-                            let analysed = cleaned.and_then(|c| analyse(c, record.dx_m));
-                            next_task(move || {
-                                if current() {
-                                    session.update(|s| s.finish_analysed(analysed));
-                                }
-                            });
-                        });
+                    let spikes = Rc::unwrap_or_clone(spikes);
+                    finish(session, current, record, move |record| {
+                        from_decomposition(record, spikes, decomposition, &settings).map_err(|e| e.to_string())
                     });
                 }));
             }
@@ -141,19 +164,92 @@ impl EemdRuns {
         self.run.set_jobs(ids);
     }
 
-    /// Stops the run in flight, keeping the previous result; returns the trials it had done.
-    pub fn cancel(&self, shared: Shared) -> Option<usize> {
+    /// A record over [`crate::limits::MAX_BROWSER_DECOMPOSED`] samples: one job per section, its stretch beside
+    /// the request; the sections' cores come back in any order and are joined in section order (the CLI's
+    /// `cwi envelope --section-samples 262144`, bit for bit). A worker holds one section's decomposition, the
+    /// page the cores and the first section's IMFs (for the EEMD view).
+    fn start_sections(
+        &self,
+        shared: Shared,
+        record: crate::io::Record,
+        settings: CleanSettings,
+        signal: Vec<f64>,
+        spikes: Vec<usize>,
+        plan: Vec<Section>,
+    ) {
+        let session = shared.session;
+        let runs = *self;
+        let current = self.run.begin();
+        let started = now_ms();
+        let total = plan.len();
+        self.progress.set(Some(Progress { done: 0, total, started_ms: started, now_ms: started, unit: "sections" }));
+        session.update(|s| s.begin_clean());
+        let amplitude = noise_amplitude(&signal, &settings);
+        let parts: Rc<RefCell<Vec<SectionClean>>> = Rc::new(RefCell::new(Vec::with_capacity(total)));
+        let record = Rc::new(record);
+        let spikes = Rc::new(RefCell::new(Some(spikes)));
+        let ids = shared.pool.with_value(|pool| {
+            let Ok(pool) = pool else {
+                runs.fail(shared, "no workers to clean the record on".into());
+                return Vec::new();
+            };
+            let mut ids = Vec::with_capacity(total);
+            for section in plan {
+                let (parts, record, spikes, settings) =
+                    (parts.clone(), record.clone(), spikes.clone(), settings.clone());
+                let stretch = js_sys::Float64Array::from(&signal[section.decomposed.0..section.decomposed.1]);
+                let keep = section.index == 0;
+                let dx_m = record.dx_m;
+                let request = settings.clone();
+                let encode =
+                    move |id| crate::jobs::clean_section_request(id, &section, amplitude, dx_m, &request, keep);
+                ids.push(pool.run_encoded(encode, Some(stretch), move |result| {
+                    if !current() {
+                        return;
+                    }
+                    let part = result.and_then(|output| match output {
+                        JobOutput::CleanSection { part } => Ok(*part),
+                        other => Err(format!("the worker answered a section with {}", other.kind())),
+                    });
+                    match part {
+                        Ok(part) => parts.borrow_mut().push(part),
+                        Err(e) => return runs.fail(shared, e),
+                    }
+                    let done = parts.borrow().len();
+                    runs.progress.update(|p| {
+                        if let Some(p) = p {
+                            (p.done, p.now_ms) = (done, now_ms());
+                        }
+                    });
+                    if done < total {
+                        return;
+                    }
+                    let parts = std::mem::take(&mut *parts.borrow_mut());
+                    let spikes = spikes.borrow_mut().take().unwrap_or_default();
+                    finish(session, current, record, move |record| {
+                        from_sections(record, spikes, parts, &settings).map_err(|e| e.to_string())
+                    });
+                }));
+            }
+            ids
+        });
+        self.run.set_jobs(ids);
+    }
+
+    /// Stops the run in flight, keeping the previous result; returns how far it had come ("12 trials",
+    /// "3 sections").
+    pub fn cancel(&self, shared: Shared) -> Option<String> {
         if self.progress.get_untracked().is_none_or(|p| p.done >= p.total) {
             return None;
         }
         self.run.cancel(shared);
-        let done = self.progress.get_untracked().map_or(0, |p| p.done);
+        let done = self.progress.get_untracked().map(|p| format!("{} {}", p.done, p.unit));
         self.progress.set(None);
         shared.session.update(|s| {
             s.finish_clean(Err("EEMD cancelled".into()));
             s.clean_error = None;
         });
-        Some(done)
+        done
     }
 
     fn fail(&self, shared: Shared, message: String) {

@@ -55,7 +55,7 @@ pub fn EemdView() -> impl IntoView {
     };
     let cancel = move |_| {
         if let Some(done) = runs.cancel(shared) {
-            set_status.set(Some(format!("Cancelled after {done} trials; the previous result is kept.")));
+            set_status.set(Some(format!("Cancelled after {done}; the previous result is kept.")));
         }
     };
     let running = move || runs.running();
@@ -128,6 +128,9 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
             Some(format!("IMF {index} at {:.2} m along the record: {:.2} mm", i as f64 * dx, v[i] * 1e3))
         })
     };
+    // Cleaned in sections, each section keeps its own IMFs by their wavelength: a box here would pick IMFs by
+    // number in every section, which the record's first section cannot stand for.
+    let sectioned = !c.sections.is_empty();
     let rows = c
         .stats
         .iter()
@@ -169,7 +172,7 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
             view! {
                 <div class="imf" data-testid=format!("imf-{index}") data-mean-square=format!("{:e}", st.mean_square_m2)>
                     <label>
-                        <input type="checkbox" data-testid=format!("imf-keep-{index}") prop:checked=kept on:change=toggle />
+                        <input type="checkbox" data-testid=format!("imf-keep-{index}") prop:checked=kept on:change=toggle disabled=sectioned />
                         {format!(" IMF {index}: mean wavelength {:.2} m, energy {:.2} % (chainage in m)", st.mean_wavelength_m, 100.0 * st.energy_fraction)}
                     </label>
                     <span class="readout" data-testid=format!("imf-readout-{index}")>{move || readout(index).unwrap_or_default()}</span>
@@ -185,9 +188,61 @@ fn imf_list(shared: Shared, c: &Cleaned) -> impl IntoView {
             }
         })
         .collect_view();
+    let list = |kept: &[usize]| kept.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", ");
+    let sections = sectioned.then(|| sections_note(shared, c));
     view! {
-        <p data-testid="eemd-kept">{format!("Kept: IMFs {} and the residue", c.kept.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", "))}</p>
+        {sections}
+        <p data-testid="eemd-kept">{format!("Kept: IMFs {} and the residue{}", list(&c.kept), if sectioned { " (section 1)" } else { "" })}</p>
         <div class="imfs" data-testid="imf-list">{rows}</div>
+    }
+}
+
+/// How a long record was cleaned: its sections, each one's IMFs kept, and that the IMFs drawn are the first
+/// section's.
+fn sections_note(shared: Shared, c: &Cleaned) -> impl IntoView {
+    let (x, samples) = shared.session.with_untracked(|s| s.record.as_ref().map_or((0.0, 1.0), |r| (r.x0_m, r.dx_m)));
+    let km = |i: usize| (x + i as f64 * samples) / 1e3;
+    let first = &c.sections[0].section;
+    let same = c.sections.iter().all(|s| s.kept.len() == c.sections[0].kept.len() && s.imfs == c.sections[0].imfs);
+    let rows = c
+        .sections
+        .iter()
+        .map(|s| {
+            let kept = s.kept.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", ");
+            view! {
+                <tr>
+                    <td>{s.section.index + 1}</td>
+                    <td>{format!("{:.3}-{:.3}", km(s.section.core.0), km(s.section.core.1 - 1))}</td>
+                    <td>{format!("{:.3}-{:.3}", km(s.section.decomposed.0), km(s.section.decomposed.1 - 1))}</td>
+                    <td>{format!("{kept} of {}", s.imfs)}</td>
+                </tr>
+            }
+        })
+        .collect_view();
+    view! {
+        <p class="note" data-testid="eemd-sections">
+            {format!(
+                "The record is longer than the {} samples the browser decomposes whole: it was cleaned in {} sections, \
+                 each decomposed with {} m beyond its ends, each keeping its IMFs of {} m and longer; {}. \
+                 The IMFs below are section 1's ({:.3}-{:.3} km); choosing IMFs by hand takes a record of at most \
+                 a million samples (or `cwi envelope --keep`). The same cleaning: `cwi envelope --section-samples {}`.",
+                crate::limits::MAX_BROWSER_DECOMPOSED,
+                c.sections.len(),
+                (first.decomposed.1 - first.core.1) as f64 * samples,
+                crate::signal::imf::DEFAULT_MIN_WAVELENGTH_M,
+                if same { "every section kept the same IMFs" } else { "the sections kept different IMFs (see the table)" },
+                km(first.decomposed.0),
+                km(first.decomposed.1 - 1),
+                crate::signal::sections::DEFAULT_SECTION_SAMPLES,
+            )}
+        </p>
+        <details>
+            <summary>"The sections"</summary>
+            <table data-testid="eemd-sections-table">
+                <tr><th>"section"</th><th>"kept, km"</th><th>"decomposed, km"</th><th>"IMFs kept"</th></tr>
+                {rows}
+            </table>
+        </details>
     }
 }
 

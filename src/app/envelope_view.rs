@@ -84,7 +84,8 @@ pub fn EnvelopeView() -> impl IntoView {
                     let overlaps = if c.overlaps.is_empty() {
                         "none".to_owned()
                     } else {
-                        c.overlaps.iter().map(|o| format!("{:.0}-{:.0} m", o.start_m, o.end_m)).collect::<Vec<_>>().join(", ")
+                        let all: Vec<String> = c.overlaps.iter().map(|o| format!("{:.0}-{:.0} m", o.start_m, o.end_m)).collect();
+                        crate::view_state::listing::first_of(&all, 8)
                     };
                     let span = c.envelope.span_m.map_or("not found".to_owned(), |v| format!("{v:.2} m"));
                     view! {

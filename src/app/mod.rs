@@ -116,19 +116,40 @@ pub fn App() -> impl IntoView {
     provide_context(shared);
     redraw_on_resize(shared.layout);
     let (stage, set_stage) = signal(Stage::Data);
-    // The last visit's project comes back (its record is cleaned again if it had been).
-    if let Some(project) = persist::load() {
-        persist::restore(shared, project);
-    }
+    // The last visit's project comes back (its record is cleaned again if it had been); nothing is saved
+    // before it has, so that the empty page cannot overwrite it.
+    let loaded = RwSignal::new(false);
+    leptos::task::spawn_local(async move {
+        if let Some(project) = persist::load().await {
+            persist::restore(shared, project);
+        }
+        loaded.set(true);
+    });
     // Kept for the next visit whenever the record or a choice changes (not on every job's progress).
     let (keep_error, set_keep_error) = signal(None::<String>);
+    // What the last finished save kept: the record's file name ("" for none), or "refused". The header's
+    // button carries it, so that a test can wait for a save.
+    let last_saved = RwSignal::new(String::new());
     let kept = Memo::new(move |_| shared.session.with(Session::project_key));
     let campaign_kept = Memo::new(move |_| shared.campaign.kept_key());
     Effect::new(move |_| {
         // Reading the memos (not only tracking them) computes them, so they have sources to be notified by.
         let _ = (kept.get(), campaign_kept.get());
+        if !loaded.get() {
+            return;
+        }
         // Saved in a task of its own, after the change has been drawn.
-        next_task(move || set_keep_error.set(persist::save(&persist::project(shared)).err()));
+        next_task(move || {
+            let project = persist::project(shared);
+            leptos::task::spawn_local(async move {
+                let result = persist::save(&project).await;
+                last_saved.set(match &result {
+                    Ok(()) => project.record.as_ref().map_or(String::new(), |r| r.report.file.clone()),
+                    Err(_) => "refused".to_owned(),
+                });
+                set_keep_error.set(result.err());
+            });
+        });
     });
     let save_project = move |_| {
         if let Err(e) = persist::download(shared) {
@@ -143,7 +164,7 @@ pub fn App() -> impl IntoView {
         <header class="top">
             <h1>"CWI Lab"</h1>
             <p class="tagline">"Contact-wire irregularity and pantograph-catenary interaction, in your browser"</p>
-            <button class="project" data-testid="project-save" on:click=save_project>"Save project"</button>
+            <button class="project" data-testid="project-save" data-saved=move || last_saved.get() on:click=save_project>"Save project"</button>
             <span class="workers" data-testid="worker-count">{workers}</span>
         </header>
         <nav class="stages" aria-label="Pipeline stages">

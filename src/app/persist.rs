@@ -1,12 +1,30 @@
-//! The session across reloads: the project (record and choices) kept in the browser's local storage, and the
-//! project file download.
+//! The session across reloads: the project (record and choices) kept in the browser's IndexedDB, which holds
+//! sessions of hundreds of MB (a 250 km record at 0.05 m is about 110 MB of JSON, twenty times what local
+//! storage takes), and the project file download. Where IndexedDB cannot be opened the project goes to local
+//! storage as before. Saves are written in the order they were made, and a save that fails removes the copy
+//! an earlier one kept, so that a reload never brings back an older session in this one's place.
+
+use std::cell::{Cell, RefCell};
 
 use leptos::prelude::*;
+use wasm_bindgen::{closure::Closure, JsCast, JsValue};
+use wasm_bindgen_futures::JsFuture;
+use web_sys::{IdbDatabase, IdbRequest, IdbTransactionMode};
 
 use super::{export, Shared};
 use crate::view_state::session::Project;
 
+/// The local-storage key (sessions kept before IndexedDB, and where IndexedDB is not available).
 const KEY: &str = "cwi-lab-project";
+const DATABASE: &str = "cwi-lab";
+const STORE: &str = "sessions";
+
+thread_local! {
+    /// The database, once opened (`Err` with the reason when it cannot be).
+    static DB: RefCell<Option<Result<IdbDatabase, String>>> = const { RefCell::new(None) };
+    /// Saves started, so that a save overtaken by a newer one before it could write is dropped.
+    static SAVES: Cell<u64> = const { Cell::new(0) };
+}
 
 fn storage() -> Result<web_sys::Storage, String> {
     web_sys::window()
@@ -14,10 +32,67 @@ fn storage() -> Result<web_sys::Storage, String> {
         .ok_or_else(|| "this browser keeps no local storage".to_owned())
 }
 
-/// The project kept by the last visit, if any (a copy that does not parse is dropped with a console note).
-pub fn load() -> Option<Project> {
-    let text = storage().ok()?.get_item(KEY).ok().flatten()?;
-    match Project::from_json("the saved session", &text) {
+fn js_error(what: &str, e: JsValue) -> String {
+    let text = e
+        .dyn_ref::<web_sys::DomException>()
+        .map(|d| format!("{}: {}", d.name(), d.message()))
+        .or_else(|| e.as_string())
+        .unwrap_or_else(|| format!("{e:?}"));
+    format!("{what}: {text}")
+}
+
+/// A request's result once it succeeds, or its error.
+async fn finished(request: &IdbRequest) -> Result<JsValue, JsValue> {
+    let promise = js_sys::Promise::new(&mut |resolve, reject| {
+        let (ok, bad) = (request.clone(), request.clone());
+        let on_success = Closure::once_into_js(move |_: web_sys::Event| {
+            let _ = resolve.call1(&JsValue::NULL, &ok.result().unwrap_or(JsValue::UNDEFINED));
+        });
+        let on_error = Closure::once_into_js(move |_: web_sys::Event| {
+            let error = bad.error().ok().flatten().map_or(JsValue::UNDEFINED, JsValue::from);
+            let _ = reject.call1(&JsValue::NULL, &error);
+        });
+        request.set_onsuccess(Some(on_success.unchecked_ref()));
+        request.set_onerror(Some(on_error.unchecked_ref()));
+    });
+    JsFuture::from(promise).await
+}
+
+async fn open() -> Result<IdbDatabase, String> {
+    let factory = web_sys::window()
+        .and_then(|w| w.indexed_db().ok().flatten())
+        .ok_or_else(|| "this browser offers no IndexedDB".to_owned())?;
+    let request = factory.open_with_u32(DATABASE, 1).map_err(|e| js_error("IndexedDB", e))?;
+    let upgrading = request.clone();
+    let on_upgrade = Closure::once_into_js(move |_: web_sys::Event| {
+        if let Ok(db) = upgrading.result().and_then(|r| r.dyn_into::<IdbDatabase>()) {
+            if !db.object_store_names().contains(STORE) {
+                let _ = db.create_object_store(STORE);
+            }
+        }
+    });
+    request.set_onupgradeneeded(Some(on_upgrade.unchecked_ref()));
+    let db = finished(&request).await.map_err(|e| js_error("IndexedDB", e))?;
+    db.dyn_into::<IdbDatabase>().map_err(|e| js_error("IndexedDB", e))
+}
+
+/// The database, opened once.
+async fn database() -> Result<IdbDatabase, String> {
+    if let Some(db) = DB.with_borrow(Clone::clone) {
+        return db;
+    }
+    let db = open().await;
+    DB.with_borrow_mut(|slot| slot.get_or_insert(db).clone())
+}
+
+fn store(db: &IdbDatabase, mode: IdbTransactionMode) -> Result<web_sys::IdbObjectStore, String> {
+    db.transaction_with_str_and_mode(STORE, mode)
+        .and_then(|t| t.object_store(STORE))
+        .map_err(|e| js_error("IndexedDB", e))
+}
+
+fn parse(text: &str) -> Option<Project> {
+    match Project::from_json("the saved session", text) {
         Ok(p) => Some(p),
         Err(e) => {
             web_sys::console::warn_1(&format!("{e}; starting afresh").into());
@@ -26,25 +101,86 @@ pub fn load() -> Option<Project> {
     }
 }
 
+/// The project kept by the last visit, if any: IndexedDB's, else local storage's (a copy that does not parse
+/// is dropped with a console note).
+pub async fn load() -> Option<Project> {
+    if let Ok(db) = database().await {
+        let kept = match store(&db, IdbTransactionMode::Readonly)
+            .and_then(|s| s.get(&KEY.into()).map_err(|e| js_error("IndexedDB", e)))
+        {
+            Ok(request) => finished(&request).await.ok().and_then(|v| v.as_string()),
+            Err(_) => None,
+        };
+        if let Some(text) = kept {
+            return parse(&text);
+        }
+    }
+    parse(&storage().ok()?.get_item(KEY).ok().flatten()?)
+}
+
 /// Keeps the project for the next visit. Fails (with the reason) when the browser refuses, e.g. over its quota;
-/// then the copy an earlier save kept is removed too, so that a reload never brings back an older session in
-/// this one's place.
-pub fn save(project: &Project) -> Result<(), String> {
+/// then the copy an earlier save kept is removed too.
+pub async fn save(project: &Project) -> Result<(), String> {
     let text = serde_json::to_string(project).map_err(|e| e.to_string())?;
-    let storage = storage()?;
-    storage.set_item(KEY, &text).map_err(|_| {
-        let removed = storage.remove_item(KEY).is_ok();
-        format!(
-            "the session ({:.1} MB) does not fit in this browser's local storage: save a project file to keep it \
-             ({})",
-            text.len() as f64 / 1e6,
-            if removed {
-                "the copy kept before was removed: a reload starts afresh rather than from an older session"
-            } else {
-                "the copy kept before could not be removed: a reload may bring back an older session"
+    let this = SAVES.with(|s| {
+        s.set(s.get() + 1);
+        s.get()
+    });
+    let db = match database().await {
+        Ok(db) => db,
+        Err(reason) => return save_locally(&text, &reason),
+    };
+    // A newer save started while the database opened: it writes, this one would only be overwritten.
+    if SAVES.with(Cell::get) != this {
+        return Ok(());
+    }
+    let put = store(&db, IdbTransactionMode::Readwrite)
+        .and_then(|s| s.put_with_key(&JsValue::from_str(&text), &KEY.into()).map_err(|e| js_error("IndexedDB", e)));
+    let written = match put {
+        Ok(request) => finished(&request).await.map_err(|e| js_error("IndexedDB", e)),
+        Err(e) => Err(e),
+    };
+    match written {
+        Ok(_) => {
+            // The older copy in local storage (kept before IndexedDB) must not come back.
+            if let Ok(s) = storage() {
+                let _ = s.remove_item(KEY);
             }
-        )
+            Ok(())
+        }
+        // A newer save is written after this one: its outcome stands.
+        Err(_) if SAVES.with(Cell::get) != this => Ok(()),
+        Err(reason) => {
+            let removed = match store(&db, IdbTransactionMode::Readwrite)
+                .and_then(|s| s.delete(&KEY.into()).map_err(|e| js_error("IndexedDB", e)))
+            {
+                Ok(request) => finished(&request).await.is_ok(),
+                Err(_) => false,
+            };
+            Err(refused(text.len(), &reason, removed))
+        }
+    }
+}
+
+/// Where IndexedDB is not available: local storage, which takes a few MB.
+fn save_locally(text: &str, why: &str) -> Result<(), String> {
+    let storage = storage()?;
+    storage.set_item(KEY, text).map_err(|_| {
+        let removed = storage.remove_item(KEY).is_ok();
+        refused(text.len(), &format!("{why}, and local storage is full"), removed)
     })
+}
+
+fn refused(bytes: usize, reason: &str, removed: bool) -> String {
+    format!(
+        "the session ({:.1} MB) could not be kept in this browser ({reason}): save a project file to keep it ({})",
+        bytes as f64 / 1e6,
+        if removed {
+            "the copy kept before was removed: a reload starts afresh rather than from an older session"
+        } else {
+            "the copy kept before could not be removed: a reload may bring back an older session"
+        }
+    )
 }
 
 /// The project to keep: the session's, with the campaign's results.

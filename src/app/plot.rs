@@ -5,7 +5,7 @@ use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
 
 use crate::io::{ChannelRole, Record};
-use crate::signal::clean::{spliced_to_record, Cleaned};
+use crate::signal::clean::Cleaned;
 use crate::signal::fit::BandFit;
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::psd::Spectrum;
@@ -268,20 +268,32 @@ pub fn draw_cleaned(
     let index = |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(n - 1);
     let (i0, i1) = window_indices(record.x0_m, record.dx_m, n, window);
     let slice = &cleaned.cleaned_m[i0..=i1];
-    let cue: Vec<(f64, f64)> = cleaned
-        .envelope
-        .cue_m
-        .iter()
-        .enumerate()
-        .map(|(p, &v)| (record.x_m(spliced_to_record(&cleaned.segments, p)), v))
-        .filter(|(x, _)| *x >= from && *x <= to)
-        .collect();
+    let columns = root.dim_in_pixel().0.max(100) as usize;
+    // The CUE segment by segment (the cut-out overlaps stay gaps), reduced to its maxima per pixel column.
+    let mut cue_runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut offset = 0;
+    for &(a, b) in &cleaned.segments {
+        let (start, end) = (a.max(i0), b.min(i1 + 1));
+        if let Some(values) =
+            (start < end).then(|| cleaned.envelope.cue_m.get(offset + start - a..offset + end - a)).flatten()
+        {
+            let buckets = (columns as u64 * (end - start) as u64 / slice.len().max(1) as u64) as usize;
+            let reduced = min_max_decimate(record.x_m(start), record.dx_m, values, buckets.max(2));
+            cue_runs.push(reduced.into_iter().map(|(x, _, top)| (x, top * 1e3)).collect());
+        }
+        offset += b - a;
+    }
     // The scale follows the wire, not the overlaps: their ramps (the second wire rising out of reach, about
     // 500 mm) would flatten the plot, so they are shaded and clipped, and the caption says how far they rise.
-    let in_overlap = |i: usize| cleaned.overlaps.iter().any(|o| i >= o.start && i < o.end);
+    let mut in_overlap = vec![false; slice.len()];
+    for o in &cleaned.overlaps {
+        for flag in in_overlap.iter_mut().take(o.end.min(i1 + 1).saturating_sub(i0)).skip(o.start.saturating_sub(i0)) {
+            *flag = true;
+        }
+    }
     let (mut lo, mut hi, mut rise) = (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     for (k, &v) in slice.iter().enumerate().filter(|(_, v)| v.is_finite()) {
-        if in_overlap(i0 + k) {
+        if in_overlap[k] {
             rise = rise.max(v);
         } else {
             (lo, hi) = (lo.min(v), hi.max(v));
@@ -291,16 +303,19 @@ pub fn draw_cleaned(
         (lo, hi) = (rise.min(0.0), rise.max(0.0));
     }
     let clipped = rise > hi + 0.05 * (hi - lo);
-    let caption = if clipped {
-        format!(
-            "Cleaned CWI (blue), upper envelope CUE (red), dropper points (dots); overlaps shaded, rising to {:.0} mm off the scale",
-            rise * 1e3
-        )
-    } else {
-        "Cleaned CWI (blue), upper envelope CUE (red), dropper points (dots); overlaps shaded".to_owned()
-    };
+    // Dots only where they can be told apart: at most one every three pixel columns.
+    let peaks: Vec<f64> = cleaned.peaks_m.iter().copied().filter(|&x| x >= from && x <= to).collect();
+    let dots = peaks.len() <= columns / 3;
+    let caption = format!(
+        "Cleaned CWI (blue), upper envelope CUE (red), {}; overlaps shaded{}",
+        if dots {
+            "dropper points (dots)".to_owned()
+        } else {
+            format!("{} dropper points (zoom in for dots)", peaks.len())
+        },
+        if clipped { format!(", rising to {:.0} mm off the scale", rise * 1e3) } else { String::new() }
+    );
     let labels = (caption.as_str(), "chainage (m)");
-    let columns = root.dim_in_pixel().0.max(100) as usize;
     let points = min_max_decimate(record.x_m(i0), record.dx_m, slice, columns);
     let mut chart = chainage_chart_over(&root, labels, (from, to), &points, 0.08, (lo, hi))?;
     let (y_lo, y_hi) = (chart.y_range().start, chart.y_range().end);
@@ -309,27 +324,13 @@ pub fn draw_cleaned(
     chart.draw_series(
         shown.map(|o| Rectangle::new([(o.start_m.max(from), y_lo), (o.end_m.min(to), y_hi)], shade.filled())),
     )?;
-    // The CUE is drawn per segment, so the cut-out overlaps stay gaps.
-    let mut run: Vec<(f64, f64)> = Vec::new();
-    let mut runs = Vec::new();
-    for &(x, v) in &cue {
-        if run.last().is_some_and(|&(px, _)| x - px > 2.0 * record.dx_m) {
-            runs.push(std::mem::take(&mut run));
-        }
-        run.push((x, v * 1e3));
-    }
-    runs.push(run);
-    for r in runs {
+    for r in cue_runs {
         chart.draw_series(LineSeries::new(r, RED.stroke_width(2)))?;
     }
-    let peak_height = |x: f64| cleaned.cleaned_m[index(x)] * 1e3;
-    chart.draw_series(
-        cleaned
-            .peaks_m
-            .iter()
-            .filter(|&&x| x >= from && x <= to)
-            .map(|&x| Circle::new((x, peak_height(x)), 3, RED.filled())),
-    )?;
+    if dots {
+        let peak_height = |x: f64| cleaned.cleaned_m[index(x)] * 1e3;
+        chart.draw_series(peaks.iter().map(|&x| Circle::new((x, peak_height(x)), 3, RED.filled())))?;
+    }
     let axis = LinearAxis::of(&chart, (from, to), extent);
     root.present()?;
     Ok(axis)

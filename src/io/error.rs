@@ -39,7 +39,7 @@ pub enum ImportError {
     #[error("{file}: which column is the contact-wire height? {reason}; candidates: {}; choose one with --height-column NAME|NUMBER", list_candidates(.candidates))]
     AmbiguousHeight { file: String, reason: String, candidates: Vec<ColumnSummary> },
     /// More samples than a record of this build holds ([`crate::limits::max_record_samples`]).
-    #[error("{file}: {samples} lines or samples, more than the {max} a record may have here ({}); split the file, or take a coarser sampling interval", if *max == crate::limits::MAX_BROWSER_SAMPLES { "the browser's limit: the EEMD keeps log2 N IMFs per worker; the CLI takes 16 times more" } else { "what fits in memory through every stage" })]
+    #[error("{file}: {samples} lines or samples, more than the {max} a record may have here ({}); split the file, or take a coarser sampling interval", if *max == crate::limits::MAX_BROWSER_SAMPLES { "the browser's limit: 8 388 608 samples, about 50 bytes each through the stages, in a page's 4 GB; the CLI takes twice as many" } else { "what fits in memory through every stage" })]
     TooLarge { file: String, samples: usize, max: usize },
     /// A column taken as the height whose values cannot be one.
     #[error("{0}")]

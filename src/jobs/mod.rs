@@ -17,10 +17,12 @@ use crate::diagnose::report::{ForceComparison, Report, ResidualTrace};
 use crate::diagnose::DiagnoseSettings;
 use crate::dynamics::run::{force_run, run_stats_together, ForceRun, RunRequest, LANES};
 use crate::io::{self, ColumnQuestion, ImportSettings, Record};
+use crate::signal::clean::CleanSettings;
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
 use crate::signal::emd::{EmdSettings, SiftStop};
 use crate::signal::overlap::OverlapSettings;
 use crate::signal::powerlaw::PowerLawPsd;
+use crate::signal::sections::{clean_section, Section, SectionClean};
 use crate::signal::spikes::SpikeSettings;
 use crate::signal::survey::{survey, Survey};
 use crate::view_state::samples::{sample_set, SampleRequest, SampleSet};
@@ -52,6 +54,16 @@ pub enum Job {
     Shape { design: Box<CatenaryDesign>, psd: Option<PowerLawPsd>, seed: u64 },
     /// One block of EEMD trials of `signal` (see `ensemble`): the dashboard's EEMD split over its workers.
     EemdBlock { signal: Vec<f64>, settings: Box<EemdSettings>, block: usize },
+    /// One section of a long record cleaned ([`crate::signal::sections::clean_section`]): `stretch` is the
+    /// prepared record over `section.decomposed`, `amplitude` the EEMD noise's (m) for the whole record.
+    CleanSection {
+        stretch: Vec<f64>,
+        section: Section,
+        amplitude: f64,
+        dx_m: f64,
+        settings: Box<CleanSettings>,
+        keep_decomposition: bool,
+    },
     /// The residual loop on a measured record's text against a declared design (`cwi diagnose`; the same work
     /// as `cwi bench diagnose` when `settings.contact_force` is false).
     Diagnose {
@@ -124,6 +136,10 @@ pub enum JobOutput {
         block: usize,
         sum: Vec<f64>,
     },
+    /// A section's cleaning. Its core and decomposition travel outside the JSON text ([`split_payload`]).
+    CleanSection {
+        part: Box<SectionClean>,
+    },
     /// Energy of IMF 1, to check that the same work was done as natively.
     BenchEemd {
         samples: usize,
@@ -155,6 +171,7 @@ impl JobOutput {
             JobOutput::Diagnose { .. } => "a diagnosis",
             JobOutput::DiagnoseForce { .. } => "a contact-force comparison",
             JobOutput::EemdBlock { .. } => "an EEMD block",
+            JobOutput::CleanSection { .. } => "a cleaned section",
             JobOutput::BenchEemd { .. } | JobOutput::BenchSimulate { .. } | JobOutput::BenchPsd { .. } => {
                 "a benchmark result"
             }
@@ -185,6 +202,8 @@ pub enum JobError {
     Import(#[from] io::ImportError),
     #[error("EEMD: {0}")]
     Eemd(#[from] crate::signal::eemd::EemdError),
+    #[error("section {section}: {error}")]
+    Section { section: usize, error: crate::signal::clean::CleanError },
     #[error("EEMD block {block} of a run of {blocks} block(s)")]
     NoSuchBlock { block: usize, blocks: usize },
     #[error("EEMD block {block}: the decomposition is not finite (a signal too large or too rough for its noise)")]
@@ -227,6 +246,14 @@ pub fn run(job: Job) -> Result<JobOutput, JobError> {
                 return Err(JobError::NotFinite { block });
             }
             Ok(JobOutput::EemdBlock { block, sum: ensemble::flatten(&sum) })
+        }
+        Job::CleanSection { stretch, section, amplitude, dx_m, settings, keep_decomposition } => {
+            let control = RunControl::default();
+            let section_error = |error| JobError::Section { section: section.index + 1, error };
+            settings.check().map_err(|e| section_error(e.into()))?;
+            let part = clean_section(&stretch, &section, amplitude, dx_m, &settings, keep_decomposition, &control)
+                .map_err(section_error)?;
+            Ok(JobOutput::CleanSection { part: Box::new(part) })
         }
         Job::Samples { request } => Ok(JobOutput::Samples { set: Box::new(sample_set(&request)?) }),
         Job::Simulate { request } => Ok(JobOutput::Simulate { run: Box::new(force_run(&request)?) }),
@@ -334,10 +361,33 @@ pub fn eemd_block_request(id: u64, settings: &EemdSettings, block: usize) -> Res
     serde_json::to_string(&JobRequest { id, job }).map_err(|e| e.to_string())
 }
 
-/// Puts numbers that travelled beside a request back into it (the signal of an EEMD block).
+/// The request text of [`Job::CleanSection`] without its stretch, which travels beside it as numbers.
+pub fn clean_section_request(
+    id: u64,
+    section: &Section,
+    amplitude: f64,
+    dx_m: f64,
+    settings: &CleanSettings,
+    keep_decomposition: bool,
+) -> Result<String, String> {
+    let job = Job::CleanSection {
+        stretch: Vec::new(),
+        section: *section,
+        amplitude,
+        dx_m,
+        settings: Box::new(settings.clone()),
+        keep_decomposition,
+    };
+    serde_json::to_string(&JobRequest { id, job }).map_err(|e| e.to_string())
+}
+
+/// Puts numbers that travelled beside a request back into it (the signal of an EEMD block, the stretch of a
+/// section).
 pub fn join_request_payload(request: &mut JobRequest, numbers: Vec<f64>) {
-    if let Job::EemdBlock { signal, .. } = &mut request.job {
-        *signal = numbers;
+    match &mut request.job {
+        Job::EemdBlock { signal, .. } => *signal = numbers,
+        Job::CleanSection { stretch, .. } => *stretch = numbers,
+        _ => {}
     }
 }
 
@@ -347,6 +397,8 @@ pub fn split_payload(reply: &mut JobReply) -> Option<Vec<f64>> {
     match &mut reply.result {
         Ok(JobOutput::EemdBlock { sum, .. }) => Some(std::mem::take(sum)),
         Ok(JobOutput::Diagnose { trace, .. }) => Some(trace.take_series()),
+        Ok(JobOutput::CleanSection { part }) => Some(take_section_numbers(part)),
+        Ok(JobOutput::Import { record, .. }) => Some(std::mem::take(&mut record.cwi_m)),
         _ => None,
     }
 }
@@ -356,7 +408,34 @@ pub fn join_payload(reply: &mut JobReply, payload: Vec<f64>) {
     match &mut reply.result {
         Ok(JobOutput::EemdBlock { sum, .. }) => *sum = payload,
         Ok(JobOutput::Diagnose { trace, .. }) => trace.put_series(payload),
+        Ok(JobOutput::CleanSection { part }) => put_section_numbers(part, payload),
+        Ok(JobOutput::Import { record, .. }) => record.cwi_m = payload,
         _ => {}
+    }
+}
+
+/// A section's core and then its decomposition's rows (IMFs, residue) as one array; the decomposition keeps
+/// its row count, so that [`put_section_numbers`] knows where each row goes.
+fn take_section_numbers(part: &mut SectionClean) -> Vec<f64> {
+    let mut numbers = std::mem::take(&mut part.core_m);
+    if let Some(d) = &mut part.decomposition {
+        for row in d.imfs.iter_mut().chain(std::iter::once(&mut d.residue)) {
+            numbers.append(row);
+        }
+    }
+    numbers
+}
+
+fn put_section_numbers(part: &mut SectionClean, mut numbers: Vec<f64>) {
+    let core = (part.section.core.1 - part.section.core.0).min(numbers.len());
+    let rest = numbers.split_off(core);
+    part.core_m = numbers;
+    if let Some(d) = &mut part.decomposition {
+        let n = part.section.decomposed.1 - part.section.decomposed.0;
+        let mut rows = rest.chunks(n.max(1)).map(<[f64]>::to_vec);
+        for row in d.imfs.iter_mut().chain(std::iter::once(&mut d.residue)) {
+            *row = rows.next().unwrap_or_default();
+        }
     }
 }
 
@@ -599,6 +678,50 @@ mod tests {
         let mut back: JobReply = serde_json::from_str(&reply).unwrap();
         join_payload(&mut back, numbers.unwrap());
         assert_eq!(back, serde_json::from_str::<JobReply>(&whole).unwrap());
+    }
+
+    #[test]
+    fn a_section_crosses_the_worker_boundary_with_its_numbers_beside_the_text_and_comes_back_whole() {
+        use crate::signal::sections::{clean_section, noise_amplitude, plan, SectionSettings};
+        let signal = workload::cwi_like(20_000);
+        let settings = CleanSettings {
+            eemd: EemdSettings { trials: 3, ..EemdSettings::default() },
+            sections: Some(SectionSettings { samples: 8192, margin_m: 50.0 }),
+            ..CleanSettings::default()
+        };
+        let amplitude = noise_amplitude(&signal, &settings);
+        let sections = plan(signal.len(), 0.25, settings.sections.as_ref().unwrap());
+        for (s, keep) in [(sections[0], true), (sections[1], false)] {
+            let stretch = signal[s.decomposed.0..s.decomposed.1].to_vec();
+            let text = clean_section_request(4, &s, amplitude, 0.25, &settings, keep).unwrap();
+            assert!(text.len() < 1500, "no numbers in the text: {text}");
+            let (reply, numbers) = handle_message_parts(&text, Some(stretch.clone()), || None);
+            assert!(reply.len() < 5000, "the samples travel beside the reply");
+            let mut back: JobReply = serde_json::from_str(&reply).unwrap();
+            join_payload(&mut back, numbers.unwrap());
+            let Ok(JobOutput::CleanSection { part }) = back.result else { panic!("{:?}", back.result) };
+            let direct = clean_section(&stretch, &s, amplitude, 0.25, &settings, keep, &RunControl::default()).unwrap();
+            assert_eq!(*part, direct);
+            assert_eq!(part.decomposition.is_some(), keep);
+        }
+        // A stretch that does not match its section is named, not decomposed.
+        let text = clean_section_request(5, &sections[1], amplitude, 0.25, &settings, false).unwrap();
+        let (reply, _) = handle_message_parts(&text, Some(vec![0.0; 10]), || None);
+        let reply: JobReply = serde_json::from_str(&reply).unwrap();
+        assert!(reply.result.unwrap_err().starts_with("section 2: "));
+    }
+
+    #[test]
+    fn an_imported_record_travels_with_its_heights_beside_the_text() {
+        let text = include_str!("../../assets/samples/line_a.csv");
+        let job = Job::Import { file: "line_a.csv".into(), text: text.into(), settings: ImportSettings::default() };
+        let message = serde_json::to_string(&JobRequest { id: 2, job }).unwrap();
+        let whole: JobReply = serde_json::from_str(&handle_message(&message)).unwrap();
+        let (reply, numbers) = handle_message_parts(&message, None, || None);
+        assert_eq!(numbers.as_ref().map(Vec::len), Some(16_000));
+        let mut back: JobReply = serde_json::from_str(&reply).unwrap();
+        join_payload(&mut back, numbers.unwrap());
+        assert_eq!(back, whole);
     }
 
     #[test]

@@ -9,6 +9,7 @@ use super::emd::{emd, Decomposition};
 use super::envelope::{cue_through_peaks, EnvelopeError, EnvelopeSettings, UpperEnvelope};
 use super::imf::{imf_stats, ImfSelection, ImfStats};
 use super::overlap::{clean_segments, record_overlaps, without_overlaps, Overlap, OverlapSettings};
+use super::sections::{self, SectionClean, SectionSettings, SectionSummary};
 use super::spikes::{despike, SpikeSettings};
 use crate::io::Record;
 use crate::limits::{Limit, OutOfRange};
@@ -37,6 +38,9 @@ pub struct CleanSettings {
     pub selection: ImfSelection,
     pub overlaps: OverlapSettings,
     pub envelope: EnvelopeSettings,
+    /// Clean a record longer than a section section by section ([`super::sections`]); `None`: decompose it
+    /// whole (the CLI's default; the dashboard cuts records over a million samples).
+    pub sections: Option<SectionSettings>,
 }
 
 /// Everything the stage produced, for the views and the next stage.
@@ -44,6 +48,7 @@ pub struct CleanSettings {
 pub struct Cleaned {
     /// Samples replaced as spikes before the decomposition.
     pub spikes: Vec<usize>,
+    /// The record's decomposition; cleaned in sections, the first section's.
     pub decomposition: Decomposition,
     pub stats: Vec<ImfStats>,
     /// 1-based IMFs summed (with the residue) into `cleaned_m`.
@@ -60,6 +65,9 @@ pub struct Cleaned {
     pub envelope: UpperEnvelope,
     /// Chainage of each envelope peak (dropper-point estimate), m.
     pub peaks_m: Vec<f64>,
+    /// The sections it was cleaned in, each with its own IMF choice; empty for a record decomposed whole.
+    #[serde(default)]
+    pub sections: Vec<SectionSummary>,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -72,6 +80,8 @@ pub enum CleanError {
     NothingKept { imfs: usize, rule: String },
     #[error("cleaning settings: {0}")]
     Settings(#[from] OutOfRange),
+    #[error("sections: {0}")]
+    Sections(String),
 }
 
 impl CleanSettings {
@@ -102,6 +112,9 @@ impl CleanSettings {
         within("overlap edge fraction", "", o.edge_fraction, 0.0, 1.0)?;
         within("overlap margin", "m", o.margin_m, 0.0, 1e4)?;
         within("envelope window", "m", self.envelope.window_m, 0.01, 1000.0)?;
+        if let Some(s) = &self.sections {
+            sections::check(s)?;
+        }
         Ok(())
     }
 }
@@ -132,6 +145,30 @@ pub fn from_decomposition(
         return Err(CleanError::NothingKept { imfs: stats.len(), rule: format!("{:?}", settings.selection) });
     }
     let cleaned_m = decomposition.reconstruct(kept0.iter().copied(), true);
+    let kept = kept0.iter().map(|k| k + 1).collect();
+    let reconstruction = Reconstruction { decomposition, stats, kept, cleaned_m, sections: Vec::new() };
+    from_reconstruction(record, spikes, reconstruction, settings)
+}
+
+/// What the decomposition and the IMF choice gave, before overlaps and envelope.
+pub struct Reconstruction {
+    pub decomposition: Decomposition,
+    pub stats: Vec<ImfStats>,
+    /// 1-based.
+    pub kept: Vec<usize>,
+    pub cleaned_m: Vec<f64>,
+    pub sections: Vec<SectionSummary>,
+}
+
+/// The stage after the reconstruction: overlaps and envelope (a new envelope window reruns only this).
+pub fn from_reconstruction(
+    record: &Record,
+    spikes: Vec<usize>,
+    r: Reconstruction,
+    settings: &CleanSettings,
+) -> Result<Cleaned, CleanError> {
+    settings.check()?;
+    let cleaned_m = r.cleaned_m;
     let overlaps = record_overlaps(record, &cleaned_m, &settings.overlaps);
     let segments = clean_segments(cleaned_m.len(), &overlaps);
     let without_overlaps_m = without_overlaps(&cleaned_m, &overlaps);
@@ -142,15 +179,47 @@ pub fn from_decomposition(
     Ok(Cleaned {
         spikes,
         peaks_m,
-        kept: kept0.iter().map(|k| k + 1).collect(),
-        decomposition,
-        stats,
+        kept: r.kept,
+        decomposition: r.decomposition,
+        stats: r.stats,
         cleaned_m,
         overlaps,
         segments,
         without_overlaps_m,
         envelope,
+        sections: r.sections,
     })
+}
+
+/// The sections' results joined (in section order) into the record's cleaning: the first section's
+/// decomposition and IMF choice stand for the record's in the views, each section's own are in `sections`.
+pub fn from_sections(
+    record: &Record,
+    spikes: Vec<usize>,
+    mut parts: Vec<SectionClean>,
+    settings: &CleanSettings,
+) -> Result<Cleaned, CleanError> {
+    parts.sort_by_key(|p| p.section.index);
+    let cleaned_m = sections::join(record.cwi_m.len(), &parts).map_err(CleanError::Sections)?;
+    if let Some(p) = parts.iter().find(|p| p.kept.is_empty()) {
+        let rule = format!("{:?} in section {}", settings.selection, p.section.index + 1);
+        return Err(CleanError::NothingKept { imfs: p.stats.len(), rule });
+    }
+    let summaries = parts
+        .iter()
+        .map(|p| SectionSummary { section: p.section, imfs: p.stats.len(), kept: p.kept.clone() })
+        .collect();
+    let first = parts.swap_remove(0);
+    let decomposition = first.decomposition.unwrap_or(Decomposition { imfs: Vec::new(), residue: Vec::new() });
+    let reconstruction =
+        Reconstruction { decomposition, stats: first.stats, kept: first.kept, cleaned_m, sections: summaries };
+    from_reconstruction(record, spikes, reconstruction, settings)
+}
+
+/// Whether `settings` clean a record of `n` samples in sections, and in which.
+pub fn section_plan(n: usize, dx_m: f64, settings: &CleanSettings) -> Option<Vec<sections::Section>> {
+    let s = settings.sections.as_ref()?;
+    (n > s.samples).then(|| sections::plan(n, dx_m, s))
 }
 
 /// Index in the record of sample `p` of the spliced (overlap-free) signal.
@@ -180,6 +249,17 @@ pub fn record_to_spliced(segments: &[(usize, usize)], i: usize) -> Option<usize>
 pub fn clean(record: &Record, settings: &CleanSettings, control: &RunControl) -> Result<Cleaned, CleanError> {
     settings.check()?;
     let (signal, spikes) = prepare(record, settings);
+    if let Some(plan) = section_plan(signal.len(), record.dx_m, settings) {
+        let amplitude = sections::noise_amplitude(&signal, settings);
+        let parts = plan
+            .iter()
+            .map(|s| {
+                let stretch = &signal[s.decomposed.0..s.decomposed.1];
+                sections::clean_section(stretch, s, amplitude, record.dx_m, settings, s.index == 0, control)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        return from_sections(record, spikes, parts, settings);
+    }
     let decomposition = decompose(&signal, settings, control)?;
     from_decomposition(record, spikes, decomposition, settings)
 }
@@ -201,6 +281,7 @@ impl Default for CleanSettings {
             selection: ImfSelection::default(),
             overlaps: OverlapSettings::default(),
             envelope: EnvelopeSettings::default(),
+            sections: None,
         }
     }
 }

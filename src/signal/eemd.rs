@@ -76,8 +76,8 @@ pub fn check(signal: &[f64], settings: &EemdSettings) -> Result<(), EemdError> {
     if let Some((index, &value)) = signal.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(EemdError::NonFinite { index, value });
     }
-    if signal.len() > crate::limits::max_record_samples() {
-        let (value, max) = (signal.len().to_string(), crate::limits::max_record_samples());
+    if signal.len() > crate::limits::max_decomposed_samples() {
+        let (value, max) = (signal.len().to_string(), crate::limits::max_decomposed_samples());
         return Err(EemdError::BadSetting { what: "samples", value, expected: limit_text(max) });
     }
     if settings.trials == 0 || settings.trials > crate::limits::MAX_TRIALS {
@@ -129,8 +129,9 @@ const MAX_MODES: usize = 64;
 const MAX_SIFTS: u32 = 10_000;
 
 fn limit_text(max: usize) -> &'static str {
-    if max == crate::limits::MAX_BROWSER_SAMPLES {
-        "at most 1 000 000 samples in the browser (the EEMD keeps log2 N IMFs per worker)"
+    if max == crate::limits::MAX_BROWSER_DECOMPOSED {
+        "at most 1 000 000 samples decomposed whole in the browser (the EEMD keeps log2 N IMFs per worker); \
+         longer records are cleaned section by section"
     } else {
         "at most 16 777 216 samples"
     }
@@ -145,9 +146,19 @@ pub fn sample_std(signal: &[f64]) -> f64 {
 
 /// The sum over the trials of block `block` of their decompositions: `rows` vectors of `signal.len()`.
 pub fn block_sum(signal: &[f64], settings: &EemdSettings, block: usize) -> Vec<Vec<f64>> {
+    block_sum_with_amplitude(signal, settings, block, settings.noise * sample_std(signal))
+}
+
+/// [`block_sum`] with the added noise's standard deviation given, m (a section of a long record takes the whole
+/// record's: `signal::sections`).
+pub fn block_sum_with_amplitude(
+    signal: &[f64],
+    settings: &EemdSettings,
+    block: usize,
+    amplitude: f64,
+) -> Vec<Vec<f64>> {
     let n = signal.len();
     let rows = settings.emd.rows(n);
-    let amplitude = settings.noise * sample_std(signal);
     let mut sum = vec![vec![0.0; n]; rows];
     let mut trial_rows = vec![vec![0.0; n]; rows];
     let mut noisy = vec![0.0; n];
@@ -208,13 +219,31 @@ impl Accumulator {
 
 /// EEMD of `signal`. Bit-identical for any `control.threads`.
 pub fn eemd(signal: &[f64], settings: &EemdSettings, control: &RunControl) -> Result<Decomposition, EemdError> {
+    eemd_with_amplitude(signal, settings, settings.noise * sample_std(signal), control)
+}
+
+/// [`eemd`] with the added noise's standard deviation given, m.
+pub fn eemd_with_amplitude(
+    signal: &[f64],
+    settings: &EemdSettings,
+    amplitude: f64,
+    control: &RunControl,
+) -> Result<Decomposition, EemdError> {
     check(signal, settings)?;
+    if !(amplitude.is_finite() && amplitude >= 0.0) {
+        let value = amplitude.to_string();
+        return Err(EemdError::BadSetting {
+            what: "noise amplitude",
+            value,
+            expected: "a finite length, m, 0 or more",
+        });
+    }
     let total_blocks = blocks(settings.trials);
     let mut acc = Accumulator::new(settings.emd.rows(signal.len()), signal.len());
     for_each_block_in_order(
         total_blocks,
         control,
-        |b| block_sum(signal, settings, b),
+        |b| block_sum_with_amplitude(signal, settings, b, amplitude),
         |b, sum| {
             acc.add(b, &sum);
             if let Some(progress) = control.progress {

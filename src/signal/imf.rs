@@ -11,7 +11,8 @@ pub struct ImfStats {
     /// 1-based, as the paper numbers them.
     pub index: usize,
     /// Record length over half the number of extrema (one maximum and one minimum per wave), m;
-    /// infinite for an IMF without extrema.
+    /// infinite for an IMF without extrema (`null` in JSON).
+    #[serde(with = "infinite_as_null")]
     pub mean_wavelength_m: f64,
     /// Mean square, m^2.
     pub mean_square_m2: f64,
@@ -19,6 +20,20 @@ pub struct ImfStats {
     pub energy_fraction: f64,
     pub extrema: usize,
     pub zero_crossings: usize,
+}
+
+/// An IMF without extrema has an infinite wavelength, which JSON cannot write: `null` there, read back as
+/// infinite (so that a worker's reply keeps such an IMF among the long ones).
+mod infinite_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(value: &f64, s: S) -> Result<S::Ok, S::Error> {
+        value.is_finite().then_some(*value).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
 }
 
 /// Stats of every IMF of `d` for sampling interval `dx_m`.

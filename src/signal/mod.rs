@@ -16,6 +16,7 @@ pub mod overlap;
 mod parallel;
 pub mod powerlaw;
 pub mod psd;
+pub mod sections;
 pub mod spikes;
 pub mod spline;
 pub mod stats;

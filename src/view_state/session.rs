@@ -9,7 +9,7 @@ use crate::diagnose::report::ForceComparison;
 use crate::diagnose::Diagnosis;
 use crate::dynamics::run::ForceRun;
 use crate::io::{ColumnQuestion, ImportSettings, Record};
-use crate::signal::clean::{from_decomposition, CleanSettings, Cleaned};
+use crate::signal::clean::{from_decomposition, from_reconstruction, CleanSettings, Cleaned, Reconstruction};
 use crate::signal::fit::FitSettings;
 use crate::signal::imf::ImfSelection;
 use crate::signal::psd::ArSettings;
@@ -404,15 +404,31 @@ impl Session {
     /// Reruns what follows the decomposition (cheap: IMF selection, overlaps, envelope, spectra, fit) on the
     /// session's decomposition with a new IMF choice and/or envelope window (m); `None` keeps the current one.
     /// Without a decomposition nothing changes.
+    /// A record cleaned in sections takes a new window only (each section chose its own IMFs).
     pub fn reselect(&mut self, kept: Option<Vec<usize>>, window_m: Option<f64>) {
         let (Some(record), Some(cleaned)) = (self.record.as_ref(), self.cleaned.as_ref()) else { return };
+        let sectioned = !cleaned.sections.is_empty();
+        if sectioned && kept.is_some() {
+            return;
+        }
         let mut settings = CleanSettings {
             selection: ImfSelection::Indices { keep: kept.unwrap_or_else(|| cleaned.kept.clone()) },
             ..CleanSettings::default()
         };
         settings.envelope.window_m = window_m.or(self.envelope_window_m).unwrap_or(settings.envelope.window_m);
-        let result = from_decomposition(record, cleaned.spikes.clone(), cleaned.decomposition.clone(), &settings)
-            .map_err(|e| e.to_string());
+        let result = if sectioned {
+            let reconstruction = Reconstruction {
+                decomposition: cleaned.decomposition.clone(),
+                stats: cleaned.stats.clone(),
+                kept: cleaned.kept.clone(),
+                cleaned_m: cleaned.cleaned_m.clone(),
+                sections: cleaned.sections.clone(),
+            };
+            from_reconstruction(record, cleaned.spikes.clone(), reconstruction, &settings)
+        } else {
+            from_decomposition(record, cleaned.spikes.clone(), cleaned.decomposition.clone(), &settings)
+        }
+        .map_err(|e| e.to_string());
         if window_m.is_some() {
             self.envelope_window_m = window_m;
         }

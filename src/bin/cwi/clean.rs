@@ -13,6 +13,7 @@ use cwi_lab::signal::envelope::EnvelopeSettings;
 use cwi_lab::signal::extrema::EndRule;
 use cwi_lab::signal::imf::{imf_stats, ImfSelection, ImfStats, DEFAULT_MIN_WAVELENGTH_M};
 use cwi_lab::signal::overlap::OverlapSettings;
+use cwi_lab::signal::sections::SectionSettings;
 
 #[derive(Args)]
 pub struct DecompositionArgs {
@@ -56,6 +57,14 @@ pub struct SelectionArgs {
     /// Decompose the raw record, spikes and all (the paper's way), instead of despiking it first.
     #[arg(long)]
     no_despike: bool,
+    /// Clean in sections of at most this many samples, each decomposed with a margin on both sides, so that
+    /// the decomposition's memory is a section's and not the record's (the dashboard does so above a million
+    /// samples, with 262144).
+    #[arg(long)]
+    section_samples: Option<usize>,
+    /// Length decomposed beyond each section's ends and then dropped, m.
+    #[arg(long, default_value_t = SectionSettings::default().margin_m)]
+    section_margin_m: f64,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -116,6 +125,8 @@ impl SelectionArgs {
         if self.no_despike {
             settings.despike = None;
         }
+        settings.sections =
+            self.section_samples.map(|samples| SectionSettings { samples, margin_m: self.section_margin_m });
     }
 }
 
@@ -231,15 +242,35 @@ pub fn run_envelope(
                 "span_m": c.envelope.span_m,
                 "window_m": settings.envelope.window_m,
                 "cue_samples": c.envelope.cue_m.len(),
+                "sections": c.sections,
             })
         );
     } else {
-        println!(
-            "{}: {} spike(s) replaced; kept IMFs {:?} (and the residue)",
-            record.report.file,
-            c.spikes.len(),
-            c.kept
-        );
+        if c.sections.is_empty() {
+            println!(
+                "{}: {} spike(s) replaced; kept IMFs {:?} (and the residue)",
+                record.report.file,
+                c.spikes.len(),
+                c.kept
+            );
+        } else {
+            println!(
+                "{}: {} spike(s) replaced; cleaned in {} sections",
+                record.report.file,
+                c.spikes.len(),
+                c.sections.len()
+            );
+            for s in &c.sections {
+                println!(
+                    "section {}: {:.1}-{:.1} m, kept IMFs {:?} of {} (and the residue)",
+                    s.section.index + 1,
+                    record.x_m(s.section.core.0),
+                    record.x_m(s.section.core.1 - 1),
+                    s.kept,
+                    s.imfs
+                );
+            }
+        }
         for o in &c.overlaps {
             println!(
                 "overlap {:.1}-{:.1} m, rising {:.0} mm at {:.1} m: cut out",

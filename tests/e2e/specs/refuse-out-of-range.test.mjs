@@ -68,18 +68,32 @@ test('the Dynamics view refuses a tiny speed before any worker runs it, and keep
   assert.deepEqual(d.consoleErrors, []);
 });
 
-test('a record longer than the browser takes is refused by its size before it is read, and the last one stays', async () => {
+/** Drops a file made in the page (too big to send from here): `kind` 'zeros' of `bytes`, or 'rows' of `0,1`. */
+async function dropMade(d, name, kind, count) {
+  const transfer = await d.page.evaluateHandle(([name, kind, count]) => {
+    const dt = new DataTransfer();
+    const parts = kind === 'zeros' ? [new Uint8Array(count)] : ['x,h\n', '0,1\n'.repeat(count)];
+    dt.items.add(new File(parts, name, { type: 'text/plain' }));
+    return dt;
+  }, [name, kind, count]);
+  await d.testid('dropzone').dispatchEvent('dragover', { dataTransfer: transfer });
+  await d.testid('dropzone').dispatchEvent('drop', { dataTransfer: transfer });
+}
+
+test('a record longer than the browser takes is refused, a file too big before it is read, and the last one stays', async () => {
   const d = await open();
   await d.dropFile(join(samples, 'line_a.csv'));
   await d.waitForReport('line_a.csv');
-  // 1 100 000 rows of 0.25 m: 275 km, past the 1 000 000 samples a browser record may have.
-  const rows = 1_100_000;
-  const lines = new Array(rows + 1);
-  lines[0] = 'chainage_m,height_mm';
-  for (let i = 0; i < rows; i++) lines[i + 1] = `${i * 0.25},${5300 + (i % 33)}`;
-  await d.dropText(lines.join('\n') + '\n', 'long.csv');
-  const error = await d.waitForErrorText(/long\.csv/);
-  assert.match(error, /long\.csv: 1100002 lines or samples, more than the 1000000 a record may have here \(the browser's limit/);
+  // 403 MB: over the 402 MB (48 bytes a row for 8 388 608 rows) a file may have; refused by its size alone.
+  await dropMade(d, 'huge.csv', 'zeros', 403_000_000);
+  let error = await d.waitForErrorText(/huge\.csv/);
+  assert.match(error, /^huge\.csv: 403\.0 MB, more than the 402\.7 MB a file may have here/);
+  assert.match(error, /nothing was read/);
+  assert.equal(await d.reportValue('file'), 'line_a.csv', 'the previous record stays');
+  // 8 400 000 rows: past the 8 388 608 samples a browser record may have, counted before anything is parsed.
+  await dropMade(d, 'long.csv', 'rows', 8_400_000);
+  error = await d.waitForErrorText(/long\.csv/);
+  assert.match(error, /long\.csv: 8400002 lines or samples, more than the 8388608 a record may have here \(the browser's limit/);
   assert.equal(await d.reportValue('file'), 'line_a.csv', 'the previous record stays');
   assert.deepEqual(d.consoleErrors, []);
 });

@@ -54,20 +54,47 @@ test('a saved project file dropped in a fresh browser restores the session', asy
   assert.deepEqual(fresh.consoleErrors, []);
 });
 
-test('a session too big for local storage says so, and a reload never brings back the one before it', async () => {
-  const d = await open();
-  await d.dropFile(join(samples, 'line_b.tsv'));
-  await d.waitForReport('line_b.tsv');
-  // 600 000 samples (150 km at 0.25 m): about 13 MB as the saved session, over Chromium's 5 MB a site.
+/** Drops a 600 000-sample record (150 km at 0.25 m): about 13 MB as the saved session, over the 5 MB of
+ * local storage Chromium gives a site. */
+async function dropLong(d) {
   const rows = ['chainage_m,height_mm'];
   for (let i = 0; i < 600000; i++) rows.push(`${(i * 0.25).toFixed(2)},${(5300 + 10 * Math.sin(i / 200)).toFixed(1)}`);
   await d.dropText(rows.join('\n'), 'long.csv');
   await d.waitForReport('long.csv');
-  await d.testid('keep-warning').waitFor({ timeout: 30000 });
-  assert.match(await d.testid('keep-warning').textContent(), /does not fit in this browser's local storage: save a project file to keep it \(the copy kept before was removed: a reload starts afresh/);
+}
+
+const saved = (d, file) => d.page.waitForFunction(
+  (f) => document.querySelector('[data-testid=project-save]')?.dataset.saved === f, file, { timeout: 60000 });
+
+test('a session too big for local storage is kept in IndexedDB and comes back after a reload', async () => {
+  const d = await open();
+  await dropLong(d);
+  await saved(d, 'long.csv');
+  assert.equal(await d.testid('keep-warning').count(), 0);
   await d.page.reload();
   await d.testid('dropzone').waitFor();
-  await d.page.waitForTimeout(500);
+  await d.waitForReport('long.csv');
+  assert.equal(await d.reportValue('samples'), '600000');
+  assert.deepEqual(d.consoleErrors, []);
+});
+
+test('a session the browser refuses says so, and a reload never brings back the one before it', async () => {
+  const d = await open();
+  await d.dropFile(join(samples, 'line_b.tsv'));
+  await d.waitForReport('line_b.tsv');
+  await saved(d, 'line_b.tsv');
+  // From here the browser refuses every write as over its quota (as a full disk or a tight quota would).
+  await d.page.evaluate(() => {
+    IDBObjectStore.prototype.put = function () {
+      throw new DOMException('the quota is exceeded', 'QuotaExceededError');
+    };
+  });
+  await dropLong(d);
+  await saved(d, 'refused');
+  assert.match(await d.testid('keep-warning').textContent(), /^the session \(1\d\.\d MB\) could not be kept in this browser \(IndexedDB: QuotaExceededError.*\): save a project file to keep it \(the copy kept before was removed: a reload starts afresh/);
+  await d.page.reload();
+  await d.testid('dropzone').waitFor();
+  await d.page.waitForTimeout(1000);
   assert.equal(await d.testid('report-file').count(), 0, 'no record comes back: neither long.csv nor the older line_b.tsv');
   assert.deepEqual(d.consoleErrors, []);
 });
