@@ -139,7 +139,9 @@ fn options() -> Vec<(Vec<String>, &'static str)> {
         o.push((eemd.clone(), opt));
     }
     let envelope = s(&["envelope", &r, "--trials", "2", "--out", &csv]);
-    for opt in ["--min-wavelength-m", "--window-m", "--overlap-rise-m", "--keep"] {
+    for opt in
+        ["--min-wavelength-m", "--window-m", "--overlap-rise-m", "--keep", "--section-samples", "--section-margin-m"]
+    {
         o.push((envelope.clone(), opt));
     }
     let psd = s(&["psd", &r, "--raw"]);

@@ -113,7 +113,7 @@ impl EemdRuns {
             now_ms: started,
             unit: "trials",
         }));
-        session.update(|s| s.begin_clean());
+        session.update(|s| s.begin_clean_with(settings.clone()));
         let blocks: Vec<usize> = assembly.borrow().blocks().collect();
         let numbers = js_sys::Float64Array::from(signal.as_slice());
         let record = Rc::new(record);
@@ -183,7 +183,7 @@ impl EemdRuns {
         let started = now_ms();
         let total = plan.len();
         self.progress.set(Some(Progress { done: 0, total, started_ms: started, now_ms: started, unit: "sections" }));
-        session.update(|s| s.begin_clean());
+        session.update(|s| s.begin_clean_with(settings.clone()));
         let amplitude = noise_amplitude(&signal, &settings);
         let parts: Rc<RefCell<Vec<SectionClean>>> = Rc::new(RefCell::new(Vec::with_capacity(total)));
         let record = Rc::new(record);

@@ -17,10 +17,9 @@ use crate::signal::emd::SiftStop;
 pub fn EemdView() -> impl IntoView {
     let shared = expect_context::<Shared>();
     let session = shared.session;
-    let (trials, set_trials) = signal("100".to_owned());
-    let (seed, set_seed) = signal("0".to_owned());
-    let (noise, set_noise) = signal("0.2".to_owned());
-    let (stop, set_stop) = signal("fixed".to_owned());
+    // Kept for the session and across reloads (`form_values`), like every view's inputs.
+    let forms = shared.forms;
+    let (trials, seed, noise, stop) = (forms.eemd_trials, forms.eemd_seed, forms.eemd_noise, forms.eemd_stop);
     let (status, set_status) = signal(None::<String>);
     let runs = shared.eemd;
 
@@ -68,14 +67,14 @@ pub fn EemdView() -> impl IntoView {
                 fallback=|| view! { <p class="status" data-testid="eemd-no-record">"Load a record in the Data view first."</p> }
             >
                 <div class="controls">
-                    <label>"trials " <input type="text" size="5" data-testid="eemd-trials" prop:value=trials on:change=move |ev| set_trials.set(event_target_value(&ev)) /></label>
-                    <label>"noise (x std) " <input type="text" size="4" data-testid="eemd-noise" prop:value=noise on:change=move |ev| set_noise.set(event_target_value(&ev)) /></label>
-                    <label>"seed " <input type="text" size="5" data-testid="eemd-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
+                    <label>"trials " <input type="text" size="5" data-testid="eemd-trials" prop:value=trials on:change=move |ev| trials.set(event_target_value(&ev)) /></label>
+                    <label>"noise (x std) " <input type="text" size="4" data-testid="eemd-noise" prop:value=noise on:change=move |ev| noise.set(event_target_value(&ev)) /></label>
+                    <label>"seed " <input type="text" size="5" data-testid="eemd-seed" prop:value=seed on:change=move |ev| seed.set(event_target_value(&ev)) /></label>
                     <label>
                         "sifting stop "
-                        <select data-testid="eemd-stop" on:change=move |ev| set_stop.set(event_target_value(&ev))>
-                            <option value="fixed" selected>"10 siftings (Wu and Huang)"</option>
-                            <option value="snumber">"S-number 4, at most 50"</option>
+                        <select data-testid="eemd-stop" prop:value=move || stop.get() on:change=move |ev| stop.set(event_target_value(&ev))>
+                            <option value="fixed" selected=move || stop.get() == "fixed">"10 siftings (Wu and Huang)"</option>
+                            <option value="snumber" selected=move || stop.get() == "snumber">"S-number 4, at most 50"</option>
                         </select>
                     </label>
                     <button data-testid="eemd-run" on:click=start disabled=running>"Run EEMD on all workers"</button>

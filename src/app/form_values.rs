@@ -14,7 +14,7 @@ const KEY: &str = "cwi-lab-forms";
 /// list, so that a field is named once.
 macro_rules! form_fields {
     ($($(#[$doc:meta])* $name:ident: $ty:ty = $default:expr,)*) => {
-        /// The inputs of the Samples, Catenary, Dynamics, Campaign and Residual views. An irregularity of
+        /// The inputs of the EEMD, Samples, Catenary, Dynamics, Campaign and Residual views. An irregularity of
         /// `None` is the default: the corrected model's PSD once one is taken, else the PSD view's fit once
         /// there is one, else the view's own.
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -53,6 +53,11 @@ macro_rules! form_fields {
 // the paper's 500 so that a first click answers within a minute or two; the Residual view on china350 (the
 // paper's line) compared at 300 and 350 km/h with DSA380, as `cwi diagnose` does.
 form_fields! {
+    eemd_trials: String = "100",
+    eemd_noise: String = "0.2",
+    eemd_seed: String = "0",
+    /// "fixed" (10 siftings) or "snumber" (S-number 4, at most 50).
+    eemd_stop: String = "fixed",
     samples_source: Option<Source> = None,
     samples_count: String = "20",
     samples_length: String = "2000",

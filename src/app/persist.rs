@@ -207,10 +207,10 @@ pub fn download(shared: Shared) -> Result<(), String> {
 /// campaign's results as they were.
 pub fn restore(shared: Shared, project: Project) {
     let kept = project.kept.clone();
-    let mut clean = false;
+    let mut clean = None;
     shared.session.update(|s| clean = s.restore(project));
-    if clean {
-        super::envelope_view::run_clean(shared);
+    if let Some(settings) = clean {
+        shared.eemd.start(shared, settings);
     }
     if let Some(request) = kept.samples {
         super::samples_view::generate(shared, request);

@@ -32,6 +32,10 @@ pub struct Session {
     /// Counts the values `cleaned` has taken (every assignment to it adds one), so that a view drawing it can
     /// redraw when it changes rather than on every change of the session (a run starting, a fit edited).
     pub cleaned_revision: u64,
+    /// The settings `cleaned` was made with (EEMD, IMF choice, window), and those of the cleaning under way:
+    /// a project keeps them, so that a reload cleans the record again as the user had it.
+    pub cleaned_with: Option<CleanSettings>,
+    pub cleaning_with: Option<CleanSettings>,
     /// Whether a cleaning job is running, and the last one's error.
     pub cleaning: bool,
     pub clean_error: Option<String>,
@@ -87,6 +91,7 @@ pub struct Session {
 pub struct ProjectKey {
     record: Option<(String, usize, u64)>,
     cleaned: bool,
+    clean: String,
     fit: String,
     model: Option<String>,
     /// The last sample set's, shape's and run's requests, by what changes with each new one.
@@ -111,9 +116,12 @@ pub struct Project {
     pub cwi_lab_project: u32,
     #[serde(default)]
     pub record: Option<Record>,
-    /// Whether the record had been cleaned (it is cleaned again on load).
+    /// Whether the record had been cleaned (it is cleaned again on load), and with which settings (`None` in
+    /// projects saved before they were kept: the defaults).
     #[serde(default)]
     pub cleaned: bool,
+    #[serde(default)]
+    pub clean: Option<CleanSettings>,
     #[serde(default)]
     pub fit: Option<FitSettings>,
     /// The corrected model the user took from the Residual view.
@@ -156,6 +164,7 @@ impl Session {
             cwi_lab_project: Project::VERSION,
             record: self.record.clone(),
             cleaned: self.will_be_cleaned(),
+            clean: self.clean_kept(),
             fit: self.fit_settings().cloned(),
             model: self.model.clone(),
             kept: KeptResults {
@@ -173,6 +182,7 @@ impl Session {
         ProjectKey {
             record: self.record.as_ref().map(|r| (r.report.file.clone(), r.cwi_m.len(), r.x0_m.to_bits())),
             cleaned: self.will_be_cleaned(),
+            clean: format!("{:?}", self.clean_kept()),
             fit: format!("{:?}", self.fit_settings()),
             model: self.model.as_ref().map(|m| format!("{:?}", (&m.record, &m.declared, &m.deterministic, &m.psd))),
             results: format!(
@@ -190,24 +200,32 @@ impl Session {
         self.cleaned.is_some() || self.cleaning
     }
 
+    /// The settings a restored project cleans its record with: the run under way's, else the last result's.
+    fn clean_kept(&self) -> Option<CleanSettings> {
+        let under_way = self.cleaning_with.as_ref().filter(|_| self.cleaning);
+        under_way.or(self.cleaned_with.as_ref().filter(|_| self.cleaned.is_some())).cloned()
+    }
+
     fn fit_settings(&self) -> Option<&FitSettings> {
         self.fit.as_ref().map(|f| &f.settings).or(self.pending_fit.as_ref())
     }
 
-    /// Replaces the session by a project's record and choices; returns whether its record must be cleaned
-    /// again (the caller starts that job; [`Session::finish_clean`] then applies the saved fit settings).
-    pub fn restore(&mut self, project: Project) -> bool {
-        let clean = project.cleaned && project.record.is_some();
+    /// Replaces the session by a project's record and choices; returns the settings to clean its record with
+    /// again, if it had been cleaned (the caller starts that job; [`Session::finish_clean`] then applies the
+    /// saved fit settings).
+    pub fn restore(&mut self, project: Project) -> Option<CleanSettings> {
+        let clean = (project.cleaned && project.record.is_some()).then(|| project.clean.unwrap_or_default());
         let restored = KeptResults { campaign: None, ..project.kept };
         *self = Session {
             record: project.record,
             pending_fit: project.fit,
             model: project.model,
             restored,
+            envelope_window_m: clean.as_ref().map(|c| c.envelope.window_m),
             ..Session::default()
         };
-        if clean {
-            self.begin_clean();
+        if let Some(settings) = &clean {
+            self.begin_clean_with(settings.clone());
         }
         clean
     }
@@ -295,6 +313,12 @@ impl Session {
         self.clean_error = None;
     }
 
+    /// [`Session::begin_clean`] of a run with these settings (kept with its result).
+    pub fn begin_clean_with(&mut self, settings: CleanSettings) {
+        self.begin_clean();
+        self.cleaning_with = Some(settings);
+    }
+
     /// A finished cleaning job: the CUE's spectra and a fit with the paper's bands follow. A failure keeps the
     /// previous result.
     pub fn finish_clean(&mut self, result: Result<Cleaned, String>) {
@@ -315,11 +339,15 @@ impl Session {
                     fit.restore(&s.ar, saved);
                 }
                 self.cleaned = Some(c);
+                self.cleaned_with = self.cleaning_with.take();
                 self.cleaned_revision += 1;
                 self.spectra = Some(s);
                 self.fit = Some(fit);
             }
-            Err(e) => self.clean_error = Some(e),
+            Err(e) => {
+                self.cleaning_with = None;
+                self.clean_error = Some(e);
+            }
         }
     }
 }
@@ -411,10 +439,11 @@ impl Session {
         if sectioned && kept.is_some() {
             return;
         }
-        let mut settings = CleanSettings {
-            selection: ImfSelection::Indices { keep: kept.unwrap_or_else(|| cleaned.kept.clone()) },
-            ..CleanSettings::default()
-        };
+        // The run's own settings with the new choice (cleaned in sections, each section keeps its own rule).
+        let mut settings = self.cleaned_with.clone().unwrap_or_default();
+        if !sectioned {
+            settings.selection = ImfSelection::Indices { keep: kept.unwrap_or_else(|| cleaned.kept.clone()) };
+        }
         settings.envelope.window_m = window_m.or(self.envelope_window_m).unwrap_or(settings.envelope.window_m);
         let result = if sectioned {
             let reconstruction = Reconstruction {
@@ -432,7 +461,7 @@ impl Session {
         if window_m.is_some() {
             self.envelope_window_m = window_m;
         }
-        self.begin_clean();
+        self.begin_clean_with(settings);
         self.finish_clean(result);
     }
 }
@@ -500,13 +529,47 @@ mod tests {
         let text = serde_json::to_string(&s.project()).unwrap();
         assert!(Project::is_project(&text));
         let mut back = Session::default();
-        assert!(back.restore(Project::from_json("p.json", &text).unwrap()));
+        assert!(back.restore(Project::from_json("p.json", &text).unwrap()).is_some());
         assert_eq!(back.record, s.record);
         assert!(back.cleaning && back.fit.is_none());
         back.finish_clean(Ok(crate::signal::clean::clean(&record, &settings, &Default::default()).unwrap()));
         assert_eq!(back.fit, s.fit);
         assert!(Project::from_json("p.json", "{\"cwi_lab_project\": 7}").unwrap_err().contains("format 7"));
         assert!(!Project::is_project("chainage_m,height_mm\n0,5300\n"));
+    }
+
+    #[test]
+    fn a_project_cleans_its_record_again_with_the_settings_and_imf_choice_the_user_had() {
+        let text = include_str!("../../assets/samples/line_b.tsv");
+        let record = import_text("line_b.tsv", text, &ImportSettings::default()).unwrap();
+        let mut s = Session::default();
+        s.finish_load(Ok(record.clone()));
+        let settings = CleanSettings {
+            eemd: crate::signal::eemd::EemdSettings { trials: 4, seed: 9, ..Default::default() },
+            ..Default::default()
+        };
+        s.begin_clean_with(settings.clone());
+        let project = s.project();
+        assert_eq!(project.clean.as_ref(), Some(&settings), "a cleaning under way is kept with its settings");
+        s.finish_clean(Ok(crate::signal::clean::clean(&record, &settings, &Default::default()).unwrap()));
+        let key = s.project_key();
+        let mut kept = s.cleaned.as_ref().unwrap().kept.clone();
+        kept.remove(0);
+        s.reselect(Some(kept.clone()), Some(9.0));
+        assert_ne!(s.project_key(), key, "a new IMF choice is a project change");
+        let mut back = Session::default();
+        let again = back.restore(Project::from_json("p.json", &serde_json::to_string(&s.project()).unwrap()).unwrap());
+        let again = again.expect("cleaned again");
+        assert_eq!((again.eemd.trials, again.eemd.seed), (4, 9));
+        assert_eq!(again.selection, ImfSelection::Indices { keep: kept });
+        assert_eq!((again.envelope.window_m, back.envelope_window_m), (9.0, Some(9.0)));
+        // Cleaned again with them, the record gives what the user had.
+        back.finish_clean(Ok(crate::signal::clean::clean(&record, &again, &Default::default()).unwrap()));
+        assert_eq!(back.cleaned, s.cleaned);
+        // A failed run leaves the last result's settings in place.
+        back.begin_clean_with(CleanSettings::default());
+        back.finish_clean(Err("worker died".into()));
+        assert_eq!(back.project().clean, Some(again));
     }
 
     #[test]

@@ -149,3 +149,36 @@ test('the Samples, Catenary, Dynamics and Campaign results come back after a rel
   assert.match(await text('campaign-progress-text'), /^3 of 3 runs/);
   assert.deepEqual(d.consoleErrors, []);
 });
+
+test('the EEMD view keeps its inputs, and a reload cleans the record again with them and the IMF choice', async () => {
+  const d = await open();
+  await d.dropFile(join(samples, 'line_b.tsv'));
+  await d.waitForReport('line_b.tsv');
+  await d.testid('nav-eemd').click();
+  for (const [id, value] of [['eemd-trials', '8'], ['eemd-seed', '3'], ['eemd-noise', '0.3']]) {
+    await d.testid(id).fill(value);
+    await d.testid(id).press('Enter');
+  }
+  await d.testid('eemd-stop').selectOption('snumber');
+  await d.testid('eemd-run').click();
+  await d.testid('imf-list').waitFor({ timeout: 120000 });
+  await d.testid('imf-keep-4').uncheck();
+  await d.page.waitForFunction(() => !/IMFs 4,/.test(document.querySelector('[data-testid=eemd-kept]').textContent));
+  const squares = () => d.page.$$eval('[data-testid=imf-list] .imf', (rows) => rows.map((r) => r.dataset.meanSquare));
+  const before = { kept: await d.testid('eemd-kept').textContent(), squares: await squares() };
+  await d.testid('nav-data').click();
+  await d.testid('nav-eemd').click();
+  const inputs = async () => [await d.testid('eemd-trials').inputValue(), await d.testid('eemd-seed').inputValue(),
+    await d.testid('eemd-noise').inputValue(), await d.testid('eemd-stop').inputValue()];
+  assert.deepEqual(await inputs(), ['8', '3', '0.3', 'snumber'], 'the view left and opened again');
+  await d.page.waitForTimeout(1000);
+  await d.page.reload();
+  await d.testid('dropzone').waitFor();
+  await d.waitForReport('line_b.tsv');
+  await d.testid('nav-eemd').click();
+  await d.testid('imf-list').waitFor({ timeout: 120000 });
+  assert.deepEqual(await inputs(), ['8', '3', '0.3', 'snumber'], 'after a reload');
+  assert.equal(await d.testid('eemd-kept').textContent(), before.kept, 'the IMF choice');
+  assert.deepEqual(await squares(), before.squares, 'the same IMFs, bit for bit: the same trials, seed, noise and stop');
+  assert.deepEqual(d.consoleErrors, []);
+});
