@@ -21,7 +21,7 @@ use crate::view_state::samples::SampleSet;
 pub struct Session {
     /// The record the views work on.
     pub record: Option<Record>,
-    /// What the import survey found in `record` (spikes, overlaps), when it was imported in this session.
+    /// What the import survey found in `record` (spikes, overlaps), kept with the record in a project.
     pub survey: Option<crate::signal::survey::Survey>,
     /// The file being imported, if any.
     pub loading: Option<String>,
@@ -92,6 +92,7 @@ pub struct ProjectKey {
     record: Option<(String, usize, u64)>,
     cleaned: bool,
     clean: String,
+    survey: Option<(usize, usize)>,
     fit: String,
     model: Option<String>,
     /// The last sample set's, shape's and run's requests, by what changes with each new one.
@@ -116,6 +117,9 @@ pub struct Project {
     pub cwi_lab_project: u32,
     #[serde(default)]
     pub record: Option<Record>,
+    /// What the import survey found in the record (`None` in projects saved before it was kept).
+    #[serde(default)]
+    pub survey: Option<crate::signal::survey::Survey>,
     /// Whether the record had been cleaned (it is cleaned again on load), and with which settings (`None` in
     /// projects saved before they were kept: the defaults).
     #[serde(default)]
@@ -163,6 +167,7 @@ impl Session {
         Project {
             cwi_lab_project: Project::VERSION,
             record: self.record.clone(),
+            survey: self.survey.clone(),
             cleaned: self.will_be_cleaned(),
             clean: self.clean_kept(),
             fit: self.fit_settings().cloned(),
@@ -183,6 +188,7 @@ impl Session {
             record: self.record.as_ref().map(|r| (r.report.file.clone(), r.cwi_m.len(), r.x0_m.to_bits())),
             cleaned: self.will_be_cleaned(),
             clean: format!("{:?}", self.clean_kept()),
+            survey: self.survey.as_ref().map(|v| (v.spikes.len(), v.overlaps.len())),
             fit: format!("{:?}", self.fit_settings()),
             model: self.model.as_ref().map(|m| format!("{:?}", (&m.record, &m.declared, &m.deterministic, &m.psd))),
             results: format!(
@@ -218,6 +224,7 @@ impl Session {
         let restored = KeptResults { campaign: None, ..project.kept };
         *self = Session {
             record: project.record,
+            survey: project.survey,
             pending_fit: project.fit,
             model: project.model,
             restored,
@@ -520,7 +527,10 @@ mod tests {
         s.finish_load(Ok(record.clone()));
         assert!(s.cleaned.is_none() && s.fit.is_none(), "a new record starts the stages afresh");
 
-        // A project round trip: the record and the edited fit come back once the record is cleaned again.
+        // A project round trip: the record, its survey and the edited fit come back once the record is cleaned
+        // again.
+        s.survey = Some(crate::signal::survey::survey(&record, &Default::default(), &Default::default()));
+        assert!(!s.survey.as_ref().unwrap().overlaps.is_empty());
         s.finish_clean(Ok(crate::signal::clean::clean(&record, &settings, &Default::default()).unwrap()));
         let spectrum = s.spectra.as_ref().unwrap().ar.clone();
         let key = s.project_key();
@@ -530,7 +540,7 @@ mod tests {
         assert!(Project::is_project(&text));
         let mut back = Session::default();
         assert!(back.restore(Project::from_json("p.json", &text).unwrap()).is_some());
-        assert_eq!(back.record, s.record);
+        assert_eq!((&back.record, &back.survey), (&s.record, &s.survey));
         assert!(back.cleaning && back.fit.is_none());
         back.finish_clean(Ok(crate::signal::clean::clean(&record, &settings, &Default::default()).unwrap()));
         assert_eq!(back.fit, s.fit);

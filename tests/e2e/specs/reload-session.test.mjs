@@ -22,6 +22,8 @@ async function cleanAndEdit(d) {
 
 async function expectRestored(d, b2) {
   await d.waitForReport('line_b.tsv');
+  // The import survey comes back with the record (as `cwi inspect assets/samples/line_b.tsv`: two overlaps).
+  assert.match(await d.reportValue('survey'), /^Import survey \(as cwi inspect, before any cleaning\): \d+ spike\(s\), .*; 2 overlap\(s\) at /);
   await d.testid('nav-psd').click();
   await d.testid('psd-table').waitFor({ timeout: 120000 });
   assert.equal(await d.testid('psd-edges').inputValue(), '0.0500, 0.0900');
