@@ -146,15 +146,16 @@ pub const MAX_HISTORY_SAMPLES: usize = 1 << 24;
 /// Most histories one `cwi generate` writes.
 pub const MAX_HISTORIES: u64 = 100_000;
 
-/// Most samples of a record the browser takes: 2^23, 419 km at 0.05 m. The page holds the record, its cleaning
-/// and the envelope (about 50 bytes a sample with the plots' copies, 420 MB at this count) inside a wasm32
-/// page's 4 GB; the decomposition's memory is bounded apart (a record over [`MAX_BROWSER_DECOMPOSED`] is
+/// Most samples of a record the browser takes: 2^23, 419 km at 0.05 m. The page holds the file's text while it
+/// is read, the record, its cleaning, the envelope and the saved session's JSON: its WebAssembly memory rose to
+/// 786 MB for the 5 million samples of the long-record spec (157 bytes a sample at the high-water mark), so
+/// about 1.3 GB at this count, inside a wasm32 page's 4 GB; the decomposition's memory is bounded apart (a record over [`MAX_BROWSER_DECOMPOSED`] is
 /// cleaned section by section, `signal::sections`). The CLI takes [`MAX_HISTORY_SAMPLES`].
 pub const MAX_BROWSER_SAMPLES: usize = 1 << 23;
 
 /// Most samples the browser decomposes in one piece: the EEMD keeps `floor(log2 N)` IMFs of the signal for
 /// each worker's block of trials (8 N log2 N bytes, 160 MB at a million samples). Longer records are cleaned
-/// in sections of 2^18 samples, under 100 MB a worker.
+/// in sections of 2^18 samples, at most about 120 MB a worker (82 MB at 0.05 m).
 pub const MAX_BROWSER_DECOMPOSED: usize = 1_000_000;
 
 /// Largest file the browser reads: 48 bytes a row for [`MAX_BROWSER_SAMPLES`] rows (an inspection export's

@@ -1,7 +1,7 @@
 //! Cleaning a long record section by section, so that the decomposition's memory is set by a section's length
 //! and not by the record's: a 250 km record at 0.05 m (5 million samples) has 22 IMFs of 40 MB each, 880 MB
 //! for one ensemble mean and as much again for every worker's running sum; in sections of 2^18 samples each
-//! worker holds 19 rows of 2.3 MB.
+//! worker holds 19 rows of 2.2 MB.
 //!
 //! Each section is decomposed with a margin on both sides (200 m by default: fifty times the longest IMF the
 //! cleaning removes, 4 m, so the spline ends' errors die out before the part that is kept), the IMF selection
@@ -38,8 +38,8 @@ impl Default for SectionSettings {
     }
 }
 
-/// 2^18 samples: 65.5 km at 0.25 m, 13.1 km at 0.05 m; the EEMD of one (with its margins) keeps under 100 MB
-/// in a worker.
+/// 2^18 samples: 65.5 km at 0.25 m, 13.1 km at 0.05 m; the EEMD of one with its margins keeps 82 MB of IMFs
+/// in a worker at 0.05 m, and at most about 120 MB (margins of a quarter core at the finest sampling).
 pub const DEFAULT_SECTION_SAMPLES: usize = 1 << 18;
 
 /// Fewest samples of a section's core: shorter sections would be mostly margin.
