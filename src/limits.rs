@@ -148,8 +148,8 @@ pub const MAX_HISTORIES: u64 = 100_000;
 
 /// Most samples of a record the browser takes: 2^23, 419 km at 0.05 m. The page holds the file's text while it
 /// is read, the record, its cleaning, the envelope and the saved session's JSON: its WebAssembly memory rose to
-/// 786 MB for the 5 million samples of the long-record spec (157 bytes a sample at the high-water mark), so
-/// about 1.3 GB at this count, inside a wasm32 page's 4 GB; the decomposition's memory is bounded apart (a record over [`MAX_BROWSER_DECOMPOSED`] is
+/// 786-853 MB for the 5 million samples of the long-record spec (under 171 bytes a sample at the high-water
+/// mark), so about 1.4 GB at this count, inside a wasm32 page's 4 GB; the decomposition's memory is bounded apart (a record over [`MAX_BROWSER_DECOMPOSED`] is
 /// cleaned section by section, `signal::sections`). The CLI takes [`MAX_HISTORY_SAMPLES`].
 pub const MAX_BROWSER_SAMPLES: usize = 1 << 23;
 
