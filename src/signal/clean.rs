@@ -121,13 +121,25 @@ impl CleanSettings {
 
 /// Decomposes the record's CWI.
 pub fn decompose(signal: &[f64], settings: &CleanSettings, control: &RunControl) -> Result<Decomposition, EemdError> {
-    match settings.method {
-        Method::Emd => {
+    decompose_with_amplitude(signal, settings, None, control)
+}
+
+/// [`decompose`] with the EEMD noise's standard deviation given (m; `None`: `noise` times the signal's), as a
+/// section of a long record takes the whole record's ([`super::sections`]). CEEMDAN scales its own noise.
+pub fn decompose_with_amplitude(
+    signal: &[f64],
+    settings: &CleanSettings,
+    amplitude: Option<f64>,
+    control: &RunControl,
+) -> Result<Decomposition, EemdError> {
+    match (settings.method, amplitude) {
+        (Method::Emd, _) => {
             super::eemd::check(signal, &EemdSettings { trials: 1, ..settings.eemd })?;
             Ok(emd(signal, &settings.eemd.emd))
         }
-        Method::Eemd => eemd(signal, &settings.eemd, control),
-        Method::Ceemdan => ceemdan(signal, &settings.eemd, control),
+        (Method::Eemd, None) => eemd(signal, &settings.eemd, control),
+        (Method::Eemd, Some(a)) => super::eemd::eemd_with_amplitude(signal, &settings.eemd, a, control),
+        (Method::Ceemdan, _) => ceemdan(signal, &settings.eemd, control),
     }
 }
 

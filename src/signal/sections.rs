@@ -16,10 +16,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ceemdan::ceemdan;
-use super::clean::{CleanError, CleanSettings, Method};
-use super::eemd::{eemd_with_amplitude, sample_std, EemdError, RunControl};
-use super::emd::{emd, Decomposition};
+use super::clean::{decompose_with_amplitude, CleanError, CleanSettings};
+use super::eemd::{sample_std, EemdError, RunControl};
+use super::emd::Decomposition;
 use super::imf::{imf_stats, ImfStats};
 
 /// How a long record is cut.
@@ -142,14 +141,7 @@ pub fn clean_section(
             expected: "the samples of the stretch it decomposes, its core inside",
         }));
     }
-    let decomposition = match settings.method {
-        Method::Emd => {
-            super::eemd::check(stretch, &super::eemd::EemdSettings { trials: 1, ..settings.eemd })?;
-            emd(stretch, &settings.eemd.emd)
-        }
-        Method::Eemd => eemd_with_amplitude(stretch, &settings.eemd, amplitude, control)?,
-        Method::Ceemdan => ceemdan(stretch, &settings.eemd, control)?,
-    };
+    let decomposition = decompose_with_amplitude(stretch, settings, Some(amplitude), control)?;
     let stats = imf_stats(&decomposition, dx_m);
     let kept0 = settings.selection.kept(&stats);
     let whole = decomposition.reconstruct(kept0.iter().copied(), true);
