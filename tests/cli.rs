@@ -464,6 +464,60 @@ fn psd_warns_when_a_band_spans_spectrum_the_history_has_no_content_at() {
 }
 
 #[test]
+fn a_campaign_compares_tcud_with_the_displacement_shortcut_on_the_same_samples() {
+    let dir = std::env::temp_dir().join(format!("cwi-modes-{}", std::process::id()));
+    let out = dir.display().to_string();
+    let base = ["campaign", "--speeds", "250", "--samples", "3", "--seed", "5", "--threads", "2", "--json"];
+    let (ok, stdout, err) = cwi(&[&base[..], &["--compare-modes", "--out", &out]].concat());
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    // The campaign's own results are TCUD's, as a plain campaign gives them.
+    let (ok, plain, err) = cwi(&base);
+    assert!(ok, "{err}");
+    let plain: serde_json::Value = serde_json::from_str(&plain).unwrap();
+    assert_eq!(v["speeds"], plain["speeds"]);
+    let speed = &v["irregularity_modes"]["speeds"][0];
+    assert_eq!((speed["samples"].as_u64(), speed["attributed"].as_bool()), (Some(3), Some(true)));
+    let sigma = &speed["quantities"][0];
+    assert_eq!(sigma["quantity"], "sigma");
+    let f = |k: &str| sigma[k].as_f64().unwrap();
+    assert!((f("shortcut_mean") - f("tcud_mean") - f("error_mean")).abs() < 1e-9, "{sigma}");
+    assert!(f("error_rms") > 0.0, "the shortcut gives other forces: {sigma}");
+    let part = |k: &str| sigma[k]["mean"].as_f64().unwrap();
+    assert!((part("geometry") + part("forces") - f("error_mean")).abs() < 1e-9, "{sigma}");
+    // The shortcut's runs are `cwi simulate --irregularity-mode displacement`.
+    let csv = std::fs::read_to_string(dir.join("modes.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * 4, "{csv}");
+    let row = csv.lines().find(|l| l.starts_with("250,1,displacement,")).unwrap();
+    let std_n: f64 = row.split(',').nth(4).unwrap().parse().unwrap();
+    let (ok, sim, err) = cwi(&[
+        "simulate",
+        "--speed",
+        "250",
+        "--target-force",
+        "--psd",
+        "song2020",
+        "--seed",
+        "6",
+        "--irregularity-mode",
+        "displacement",
+        "--analysis",
+        "inner:4",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let sim: serde_json::Value = serde_json::from_str(&sim).unwrap();
+    assert_eq!(sim["stats"]["std"].as_f64(), Some(std_n));
+    assert!(dir.join("modes.json").exists() && dir.join("runs.csv").exists());
+    // A mode that is not one, and a comparison that cannot be sliced, are refused by name.
+    let (ok, _, err) = cwi(&["campaign", "--irregularity-mode", "shortcut"]);
+    assert!(!ok && err.contains("tcud, displacement, tcud-geometry, tcud-forces"), "{err}");
+    let (ok, _, err) = cwi(&["campaign", "--compare-modes", "--shard", "1/2", "--out", &out]);
+    assert!(!ok && err.contains("--shard"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_campaign_with_a_precision_stops_once_every_share_is_known_well_enough() {
     // At most 150 samples in batches of 50: a 0.9-wide interval is met after the first batch (Wilson at
     // n = 50 is at most 0.27 wide), so the campaign stops there.

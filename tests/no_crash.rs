@@ -307,6 +307,7 @@ fn templates() -> &'static Vec<Value> {
             target_force: true,
             above_wave_speed: false,
             analysis: Default::default(),
+            irregularity_mode: Default::default(),
         };
         // A measured irregularity given at the points (here: a sample read off as the CLI's --irregularity does).
         let layout = cwi_lab::catenary::Layout::new(&design);

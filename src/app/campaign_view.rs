@@ -5,15 +5,15 @@
 use leptos::prelude::*;
 
 use super::irregularity::{chosen, Source, SourceSelect};
+use super::modes_panel::{ModesPanel, ModesRuns};
 use super::presets::{design_of, CatenarySelect, PresetSelect};
 use super::seed::NewSeedButton;
 use super::tracked::TrackedRun;
 use super::{export, plot, Shared};
 use crate::campaign::{CampaignPlan, CampaignSummary, Collected, Quantity, RunKey, RunStats, Share};
-use crate::dynamics::run::RunRequest;
-use crate::jobs::BATCH_RUNS;
+use crate::dynamics::run::{lane_groups, RunRequest};
 
-use crate::dynamics::{Pantograph, PANTOGRAPH_PRESETS};
+use crate::dynamics::{IrregularityMode, Pantograph, PANTOGRAPH_PRESETS};
 use crate::jobs::{Job, JobOutput};
 use crate::view_state::fields;
 use crate::view_state::kept::KeptCampaign;
@@ -84,14 +84,7 @@ impl CampaignRuns {
             };
             // A job a batch of runs of one speed, stepped together on one factorisation in the worker (as the
             // CLI steps them on a thread).
-            let mut batches: Vec<Vec<(RunKey, RunRequest)>> = Vec::new();
-            for (key, request) in requests {
-                match batches.last_mut() {
-                    Some(b) if b.len() < BATCH_RUNS && b[0].0.speed == key.speed => b.push((key, request)),
-                    _ => batches.push(vec![(key, request)]),
-                }
-            }
-            batches
+            lane_groups(requests, |(key, _)| key.speed)
                 .into_iter()
                 .map(|batch| {
                     let (keys, requests): (Vec<RunKey>, Vec<RunRequest>) = batch.into_iter().unzip();
@@ -294,7 +287,9 @@ pub fn CampaignView() -> impl IntoView {
     let (speeds, set_speeds) = forms.campaign_speeds.split();
     let (samples, set_samples) = forms.campaign_samples.split();
     let (seed, set_seed) = forms.campaign_seed.split();
+    let mode = forms.campaign_mode;
     let (form_error, set_form_error) = signal(None::<String>);
+    let modes = ModesRuns::new();
     let (quantity, set_quantity) = signal(Quantity::Sigma);
 
     // The summary (boxplots, kernel densities and shares of every quantity at every speed) once per worker
@@ -337,6 +332,7 @@ pub fn CampaignView() -> impl IntoView {
             target_force: true,
             above_wave_speed: false,
             analysis: crate::campaign::CAMPAIGN_ANALYSIS,
+            irregularity_mode: IrregularityMode::parse(&mode.get_untracked())?,
         })
     };
     let start = move |_| match plan_of(None).and_then(|plan| runs.start(shared, plan)) {
@@ -379,6 +375,13 @@ pub fn CampaignView() -> impl IntoView {
                 <SourceSelect testid="campaign-source" value=source fallback=Source::Table1 />
                 <label>"first seed " <input type="text" size="10" data-testid="campaign-seed" prop:value=seed on:change=move |ev| set_seed.set(event_target_value(&ev)) /></label>
                 <NewSeedButton testid="campaign-new-seed" value=forms.campaign_seed error=set_form_error />
+                <label>"samples' static state "
+                    <select data-testid="campaign-mode" on:change=move |ev| mode.set(event_target_value(&ev))>
+                        {IrregularityMode::ALL.into_iter().map(|m| view! {
+                            <option value=m.name() selected=move || mode.get() == m.name()>{m.describe()}</option>
+                        }).collect_view()}
+                    </select>
+                </label>
                 <button data-testid="campaign-run" on:click=start disabled=move || runs.running()>"Run on all workers"</button>
                 <button data-testid="campaign-cancel" on:click=move |_| runs.cancel(shared) disabled=move || !runs.running()>"Cancel"</button>
             </div>
@@ -438,7 +441,11 @@ pub fn CampaignView() -> impl IntoView {
                         </tr>
                     }
                 }).collect_view();
+                let mode = s.plan.as_ref().map_or(IrregularityMode::Tcud, |p| p.irregularity_mode);
                 view! {
+                    {(mode != IrregularityMode::Tcud).then(|| view! {
+                        <p class="hint" data-testid="campaign-mode-note">{format!("The samples' static state in this campaign: {} (not TCUD, the paper's).", mode.describe())}</p>
+                    })}
                     <table class="criteria" data-testid="campaign-table">
                         <tr><th>"speed (km/h)"</th><th>"samples"</th><th>"ideal std (N)"</th><th>"median std (N)"</th><th>"IQR (N)"</th><th>"0.3 Fm (N)"</th><th>"meeting EN 50367"</th></tr>
                         {rows}
@@ -469,6 +476,10 @@ pub fn CampaignView() -> impl IntoView {
             </label>
             <canvas node_ref=box_canvas width="1100" height="380" data-testid="campaign-boxplots" class:hidden=move || runs.state.with(|s| s.shown().is_none())></canvas>
             <canvas node_ref=pdf_canvas width="1100" height="340" data-testid="campaign-pdfs" class:hidden=move || runs.state.with(|s| s.shown().is_none())></canvas>
+            <Show when=move || runs.state.with(|s| s.shown().is_some())>
+                <h3>"TCUD against the added-displacement shortcut"</h3>
+                <ModesPanel modes=modes />
+            </Show>
         </section>
     }
 }

@@ -80,6 +80,7 @@ pub fn DynamicsView() -> impl IntoView {
                 target_force: uplift.get_untracked() == "target",
                 above_wave_speed: false,
                 analysis: Default::default(),
+                irregularity_mode: Default::default(),
             };
             request.check().map_err(|e| e.to_string())?;
             Ok(request)

@@ -77,6 +77,8 @@ form_fields! {
     campaign_samples: String = "20",
     campaign_seed: String = "0",
     campaign_source: Option<Source> = None,
+    /// How the samples' static state is found: an [`crate::dynamics::IrregularityMode`]'s name.
+    campaign_mode: String = "tcud",
     /// The declared design: a preset's name, or [`super::presets::DESIGN_FILE`] for the design file read.
     residual_catenary: String = "china350",
     residual_pantograph: String = "dsa380",

@@ -12,6 +12,7 @@ mod envelope_view;
 mod export;
 mod form_values;
 mod irregularity;
+mod modes_panel;
 mod persist;
 mod plot;
 mod pool;

@@ -6,9 +6,12 @@
 //! - [`runs`]: the runs' statistics gathered per speed in sample order, failures kept with their reasons;
 //! - [`summary`]: per speed and quantity the boxplot, mean and spread, kernel density, the share worse than the
 //!   ideal catenary and the EN 50367 exceedances with their 95 % intervals;
+//! - [`modes`]: TCUD against the added-displacement shortcut on the same samples, and where the difference
+//!   comes from;
 //! - [`figures`]: boxplots and densities per speed, on any plotters backend (canvas, SVG, PNG).
 
 pub mod figures;
+pub mod modes;
 pub mod plan;
 pub mod runs;
 pub mod summary;

@@ -6,7 +6,7 @@ use super::runs::{Collected, SpeedResult};
 use super::RunStats;
 use crate::catenary::CatenaryDesign;
 use crate::dynamics::run::{RunError, RunIrregularity, RunRequest};
-use crate::dynamics::{self, Analysis, DynamicsError, Pantograph};
+use crate::dynamics::{self, Analysis, DynamicsError, IrregularityMode, Pantograph};
 use crate::limits::{self, OutOfRange};
 use crate::signal::powerlaw::PowerLawPsd;
 
@@ -29,6 +29,10 @@ pub struct CampaignPlan {
     /// The spans each run's statistics are taken over ([`CAMPAIGN_ANALYSIS`] unless chosen).
     #[serde(default = "campaign_analysis")]
     pub analysis: Analysis,
+    /// How each sample's static state is found: TCUD (the paper), or the added-displacement shortcut or a hybrid
+    /// for a comparison ([`IrregularityMode`]).
+    #[serde(default)]
+    pub irregularity_mode: IrregularityMode,
 }
 
 /// A campaign's statistics window: every span but four at each end. On EN 50318's 10-span model that is its
@@ -145,6 +149,7 @@ impl CampaignPlan {
                     target_force: self.target_force,
                     above_wave_speed: self.above_wave_speed,
                     analysis: self.analysis,
+                    irregularity_mode: self.irregularity_mode,
                 };
                 out.push((RunKey { speed: s, sample }, request));
             }
@@ -191,6 +196,7 @@ mod tests {
             target_force: false,
             above_wave_speed: false,
             analysis: Default::default(),
+            irregularity_mode: Default::default(),
         }
     }
 

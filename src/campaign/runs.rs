@@ -225,6 +225,7 @@ mod tests {
             target_force: true,
             above_wave_speed: false,
             analysis: Default::default(),
+            irregularity_mode: Default::default(),
         };
         let st = |v: f64| RunStats {
             mean_n: v,

@@ -12,6 +12,7 @@
 
 pub mod filter;
 pub mod integrator;
+pub mod irregularity_mode;
 pub mod model;
 pub mod newmark;
 pub mod pantograph;
@@ -20,6 +21,7 @@ pub mod stats;
 pub mod validation;
 
 pub use integrator::{Lanes, Load, Stepper};
+pub use irregularity_mode::IrregularityMode;
 pub use model::{CatenaryModel, MassKind, ModelParts, WireLine};
 pub use pantograph::{en50367_target, Pantograph, PantographError, PantographStage, PANTOGRAPH_PRESETS};
 pub use stats::ForceStats;
@@ -216,6 +218,9 @@ pub struct DynamicsSettings {
     /// Run at or above the contact wire's wave speed, where the model's results mean nothing (refused
     /// otherwise: [`check_speed`]).
     pub above_wave_speed: bool,
+    /// How an irregular catenary's static state is found: TCUD (the model) or the added-displacement shortcut
+    /// and its hybrids, for comparison ([`IrregularityMode`]).
+    pub irregularity_mode: IrregularityMode,
 }
 
 impl Default for DynamicsSettings {
@@ -232,6 +237,7 @@ impl Default for DynamicsSettings {
             element_length: Some(1.0),
             slack_droppers: true,
             above_wave_speed: false,
+            irregularity_mode: IrregularityMode::Tcud,
         }
     }
 }
@@ -411,15 +417,29 @@ pub fn ideal_model(design: &CatenaryDesign, settings: &DynamicsSettings) -> Resu
 }
 
 /// An irregular catenary of `design` (already [`meshed`]): shape-found with its heights, about its own static
-/// state with `ideal`'s linear model ([`CatenaryModel::with_dynamics_of`]).
+/// state with `ideal`'s linear model ([`CatenaryModel::with_dynamics_of`]); or, as `settings.irregularity_mode`
+/// says, the shortcut's static state or a hybrid ([`irregularity_mode::static_state`]).
 pub fn irregular_model(
     design: &CatenaryDesign,
     irregularity: &Irregularity,
     ideal: &CatenaryModel,
     settings: &DynamicsSettings,
 ) -> Result<CatenaryModel, DynamicsError> {
-    let shape = catenary::solve(design, irregularity, &TcudSettings::default())?;
-    CatenaryModel::new(design, &shape, settings.mass)?.with_dynamics_of(ideal).ok_or(DynamicsError::NotTheSameLine)
+    let mode = settings.irregularity_mode;
+    let tcud = if mode.needs_tcud() {
+        let shape = catenary::solve(design, irregularity, &TcudSettings::default())?;
+        let model = CatenaryModel::new(design, &shape, settings.mass)?;
+        Some(model.with_dynamics_of(ideal).ok_or(DynamicsError::NotTheSameLine)?)
+    } else {
+        None
+    };
+    match (mode, tcud) {
+        (IrregularityMode::Tcud, Some(t)) => Ok(t),
+        (_, t) => {
+            let layout = catenary::Layout::new(design);
+            Ok(irregularity_mode::static_state(mode, &layout, irregularity, ideal, t.as_ref()))
+        }
+    }
 }
 
 /// Shape-finds `design` with `irregularity`, builds its linear model (an irregular one about its own static

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::pantograph::PantographError;
 use super::{
     self as dynamics, check_speed, en50367_target, simulate_design, validation, Analysis, CatenaryModel, DynamicsError,
-    DynamicsSettings, ForceStats, Pantograph, Uplift,
+    DynamicsSettings, ForceStats, IrregularityMode, Pantograph, Uplift,
 };
 use crate::catenary::{CatenaryDesign, DesignError, Irregularity, Layout};
 use crate::limits::OutOfRange;
@@ -97,6 +97,9 @@ pub struct RunRequest {
     /// The spans the statistics are taken over (EN 50318's middle spans unless a campaign says otherwise).
     #[serde(default)]
     pub analysis: Analysis,
+    /// How an irregular catenary's static state is found (TCUD, the model, unless a comparison asks otherwise).
+    #[serde(default)]
+    pub irregularity_mode: IrregularityMode,
 }
 
 /// The contact-wire irregularity a run holds at the design's registration and dropper points.
@@ -234,12 +237,13 @@ impl RunRequest {
             uplift: if self.target_force { Uplift::En50367Target } else { Uplift::Preset },
             above_wave_speed: self.above_wave_speed,
             analysis: self.analysis,
+            irregularity_mode: self.irregularity_mode,
             ..DynamicsSettings::default()
         }
     }
 
-    /// Whether `other` runs the same line, pantograph, speed and settings (it may differ in its irregularity):
-    /// such runs step together ([`run_stats_together`]).
+    /// Whether `other` runs the same line, pantograph, speed and settings (it may differ in its irregularity and
+    /// in how that is set into the static state): such runs step together ([`run_stats_together`]).
     pub fn same_run_but_irregularity(&self, other: &RunRequest) -> bool {
         self.design == other.design
             && self.pantograph == other.pantograph
@@ -266,6 +270,19 @@ fn finite_stats(s: &ForceStats) -> Result<RunStats, RunError> {
 /// substitution's arithmetic units busy. With AVX2 eight lanes (two 256-bit vectors a row) take a fifth less
 /// time than four; sixteen no less than eight, and without AVX2 eight no less than four (`docs/perf.md`).
 pub const LANES: usize = 8;
+
+/// `runs` cut into groups of consecutive runs at one speed (`speed_of`), at most [`LANES`] a group: what one
+/// [`run_stats_together`] call (a thread's or a worker's job) steps together.
+pub fn lane_groups<T>(runs: impl IntoIterator<Item = T>, speed_of: impl Fn(&T) -> usize) -> Vec<Vec<T>> {
+    let mut groups: Vec<Vec<T>> = Vec::new();
+    for run in runs {
+        match groups.last_mut() {
+            Some(g) if g.len() < LANES && speed_of(&g[0]) == speed_of(&run) => g.push(run),
+            _ => groups.push(vec![run]),
+        }
+    }
+    groups
+}
 
 /// The statistics of runs that differ at most in their irregularity, as `force_run(request).stats` gives each
 /// of them, to the bit, whatever the others are: runs with the same line, pantograph, speed and settings
@@ -307,7 +324,7 @@ fn stats_of_lanes(requests: &[RunRequest], group: &[usize]) -> Vec<(usize, Resul
         let model = requests[i].check().and_then(|()| requests[i].irregularity.heights(&lead.design)).and_then(|h| {
             Ok(match h {
                 None => ideal.clone(),
-                Some(h) => dynamics::irregular_model(&design, &h, &ideal, &settings)?,
+                Some(h) => dynamics::irregular_model(&design, &h, &ideal, &requests[i].settings())?,
             })
         });
         match model {
@@ -409,6 +426,7 @@ mod tests {
             target_force: false,
             above_wave_speed: false,
             analysis: Default::default(),
+            irregularity_mode: Default::default(),
         };
         let run = force_run(&request).unwrap();
         assert_eq!(run.criteria.len(), 3 + 8);
@@ -450,6 +468,7 @@ mod tests {
             target_force: true,
             above_wave_speed: false,
             analysis: Default::default(),
+            irregularity_mode: Default::default(),
         };
         let heights = Irregularity::sampled(&Layout::new(&design), design.length(), &psd, 4).unwrap();
         let given = RunRequest { irregularity: RunIrregularity::Given { heights: heights.clone() }, ..sampled.clone() };
@@ -473,6 +492,7 @@ mod tests {
             target_force: true,
             above_wave_speed: false,
             analysis: Default::default(),
+            irregularity_mode: Default::default(),
         };
         // LANES + 1 runs: a full group, and one of a single run beside idle lanes.
         let requests: Vec<RunRequest> =
@@ -488,6 +508,18 @@ mod tests {
         assert_eq!(other[1], together[3]);
         assert!(matches!(other[2], Err(RunError::Dynamics(DynamicsError::AboveWaveSpeed { .. }))), "{:?}", other[2]);
         assert_ne!(together[1], together[2]);
+        // The four ways to set a sample's static state step together too, each as it runs alone; the shortcut
+        // differs from TCUD, and with the ideal catenary every mode is the ideal run.
+        let modes: Vec<RunRequest> = IrregularityMode::ALL
+            .iter()
+            .flat_map(|&m| [None, Some(5)].map(|s| RunRequest { irregularity_mode: m, ..request(s) }))
+            .collect();
+        let together = run_stats_together(&modes);
+        for (r, t) in modes.iter().zip(&together) {
+            assert_eq!(t.as_ref().unwrap(), &force_run(r).unwrap().stats, "{:?}", r.irregularity_mode);
+        }
+        assert!((0..4).all(|m| together[2 * m] == together[0]));
+        assert_ne!(together[1], together[3], "TCUD and the shortcut give the same sample");
     }
 
     #[test]

@@ -15,7 +15,7 @@ use crate::catenary::{CatenaryDesign, ShapeProfile};
 use crate::diagnose::model::CorrectedModel;
 use crate::diagnose::report::{ForceComparison, Report, ResidualTrace};
 use crate::diagnose::DiagnoseSettings;
-use crate::dynamics::run::{force_run, run_stats_together, ForceRun, RunRequest, LANES};
+use crate::dynamics::run::{force_run, run_stats_together, ForceRun, RunRequest};
 use crate::io::{self, ColumnQuestion, ImportSettings, Record};
 use crate::signal::clean::CleanSettings;
 use crate::signal::eemd::{eemd, EemdSettings, RunControl};
@@ -27,10 +27,6 @@ use crate::signal::spikes::SpikeSettings;
 use crate::signal::survey::{survey, Survey};
 use crate::view_state::samples::{sample_set, SampleRequest, SampleSet};
 use crate::workload;
-
-/// Runs a campaign sends in one job: one step of [`LANES`] lanes (more would hold a worker longer for
-/// nothing: a job's runs are stepped [`LANES`] at a time whatever their number).
-pub const BATCH_RUNS: usize = LANES;
 
 /// Most runs one batch job takes (a request holds its design; this bounds a message's size).
 pub const MAX_BATCH_RUNS: usize = 64;
@@ -48,7 +44,8 @@ pub enum Job {
     /// The same run reduced to its statistics (one run of a campaign).
     SimulateStats { request: Box<RunRequest> },
     /// Runs of one line, pantograph and speed that differ in their irregularity, stepped together
-    /// ([`crate::dynamics::run::run_stats_together`]): a campaign's runs in the browser, [`BATCH_RUNS`] a job.
+    /// ([`crate::dynamics::run::run_stats_together`]): a campaign's runs in the browser, one
+    /// [`crate::dynamics::run::lane_groups`] group (of at most [`crate::dynamics::run::LANES`] runs) a job.
     SimulateStatsBatch { requests: Vec<RunRequest> },
     /// TCUD shape-finding of a catenary design, ideal or holding sample `seed` of `psd` (the Catenary view).
     Shape { design: Box<CatenaryDesign>, psd: Option<PowerLawPsd>, seed: u64 },
@@ -568,6 +565,7 @@ mod tests {
             target_force: true,
             above_wave_speed: false,
             analysis: Default::default(),
+            irregularity_mode: Default::default(),
         };
         let requests = vec![request(None), request(Some(1)), request(Some(2))];
         let message =

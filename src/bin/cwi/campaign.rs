@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use cwi_lab::campaign::figures::files;
+use cwi_lab::campaign::modes::{modes_csv, ModeComparison};
 use cwi_lab::campaign::{read_runs_csv, CampaignPlan, CampaignSummary, Collected, Quantity, RunKey, Shard, Share};
-use cwi_lab::dynamics::run::{run_stats_together, RunRequest, LANES};
-use cwi_lab::dynamics::{Analysis, Pantograph};
+use cwi_lab::dynamics::run::{lane_groups, run_stats_together, RunError, RunRequest, RunStats};
+use cwi_lab::dynamics::{Analysis, IrregularityMode, Pantograph};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
@@ -63,6 +64,18 @@ pub struct CampaignArgs {
     /// 95 % interval narrower than this (0.04: four points); `--samples` is then the most it runs.
     #[arg(long, value_name = "WIDTH", conflicts_with = "shard")]
     precision: Option<f64>,
+    /// How each sample's static state is found: `tcud` (shape-found with the heights held at the points, the
+    /// paper), `displacement` (the irregularity added to the ideal shape, the ideal's dropper forces kept: the
+    /// shortcut of earlier studies), or a hybrid (`tcud-geometry`: TCUD's wire with the ideal's dropper forces;
+    /// `tcud-forces`: the shortcut's wire with TCUD's forces).
+    #[arg(long, default_value = "tcud", value_parser = IrregularityMode::parse)]
+    irregularity_mode: IrregularityMode,
+    /// Run every sample in all four irregularity modes (four times the samples' runs, the ideal once)
+    /// and report, per speed and quantity, the shortcut's error against TCUD (mean, spread, worst sample), the
+    /// samples whose EN 50367 verdict it changes, and its parts from the wire geometry and the dropper forces;
+    /// with `--out`, `modes.csv` (every run) and `modes.json`. The campaign's own results are TCUD's.
+    #[arg(long, conflicts_with_all = ["shard", "precision", "irregularity_mode"])]
+    compare_modes: bool,
     #[arg(long)]
     json: bool,
 }
@@ -97,7 +110,11 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
         target_force: !args.preset_uplift,
         above_wave_speed: args.above_wave_speed,
         analysis: args.analysis,
+        irregularity_mode: args.irregularity_mode,
     };
+    if args.compare_modes {
+        return compare_modes(args, &plan, &psd_name);
+    }
     let shard = args.shard.unwrap_or(Shard::ALL);
     if shard != Shard::ALL && args.out.is_none() {
         return Err(format!("--shard {shard}: a slice writes its runs to --out DIR, for cwi merge"));
@@ -118,29 +135,7 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
     let mut stopped = None;
     for b in 0..batches {
         let batch: Vec<&(RunKey, RunRequest)> = runs.iter().filter(|(k, _)| batch_of(k) == b).collect();
-        // Runs at one speed go LANES at a time through one factorisation (each result as if run alone).
-        let mut groups: Vec<Vec<&(RunKey, RunRequest)>> = Vec::new();
-        for run in batch {
-            match groups.last_mut() {
-                Some(g) if g.len() < LANES && g[0].0.speed == run.0.speed => g.push(run),
-                _ => groups.push(vec![run]),
-            }
-        }
-        results.extend(
-            pool.install(|| {
-                groups
-                    .par_iter()
-                    .map(|group| {
-                        let requests: Vec<RunRequest> = group.iter().map(|(_, r)| r.clone()).collect();
-                        let stats = run_stats_together(&requests);
-                        bar.inc(group.len() as u64);
-                        group.iter().map(|(key, _)| *key).zip(stats).collect::<Vec<_>>()
-                    })
-                    .collect::<Vec<_>>()
-            })
-            .into_iter()
-            .flatten(),
-        );
+        results.extend(run_grouped(&pool, &bar, batch, |key| key.speed));
         if let Some(w) = args.precision {
             let widest = CampaignSummary::of(&plan.collect(results.iter().cloned())).widest_interval;
             if b + 1 < batches && widest.is_some_and(|x| x < w) {
@@ -172,7 +167,121 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
         );
         return Ok(());
     }
-    finish(&plan, &collected, made, &psd_name, args.out.as_deref(), args.json)
+    finish(&plan, &collected, made, &psd_name, args.out.as_deref(), args.json, None)
+}
+
+/// `runs` on `pool`, those at one speed (`speed_of`) in [`lane_groups`] through one factorisation (each result
+/// as if run alone), in `runs`' order.
+fn run_grouped<K: Copy + Send + Sync>(
+    pool: &rayon::ThreadPool,
+    bar: &ProgressBar,
+    runs: Vec<&(K, RunRequest)>,
+    speed_of: impl Fn(&K) -> usize + Sync,
+) -> Vec<(K, Result<RunStats, RunError>)> {
+    let groups = lane_groups(runs, |run| speed_of(&run.0));
+    pool.install(|| {
+        groups
+            .par_iter()
+            .map(|group| {
+                let requests: Vec<RunRequest> = group.iter().map(|(_, r)| r.clone()).collect();
+                let stats = run_stats_together(&requests);
+                bar.inc(group.len() as u64);
+                group.iter().map(|(key, _)| *key).zip(stats).collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>()
+    })
+    .into_iter()
+    .flatten()
+    .collect()
+}
+
+/// `--compare-modes`: every sample in the four irregularity modes (the ideal catenary once, for all), the
+/// campaign's results as TCUD gives them, and the shortcut's error beside them.
+fn compare_modes(args: &CampaignArgs, plan: &CampaignPlan, psd_name: &str) -> Result<(), String> {
+    let mut runs: Vec<((IrregularityMode, RunKey), RunRequest)> = Vec::new();
+    for mode in IrregularityMode::ALL {
+        let of_mode = CampaignPlan { irregularity_mode: mode, ..plan.clone() };
+        for (key, request) in of_mode.runs().map_err(|e| e.to_string())? {
+            if mode == IrregularityMode::Tcud || key.sample.is_some() {
+                runs.push(((mode, key), request));
+            }
+        }
+    }
+    // Speed by speed, each sample's four modes side by side (they step together).
+    runs.sort_by_key(|((mode, key), _)| (key.speed, key.sample, IrregularityMode::ALL.iter().position(|m| m == mode)));
+    let pool = super::cli::thread_pool(args.threads.unwrap_or(0))?;
+    let bar = progress_bar(runs.len(), args.json);
+    let results = run_grouped(&pool, &bar, runs.iter().collect(), |(_, key)| key.speed);
+    bar.finish_and_clear();
+    let ideal: Vec<(RunKey, Result<RunStats, RunError>)> =
+        results.iter().filter(|((_, k), _)| k.sample.is_none()).map(|((_, k), r)| (*k, r.clone())).collect();
+    let of = |mode: IrregularityMode| {
+        let own =
+            results.iter().filter(|((m, k), _)| *m == mode && k.sample.is_some()).map(|((_, k), r)| (*k, r.clone()));
+        plan.collect(ideal.iter().cloned().chain(own))
+    };
+    let collected: Vec<(IrregularityMode, Collected)> = IrregularityMode::ALL.iter().map(|&m| (m, of(m))).collect();
+    let by_mode: Vec<(IrregularityMode, &Collected)> = collected.iter().map(|(m, c)| (*m, c)).collect();
+    let comparison = ModeComparison::of(&by_mode).expect("TCUD and the shortcut both ran");
+    let tcud = &collected[0].1;
+    for (mode, c) in &collected[1..] {
+        for failure in c.failures.iter().filter(|f| f.sample.is_some()) {
+            eprintln!("warning: {mode} run failed, kept out of the comparison: {failure}");
+        }
+    }
+    let made = runs.iter().filter(|((m, _), _)| *m == IrregularityMode::Tcud).count();
+    let extra = serde_json::to_value(&comparison).map_err(|e| e.to_string())?;
+    if let Some(dir) = args.out.as_deref() {
+        write_files(
+            dir,
+            [
+                ("modes.csv", modes_csv(&by_mode)),
+                ("modes.json", serde_json::to_string_pretty(&comparison).map_err(|e| e.to_string())?),
+            ],
+        )?;
+    }
+    finish(plan, tcud, made, psd_name, args.out.as_deref(), args.json, Some(("irregularity_modes", extra)))?;
+    if !args.json {
+        print!("{}", modes_table(&comparison));
+    }
+    Ok(())
+}
+
+/// Per speed and quantity: both modes' means, the shortcut's error (mean, std, worst sample, mean relative), its
+/// parts, and the samples whose EN 50367 verdict it changes.
+fn modes_table(c: &ModeComparison) -> String {
+    let part = |p: Option<cwi_lab::campaign::modes::Part>| {
+        p.map_or("-".to_owned(), |p| format!("{:+.2} ({:.2})", p.mean, p.rms))
+    };
+    let pct = |s: Option<f64>| s.map_or("-".to_owned(), |s| format!("{:.0} %", 100.0 * s));
+    let mut t = String::from(
+        "\nthe added-displacement shortcut against TCUD, the same samples (error = shortcut - TCUD; parts: mean (RMS))\n\
+         speed (km/h)  quantity  TCUD mean  shortcut mean  error mean  error std  worst (sample)  mean |rel| %  worse than ideal TCUD / shortcut  geometry part  dropper-force part  interaction\n",
+    );
+    for s in &c.speeds {
+        for q in &s.quantities {
+            t += &format!(
+                "{:>12}  {:>8}  {:>9.2}  {:>13.2}  {:>+10.2}  {:>9.2}  {:>+8.2} ({:>3})  {:>12.2}  {:>15} / {:<15}  {:>13}  {:>18}  {:>11}\n",
+                s.speed_kmh,
+                q.quantity.name(),
+                q.tcud_mean,
+                q.shortcut_mean,
+                q.error_mean,
+                q.error_std,
+                q.worst_error,
+                q.worst_sample,
+                q.mean_relative_error_percent,
+                pct(q.tcud_worse_than_ideal),
+                pct(q.shortcut_worse_than_ideal),
+                part(q.geometry),
+                part(q.forces),
+                part(q.interaction),
+            );
+        }
+        t += &s.verdicts();
+        t.push('\n');
+    }
+    t
 }
 
 /// Samples per speed between two looks at the intervals with `--precision`.
@@ -251,7 +360,7 @@ pub fn run_merge(args: &MergeArgs) -> Result<(), String> {
     }
     let made = results.len();
     let collected = plan.collect(results);
-    finish(&plan, &collected, made, "the plan's PSD", Some(&args.out), args.json)
+    finish(&plan, &collected, made, "the plan's PSD", Some(&args.out), args.json, None)
 }
 
 /// A slice's folder: the plan, which slice, and its runs.
@@ -284,6 +393,7 @@ fn finish(
     psd_name: &str,
     out: Option<&Path>,
     json: bool,
+    extra: Option<(&str, serde_json::Value)>,
 ) -> Result<(), String> {
     let failures = &collected.failures;
     for failure in failures {
@@ -295,6 +405,9 @@ fn finish(
     let summary = CampaignSummary::of(collected);
     let mut report = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
     report["plan"] = serde_json::to_value(plan).map_err(|e| e.to_string())?;
+    if let Some((name, value)) = extra {
+        report[name] = value;
+    }
     if let Some(dir) = out {
         write_outputs(dir, plan, collected, &report)?;
         let figures = dir.join("figures");

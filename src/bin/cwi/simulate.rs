@@ -37,6 +37,10 @@ pub struct RunArgs {
     /// EN 50318 validation uses it) or `brick-wall` (every component up to 20 Hz kept, for comparison).
     #[arg(long, value_enum, default_value_t = FilterArg::Butterworth)]
     filter: FilterArg,
+    /// How an irregular catenary's static state is found: `tcud` (the paper), `displacement` (the irregularity
+    /// added to the ideal shape, the ideal's dropper forces kept), `tcud-geometry` or `tcud-forces` (hybrids).
+    #[arg(long, default_value = "tcud", value_parser = dynamics::IrregularityMode::parse)]
+    irregularity_mode: dynamics::IrregularityMode,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -54,6 +58,7 @@ impl RunArgs {
             uplift: if self.target_force { Uplift::En50367Target } else { Uplift::Preset },
             above_wave_speed: self.above_wave_speed,
             analysis: self.analysis,
+            irregularity_mode: self.irregularity_mode,
             filter: match self.filter {
                 FilterArg::Butterworth => ForceFilter::Butterworth,
                 FilterArg::BrickWall => ForceFilter::BrickWall,
