@@ -5,7 +5,7 @@
 use leptos::prelude::*;
 
 use super::irregularity::{chosen, Source, SourceSelect};
-use super::modes_panel::{ModesPanel, ModesRuns};
+use super::modes_panel::ModesPanel;
 use super::presets::{design_of, CatenarySelect, PresetSelect};
 use super::seed::NewSeedButton;
 use super::tracked::TrackedRun;
@@ -289,7 +289,6 @@ pub fn CampaignView() -> impl IntoView {
     let (seed, set_seed) = forms.campaign_seed.split();
     let mode = forms.campaign_mode;
     let (form_error, set_form_error) = signal(None::<String>);
-    let modes = ModesRuns::new();
     let (quantity, set_quantity) = signal(Quantity::Sigma);
 
     // The summary (boxplots, kernel densities and shares of every quantity at every speed) once per worker
@@ -478,7 +477,7 @@ pub fn CampaignView() -> impl IntoView {
             <canvas node_ref=pdf_canvas width="1100" height="340" data-testid="campaign-pdfs" class:hidden=move || runs.state.with(|s| s.shown().is_none())></canvas>
             <Show when=move || runs.state.with(|s| s.shown().is_some())>
                 <h3>"TCUD against the added-displacement shortcut"</h3>
-                <ModesPanel modes=modes />
+                <ModesPanel />
             </Show>
         </section>
     }

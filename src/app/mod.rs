@@ -92,6 +92,8 @@ pub struct Shared {
     pub eemd: eemd_run::EemdRuns,
     /// The Monte Carlo campaign on the workers.
     pub campaign: campaign_view::CampaignRuns,
+    /// The comparison of the shown campaign with the added-displacement shortcut.
+    pub modes: modes_panel::ModesRuns,
     /// The session's `cleaned_revision`: views that draw the cleaning stage's result track this, not the session.
     pub cleaned_revision: Memo<u64>,
     /// Every view's form inputs, kept while the page lives and across reloads.
@@ -111,6 +113,7 @@ pub fn App() -> impl IntoView {
         eemd: eemd_run::EemdRuns::new(),
         layout: RwSignal::new(0),
         campaign: campaign_view::CampaignRuns::new(),
+        modes: modes_panel::ModesRuns::new(),
         forms: form_values::Forms::load(),
     };
     shared.forms.keep();

@@ -173,8 +173,9 @@ fn comparison_table(c: &ModeComparison) -> impl IntoView {
 
 /// The panel under the campaign's results: the button, the progress and the table.
 #[component]
-pub fn ModesPanel(modes: ModesRuns) -> impl IntoView {
+pub fn ModesPanel() -> impl IntoView {
     let shared = expect_context::<Shared>();
+    let modes = shared.modes;
     let campaign = shared.campaign;
     // The shown campaign, when it is finished and a TCUD one: what a comparison starts from.
     let comparable = move || {

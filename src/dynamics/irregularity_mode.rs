@@ -186,8 +186,9 @@ mod tests {
         assert_eq!(added_displacement(&layout, &irregularity, &[1e6])[0], *irregularity.supports.last().unwrap());
     }
 
-    #[test]
-    fn each_mode_takes_geometry_and_forces_from_where_it_says() {
+    /// EN 50318's catenary ideal and with a 10 mm irregularity at the droppers (none at the supports), both
+    /// shape-found, the irregular one with the ideal's linear model.
+    fn ideal_and_irregular() -> (CatenaryDesign, Layout, Irregularity, CatenaryModel, CatenaryModel) {
         let design = CatenaryDesign::preset("en50318").unwrap();
         let layout = Layout::new(&design);
         let none = Irregularity::none(&layout);
@@ -199,6 +200,43 @@ mod tests {
         };
         let shape = catenary::solve(&design, &irregularity, &TcudSettings::default()).unwrap();
         let tcud = CatenaryModel::new(&design, &shape, MassKind::Consistent).unwrap().with_dynamics_of(&ideal).unwrap();
+        (design, layout, irregularity, ideal, tcud)
+    }
+
+    #[test]
+    fn tcuds_dropper_forces_move_as_the_wires_kinks_at_the_points_say() {
+        // Held at its points, the contact wire between two of them hangs with the same sag about a chord moved by
+        // the irregularity, so the slope on either side of a dropper changes by the chord's, and the dropper
+        // force that keeps the point in equilibrium by `-H ((d_next - d) / h_right - (d - d_prev) / h_left)`
+        // (H the wire's horizontal tension): what the shortcut leaves out.
+        let (design, layout, irregularity, ideal, tcud) = ideal_and_irregular();
+        let mut points: Vec<(f64, f64)> = layout
+            .support_points()
+            .into_iter()
+            .zip(irregularity.supports.iter().copied())
+            .chain(layout.dropper_points().into_iter().zip(irregularity.droppers.iter().copied()))
+            .collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let h = design.contact_wire.tension;
+        let mut largest: f64 = 0.0;
+        let mut worst: f64 = 0.0;
+        for (k, site) in layout.droppers.iter().enumerate() {
+            let j = points.iter().position(|p| p.0 == site.x).unwrap();
+            let ((xl, dl), (x, d), (xr, dr)) = (points[j - 1], points[j], points[j + 1]);
+            let expected = -h * ((dr - d) / (xr - x) - (d - dl) / (x - xl));
+            let got = tcud.droppers[k].preload - ideal.droppers[k].preload;
+            largest = largest.max(expected.abs());
+            worst = worst.max((got - expected).abs());
+        }
+        assert!(largest > 10.0, "a 10 mm irregularity moves the dropper forces by tens of N: {largest}");
+        // 1.8e-6 relative measured: the anchor tension stands in for the horizontal one, which differs by the
+        // slopes' cosine.
+        assert!(worst < 1e-5 * largest, "TCUD against the kinks: {worst} N off, of {largest} N");
+    }
+
+    #[test]
+    fn each_mode_takes_geometry_and_forces_from_where_it_says() {
+        let (_, layout, irregularity, ideal, tcud) = ideal_and_irregular();
         let state = |mode| static_state(mode, &layout, &irregularity, &ideal, Some(&tcud));
         let t = state(IrregularityMode::Tcud);
         assert_eq!(t.contact_z, tcud.contact_z);

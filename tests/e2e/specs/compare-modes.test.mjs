@@ -47,6 +47,11 @@ test('the shortcut against TCUD on the campaign samples: its error per quantity 
   assert.ok(Math.abs(number(sigma[4].split('±')[0])) > 0.005 || number(sigma[4].split('±')[1]) > 0.005, `sigma's error: ${sigma[4]}`);
   assert.match(await text(d, 'modes-verdicts'), /^at 250 km\/h, 4 samples: EN 50367 failed by \d with TCUD and \d with the shortcut; verdict changed for /);
   await d.screenshot('campaign-modes');
+  // The comparison belongs to the session: leaving the view and coming back keeps it.
+  await d.testid('nav-dynamics').click();
+  await d.testid('nav-campaign').click();
+  assert.equal((await d.page.$$('[data-testid=modes-table] tr')).length, 1 + 6);
+  assert.match(await text(d, 'modes-progress'), /^12 runs done/);
 
   // A campaign in the shortcut itself says so beside its results, and the comparison (of a TCUD campaign)
   // is neither offered for it nor shown with it.
