@@ -37,6 +37,8 @@ pub struct SpeedModes {
     /// Samples that fail EN 50367 in each mode.
     pub failing_tcud: usize,
     pub failing_shortcut: usize,
+    /// Shares of the samples whose statistical maximum Fm + 3 sigma is over 350 N, in TCUD and the shortcut.
+    pub fsmax_over_350_n: (f64, f64),
 }
 
 /// One quantity at one speed: both modes and the shortcut's error.
@@ -194,6 +196,14 @@ impl ModeComparison {
                     verdict_changes,
                     failing_tcud: rows.iter().filter(|r| !meets_en50367(&r.tcud, v)).count(),
                     failing_shortcut: rows.iter().filter(|r| !meets_en50367(&r.shortcut, v)).count(),
+                    fsmax_over_350_n: {
+                        let over = |s: &RunStats| Quantity::Fsmax.of(s) > 350.0;
+                        let n = rows.len().max(1) as f64;
+                        (
+                            rows.iter().filter(|r| over(&r.tcud)).count() as f64 / n,
+                            rows.iter().filter(|r| over(&r.shortcut)).count() as f64 / n,
+                        )
+                    },
                 }
             })
             .collect();
@@ -213,12 +223,15 @@ impl SpeedModes {
             })
             .collect();
         format!(
-            "at {} km/h, {} samples: EN 50367 failed by {} with TCUD and {} with the shortcut; verdict changed for {}",
+            "at {} km/h, {} samples: EN 50367 failed by {} with TCUD and {} with the shortcut; verdict changed for {}; \
+             Fm + 3 sigma over 350 N in {:.1} % with TCUD and {:.1} % with the shortcut",
             self.speed_kmh,
             self.samples,
             self.failing_tcud,
             self.failing_shortcut,
-            if changed.is_empty() { "none".to_owned() } else { changed.join(", ") }
+            if changed.is_empty() { "none".to_owned() } else { changed.join(", ") },
+            100.0 * self.fsmax_over_350_n.0,
+            100.0 * self.fsmax_over_350_n.1,
         )
     }
 }
@@ -326,6 +339,9 @@ mod tests {
         assert_eq!((fmax.worst_sample, fmax.worst_error), (2, 2.0));
         assert_eq!(sp.verdict_changes, vec![VerdictChange { sample: 2, tcud_meets: true, shortcut_meets: false }]);
         assert_eq!((sp.failing_tcud, sp.failing_shortcut), (0, 1));
+        // Fm + 3 sigma = 200 + 3 sigma: over 350 N from sigma 50 on, in neither mode here.
+        assert_eq!(sp.fsmax_over_350_n, (0.0, 0.0));
+        assert!(sp.verdicts().ends_with("verdict changed for 2 (fails only with the shortcut); Fm + 3 sigma over 350 N in 0.0 % with TCUD and 0.0 % with the shortcut"), "{}", sp.verdicts());
         // Without the hybrids: the error, no attribution; a sample missing in one mode is left out.
         let s2 = collected(&[(0, stats(43.0, 300.0)), (2, stats(45.0, 351.0))]);
         let c = ModeComparison::of(&[(IrregularityMode::Tcud, &t), (IrregularityMode::Displacement, &s2)]).unwrap();

@@ -45,7 +45,7 @@ test('the shortcut against TCUD on the campaign samples: its error per quantity 
   // The shortcut changes sigma: its dropper forces are the ideal catenary's.
   const sigma = rows[0];
   assert.ok(Math.abs(number(sigma[4].split('±')[0])) > 0.005 || number(sigma[4].split('±')[1]) > 0.005, `sigma's error: ${sigma[4]}`);
-  assert.match(await text(d, 'modes-verdicts'), /^at 250 km\/h, 4 samples: EN 50367 failed by \d with TCUD and \d with the shortcut; verdict changed for /);
+  assert.match(await text(d, 'modes-verdicts'), /^at 250 km\/h, 4 samples: EN 50367 failed by \d with TCUD and \d with the shortcut; verdict changed for .*; Fm \+ 3 sigma over 350 N in \d+\.\d % with TCUD and \d+\.\d % with the shortcut\.$/);
   await d.screenshot('campaign-modes');
   // The comparison belongs to the session: leaving the view and coming back keeps it.
   await d.testid('nav-dynamics').click();
