@@ -136,9 +136,10 @@ pub fn App() -> impl IntoView {
     let last_saved = RwSignal::new(String::new());
     let kept = Memo::new(move |_| shared.session.with(Session::project_key));
     let campaign_kept = Memo::new(move |_| shared.campaign.kept_key());
+    let modes_kept = Memo::new(move |_| shared.modes.kept_key());
     Effect::new(move |_| {
         // Reading the memos (not only tracking them) computes them, so they have sources to be notified by.
-        let _ = (kept.get(), campaign_kept.get());
+        let _ = (kept.get(), campaign_kept.get(), modes_kept.get());
         if !loaded.get() {
             return;
         }

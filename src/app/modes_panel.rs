@@ -12,6 +12,7 @@ use crate::campaign::{CampaignPlan, Collected, RunKey, RunStats};
 use crate::dynamics::run::{lane_groups, RunRequest};
 use crate::dynamics::IrregularityMode;
 use crate::jobs::{Job, JobOutput};
+use crate::view_state::kept::KeptModes;
 
 /// The modes run beside a TCUD campaign.
 const OTHER_MODES: [IrregularityMode; 3] =
@@ -118,6 +119,26 @@ impl ModesRuns {
         self.run.set_jobs(ids);
     }
 
+    /// A finished comparison, as a project keeps it.
+    pub fn kept(&self) -> Option<KeptModes> {
+        self.state.with_untracked(|s| {
+            let s = s.as_ref().filter(|s| s.total > 0 && s.done >= s.total && s.error.is_none())?;
+            Some(KeptModes { plan: s.plan.clone(), others: s.others.clone(), runs: s.total })
+        })
+    }
+
+    /// Changes when what [`ModesRuns::kept`] gives would.
+    pub fn kept_key(&self) -> Option<(usize, usize)> {
+        self.state.with(|s| s.as_ref().filter(|s| s.done >= s.total && s.error.is_none()).map(|s| (s.done, s.total)))
+    }
+
+    /// Shows a kept comparison again beside its campaign's results (`tcud`).
+    pub fn restore(&self, kept: KeptModes, tcud: Collected) {
+        self.run.stop();
+        let KeptModes { plan, others, runs } = kept;
+        self.state.set(Some(ModesState { plan, tcud, others, done: runs, total: runs, error: None }));
+    }
+
     pub fn cancel(&self, shared: Shared) {
         self.run.cancel(shared);
         self.state.update(|s| {
@@ -133,7 +154,7 @@ impl ModesRuns {
 
 /// The comparison's table: per speed and quantity, both modes' means, the shortcut's error and its parts.
 fn comparison_table(c: &ModeComparison) -> impl IntoView {
-    let part = |p: Option<Part>| p.map_or("-".to_owned(), |p| format!("{:+.2} ({:.2})", p.mean, p.rms));
+    let part = Part::show_or_dash;
     let pct = |s: Option<f64>| s.map_or("-".to_owned(), |s| format!("{:.0} %", 100.0 * s));
     let rows = c
         .speeds

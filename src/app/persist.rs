@@ -187,6 +187,9 @@ fn refused(bytes: usize, reason: &str, removed: bool) -> String {
 pub fn project(shared: Shared) -> Project {
     let mut project = shared.session.with_untracked(|s| s.project());
     project.kept.campaign = shared.campaign.kept();
+    // A comparison is kept with the campaign it compares with.
+    project.kept.modes =
+        shared.modes.kept().filter(|m| project.kept.campaign.as_ref().is_some_and(|c| c.plan == m.plan));
     project
 }
 
@@ -220,6 +223,12 @@ pub fn restore(shared: Shared, project: Project) {
     }
     if let Some(request) = kept.run {
         super::dynamics_view::simulate(shared, request, |_| {});
+    }
+    match (kept.modes, &kept.campaign) {
+        (Some(modes), Some(campaign)) if modes.plan == campaign.plan => {
+            shared.modes.restore(modes, campaign.results.clone())
+        }
+        _ => shared.modes.state.set(None),
     }
     match kept.campaign {
         Some(campaign) => shared.campaign.restore(campaign),

@@ -74,6 +74,19 @@ pub struct Part {
     pub rms: f64,
 }
 
+impl Part {
+    /// "mean (RMS)" to 0.01 N, a mean that rounds to zero without a minus sign.
+    pub fn show(self) -> String {
+        let mean = (self.mean * 100.0).round() / 100.0;
+        format!("{:+.2} ({:.2})", if mean == 0.0 { 0.0 } else { mean }, self.rms)
+    }
+
+    /// [`Part::show`], or "-" without the hybrids.
+    pub fn show_or_dash(part: Option<Part>) -> String {
+        part.map_or("-".to_owned(), Part::show)
+    }
+}
+
 /// A sample whose EN 50367 verdict the shortcut changes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct VerdictChange {
@@ -348,6 +361,9 @@ mod tests {
         assert_eq!((c.speeds[0].samples, c.speeds[0].attributed), (2, false));
         assert_eq!(c.speeds[0].quantities[0].geometry, None);
         assert!(ModeComparison::of(&[(IrregularityMode::Tcud, &t)]).is_none());
+        assert_eq!(Part { mean: -1e-8, rms: 2e-7 }.show(), "+0.00 (0.00)");
+        assert_eq!(Part::show_or_dash(Some(geo)), "+1.00 (1.00)");
+        assert_eq!(Part::show_or_dash(None), "-");
         let csv = modes_csv(&runs);
         assert_eq!(csv.lines().count(), 1 + 12);
         assert!(csv.lines().nth(1).unwrap().starts_with("300,0,tcud,200,40,"), "{csv}");

@@ -90,9 +90,9 @@ impl std::fmt::Display for IrregularityMode {
     }
 }
 
-/// The irregularity at chainage `x` (m, from the first support): linear between the registration and dropper
-/// points, held at the end points beyond them.
-pub fn added_displacement(layout: &Layout, irregularity: &Irregularity, x: &[f64]) -> Vec<f64> {
+/// The points TCUD holds the contact wire at, registration and dropper points in order along the line: chainage
+/// (m, from the first support) and irregularity (m).
+pub fn held_points(layout: &Layout, irregularity: &Irregularity) -> Vec<(f64, f64)> {
     let mut points: Vec<(f64, f64)> = layout
         .support_points()
         .into_iter()
@@ -100,6 +100,13 @@ pub fn added_displacement(layout: &Layout, irregularity: &Irregularity, x: &[f64
         .chain(layout.dropper_points().into_iter().zip(irregularity.droppers.iter().copied()))
         .collect();
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    points
+}
+
+/// The irregularity at chainage `x` (m, from the first support): linear between the [`held_points`], held at
+/// the end points beyond them.
+pub fn added_displacement(layout: &Layout, irregularity: &Irregularity, x: &[f64]) -> Vec<f64> {
+    let points = held_points(layout, irregularity);
     let mut out = Vec::with_capacity(x.len());
     let mut j = 0;
     for &xi in x {
@@ -210,13 +217,7 @@ mod tests {
         // force that keeps the point in equilibrium by `-H ((d_next - d) / h_right - (d - d_prev) / h_left)`
         // (H the wire's horizontal tension): what the shortcut leaves out.
         let (design, layout, irregularity, ideal, tcud) = ideal_and_irregular();
-        let mut points: Vec<(f64, f64)> = layout
-            .support_points()
-            .into_iter()
-            .zip(irregularity.supports.iter().copied())
-            .chain(layout.dropper_points().into_iter().zip(irregularity.droppers.iter().copied()))
-            .collect();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let points = held_points(&layout, &irregularity);
         let h = design.contact_wire.tension;
         let mut largest: f64 = 0.0;
         let mut worst: f64 = 0.0;

@@ -8,6 +8,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::campaign::{CampaignPlan, Collected};
 use crate::catenary::CatenaryDesign;
 use crate::dynamics::run::RunRequest;
+use crate::dynamics::IrregularityMode;
 use crate::signal::powerlaw::PowerLawPsd;
 use crate::view_state::samples::SampleRequest;
 
@@ -29,6 +30,16 @@ pub struct KeptCampaign {
     pub cancelled: Option<usize>,
 }
 
+/// A finished comparison of the kept campaign with the added-displacement shortcut: the other modes' results
+/// (TCUD's are the campaign's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KeptModes {
+    /// The TCUD campaign's plan it compares with.
+    pub plan: CampaignPlan,
+    pub others: Vec<(IrregularityMode, Collected)>,
+    pub runs: usize,
+}
+
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default)]
 pub struct KeptResults {
@@ -36,6 +47,7 @@ pub struct KeptResults {
     pub shape: Option<ShapeRequest>,
     pub run: Option<RunRequest>,
     pub campaign: Option<KeptCampaign>,
+    pub modes: Option<KeptModes>,
 }
 
 impl KeptResults {

@@ -177,6 +177,7 @@ impl Session {
                 shape: self.shape.as_ref().and(self.shape_request.clone()).or(self.restored.shape.clone()),
                 run: self.run.as_ref().map(|r| r.request.clone()).or(self.restored.run.clone()),
                 campaign: None,
+                modes: None,
             },
         }
     }
@@ -221,7 +222,7 @@ impl Session {
     /// saved fit settings).
     pub fn restore(&mut self, project: Project) -> Option<CleanSettings> {
         let clean = (project.cleaned && project.record.is_some()).then(|| project.clean.unwrap_or_default());
-        let restored = KeptResults { campaign: None, ..project.kept };
+        let restored = KeptResults { campaign: None, modes: None, ..project.kept };
         *self = Session {
             record: project.record,
             survey: project.survey,

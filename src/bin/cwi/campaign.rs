@@ -250,9 +250,7 @@ fn compare_modes(args: &CampaignArgs, plan: &CampaignPlan, psd_name: &str) -> Re
 /// Per speed and quantity: both modes' means, the shortcut's error (mean, std, worst sample, mean relative), its
 /// parts, and the samples whose EN 50367 verdict it changes.
 fn modes_table(c: &ModeComparison) -> String {
-    let part = |p: Option<cwi_lab::campaign::modes::Part>| {
-        p.map_or("-".to_owned(), |p| format!("{:+.2} ({:.2})", p.mean, p.rms))
-    };
+    let part = cwi_lab::campaign::modes::Part::show_or_dash;
     let pct = |s: Option<f64>| s.map_or("-".to_owned(), |s| format!("{:.0} %", 100.0 * s));
     let mut t = String::from(
         "\nthe added-displacement shortcut against TCUD, the same samples (error = shortcut - TCUD; parts: mean (RMS))\n\

@@ -52,6 +52,21 @@ test('the shortcut against TCUD on the campaign samples: its error per quantity 
   await d.testid('nav-campaign').click();
   assert.equal((await d.page.$$('[data-testid=modes-table] tr')).length, 1 + 6);
   assert.match(await text(d, 'modes-progress'), /^12 runs done/);
+  // And a reload brings it back with its campaign, once the session with it is saved.
+  const before = await d.page.$$eval('[data-testid=modes-table] tr', (trs) => trs.map((tr) => tr.textContent));
+  await d.page.waitForFunction(() => new Promise((done) => {
+    const open = indexedDB.open('cwi-lab', 1);
+    open.onerror = () => done(false);
+    open.onsuccess = () => {
+      const get = open.result.transaction('sessions', 'readonly').objectStore('sessions').get('cwi-lab-project');
+      get.onsuccess = () => done(typeof get.result === 'string' && JSON.parse(get.result).kept?.modes?.runs === 12);
+      get.onerror = () => done(false);
+    };
+  }), null, { timeout: 60000, polling: 500 });
+  await d.page.reload();
+  await d.testid('nav-campaign').click();
+  await d.testid('modes-table').waitFor({ timeout: 60000 });
+  assert.deepEqual(await d.page.$$eval('[data-testid=modes-table] tr', (trs) => trs.map((tr) => tr.textContent)), before);
 
   // A campaign in the shortcut itself says so beside its results, and the comparison (of a TCUD campaign)
   // is neither offered for it nor shown with it.
