@@ -176,3 +176,70 @@ fn the_fft_grid_evaluation_equals_the_direct_sum() {
     assert_eq!(fast.f, direct.f);
     assert_relative(&fast.psd, &direct.psd, 1e-9, 1e-8, "FFT-grid AR PSD");
 }
+
+#[test]
+fn ar_estimates_over_separate_stretches_pair_no_samples_across_a_join() {
+    use cwi_lab::signal::psd::{burg_segments, yule_walker_segments};
+    // 40 independent stretches of 2000 samples of the AR(2) above (each with its own run-in): a block
+    // bootstrap's blocks are such stretches.
+    let (a1, a2, s2, dx): (f64, f64, f64, f64) = (1.2, -0.6, 1e-6, 0.25);
+    let stretches: Vec<Vec<f64>> = (0..40)
+        .map(|s| {
+            let mut e = vec![0.0; 2500];
+            standard_normal_into(9, s, &mut e);
+            let mut x = vec![0.0; 2500];
+            for t in 2..x.len() {
+                x[t] = a1 * x[t - 1] + a2 * x[t - 2] + s2.sqrt() * e[t];
+            }
+            x.split_off(500)
+        })
+        .collect();
+    let segments: Vec<&[f64]> = stretches.iter().map(Vec::as_slice).collect();
+    let (burg2, _) = burg_segments(&segments, dx, 2).unwrap();
+    let (yw2, _) = yule_walker_segments(&segments, dx, 2).unwrap();
+    // 80 000 samples: the coefficients' sampling error is about 0.3 %; allow 2 %.
+    for (model, name) in [(&burg2, "Burg"), (&yw2, "Yule-Walker")] {
+        assert!(
+            (model.phi[0] / a1 - 1.0).abs() < 0.02 && (model.phi[1] / a2 - 1.0).abs() < 0.02,
+            "{name}: {:?}",
+            model.phi
+        );
+        assert!((model.sigma2 / s2 - 1.0).abs() < 0.02, "{name}: {}", model.sigma2);
+    }
+    // Order 1 in closed form: Burg's reflection coefficient sums the lag-1 products within each stretch only,
+    // k = 2 sum x_t x_(t-1) / sum (x_t^2 + x_(t-1)^2) (mean of all removed); Yule-Walker's is r_1 / r_0 of the
+    // within-stretch lag sums over all samples.
+    let n: usize = segments.iter().map(|s| s.len()).sum();
+    let mean = segments.iter().flat_map(|s| s.iter()).sum::<f64>() / n as f64;
+    let (mut cross, mut power, mut r0) = (0.0, 0.0, 0.0);
+    for s in &segments {
+        for t in 1..s.len() {
+            cross += (s[t] - mean) * (s[t - 1] - mean);
+            power += (s[t] - mean).powi(2) + (s[t - 1] - mean).powi(2);
+        }
+        r0 += s.iter().map(|v| (v - mean).powi(2)).sum::<f64>();
+    }
+    let (burg1, _) = burg_segments(&segments, dx, 1).unwrap();
+    let (yw1, _) = yule_walker_segments(&segments, dx, 1).unwrap();
+    assert!((burg1.phi[0] - 2.0 * cross / power).abs() < 1e-12, "{} vs {}", burg1.phi[0], 2.0 * cross / power);
+    assert!((yw1.phi[0] - cross / r0).abs() < 1e-12, "{} vs {}", yw1.phi[0], cross / r0);
+    // The stretches' order does not matter (no sum crosses a join), where the joined record's does.
+    let reversed: Vec<&[f64]> = segments.iter().rev().copied().collect();
+    let (burg_rev, _) = burg_segments(&reversed, dx, 10).unwrap();
+    let (burg_fwd, _) = burg_segments(&segments, dx, 10).unwrap();
+    for (a, b) in burg_fwd.phi.iter().zip(&burg_rev.phi) {
+        assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+    }
+    let joined: Vec<f64> = segments.concat();
+    let joined_rev: Vec<f64> = reversed.concat();
+    let (j, _) = burg(&joined, dx, 10).unwrap();
+    let (jr, _) = burg(&joined_rev, dx, 10).unwrap();
+    assert!(j.phi.iter().zip(&jr.phi).any(|(a, b)| (a - b).abs() > 1e-9), "joins enter the plain estimate");
+    // One stretch is the plain estimate, bit for bit.
+    let (one, _) = burg_segments(&[&joined], dx, 10).unwrap();
+    assert_eq!(one, j);
+    // A stretch shorter than the order is named.
+    let short: Vec<&[f64]> = vec![&joined[..50], &joined[50..60]];
+    let e = burg_segments(&short, dx, 20).unwrap_err();
+    assert!(e.to_string().contains("the shortest of them has 10"), "{e}");
+}

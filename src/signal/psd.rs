@@ -79,6 +79,8 @@ pub struct OrderCriteria {
 pub enum PsdError {
     #[error("AR order {order} needs more than {order} samples; the signal has {n}")]
     OrderTooHigh { order: usize, n: usize },
+    #[error("AR order {order} needs stretches of more than {order} samples; the shortest of them has {n}")]
+    StretchTooShort { order: usize, n: usize },
     #[error("the signal is constant: its autocorrelation is zero and it has no spectrum")]
     Constant,
     #[error("segment length {segment} is invalid for {n} samples; expected 2..={n}")]
@@ -143,17 +145,38 @@ pub fn levinson(r: &[f64]) -> (Vec<f64>, Vec<f64>) {
 /// Yule-Walker AR model of order `order` (biased autocovariance, mean removed; statsmodels `method="mle"`),
 /// and the AIC, FPE and MDL order suggestions up to `order`.
 pub fn yule_walker(x: &[f64], dx_m: f64, order: usize) -> Result<(ArModel, OrderCriteria), PsdError> {
-    let n = x.len();
-    if order >= n {
-        return Err(PsdError::OrderTooHigh { order, n });
-    }
-    let r = autocovariance(x, order);
+    yule_walker_segments(&[x], dx_m, order)
+}
+
+/// Yule-Walker over separate stretches of one process (a block bootstrap's blocks): the autocovariance sums
+/// the lag products within each stretch, never across a join, over the samples of all (one mean removed from
+/// all). One stretch is [`yule_walker`].
+pub fn yule_walker_segments(
+    segments: &[&[f64]],
+    dx_m: f64,
+    order: usize,
+) -> Result<(ArModel, OrderCriteria), PsdError> {
+    let n = check_stretches(segments, order)?;
+    let mean = segments.iter().map(|s| s.iter().sum::<f64>()).sum::<f64>() / n as f64;
+    let centred: Vec<Vec<f64>> = segments.iter().map(|s| s.iter().map(|v| v - mean).collect()).collect();
+    let r: Vec<f64> =
+        (0..=order).map(|k| centred.iter().map(|c| dot(&c[..c.len() - k], &c[k..])).sum::<f64>() / n as f64).collect();
     if r[0] <= 0.0 {
         return Err(PsdError::Constant);
     }
     let (phi, errors) = levinson(&r);
     let criteria = order_criteria(&errors, n);
     Ok((ArModel { phi, sigma2: errors[order], dx_m, prewhiten: 0.0 }, criteria))
+}
+
+/// Samples in all stretches, each of which must be longer than `order`.
+fn check_stretches(segments: &[&[f64]], order: usize) -> Result<usize, PsdError> {
+    let shortest = segments.iter().map(|s| s.len()).min().unwrap_or(0);
+    match segments {
+        [one] if order >= one.len() => Err(PsdError::OrderTooHigh { order, n: one.len() }),
+        _ if order >= shortest => Err(PsdError::StretchTooShort { order, n: shortest }),
+        _ => Ok(segments.iter().map(|s| s.len()).sum()),
+    }
 }
 
 /// Yule-Walker after prewhitening with `y_t = x_t - rho x_{t-1}` (0 < rho <= 1; 1 is the first difference).
@@ -206,17 +229,29 @@ impl Default for ArSettings {
 /// The AR model of `x` (sampled every `dx_m`) that `settings` ask for, with the AIC, FPE and MDL order
 /// suggestions up to its order.
 pub fn ar_model(x: &[f64], dx_m: f64, settings: &ArSettings) -> Result<(ArModel, OrderCriteria), PsdError> {
+    ar_model_segments(&[x], dx_m, settings)
+}
+
+/// [`ar_model`] over separate stretches of one process: every sum of the estimator stays within a stretch
+/// (prewhitening too), so a join adds nothing to the spectrum.
+pub fn ar_model_segments(
+    segments: &[&[f64]],
+    dx_m: f64,
+    settings: &ArSettings,
+) -> Result<(ArModel, OrderCriteria), PsdError> {
     let rho = settings.prewhiten;
-    let filtered: Vec<f64>;
-    let y = if rho == 0.0 {
-        x
+    let filtered: Vec<Vec<f64>>;
+    let plain: Vec<&[f64]>;
+    let y: &[&[f64]] = if rho == 0.0 {
+        segments
     } else {
-        filtered = x.windows(2).map(|w| w[1] - rho * w[0]).collect();
-        &filtered
+        filtered = segments.iter().map(|x| x.windows(2).map(|w| w[1] - rho * w[0]).collect()).collect();
+        plain = filtered.iter().map(Vec::as_slice).collect();
+        &plain
     };
     let (model, criteria) = match settings.method {
-        ArMethod::Burg => burg(y, dx_m, settings.order)?,
-        ArMethod::YuleWalker => yule_walker(y, dx_m, settings.order)?,
+        ArMethod::Burg => burg_segments(y, dx_m, settings.order)?,
+        ArMethod::YuleWalker => yule_walker_segments(y, dx_m, settings.order)?,
     };
     Ok((ArModel { prewhiten: rho, ..model }, criteria))
 }
@@ -239,16 +274,20 @@ fn order_criteria(errors: &[f64], n: usize) -> OrderCriteria {
 /// polynomial updated as in Levinson-Durbin, and the error variance `E_m = E_(m-1) (1 - k^2)` from
 /// `E_0 = sum x^2 / n` (MATLAB's; statsmodels' `burg` gives the same coefficients, tests/psd.rs).
 pub fn burg(x: &[f64], dx_m: f64, order: usize) -> Result<(ArModel, OrderCriteria), PsdError> {
-    let n = x.len();
-    if order >= n {
-        return Err(PsdError::OrderTooHigh { order, n });
-    }
-    let mean = x.iter().sum::<f64>() / n as f64;
+    burg_segments(&[x], dx_m, order)
+}
+
+/// Burg over separate stretches of one process (Burg for segments, de Waele and Broersen 2003): each
+/// reflection coefficient from the forward and backward errors of every stretch, no error pairing samples
+/// across a join; one mean removed from all, `E_0` over all samples. One stretch is [`burg`].
+pub fn burg_segments(segments: &[&[f64]], dx_m: f64, order: usize) -> Result<(ArModel, OrderCriteria), PsdError> {
+    let n = check_stretches(segments, order)?;
+    let mean = segments.iter().map(|s| s.iter().sum::<f64>()).sum::<f64>() / n as f64;
     // Forward errors at time t in `fwd[t]`; after m orders the backward error at time t sits in
     // `bwd[t - m]`, so each update pairs `fwd[t]` with `bwd[t - 1 - m]` element by element (vectorised).
-    let mut fwd: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let mut fwd: Vec<Vec<f64>> = segments.iter().map(|x| x.iter().map(|v| v - mean).collect()).collect();
     let mut bwd = fwd.clone();
-    let mut e = dot(&fwd, &fwd) / n as f64;
+    let mut e = fwd.iter().map(|f| dot(f, f)).sum::<f64>() / n as f64;
     if e <= 0.0 {
         return Err(PsdError::Constant);
     }
@@ -257,13 +296,20 @@ pub fn burg(x: &[f64], dx_m: f64, order: usize) -> Result<(ArModel, OrderCriteri
     let mut errors = Vec::with_capacity(order + 1);
     errors.push(e);
     for m in 0..order {
-        let (f, b) = (&mut fwd[m + 1..], &mut bwd[..n - 1 - m]);
-        let (num, den) = cross_and_power(f, b);
+        let (mut num, mut den) = (0.0, 0.0);
+        for (f, b) in fwd.iter().zip(&bwd) {
+            let (cross, power) = cross_and_power(&f[m + 1..], &b[..f.len() - 1 - m]);
+            num += cross;
+            den += power;
+        }
         let k = if den > 0.0 { -2.0 * num / den } else { 0.0 };
-        for (fi, bi) in f.iter_mut().zip(b.iter_mut()) {
-            let (fo, bo) = (*fi, *bi);
-            *fi = fo + k * bo;
-            *bi = bo + k * fo;
+        for (f, b) in fwd.iter_mut().zip(bwd.iter_mut()) {
+            let len = f.len();
+            for (fi, bi) in f[m + 1..].iter_mut().zip(b[..len - 1 - m].iter_mut()) {
+                let (fo, bo) = (*fi, *bi);
+                *fi = fo + k * bo;
+                *bi = bo + k * fo;
+            }
         }
         previous[..m].copy_from_slice(&a[..m]);
         for j in 0..m {
