@@ -531,3 +531,107 @@ fn a_campaign_with_a_precision_stops_once_every_share_is_known_well_enough() {
     let (ok, _, err) = cwi(&["campaign", "--speeds", "250", "--samples", "2", "--precision", "0"]);
     assert!(!ok && err.contains("--precision 0"), "{err}");
 }
+
+#[test]
+fn a_campaign_carries_the_fits_uncertainty_from_a_records_bootstrap_and_slices_keep_it() {
+    let dir = std::env::temp_dir().join(format!("cwi-fit-uncertainty-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let path = |name: &str| dir.join(name).display().to_string();
+    let (ok, _, err) = cwi(&["generate", "--length", "3000", "--rayleigh", "--seed", "4", "--out", &path("")]);
+    assert!(ok, "{err}");
+    // The record's bootstrap: 200 replicates of blocks of whole 50 m spans, refitted.
+    let (ok, fit, err) = cwi(&[
+        "psd",
+        &path("sample_0.csv"),
+        "--raw",
+        "--bootstrap",
+        "200",
+        "--span-m",
+        "50",
+        "--threads",
+        "2",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let fit_json: serde_json::Value = serde_json::from_str(&fit).unwrap();
+    let boot = &fit_json["bootstrap"];
+    // 3000 m over ten cycles is 300 m: blocks of 6 spans, 10 of them a replicate, from 55 starts.
+    assert_eq!((boot["block_spans"].as_u64(), boot["blocks"].as_u64()), (Some(6), Some(10)), "{boot}");
+    assert_eq!(boot["members"].as_array().unwrap().len(), 200);
+    let band1 = &boot["spread"][0];
+    assert!(band1["std_b"].as_f64().unwrap() > 0.0 && band1["correlation"].as_f64().unwrap() < -0.9, "{band1}");
+    std::fs::write(path("fit.json"), &fit).unwrap();
+    // Every sample again on member k / 4 of the bootstrap (groups of four), with its seed.
+    let base = [
+        "campaign",
+        "--speeds",
+        "250",
+        "--samples",
+        "8",
+        "--seed",
+        "3",
+        "--psd",
+        &path("fit.json"),
+        "--threads",
+        "2",
+        "--json",
+    ];
+    let with = [&base[..], &["--fit-uncertainty", "--samples-per-psd", "4"]].concat();
+    let (ok, out, err) = cwi(&[&with[..], &["--out", &path("whole")]].concat());
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // The campaign's own results are those of the fitted PSD, as without the fit's uncertainty.
+    assert_eq!(v["speeds"], json(&base)["speeds"]);
+    let spread = &v["fit_uncertainty"];
+    assert_eq!((spread["members"].as_u64(), spread["samples_per_psd"].as_u64()), (Some(200), Some(4)));
+    let speed = &spread["speeds"][0];
+    assert_eq!((speed["groups"].as_u64(), speed["samples"].as_u64()), (Some(2), Some(8)));
+    let sigma = &speed["quantities"][0];
+    let (lo, hi) = (sigma["phase_interval"][0].as_f64().unwrap(), sigma["phase_interval"][1].as_f64().unwrap());
+    let (flo, fhi) = (sigma["fit_interval"][0].as_f64().unwrap(), sigma["fit_interval"][1].as_f64().unwrap());
+    assert!(flo <= lo && hi <= fhi, "the fit's interval holds the phases': {sigma}");
+    assert_eq!(sigma["mean"], v["speeds"][0]["quantities"][0]["mean"]);
+    std::fs::write(path("member1.json"), boot["members"][1].to_string()).unwrap();
+    let runs = std::fs::read_to_string(dir.join("whole").join("drawn_runs.csv")).unwrap();
+    assert_eq!(runs.lines().count(), 1 + 8, "every sample again, no ideal catenary: {runs}");
+    let row = runs.lines().find(|l| l.starts_with("250,5,8,")).unwrap();
+    let std_n: f64 = row.split(',').nth(3).unwrap().parse().unwrap();
+    let sim = json(&[
+        "simulate",
+        "--speed",
+        "250",
+        "--target-force",
+        "--psd",
+        &path("member1.json"),
+        "--seed",
+        "8",
+        "--analysis",
+        "inner:4",
+        "--json",
+    ]);
+    assert_eq!(sim["stats"]["std"].as_f64(), Some(std_n));
+    // Slices merge into the same intervals.
+    for k in ["1/2", "2/2"] {
+        let (ok, _, err) = cwi(&[&with[..], &["--shard", k, "--out", &path(&k.replace('/', "-"))]].concat());
+        assert!(ok, "{err}");
+    }
+    let merged = json(&["merge", "--out", &path("merged"), &path("1-2"), &path("2-2"), "--json"]);
+    assert_eq!(merged["fit_uncertainty"], v["fit_uncertainty"]);
+    // Without the fit's bootstrap it draws from its bounds; Table 1 has neither, and says so.
+    let mut bare = fit_json.clone();
+    bare.as_object_mut().unwrap().remove("bootstrap");
+    std::fs::write(path("bare.json"), bare.to_string()).unwrap();
+    let bare = path("bare.json");
+    let bare_args = [&base[..7], &["--psd", &bare, "--fit-uncertainty", "--json"]].concat();
+    let drawn = json(&bare_args);
+    assert!(
+        drawn["fit_uncertainty"]["source"].as_str().unwrap().starts_with("200 draws from"),
+        "{}",
+        drawn["fit_uncertainty"]
+    );
+    let (ok, _, err) = cwi(&["campaign", "--fit-uncertainty", "--samples", "4"]);
+    assert!(!ok && err.contains("without the fit's bounds or record"), "{err}");
+    let (ok, _, err) = cwi(&[&base[..], &["--fit-uncertainty", "--samples-per-psd", "1"]].concat());
+    assert!(!ok && err.contains("a group of one sample cannot tell"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

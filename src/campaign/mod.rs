@@ -8,9 +8,12 @@
 //!   ideal catenary and the EN 50367 exceedances with their 95 % intervals;
 //! - [`modes`]: TCUD against the added-displacement shortcut on the same samples, and where the difference
 //!   comes from;
+//! - [`fit_spread`]: the band fit's uncertainty carried into the campaign (samples in groups drawn from the
+//!   fit's PSDs) and each summary quantity's spread split into the fit's and the phases' parts;
 //! - [`figures`]: boxplots and densities per speed, on any plotters backend (canvas, SVG, PNG).
 
 pub mod figures;
+pub mod fit_spread;
 pub mod modes;
 pub mod plan;
 pub mod runs;

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::fit_spread::FitUncertainty;
 use super::runs::{Collected, SpeedResult};
 use super::RunStats;
 use crate::catenary::CatenaryDesign;
@@ -33,6 +34,10 @@ pub struct CampaignPlan {
     /// for a comparison ([`IrregularityMode`]).
     #[serde(default)]
     pub irregularity_mode: IrregularityMode,
+    /// The fit's uncertainty: every sample also run, with its seed, on its group's member of the fit's joint
+    /// sample of PSDs ([`FitUncertainty`], [`CampaignPlan::drawn_runs`]); `None`: the samples on `psd` alone.
+    #[serde(default)]
+    pub fit_uncertainty: Option<FitUncertainty>,
 }
 
 /// A campaign's statistics window: every span but four at each end. On EN 50318's 10-span model that is its
@@ -123,6 +128,9 @@ impl CampaignPlan {
         self.design.validate().map_err(RunError::from)?;
         self.pantograph.validate().map_err(RunError::from)?;
         self.psd.validate()?;
+        if let Some(fit) = &self.fit_uncertainty {
+            fit.check()?;
+        }
         self.analysis.spans(self.design.spans.len()).map_err(CampaignError::Analysis)?;
         for &speed_kmh in &self.speeds_kmh {
             dynamics::check_speed(&self.design, speed_kmh / 3.6, self.above_wave_speed)
@@ -155,6 +163,28 @@ impl CampaignPlan {
             }
         }
         Ok(out)
+    }
+
+    /// With the fit's uncertainty, every sample again on its group's member of the fit's sample, with its seed
+    /// (no ideal catenary: it has no PSD), speed by speed; empty without it.
+    pub fn drawn_runs(&self) -> Result<Vec<(RunKey, RunRequest)>, CampaignError> {
+        let Some(fit) = &self.fit_uncertainty else {
+            self.check()?;
+            return Ok(Vec::new());
+        };
+        let mut runs = self.runs()?;
+        runs.retain(|(key, _)| key.sample.is_some());
+        for (key, request) in &mut runs {
+            if let (Some(k), RunIrregularity::Sampled { psd, .. }) = (key.sample, &mut request.irregularity) {
+                *psd = fit.psd_of(k).clone();
+            }
+        }
+        Ok(runs)
+    }
+
+    /// The drawn runs of `shard` ([`CampaignPlan::drawn_runs`] `i mod count`), in plan order.
+    pub fn shard_drawn_runs(&self, shard: Shard) -> Result<Vec<(RunKey, RunRequest)>, CampaignError> {
+        Ok(self.drawn_runs()?.into_iter().enumerate().filter(|(i, _)| shard.takes(*i)).map(|(_, r)| r).collect())
     }
 
     /// The runs of `shard`, in plan order.
@@ -197,6 +227,7 @@ mod tests {
             above_wave_speed: false,
             analysis: Default::default(),
             irregularity_mode: Default::default(),
+            fit_uncertainty: None,
         }
     }
 
@@ -209,6 +240,38 @@ mod tests {
         let RunIrregularity::Sampled { seed, .. } = runs[3].1.irregularity else { panic!() };
         assert_eq!((runs[3].0.sample, seed), (Some(2), 12));
         assert_eq!(runs[4].1.speed_kmh, 300.0);
+    }
+
+    #[test]
+    fn with_the_fits_uncertainty_every_sample_runs_again_on_its_groups_member_with_its_seed() {
+        let member = |b: f64| PowerLawPsd {
+            bands: vec![crate::signal::powerlaw::PowerLawBand { f_lo: 0.001, f_hi: 2.0, a: 1e-7, b }],
+        };
+        let fit = FitUncertainty { members: vec![member(1.5), member(1.6)], samples_per_psd: 2, source: "test".into() };
+        let p = CampaignPlan { samples: 5, fit_uncertainty: Some(fit), ..plan() };
+        assert_eq!(p.runs().unwrap(), plan_of_five().runs().unwrap(), "the campaign's own runs do not change");
+        let drawn = p.drawn_runs().unwrap();
+        assert_eq!(drawn.len(), 2 * 5);
+        for (key, request) in &drawn {
+            let k = key.sample.expect("no ideal catenary among the drawn runs");
+            let RunIrregularity::Sampled { psd, seed } = &request.irregularity else { panic!() };
+            // Groups of two: samples 0-1 on member 0, 2-3 on member 1, 4 on member 0 again (2 mod 2).
+            assert_eq!((psd.bands[0].b, *seed), ([1.5, 1.6][(k / 2) % 2], 10 + k as u64), "{key:?}");
+        }
+        let mut joined: Vec<RunKey> = (1..=3)
+            .flat_map(|k| p.shard_drawn_runs(Shard::parse(&format!("{k}/3")).unwrap()).unwrap())
+            .map(|r| r.0)
+            .collect();
+        joined.sort();
+        assert_eq!(joined, drawn.iter().map(|r| r.0).collect::<Vec<_>>());
+        assert!(plan().drawn_runs().unwrap().is_empty());
+        let bad = FitUncertainty { members: vec![member(1.5)], samples_per_psd: 1, source: "test".into() };
+        let e = CampaignPlan { fit_uncertainty: Some(bad), ..plan() }.runs().unwrap_err();
+        assert!(e.to_string().contains("samples per PSD: 1 is outside 2 to"), "{e}");
+    }
+
+    fn plan_of_five() -> CampaignPlan {
+        CampaignPlan { samples: 5, ..plan() }
     }
 
     #[test]

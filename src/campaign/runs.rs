@@ -226,6 +226,7 @@ mod tests {
             above_wave_speed: false,
             analysis: Default::default(),
             irregularity_mode: Default::default(),
+            fit_uncertainty: None,
         };
         let st = |v: f64| RunStats {
             mean_n: v,

@@ -62,7 +62,7 @@ pub fn histogram_pdf(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
 }
 
 /// The two-sided 95 % normal quantile.
-const Z95: f64 = 1.959_963_984_540_054;
+pub(crate) const Z95: f64 = 1.959_963_984_540_054;
 
 /// A share of samples with its 95 % Wilson score interval (statsmodels `proportion_confint(method="wilson")`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -9,6 +9,7 @@ pub mod emd;
 pub mod envelope;
 pub mod extrema;
 pub mod fit;
+pub mod fit_uncertainty;
 pub mod imf;
 pub mod median;
 pub mod noise;

@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use crate::signal::fit::{fit_bands, BandFit, FitError, FitScale, FitSettings};
-use crate::signal::powerlaw::{PowerLawBand, PowerLawPsd};
+use crate::signal::powerlaw::PowerLawPsd;
 use crate::signal::psd::{ar_model, welch, ArSettings, FrequencyGrid, PsdError, Spectrum};
 
 /// Spectra of one signal, as `cwi psd` computes them.
@@ -117,9 +117,7 @@ impl FitState {
 
     /// The fitted PSD in the form `cwi generate --psd FILE.json` reads.
     pub fn power_law(&self) -> PowerLawPsd {
-        PowerLawPsd {
-            bands: self.fits.iter().map(|b| PowerLawBand { f_lo: b.f_lo, f_hi: b.f_hi, a: b.a, b: b.b }).collect(),
-        }
+        crate::signal::fit_uncertainty::psd_of(&self.fits)
     }
 
     /// The coefficient table as CSV (MATLAB's names).

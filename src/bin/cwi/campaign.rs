@@ -6,10 +6,14 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use cwi_lab::campaign::figures::files;
+use cwi_lab::campaign::fit_spread::{FitSpread, FitUncertainty, SAMPLES_PER_PSD};
 use cwi_lab::campaign::modes::{modes_csv, ModeComparison};
 use cwi_lab::campaign::{read_runs_csv, CampaignPlan, CampaignSummary, Collected, Quantity, RunKey, Shard, Share};
 use cwi_lab::dynamics::run::{lane_groups, run_stats_together, RunError, RunRequest, RunStats};
 use cwi_lab::dynamics::{Analysis, IrregularityMode, Pantograph};
+use cwi_lab::signal::fit::{BandFit, Bounds, FitScale};
+use cwi_lab::signal::fit_uncertainty::draws_from_bounds;
+use cwi_lab::signal::powerlaw::PowerLawPsd;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
@@ -76,6 +80,24 @@ pub struct CampaignArgs {
     /// with `--out`, `modes.csv` (every run) and `modes.json`. The campaign's own results are TCUD's.
     #[arg(long, conflicts_with_all = ["shard", "precision", "irregularity_mode"])]
     compare_modes: bool,
+    /// Carry the band fit's uncertainty into every result: each sample also runs, with its seed, on a PSD of
+    /// the fit's joint sample (the same one for --samples-per-psd consecutive samples): the bootstrap
+    /// replicates in the --psd fit JSON (`cwi psd --bootstrap 200 --json`) or, without them, --fit-draws draws
+    /// from its bounds. Each quantity's mean and each share then gets a 95 % interval with the fit's
+    /// uncertainty beside the phases' alone, and each quantity's spread is split into the fit's and the
+    /// phases' parts (twice the samples' runs; with --out, those on the fit's PSDs in `drawn_runs.csv`).
+    #[arg(long, conflicts_with = "compare_modes")]
+    fit_uncertainty: bool,
+    /// Consecutive samples drawn from one PSD of the fit's sample (at least 2, so that the pairs' own noise can be
+    /// told from the fit's part).
+    #[arg(long, default_value_t = SAMPLES_PER_PSD, requires = "fit_uncertainty")]
+    samples_per_psd: usize,
+    /// PSDs drawn from the fit's bounds when its JSON holds no bootstrap.
+    #[arg(long, default_value_t = 200, requires = "fit_uncertainty")]
+    fit_draws: usize,
+    /// Seed of the draws from the fit's bounds.
+    #[arg(long, default_value_t = 1, requires = "fit_uncertainty")]
+    fit_seed: u64,
     #[arg(long)]
     json: bool,
 }
@@ -111,6 +133,13 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
         above_wave_speed: args.above_wave_speed,
         analysis: args.analysis,
         irregularity_mode: args.irregularity_mode,
+        fit_uncertainty: None,
+    };
+    let plan = if args.fit_uncertainty {
+        let fit = fit_uncertainty_of(args.psd.as_deref(), args.samples_per_psd, args.fit_draws, args.fit_seed)?;
+        CampaignPlan { fit_uncertainty: Some(fit), ..plan }
+    } else {
+        plan
     };
     if args.compare_modes {
         return compare_modes(args, &plan, &psd_name);
@@ -119,7 +148,12 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
     if shard != Shard::ALL && args.out.is_none() {
         return Err(format!("--shard {shard}: a slice writes its runs to --out DIR, for cwi merge"));
     }
-    let runs = plan.shard_runs(shard).map_err(|e| e.to_string())?;
+    // The campaign's runs and, with the fit's uncertainty, each sample again on its group's PSD (`true`),
+    // speed by speed with each sample's two runs side by side (they step together).
+    let mut runs: Vec<((bool, RunKey), RunRequest)> =
+        plan.shard_runs(shard).map_err(|e| e.to_string())?.into_iter().map(|(k, r)| ((false, k), r)).collect();
+    runs.extend(plan.shard_drawn_runs(shard).map_err(|e| e.to_string())?.into_iter().map(|(k, r)| ((true, k), r)));
+    runs.sort_by_key(|((drawn, key), _)| (key.speed, key.sample, *drawn));
     if let Some(w) = args.precision {
         if !(w > 0.0 && w <= 1.0) {
             return Err(format!("--precision {w}: expected a width of a share's 95 % interval, above 0 and at most 1"));
@@ -130,14 +164,17 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
     // With --precision the samples go in batches (every speed at once), until every share is known well enough.
     let batch_of =
         |key: &RunKey| if args.precision.is_some() { key.sample.map_or(0, |k| k / PRECISION_BATCH) } else { 0 };
-    let batches = runs.iter().map(|(k, _)| batch_of(k)).max().unwrap_or(0) + 1;
+    let batches = runs.iter().map(|((_, k), _)| batch_of(k)).max().unwrap_or(0) + 1;
     let mut results = Vec::with_capacity(runs.len());
     let mut stopped = None;
+    let own = |results: &[KeyedResult], drawn: bool| {
+        results.iter().filter(move |((d, _), _)| *d == drawn).map(|((_, k), r)| (*k, r.clone())).collect::<Vec<_>>()
+    };
     for b in 0..batches {
-        let batch: Vec<&(RunKey, RunRequest)> = runs.iter().filter(|(k, _)| batch_of(k) == b).collect();
-        results.extend(run_grouped(&pool, &bar, batch, |key| key.speed));
+        let batch: Vec<&((bool, RunKey), RunRequest)> = runs.iter().filter(|((_, k), _)| batch_of(k) == b).collect();
+        results.extend(run_grouped(&pool, &bar, batch, |(_, key)| key.speed));
         if let Some(w) = args.precision {
-            let widest = CampaignSummary::of(&plan.collect(results.iter().cloned())).widest_interval;
+            let widest = CampaignSummary::of(&plan.collect(own(&results, false))).widest_interval;
             if b + 1 < batches && widest.is_some_and(|x| x < w) {
                 stopped = Some(((b + 1) * PRECISION_BATCH, widest.unwrap_or(0.0)));
                 break;
@@ -153,26 +190,109 @@ pub fn run(args: &CampaignArgs) -> Result<(), String> {
             args.precision.unwrap_or(0.0)
         );
     }
-    let made = results.len();
-    let collected = plan.collect(results);
+    let made = results.iter().filter(|((drawn, _), _)| !drawn).count();
+    let collected = plan.collect(own(&results, false));
+    let drawn = plan.fit_uncertainty.as_ref().map(|_| plan.collect(own(&results, true)));
     if shard != Shard::ALL {
         let dir = args.out.as_deref().expect("checked above");
-        write_slice(dir, &plan, shard, &collected)?;
-        let failed = collected.failures.len();
+        write_slice(dir, &plan, shard, &collected, drawn.as_ref())?;
+        let failed = collected.failures.len() + drawn.as_ref().map_or(0, |d| d.failures.len());
         println!(
             "slice {shard}: {} of {} runs ({failed} failed) in {}; join every slice with cwi merge --out DIR SLICE...",
             runs.len(),
-            plan.runs().map_or(0, |r| r.len()),
+            plan.runs().map_or(0, |r| r.len()) + plan.drawn_runs().map_or(0, |r| r.len()),
             dir.display()
         );
         return Ok(());
     }
-    finish(&plan, &collected, made, &psd_name, args.out.as_deref(), args.json, None)
+    let outcome = Outcome { plan: &plan, collected: &collected, drawn: drawn.as_ref(), made };
+    finish(&outcome, &psd_name, args.out.as_deref(), args.json, None)
+}
+
+/// A run's result under its key, `true` for a run on the fit's PSDs.
+type KeyedResult = ((bool, RunKey), Result<RunStats, RunError>);
+
+/// What a campaign's runs gave: on the fitted PSD and, with the fit's uncertainty, on the fit's PSDs.
+struct Outcome<'a> {
+    plan: &'a CampaignPlan,
+    collected: &'a Collected,
+    drawn: Option<&'a Collected>,
+    /// Runs made on the fitted PSD.
+    made: usize,
+}
+
+/// What a fit JSON (`cwi psd --json`) holds that the fit's uncertainty is drawn from.
+#[derive(serde::Deserialize)]
+struct FitFile {
+    bands: Vec<BandFit>,
+    #[serde(default)]
+    bounds: Option<Bounds>,
+    #[serde(default)]
+    scale: FitScale,
+    #[serde(default)]
+    bootstrap: Option<FitBootstrap>,
+}
+
+#[derive(serde::Deserialize)]
+struct FitBootstrap {
+    members: Vec<PowerLawPsd>,
+    block_spans: usize,
+    span_m: f64,
+}
+
+/// The fit's joint sample from the fit JSON `spec`: its bootstrap replicates, or `draws` draws from its bounds.
+fn fit_uncertainty_of(
+    spec: Option<&str>,
+    samples_per_psd: usize,
+    draws: usize,
+    seed: u64,
+) -> Result<FitUncertainty, String> {
+    let Some(spec) = spec.filter(|s| PowerLawPsd::preset(s).is_none()) else {
+        return Err(
+            "--fit-uncertainty: Table 1 (song2020) and a model's PSD come without the fit's bounds or record; give \
+             --psd FIT.json from cwi psd --json (with --bootstrap 200 for the record's own resampling)"
+                .into(),
+        );
+    };
+    let text = std::fs::read_to_string(spec).map_err(|e| format!("{spec}: {e}"))?;
+    let file: FitFile = serde_json::from_str(&text).map_err(|e| {
+        format!("{spec}: expected a fit JSON from cwi psd --json (bands with a, b, their bounds, n and dfe): {e}")
+    })?;
+    let (members, source) = match file.bootstrap {
+        Some(b) => {
+            let source = format!(
+                "block bootstrap of {spec}'s record: {} replicates, blocks of {} spans of {} m",
+                b.members.len(),
+                b.block_spans,
+                b.span_m
+            );
+            (b.members, source)
+        }
+        None => {
+            let bounds = file.bounds.unwrap_or_default();
+            if bounds == Bounds::Independent {
+                eprintln!(
+                    "warning: {spec}: its bounds count every PSD value as an independent observation (MATLAB fit's), far \
+                     too narrow for a smooth AR spectrum; cwi psd's default record bounds, or --bootstrap, carry the record's \
+                     information"
+                );
+            }
+            let members = draws_from_bounds(&file.bands, &bounds, file.scale, draws, seed)
+                .map_err(|e| format!("--fit-uncertainty: {spec}: {e}"))?;
+            (
+                members,
+                format!("{draws} draws from {spec}'s 95 % bounds (seed {seed}), a and b correlated within a band"),
+            )
+        }
+    };
+    let fit = FitUncertainty { members, samples_per_psd, source };
+    fit.check().map_err(|e| format!("--fit-uncertainty: {e}"))?;
+    Ok(fit)
 }
 
 /// `runs` on `pool`, those at one speed (`speed_of`) in [`lane_groups`] through one factorisation (each result
 /// as if run alone), in `runs`' order.
-fn run_grouped<K: Copy + Send + Sync>(
+pub(super) fn run_grouped<K: Copy + Send + Sync>(
     pool: &rayon::ThreadPool,
     bar: &ProgressBar,
     runs: Vec<&(K, RunRequest)>,
@@ -240,7 +360,8 @@ fn compare_modes(args: &CampaignArgs, plan: &CampaignPlan, psd_name: &str) -> Re
             ],
         )?;
     }
-    finish(plan, tcud, made, psd_name, args.out.as_deref(), args.json, Some(("irregularity_modes", extra)))?;
+    let outcome = Outcome { plan, collected: tcud, drawn: None, made };
+    finish(&outcome, psd_name, args.out.as_deref(), args.json, Some(("irregularity_modes", extra)))?;
     if !args.json {
         print!("{}", modes_table(&comparison));
     }
@@ -286,7 +407,7 @@ fn modes_table(c: &ModeComparison) -> String {
 const PRECISION_BATCH: usize = 50;
 
 /// Runs done of all with the time so far and an ETA, on stderr when it is a terminal and `--json` is off.
-fn progress_bar(runs: usize, json: bool) -> ProgressBar {
+pub(super) fn progress_bar(runs: usize, json: bool) -> ProgressBar {
     if json || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
@@ -306,7 +427,7 @@ pub fn run_merge(args: &MergeArgs) -> Result<(), String> {
     };
     let mut plan: Option<CampaignPlan> = None;
     let mut seen: Vec<Shard> = Vec::new();
-    let mut results = Vec::new();
+    let (mut results, mut drawn_results) = (Vec::new(), Vec::new());
     for dir in &args.slices {
         let this: CampaignPlan =
             serde_json::from_str(&read(dir, "plan.json")?).map_err(|e| format!("{}: plan.json: {e}", dir.display()))?;
@@ -331,21 +452,27 @@ pub fn run_merge(args: &MergeArgs) -> Result<(), String> {
                 seen[0].count
             ));
         }
-        let file = dir.join("runs.csv").display().to_string();
-        let rows = read_runs_csv(&file, &read(dir, "runs.csv")?, &this).map_err(|e| e.to_string())?;
-        let mut expected: Vec<RunKey> =
-            this.shard_runs(shard).map_err(|e| e.to_string())?.into_iter().map(|(k, _)| k).collect();
-        let mut got: Vec<RunKey> = rows.iter().map(|(k, _)| *k).collect();
-        expected.sort();
-        got.sort();
-        if got != expected {
-            return Err(format!(
-                "{file}: {} runs, slice {shard} has {} (an unfinished or altered slice)",
-                got.len(),
-                expected.len()
-            ));
+        // A slice's runs, read back and checked against the runs the slice holds.
+        let slice_rows = |name: &str, expected: Vec<(RunKey, RunRequest)>| {
+            let file = dir.join(name).display().to_string();
+            let rows = read_runs_csv(&file, &read(dir, name)?, &this).map_err(|e| e.to_string())?;
+            let mut expected: Vec<RunKey> = expected.into_iter().map(|(k, _)| k).collect();
+            let mut got: Vec<RunKey> = rows.iter().map(|(k, _)| *k).collect();
+            expected.sort();
+            got.sort();
+            if got != expected {
+                return Err(format!(
+                    "{file}: {} runs, slice {shard} has {} (an unfinished or altered slice)",
+                    got.len(),
+                    expected.len()
+                ));
+            }
+            Ok(rows)
+        };
+        results.extend(slice_rows("runs.csv", this.shard_runs(shard).map_err(|e| e.to_string())?)?);
+        if this.fit_uncertainty.is_some() {
+            drawn_results.extend(slice_rows(DRAWN_RUNS, this.shard_drawn_runs(shard).map_err(|e| e.to_string())?)?);
         }
-        results.extend(rows);
         seen.push(shard);
         plan = Some(this);
     }
@@ -358,11 +485,19 @@ pub fn run_merge(args: &MergeArgs) -> Result<(), String> {
     }
     let made = results.len();
     let collected = plan.collect(results);
-    finish(&plan, &collected, made, "the plan's PSD", Some(&args.out), args.json, None)
+    let drawn = plan.fit_uncertainty.as_ref().map(|_| plan.collect(drawn_results));
+    let outcome = Outcome { plan: &plan, collected: &collected, drawn: drawn.as_ref(), made };
+    finish(&outcome, "the plan's PSD", Some(&args.out), args.json, None)
 }
 
-/// A slice's folder: the plan, which slice, and its runs.
-fn write_slice(dir: &Path, plan: &CampaignPlan, shard: Shard, collected: &Collected) -> Result<(), String> {
+/// A slice's folder: the plan, which slice, and its runs (with the fit's uncertainty, its drawn runs too).
+fn write_slice(
+    dir: &Path,
+    plan: &CampaignPlan,
+    shard: Shard,
+    collected: &Collected,
+    drawn: Option<&Collected>,
+) -> Result<(), String> {
     write_files(
         dir,
         [
@@ -370,8 +505,20 @@ fn write_slice(dir: &Path, plan: &CampaignPlan, shard: Shard, collected: &Collec
             ("shard.json", serde_json::to_string(&shard).map_err(|e| e.to_string())?),
             ("runs.csv", collected.runs_csv(plan)),
         ],
-    )
+    )?;
+    write_drawn(dir, plan, drawn)
 }
+
+/// `drawn_runs.csv`: every sample's run on its group's PSD of the fit's sample, in plan order (as `runs.csv`).
+fn write_drawn(dir: &Path, plan: &CampaignPlan, drawn: Option<&Collected>) -> Result<(), String> {
+    match drawn {
+        Some(d) => write_files(dir, [(DRAWN_RUNS, d.runs_csv(plan))]),
+        None => Ok(()),
+    }
+}
+
+/// The file of a campaign's runs on the fit's PSDs.
+const DRAWN_RUNS: &str = "drawn_runs.csv";
 
 /// `files` (name, text) in `dir`, created if missing.
 fn write_files<const N: usize>(dir: &Path, files: [(&str, String); N]) -> Result<(), String> {
@@ -385,16 +532,15 @@ fn write_files<const N: usize>(dir: &Path, files: [(&str, String); N]) -> Result
 
 /// The summary of a whole campaign: printed, and written with every run into `out`.
 fn finish(
-    plan: &CampaignPlan,
-    collected: &Collected,
-    made: usize,
+    outcome: &Outcome,
     psd_name: &str,
     out: Option<&Path>,
     json: bool,
     extra: Option<(&str, serde_json::Value)>,
 ) -> Result<(), String> {
+    let Outcome { plan, collected, drawn, made } = *outcome;
     let failures = &collected.failures;
-    for failure in failures {
+    for failure in failures.iter().chain(drawn.iter().flat_map(|d| &d.failures)) {
         eprintln!("warning: run failed, kept out of the statistics: {failure}");
     }
     if failures.len() == made {
@@ -406,8 +552,12 @@ fn finish(
     if let Some((name, value)) = extra {
         report[name] = value;
     }
+    let spread = plan.fit_uncertainty.as_ref().zip(drawn).map(|(fit, drawn)| FitSpread::of(fit, collected, drawn));
+    if let Some(spread) = &spread {
+        report["fit_uncertainty"] = serde_json::to_value(spread).map_err(|e| e.to_string())?;
+    }
     if let Some(dir) = out {
-        write_outputs(dir, plan, collected, &report)?;
+        write_outputs(dir, plan, collected, drawn, &report)?;
         let figures = dir.join("figures");
         std::fs::create_dir_all(&figures).map_err(|e| format!("{}: {e}", figures.display()))?;
         files::write_all(&figures, &summary).map_err(|e| e.to_string())?;
@@ -424,6 +574,9 @@ fn finish(
             if plan.target_force { "the EN 50367 target mean force" } else { "the pantograph's" }
         );
         print!("{}", summary_table(&summary));
+        if let Some(spread) = &spread {
+            print!("{}", spread_table(spread));
+        }
         for &v in &plan.speeds_kmh {
             let notes = cwi_lab::dynamics::run::speed_notes(&plan.design, v);
             println!("at {v} km/h: {}", notes.join("; "));
@@ -466,12 +619,54 @@ fn summary_table(summary: &CampaignSummary) -> String {
     t
 }
 
+/// Per speed: sigma's, Fmax's and Fsmax's mean with its interval from the phases alone and with the fit's
+/// uncertainty, the split of a sample's spread, and the shares worse than ideal with both intervals.
+fn spread_table(spread: &FitSpread) -> String {
+    let mut t = format!(
+        "\nthe fit's uncertainty: {} (groups of {} samples a PSD)\n\
+         speed (km/h)  quantity  mean     95 %: phases alone   with the fit       sd: fit  phases  fit's share  worse than ideal: share  phases alone  with the fit\n",
+        spread.source, spread.samples_per_psd
+    );
+    let pct = |v: f64| format!("{:.0}", 100.0 * v);
+    for s in &spread.speeds {
+        for q in [Quantity::Sigma, Quantity::Fmax, Quantity::Fsmax, Quantity::Fsmin] {
+            let Some(x) = s.quantity(q) else { continue };
+            let worse = x.worse_than_ideal.map_or("-".to_owned(), |w| {
+                format!(
+                    "{:>5} %  {:>5}-{:<3} %  {:>5}-{:<3} %",
+                    pct(w.phase.share),
+                    pct(w.phase.lo),
+                    pct(w.phase.hi),
+                    pct(w.fit_lo),
+                    pct(w.fit_hi)
+                )
+            });
+            t += &format!(
+                "{:>12}  {:>8}  {:>7.2}  {:>7.2}-{:<7.2}      {:>7.2}-{:<7.2}  {:>7.2}  {:>6.2}  {:>9.1} %  {}\n",
+                s.speed_kmh,
+                q.name(),
+                x.mean,
+                x.phase_interval.0,
+                x.phase_interval.1,
+                x.fit_interval.0,
+                x.fit_interval.1,
+                x.std_fit,
+                x.std_phase,
+                100.0 * x.fit_share,
+                worse
+            );
+        }
+    }
+    t
+}
+
 /// `plan.json`, `runs.csv` (every run in plan order) and `summary.json` (the plan and every statistic) in `dir`
 /// (the figures go beside them, in `dir/figures`).
 fn write_outputs(
     dir: &Path,
     plan: &CampaignPlan,
     collected: &Collected,
+    drawn: Option<&Collected>,
     report: &serde_json::Value,
 ) -> Result<(), String> {
     write_files(
@@ -481,5 +676,6 @@ fn write_outputs(
             ("runs.csv", collected.runs_csv(plan)),
             ("summary.json", serde_json::to_string_pretty(report).map_err(|e| e.to_string())?),
         ],
-    )
+    )?;
+    write_drawn(dir, plan, drawn)
 }

@@ -8,6 +8,8 @@ mod campaign;
 #[cfg(not(target_arch = "wasm32"))]
 mod clean;
 #[cfg(not(target_arch = "wasm32"))]
+mod coverage;
+#[cfg(not(target_arch = "wasm32"))]
 mod diagnose;
 #[cfg(not(target_arch = "wasm32"))]
 mod psd;
@@ -30,7 +32,7 @@ pub mod cli {
     use cwi_lab::signal::survey::{survey, Survey};
     use cwi_lab::signal::synth::{expected_variance, history, SynthSettings};
 
-    use super::{bench, campaign, clean, diagnose, psd, shape, simulate};
+    use super::{bench, campaign, clean, coverage, diagnose, psd, shape, simulate};
 
     #[derive(Parser)]
     #[command(
@@ -156,6 +158,10 @@ pub mod cli {
         Diagnose(diagnose::DiagnoseArgs),
         /// A measured record of a synthetic line with optional effects, and its truth written apart.
         SynthRecord(diagnose::SynthRecordArgs),
+        /// Whether a campaign's intervals with the fit's uncertainty cover what the true PSD gives: synthetic
+        /// records of a known PSD fitted, their uncertainty drawn (block bootstrap, record bounds), a campaign
+        /// on each (docs/validation.md).
+        FitCoverage(coverage::FitCoverageArgs),
         /// Benchmarks of the engine (see docs/perf.md).
         Bench {
             #[command(subcommand)]
@@ -276,6 +282,7 @@ pub mod cli {
             Command::Merge(args) => campaign::run_merge(&args),
             Command::Diagnose(args) => diagnose::run_diagnose(&args),
             Command::SynthRecord(args) => diagnose::run_synth_record(&args),
+            Command::FitCoverage(args) => coverage::run(&args),
             Command::Psd { file, import, psd } => psd::run(&file, &import.settings(), &psd),
             Command::Generate { psd, length, dx, min_wavelength, max_wavelength, rayleigh, seed, count, out, json } => {
                 let settings = SynthSettings {

@@ -7,7 +7,9 @@ use cwi_lab::io::{self, ImportSettings};
 use cwi_lab::signal::clean::{clean, CleanSettings};
 use cwi_lab::signal::eemd::RunControl;
 use cwi_lab::signal::fit::{fit_bands, Bounds, FitScale, FitSettings};
+use cwi_lab::signal::fit_uncertainty::{band_spread, psd_of, BandSpread, BlockBootstrap, BootstrapSettings};
 use cwi_lab::signal::psd::{ar_model, welch, ArMethod, ArSettings, FrequencyGrid};
+use rayon::prelude::*;
 
 #[derive(Args)]
 pub struct PsdArgs {
@@ -47,6 +49,24 @@ pub struct PsdArgs {
     /// independent observation, far too narrow for a smooth AR spectrum (docs/validation.md).
     #[arg(long, value_enum, default_value_t = BoundsArg::Record)]
     bounds: BoundsArg,
+    /// Resample the record N times (a block bootstrap over whole spans) and refit each replicate as the record
+    /// was fitted: the bands' joint (a, b) sample that `cwi campaign --psd THIS.json --fit-uncertainty` draws
+    /// from (written with --json, under "bootstrap"). At least 200 for a campaign's intervals.
+    #[arg(long, value_name = "N")]
+    bootstrap: Option<usize>,
+    /// Spans a bootstrap block (default: the spans in one wavelength of the lowest fitted frequency, the
+    /// record's length over ten).
+    #[arg(long, requires = "bootstrap")]
+    block_spans: Option<usize>,
+    /// Seed of the bootstrap's draws of blocks.
+    #[arg(long, default_value_t = 1, requires = "bootstrap")]
+    bootstrap_seed: u64,
+    /// The span, m, that blocks are made of (default: the span the upper envelope found; needed with --raw).
+    #[arg(long, requires = "bootstrap")]
+    span_m: Option<f64>,
+    /// Threads of the bootstrap (default: all).
+    #[arg(long, requires = "bootstrap")]
+    threads: Option<usize>,
     #[arg(long)]
     json: bool,
 }
@@ -71,10 +91,12 @@ enum ScaleArg {
 
 pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), String> {
     let record = io::import_file(file, import).map_err(|e| e.to_string())?;
-    let signal = if args.raw {
-        record.cwi_m.clone()
+    let (signal, found_span_m) = if args.raw {
+        (record.cwi_m.clone(), None)
     } else {
-        clean(&record, &CleanSettings::default(), &RunControl::default()).map_err(|e| e.to_string())?.envelope.cue_m
+        let envelope =
+            clean(&record, &CleanSettings::default(), &RunControl::default()).map_err(|e| e.to_string())?.envelope;
+        (envelope.cue_m, envelope.span_m)
     };
     let dx = record.dx_m;
     let f_range = match args.fit_range.as_deref() {
@@ -110,6 +132,40 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
         },
     };
     let fits = fit_bands(&spectrum, &settings).map_err(|e| e.to_string())?;
+    let bootstrap = match args.bootstrap {
+        None => None,
+        Some(replicates) => {
+            let span_m = args.span_m.or(found_span_m).ok_or_else(|| {
+                format!(
+                    "--bootstrap: {}; give the span its blocks are made of with --span-m",
+                    if args.raw { "with --raw no span is looked for" } else { "the upper envelope found no span" }
+                )
+            })?;
+            let bootstrap_settings =
+                BootstrapSettings { replicates, block_spans: args.block_spans, seed: args.bootstrap_seed };
+            let b = BlockBootstrap::new(&signal, dx, span_m, ar, settings.clone(), &bootstrap_settings)
+                .map_err(|e| format!("--bootstrap: {e}"))?;
+            let pool = super::cli::thread_pool(args.threads.unwrap_or(0))?;
+            let members = pool
+                .install(|| {
+                    (0..replicates)
+                        .into_par_iter()
+                        .map(|r| b.replicate(r).map(|f| psd_of(&f)))
+                        .collect::<Result<Vec<_>, _>>()
+                })
+                .map_err(|e| format!("--bootstrap: {e}"))?;
+            Some(serde_json::json!({
+                "replicates": replicates,
+                "span_m": span_m,
+                "block_spans": b.block_spans(),
+                "blocks": b.blocks(),
+                "block_starts": b.block_starts(),
+                "seed": args.bootstrap_seed,
+                "spread": band_spread(&members),
+                "members": members,
+            }))
+        }
+    };
     let empty = cwi_lab::signal::coverage::empty_stretches(&spectrum, &fits, 3.0);
     for e in &empty {
         eprintln!(
@@ -140,6 +196,7 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
                 "empty_stretches": empty,
                 "spectrum": { "f": spectrum.f, "psd": spectrum.psd },
                 "welch": { "segment": args.welch_segment, "f": welch.f, "psd": welch.psd },
+                "bootstrap": bootstrap,
             })
         );
     } else {
@@ -164,6 +221,35 @@ pub fn run(file: &Path, import: &ImportSettings, args: &PsdArgs) -> Result<(), S
                 b.f_lo, b.f_hi, b.a, b.b, b.a_bounds.0, b.a_bounds.1, b.b_bounds.0, b.b_bounds.1, b.sse, b.rsquare,
                 b.adjrsquare, b.rmse, b.dfe
             );
+        }
+        if let Some(boot) = &bootstrap {
+            println!(
+                "  block bootstrap: {} replicates of {} blocks of {} spans of {} m (from {} starts), seed {}",
+                boot["replicates"],
+                boot["blocks"],
+                boot["block_spans"],
+                boot["span_m"],
+                boot["block_starts"],
+                boot["seed"]
+            );
+            println!(
+                "  band (1/m)           b: bootstrap 95 %     fit's bounds        sd(b)   sd(ln a)  corr(ln a, b)"
+            );
+            let spread: Vec<BandSpread> = serde_json::from_value(boot["spread"].clone()).map_err(|e| e.to_string())?;
+            for (s, b) in spread.iter().zip(&fits) {
+                println!(
+                    "  {:>8.4}-{:<8.4} [{:.3}, {:.3}]      [{:.3}, {:.3}]    {:.3}   {:.3}    {:+.3}",
+                    s.f_lo,
+                    s.f_hi,
+                    s.b_interval.0,
+                    s.b_interval.1,
+                    b.b_bounds.0,
+                    b.b_bounds.1,
+                    s.std_b,
+                    s.std_ln_a,
+                    s.correlation
+                );
+            }
         }
     }
     Ok(())
