@@ -11,7 +11,6 @@ use super::seed::NewSeedButton;
 use super::tracked::TrackedRun;
 use super::{export, plot, Shared};
 use crate::campaign::{CampaignPlan, CampaignSummary, Collected, Quantity, RunKey, RunStats, Share};
-use crate::dynamics::run::{lane_groups, RunRequest};
 
 use crate::dynamics::{IrregularityMode, Pantograph, PANTOGRAPH_PRESETS};
 use crate::jobs::{Job, JobOutput};
@@ -74,46 +73,23 @@ impl CampaignRuns {
             *s =
                 CampaignState { total: requests.len(), plan: Some(plan), results, earlier, ..CampaignState::default() };
         });
-        let ids = shared.pool.with_value(|pool| {
-            let Ok(pool) = pool else {
-                runs.state.update(|s| {
-                    s.failure = Some("no workers to run on".into());
-                    s.total = 0;
-                });
-                return Vec::new();
-            };
-            // A job a batch of runs of one speed, stepped together on one factorisation in the worker (as the
-            // CLI steps them on a thread).
-            lane_groups(requests, |(key, _)| key.speed)
-                .into_iter()
-                .map(|batch| {
-                    let (keys, requests): (Vec<RunKey>, Vec<RunRequest>) = batch.into_iter().unzip();
-                    pool.run_tracked(Job::SimulateStatsBatch { requests }, move |result| {
-                        if !current() {
-                            return;
-                        }
-                        let stats: Vec<Result<RunStats, String>> = match result {
-                            Ok(JobOutput::SimulateStatsBatch { stats }) if stats.len() == keys.len() => stats,
-                            Ok(other) => {
-                                let e = format!("a worker answered a batch of campaign runs with {}", other.kind());
-                                vec![Err(e); keys.len()]
-                            }
-                            Err(e) => vec![Err(e); keys.len()],
-                        };
-                        runs.state.update(|s| {
-                            s.done += keys.len();
-                            s.earlier = None;
-                            if let Some(plan) = &s.plan {
-                                for (key, stats) in keys.iter().zip(stats) {
-                                    s.results.add(plan, *key, stats);
-                                }
-                            }
-                        });
-                    })
-                })
-                .collect()
-        });
-        self.run.set_jobs(ids);
+        let take = move |results: Vec<(RunKey, Result<RunStats, String>)>| {
+            runs.state.update(|s| {
+                s.done += results.len();
+                s.earlier = None;
+                if let Some(plan) = &s.plan {
+                    for (key, stats) in results {
+                        s.results.add(plan, key, stats);
+                    }
+                }
+            });
+        };
+        if let Err(e) = self.run.start_batches(shared, current, requests, |key| key.speed, take) {
+            runs.state.update(|s| {
+                s.failure = Some(e);
+                s.total = 0;
+            });
+        }
         Ok(())
     }
 

@@ -9,9 +9,8 @@ use super::tracked::TrackedRun;
 use super::Shared;
 use crate::campaign::modes::{ModeComparison, Part};
 use crate::campaign::{CampaignPlan, Collected, RunKey, RunStats};
-use crate::dynamics::run::{lane_groups, RunRequest};
+use crate::dynamics::run::RunRequest;
 use crate::dynamics::IrregularityMode;
-use crate::jobs::{Job, JobOutput};
 use crate::view_state::kept::KeptModes;
 
 /// The modes run beside a TCUD campaign.
@@ -81,42 +80,21 @@ impl ModesRuns {
             .collect();
         let total = requests.len();
         state.set(Some(ModesState { plan, tcud, others, done: 0, total, error: None }));
-        let ids = shared.pool.with_value(|pool| {
-            let Ok(pool) = pool else {
-                state.update(|s| s.iter_mut().for_each(|s| s.error = Some("no workers to run on".into())));
-                return Vec::new();
-            };
-            lane_groups(requests, |(_, key, _)| key.speed)
-                .into_iter()
-                .map(|batch| {
-                    let keys: Vec<(IrregularityMode, RunKey)> = batch.iter().map(|(m, k, _)| (*m, *k)).collect();
-                    let requests = batch.into_iter().map(|(_, _, r)| r).collect();
-                    pool.run_tracked(Job::SimulateStatsBatch { requests }, move |result| {
-                        if !current() {
-                            return;
-                        }
-                        let stats: Vec<Result<RunStats, String>> = match result {
-                            Ok(JobOutput::SimulateStatsBatch { stats }) if stats.len() == keys.len() => stats,
-                            Ok(other) => vec![
-                                Err(format!("a worker answered a batch of runs with {}", other.kind()));
-                                keys.len()
-                            ],
-                            Err(e) => vec![Err(e); keys.len()],
-                        };
-                        state.update(|s| {
-                            let Some(s) = s.as_mut() else { return };
-                            s.done += keys.len();
-                            for ((mode, key), stats) in keys.iter().zip(stats) {
-                                if let Some((_, c)) = s.others.iter_mut().find(|(m, _)| m == mode) {
-                                    c.add(&s.plan, *key, stats);
-                                }
-                            }
-                        });
-                    })
-                })
-                .collect()
-        });
-        self.run.set_jobs(ids);
+        let take = move |results: Vec<((IrregularityMode, RunKey), Result<RunStats, String>)>| {
+            state.update(|s| {
+                let Some(s) = s.as_mut() else { return };
+                s.done += results.len();
+                for ((mode, key), stats) in results {
+                    if let Some((_, c)) = s.others.iter_mut().find(|(m, _)| *m == mode) {
+                        c.add(&s.plan, key, stats);
+                    }
+                }
+            });
+        };
+        let requests = requests.into_iter().map(|(m, k, r)| ((m, k), r)).collect();
+        if let Err(e) = self.run.start_batches(shared, current, requests, |(_, key)| key.speed, take) {
+            state.update(|s| s.iter_mut().for_each(|s| s.error = Some(e.clone())));
+        }
     }
 
     /// A finished comparison, as a project keeps it.

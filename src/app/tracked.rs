@@ -4,6 +4,8 @@
 use leptos::prelude::*;
 
 use super::Shared;
+use crate::dynamics::run::{lane_groups, RunRequest, RunStats};
+use crate::jobs::{Job, JobOutput};
 
 #[derive(Clone, Copy)]
 pub struct TrackedRun {
@@ -44,5 +46,46 @@ impl TrackedRun {
                 pool.cancel(&jobs);
             }
         });
+    }
+
+    /// Starts `requests` on the workers for the run `current` ([`TrackedRun::begin`]) as jobs of runs stepped
+    /// together (runs at one speed, `speed_of`, in [`lane_groups`]: one factorisation a job, as the CLI steps
+    /// them on a thread). Each job's results reach `take` with their keys while the run is current; a worker's
+    /// failure is every run's error in the job. `Err` when the page has no workers.
+    pub fn start_batches<K: Copy + 'static>(
+        &self,
+        shared: Shared,
+        current: impl Fn() -> bool + Copy + 'static,
+        requests: Vec<(K, RunRequest)>,
+        speed_of: impl Fn(&K) -> usize,
+        take: impl Fn(Vec<(K, Result<RunStats, String>)>) + Copy + 'static,
+    ) -> Result<(), String> {
+        let ids = shared.pool.with_value(|pool| {
+            let pool = pool.as_ref().map_err(|_| "no workers to run on".to_owned())?;
+            Ok::<Vec<u64>, String>(
+                lane_groups(requests, |(key, _)| speed_of(key))
+                    .into_iter()
+                    .map(|batch| {
+                        let (keys, requests): (Vec<K>, Vec<RunRequest>) = batch.into_iter().unzip();
+                        pool.run_tracked(Job::SimulateStatsBatch { requests }, move |result| {
+                            if !current() {
+                                return;
+                            }
+                            let stats: Vec<Result<RunStats, String>> = match result {
+                                Ok(JobOutput::SimulateStatsBatch { stats }) if stats.len() == keys.len() => stats,
+                                Ok(other) => {
+                                    let e = format!("a worker answered a batch of runs with {}", other.kind());
+                                    vec![Err(e); keys.len()]
+                                }
+                                Err(e) => vec![Err(e); keys.len()],
+                            };
+                            take(keys.into_iter().zip(stats).collect());
+                        })
+                    })
+                    .collect(),
+            )
+        })?;
+        self.set_jobs(ids);
+        Ok(())
     }
 }
