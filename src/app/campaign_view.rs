@@ -4,6 +4,7 @@
 
 use leptos::prelude::*;
 
+use super::fit_spread_panel::FitSpreadPanel;
 use super::irregularity::{chosen, Source, SourceSelect};
 use super::modes_panel::ModesPanel;
 use super::presets::{design_of, CatenarySelect, PresetSelect};
@@ -455,6 +456,8 @@ pub fn CampaignView() -> impl IntoView {
             <Show when=move || runs.state.with(|s| s.shown().is_some())>
                 <h3>"TCUD against the added-displacement shortcut"</h3>
                 <ModesPanel />
+                <h3>"The fit's own uncertainty"</h3>
+                <FitSpreadPanel />
             </Show>
         </section>
     }

@@ -10,6 +10,7 @@ mod eemd_run;
 mod eemd_view;
 mod envelope_view;
 mod export;
+mod fit_spread_panel;
 mod form_values;
 mod irregularity;
 mod modes_panel;
@@ -94,6 +95,8 @@ pub struct Shared {
     pub campaign: campaign_view::CampaignRuns,
     /// The comparison of the shown campaign with the added-displacement shortcut.
     pub modes: modes_panel::ModesRuns,
+    /// The shown campaign's samples run again on draws from the fit's bounds.
+    pub fit_spread: fit_spread_panel::SpreadRuns,
     /// The session's `cleaned_revision`: views that draw the cleaning stage's result track this, not the session.
     pub cleaned_revision: Memo<u64>,
     /// Every view's form inputs, kept while the page lives and across reloads.
@@ -114,6 +117,7 @@ pub fn App() -> impl IntoView {
         layout: RwSignal::new(0),
         campaign: campaign_view::CampaignRuns::new(),
         modes: modes_panel::ModesRuns::new(),
+        fit_spread: fit_spread_panel::SpreadRuns::new(),
         forms: form_values::Forms::load(),
     };
     shared.forms.keep();
