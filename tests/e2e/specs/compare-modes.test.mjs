@@ -5,6 +5,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
 import { useDashboard } from '../lib/fixture.mjs';
+import { waitForKept } from '../lib/kept.mjs';
 
 const open = useDashboard();
 const text = async (d, id) => (await d.testid(id).textContent()).trim();
@@ -54,15 +55,7 @@ test('the shortcut against TCUD on the campaign samples: its error per quantity 
   assert.match(await text(d, 'modes-progress'), /^12 runs done/);
   // And a reload brings it back with its campaign, once the session with it is saved.
   const before = await d.page.$$eval('[data-testid=modes-table] tr', (trs) => trs.map((tr) => tr.textContent));
-  await d.page.waitForFunction(() => new Promise((done) => {
-    const open = indexedDB.open('cwi-lab', 1);
-    open.onerror = () => done(false);
-    open.onsuccess = () => {
-      const get = open.result.transaction('sessions', 'readonly').objectStore('sessions').get('cwi-lab-project');
-      get.onsuccess = () => done(typeof get.result === 'string' && JSON.parse(get.result).kept?.modes?.runs === 12);
-      get.onerror = () => done(false);
-    };
-  }), null, { timeout: 60000, polling: 500 });
+  await waitForKept(d, (k) => k.modes?.runs === 12, 'the comparison');
   await d.page.reload();
   await d.testid('nav-campaign').click();
   await d.testid('modes-table').waitFor({ timeout: 60000 });
