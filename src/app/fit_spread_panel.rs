@@ -10,6 +10,7 @@ use super::Shared;
 use crate::campaign::fit_spread::{FitSpread, FitUncertainty, ShareSpread, SAMPLES_PER_PSD};
 use crate::campaign::{CampaignPlan, Collected, Quantity, RunKey, RunStats};
 use crate::signal::fit_uncertainty::draws_from_bounds;
+use crate::view_state::kept::KeptSpread;
 
 /// PSDs drawn from the fit's bounds, and their seed.
 const DRAWS: usize = 200;
@@ -76,6 +77,31 @@ impl SpreadRuns {
         if let Err(e) = self.run.start_batches(shared, current, requests, |key| key.speed, take) {
             state.update(|s| s.iter_mut().for_each(|s| s.error = Some(e.clone())));
         }
+    }
+
+    /// A finished run, as a project keeps it.
+    pub fn kept(&self) -> Option<KeptSpread> {
+        self.state.with_untracked(|s| {
+            let s = s.as_ref().filter(|s| s.total > 0 && s.done >= s.total && s.error.is_none())?;
+            Some(KeptSpread { plan: s.plan.clone(), drawn: s.drawn.clone(), runs: s.total })
+        })
+    }
+
+    /// Changes when what [`SpreadRuns::kept`] gives would.
+    pub fn kept_key(&self) -> Option<(usize, usize)> {
+        self.state.with(|s| s.as_ref().filter(|s| s.done >= s.total && s.error.is_none()).map(|s| (s.done, s.total)))
+    }
+
+    /// Shows a kept run again beside its campaign's results (`fitted`).
+    pub fn restore(&self, kept: KeptSpread, fitted: Collected) {
+        self.run.stop();
+        let KeptSpread { plan, drawn, runs } = kept;
+        self.state.set(Some(SpreadState { plan, fitted, drawn, done: runs, total: runs, error: None }));
+    }
+
+    /// The campaign plan this run's plan extends (the same without the fit's sample).
+    pub fn of_campaign(plan: &CampaignPlan) -> CampaignPlan {
+        CampaignPlan { fit_uncertainty: None, ..plan.clone() }
     }
 
     pub fn cancel(&self, shared: Shared) {
@@ -190,7 +216,7 @@ pub fn FitSpreadPanel() -> impl IntoView {
         spread.state.with(|m| {
             let m = m.as_ref()?;
             let shown = campaign.state.with(|s| s.shown().and_then(|s| s.plan.clone()));
-            (shown.as_ref() == Some(&CampaignPlan { fit_uncertainty: None, ..m.plan.clone() })).then(|| m.clone())
+            (shown.as_ref() == Some(&SpreadRuns::of_campaign(&m.plan))).then(|| m.clone())
         })
     };
     view! {

@@ -190,6 +190,14 @@ pub fn project(shared: Shared) -> Project {
     // A comparison is kept with the campaign it compares with.
     project.kept.modes =
         shared.modes.kept().filter(|m| project.kept.campaign.as_ref().is_some_and(|c| c.plan == m.plan));
+    // So is a run on the fit's PSDs.
+    project.kept.fit_spread = shared.fit_spread.kept().filter(|f| {
+        project
+            .kept
+            .campaign
+            .as_ref()
+            .is_some_and(|c| c.plan == super::fit_spread_panel::SpreadRuns::of_campaign(&f.plan))
+    });
     project
 }
 
@@ -229,6 +237,14 @@ pub fn restore(shared: Shared, project: Project) {
             shared.modes.restore(modes, campaign.results.clone())
         }
         _ => shared.modes.state.set(None),
+    }
+    match (kept.fit_spread, &kept.campaign) {
+        (Some(spread), Some(campaign))
+            if super::fit_spread_panel::SpreadRuns::of_campaign(&spread.plan) == campaign.plan =>
+        {
+            shared.fit_spread.restore(spread, campaign.results.clone())
+        }
+        _ => shared.fit_spread.state.set(None),
     }
     match kept.campaign {
         Some(campaign) => shared.campaign.restore(campaign),

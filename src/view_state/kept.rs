@@ -40,6 +40,15 @@ pub struct KeptModes {
     pub runs: usize,
 }
 
+/// A finished run of the kept campaign's samples on the fit's PSDs: the plan with the fit's sample and those
+/// runs' results (the fitted PSD's are the campaign's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KeptSpread {
+    pub plan: CampaignPlan,
+    pub drawn: Collected,
+    pub runs: usize,
+}
+
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default)]
 pub struct KeptResults {
@@ -48,6 +57,7 @@ pub struct KeptResults {
     pub run: Option<RunRequest>,
     pub campaign: Option<KeptCampaign>,
     pub modes: Option<KeptModes>,
+    pub fit_spread: Option<KeptSpread>,
 }
 
 impl KeptResults {

@@ -178,6 +178,7 @@ impl Session {
                 run: self.run.as_ref().map(|r| r.request.clone()).or(self.restored.run.clone()),
                 campaign: None,
                 modes: None,
+                fit_spread: None,
             },
         }
     }
@@ -222,7 +223,7 @@ impl Session {
     /// saved fit settings).
     pub fn restore(&mut self, project: Project) -> Option<CleanSettings> {
         let clean = (project.cleaned && project.record.is_some()).then(|| project.clean.unwrap_or_default());
-        let restored = KeptResults { campaign: None, modes: None, ..project.kept };
+        let restored = KeptResults { campaign: None, modes: None, fit_spread: None, ..project.kept };
         *self = Session {
             record: project.record,
             survey: project.survey,

@@ -6,6 +6,7 @@ import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
 import { samples } from '../lib/paths.mjs';
+import { waitForKept } from '../lib/kept.mjs';
 
 const open = useDashboard();
 const text = async (d, id) => (await d.testid(id).textContent()).trim();
@@ -54,6 +55,22 @@ test("the fit's uncertainty widens a campaign's intervals, measured on the same 
   // The phases' share of sigma worse than ideal is the campaign's own.
   assert.equal(rows[0][7].split(' (')[0], campaignShares[0][1].split(' (')[0]);
   await d.screenshot('campaign-fit-uncertainty');
+  // It belongs to the session: leaving the view keeps it, and a reload brings it back with its campaign once
+  // the session with it is saved.
+  await d.testid('nav-dynamics').click();
+  await d.testid('nav-campaign').click();
+  const before = await d.page.$$eval('[data-testid=fit-spread-table] tr', (trs) => trs.map((tr) => tr.textContent));
+  assert.equal(before.length, 1 + 4);
+  await waitForKept(d, (k) => k.fit_spread?.runs === 10, "the run on the fit's PSDs");
+  await d.page.reload();
+  await d.testid('nav-campaign').click();
+  await d.testid('fit-spread-table').waitFor({ timeout: 120000 });
+  assert.deepEqual(await d.page.$$eval('[data-testid=fit-spread-table] tr', (trs) => trs.map((tr) => tr.textContent)), before);
+  assert.match(await text(d, 'fit-spread-progress'), /^10 runs done/);
+  // The record is cleaned again on restore: its fit is back once the PSD view shows the table.
+  await d.testid('nav-psd').click();
+  await d.testid('psd-table').waitFor({ timeout: 180000 });
+  await d.testid('nav-campaign').click();
   // A campaign on Table 1 is not of the fit: the panel says why and runs nothing.
   await d.testid('campaign-source').selectOption('song2020');
   await d.testid('campaign-run').click();
