@@ -21,7 +21,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::runs::{Collected, SpeedResult};
-use super::summary::{Share, Z95};
+use super::summary::{Share, EXCEEDANCE_TESTS, Z95};
 use super::{Quantity, RunStats};
 use crate::limits::{self, OutOfRange};
 use crate::signal::powerlaw::PowerLawPsd;
@@ -301,7 +301,8 @@ impl SpeedSpread {
                 })
             })
             .collect::<Option<Vec<_>>>()?;
-        let fs = |s: &RunStats| (s.mean_n + 3.0 * s.std_n, s.mean_n - 3.0 * s.std_n);
+        let [fmax_over_350_n, fsmax_over_350_n, sigma_over_0_3_fm, fsmin_below_0] =
+            EXCEEDANCE_TESTS.map(|test| shares(&test));
         Some(SpeedSpread {
             speed_kmh: fitted.speed_kmh,
             groups: {
@@ -311,10 +312,10 @@ impl SpeedSpread {
             },
             samples: pairs.len(),
             quantities,
-            fmax_over_350_n: shares(&|s| s.max_n > 350.0),
-            fsmax_over_350_n: shares(&|s| fs(s).0 > 350.0),
-            sigma_over_0_3_fm: shares(&|s| s.std_n > 0.3 * s.mean_n),
-            fsmin_below_0: shares(&|s| fs(s).1 < 0.0),
+            fmax_over_350_n,
+            fsmax_over_350_n,
+            sigma_over_0_3_fm,
+            fsmin_below_0,
         })
     }
 

@@ -218,6 +218,15 @@ pub struct QuantitySummary {
     pub density: Option<Density>,
 }
 
+/// The EN 50367 limits a run is tested against (AC lines; REFERENCE.md section 4), in [`Exceedances`]' field
+/// order: Fmax over 350 N, Fm + 3 sigma over 350 N, sigma over 0.3 Fm, Fm - 3 sigma below 0.
+pub const EXCEEDANCE_TESTS: [fn(&RunStats) -> bool; 4] = [
+    |s| s.max_n > 350.0,
+    |s| s.mean_n + 3.0 * s.std_n > 350.0,
+    |s| s.std_n > 0.3 * s.mean_n,
+    |s| s.mean_n - 3.0 * s.std_n < 0.0,
+];
+
 /// Shares of samples beyond the EN 50367 limits (AC lines; REFERENCE.md section 4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Exceedances {
@@ -277,19 +286,15 @@ impl SpeedSummary {
                 }
             })
             .collect();
-        let fs = |s: &RunStats| (s.mean_n + 3.0 * s.std_n, s.mean_n - 3.0 * s.std_n);
+        let [fmax_over_350_n, fsmax_over_350_n, sigma_over_0_3_fm, fsmin_below_0] =
+            EXCEEDANCE_TESTS.map(|test| share(&test));
         SpeedSummary {
             speed_kmh: result.speed_kmh,
             ideal: result.ideal,
             samples: n,
             failed,
             quantities,
-            exceedances: Exceedances {
-                fmax_over_350_n: share(&|s| s.max_n > 350.0),
-                fsmax_over_350_n: share(&|s| fs(s).0 > 350.0),
-                sigma_over_0_3_fm: share(&|s| s.std_n > 0.3 * s.mean_n),
-                fsmin_below_0: share(&|s| fs(s).1 < 0.0),
-            },
+            exceedances: Exceedances { fmax_over_350_n, fsmax_over_350_n, sigma_over_0_3_fm, fsmin_below_0 },
         }
     }
 
