@@ -91,3 +91,118 @@ fn spans_droppers_and_supports_are_found_where_they_were_made() {
         }
     }
 }
+
+/// A line made here, apart from `diagnose::synth` (which lays out one span): spans as given, each with its
+/// droppers `first_m` from its supports and the rest evenly between, about `interval_m` apart (so a longer
+/// span has more); the held heights an AR(1) sequence (0.9, 1.5 mm steps: every dropper holding between about
+/// 0.7 and 1.3 times the wire's weight between its neighbours); the wire a string (china350's contact wire at
+/// 30 kN) between held points; 1 mm of white noise; every `dx_m` from chainage 10 m. Returns the CSV text.
+fn line_text(spans_m: &[f64], first_m: f64, interval_m: f64, dx_m: f64, seed: u64) -> String {
+    let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut uniform = move || {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        ((state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    };
+    let mut gauss = move || (-2.0 * uniform().ln()).sqrt() * (std::f64::consts::TAU * uniform()).cos();
+    let mut held: Vec<f64> = vec![0.0];
+    for &span in spans_m {
+        let a = *held.last().unwrap();
+        let n = ((span - 2.0 * first_m) / interval_m).round() as usize + 1;
+        for k in 0..n {
+            held.push(a + first_m + k as f64 * (span - 2.0 * first_m) / (n - 1) as f64);
+        }
+        held.push(a + span);
+    }
+    let mut e = 0.0;
+    let heights: Vec<f64> = held
+        .iter()
+        .map(|_| {
+            e = 0.9 * e + 0.0015 * gauss();
+            e
+        })
+        .collect();
+    let (w, tension) = (1.35 * 9.81, 30_000.0);
+    let length = held.last().unwrap() - 20.0;
+    let mut text = String::from("chainage [m],height [mm]\n");
+    let mut j = 0;
+    for i in 0..(length / dx_m) as usize {
+        let x = 10.0 + i as f64 * dx_m;
+        while held[j + 1] < x {
+            j += 1;
+        }
+        let (a, b) = (held[j], held[j + 1]);
+        let t = (x - a) / (b - a);
+        let z = heights[j] * (1.0 - t) + heights[j + 1] * t - w * (x - a) * (b - x) / (2.0 * tension) + 0.001 * gauss();
+        text += &format!("{x:.3},{:.2}\n", (5.3 + z) * 1e3);
+    }
+    text
+}
+
+fn diagnosed(text: &str) -> Result<cwi_lab::diagnose::Diagnosis, cwi_lab::diagnose::DiagnoseError> {
+    let record = import_text("line.csv", text, &ImportSettings::default()).unwrap();
+    let design = cwi_lab::catenary::CatenaryDesign::preset("china350").unwrap();
+    let settings = cwi_lab::diagnose::DiagnoseSettings { contact_force: false, ..Default::default() };
+    cwi_lab::diagnose::diagnose(&record, &design, &settings)
+}
+
+#[test]
+fn a_stretch_with_another_layout_is_left_out_and_named_not_read_as_effects() {
+    // Twenty 50 m spans with 6 droppers, twenty of 60 m with 7, twenty of 50 m again (a line's spans shorten
+    // on curves and near structures, and the dropper count with them). Before the layout was checked, the
+    // 60 m stretch laid out as 50 m spans claimed a 13.8 kg mass at 1834 m and left 12 unexplained bumps.
+    let spans: Vec<f64> = [50.0; 20].iter().chain(&[60.0; 20]).chain(&[50.0; 20]).copied().collect();
+    let d = diagnosed(&line_text(&spans, 5.0, 8.0, 0.2, 4)).unwrap();
+    let r = &d.report;
+    eprintln!("{}", r.summary());
+    assert!(r.effects.is_empty(), "claimed {:?}", r.effects.iter().map(|f| f.kind.name()).collect::<Vec<_>>());
+    assert_eq!(r.layout.droppers_per_span, 6);
+    assert!((r.layout.span_m - 50.0).abs() < 0.5, "span {}", r.layout.span_m);
+    // The diagnosed stretch is one of the 50 m stretches (10-1000 m or 2200-3190 m), whole but for a span.
+    let (from, to) = (d.trace.x0_m, d.trace.x0_m + d.trace.dx_m * (d.trace.measured_m.len() - 1) as f64);
+    assert!(to <= 1000.0 + 5.0 || from >= 2200.0 - 5.0, "diagnosed {from:.0}-{to:.0} m");
+    assert!(to - from > 900.0, "diagnosed {from:.0}-{to:.0} m");
+    assert!(!r.left_out_m.is_empty());
+    // The 60 m stretch is named as a layout change over at least 80 % of it.
+    let named: f64 = r
+        .unexplained
+        .iter()
+        .filter(|u| u.shape == "layout_change")
+        .map(|u| (u.locations_m[1].min(2200.0) - u.locations_m[0].max(1000.0)).max(0.0))
+        .sum();
+    assert!(named >= 0.8 * 1200.0, "layout change named over {named:.0} m of the 1200 m");
+}
+
+#[test]
+fn spans_that_change_every_few_spans_are_refused_not_guessed() {
+    // Spans of 45-63 m changing every four spans: no one layout holds for eight spans in a row. Before the
+    // check the diagnosis laid 36 m spans with 7 droppers over it and claimed the wire at 1.94 times its
+    // declared tension.
+    let choices = [45.0, 50.0, 55.0, 60.0, 63.0];
+    let spans: Vec<f64> = (0..60).map(|k| choices[(k / 4 * 7 + 3) % 5]).collect();
+    match diagnosed(&line_text(&spans, 5.0, 8.5, 0.2, 1)) {
+        Err(
+            e @ (cwi_lab::diagnose::DiagnoseError::LayoutVaries { .. }
+            | cwi_lab::diagnose::DiagnoseError::NoPattern { .. }),
+        ) => {
+            eprintln!("{e}")
+        }
+        Err(e) => panic!("another error: {e}"),
+        Ok(d) => panic!("diagnosed: {}", d.report.summary()),
+    }
+}
+
+#[test]
+fn a_line_of_one_layout_made_apart_is_diagnosed_whole() {
+    // The same generator with one span throughout (the control): nothing left out, nothing claimed.
+    for (span, first, interval, dx, seed) in [(55.0, 5.0, 9.0, 0.25, 7), (60.0, 4.0, 6.5, 0.5, 8)] {
+        let spans = vec![span; 55];
+        let d = diagnosed(&line_text(&spans, first, interval, dx, seed)).unwrap();
+        let r = &d.report;
+        assert!(r.left_out_m.is_empty(), "{span} m: left out {:?}", r.left_out_m);
+        assert!(r.unexplained.iter().all(|u| u.shape != "layout_change"), "{}", r.summary());
+        assert!(r.effects.is_empty(), "{}", r.summary());
+        assert!((r.layout.span_m - span).abs() < 0.5, "{}", r.summary());
+    }
+}

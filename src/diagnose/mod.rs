@@ -4,12 +4,14 @@
 //! error before and after, naming as unexplained what no effect explains.
 //!
 //! The stages, one file each: [`prepare`] (despike, overlaps, tension sections, noise), [`layout`] (span,
-//! dropper pattern and every point, found in the record), [`line`] and [`geometry`] (the base model's
+//! dropper pattern and every point, found in the record), [`consistency`] (where that layout holds: a stretch
+//! with another layout is left out, said so, and the rest diagnosed), [`line`] and [`geometry`] (the base model's
 //! prediction between the points and the effects' regressors), [`points`] (the dropper-point level),
 //! [`spectrum`] (the spectrum level), [`effects`] (the catalogue), [`select`] (what is claimed and why),
 //! [`structure`] (what stays unexplained), [`model`] (the corrected model as a file), [`report`].
 //! [`synth`] makes the measured records the tests diagnose.
 
+pub mod consistency;
 pub mod effects;
 pub mod geometry;
 pub mod kinks;
@@ -49,6 +51,8 @@ pub enum DiagnoseError {
     TooShort { length_m: f64, needed_m: f64 },
     #[error("{what}")]
     NoPattern { what: &'static str },
+    #[error("{what}")]
+    LayoutVaries { what: String },
     #[error("the design does not fit the record: {what}")]
     Design { what: String },
     #[error("diagnosis settings: {0}")]
@@ -237,7 +241,9 @@ fn oscillation_of(sel: &Selection, g: &Geometry) -> Option<(Vec<f64>, Measuremen
     })
 }
 
-/// Diagnoses `record` against the declared `design`.
+/// Diagnoses `record` against the declared `design`. Where the record's layout changes (see
+/// [`consistency`]), the longest stretch that follows one layout is diagnosed and the rest named as left out
+/// (an unexplained `layout_change` for each stretch with another layout, `left_out_m` in the report).
 pub fn diagnose(
     record: &Record,
     design: &CatenaryDesign,
@@ -245,6 +251,123 @@ pub fn diagnose(
 ) -> Result<Diagnosis, DiagnoseError> {
     settings.check()?;
     design.validate()?;
+    let mut window = 0..record.cwi_m.len();
+    // Each break with the layout it broke and the stretch that layout was laid over, m.
+    let mut breaks: Vec<(consistency::Break, LineLayout, (f64, f64))> = Vec::new();
+    for _ in 0..MAX_LAYOUT_CUTS {
+        let part = record.window(window.clone());
+        match diagnose_part(&part, design, settings)? {
+            Part::Done(mut d) => {
+                note_left_out(&mut d.report, record, &window, &breaks);
+                return Ok(*d);
+            }
+            Part::Nowhere { layout, held_share } => {
+                return Err(DiagnoseError::LayoutVaries {
+                    what: format!(
+                        "no one layout holds on {:.0}-{:.0} m: the best found ({:.2} m spans, {} droppers a span) leaves the \
+                         median span with only {:.0} % of its points holding the wire's weight (a line's droppers hold it \
+                         at nearly all); the spans or the dropper pattern vary along the record",
+                        part.x0_m,
+                        part.x0_m + part.length_m(),
+                        layout.span_m,
+                        layout.droppers_per_span,
+                        100.0 * held_share
+                    ),
+                });
+            }
+            Part::Breaks { layout, breaks: found } => {
+                let x_of =
+                    |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(record.cwi_m.len());
+                // The stretches between breaks, in samples of the whole record, a span short of each break (a
+                // span beside a breaking one may be partly of the other layout while showing no stray kink).
+                let margin = layout.span_m;
+                let mut edges = vec![window.start];
+                for b in &found {
+                    edges.push(x_of(b.from_m - margin).max(window.start));
+                    edges.push((x_of(b.to_m + margin) + 1).clamp(window.start, window.end));
+                }
+                edges.push(window.end);
+                let longest = edges
+                    .chunks(2)
+                    .map(|c| c[0]..c[1].max(c[0]))
+                    .max_by_key(|r| r.len())
+                    .expect("at least one stretch");
+                let least = (MIN_LAYOUT_SPANS as f64 * layout.span_m / record.dx_m) as usize;
+                if longest.len() < least {
+                    return Err(DiagnoseError::LayoutVaries {
+                        what: format!(
+                            "the layout found ({:.2} m spans, {} droppers a span) holds nowhere for {MIN_LAYOUT_SPANS} spans \
+                             in a row: the record shows held points where it has none at {}; the spans or the dropper \
+                             pattern vary along the record",
+                            layout.span_m,
+                            layout.droppers_per_span,
+                            found.iter().map(|b| format!("{:.0}-{:.0} m", b.from_m, b.to_m)).collect::<Vec<_>>().join(", ")
+                        ),
+                    });
+                }
+                let laid = (part.x0_m, part.x0_m + part.length_m());
+                breaks.extend(found.into_iter().map(|b| (b, layout.clone(), laid)));
+                window = longest;
+            }
+        }
+    }
+    Err(DiagnoseError::LayoutVaries {
+        what: format!("the layout changes in more than {MAX_LAYOUT_CUTS} places along the record"),
+    })
+}
+
+/// Times a record is cut to the stretch its layout holds on before the diagnosis gives up.
+const MAX_LAYOUT_CUTS: usize = 4;
+
+/// The fewest spans of one layout a diagnosis is made on.
+pub const MIN_LAYOUT_SPANS: usize = 8;
+
+/// One stretch's diagnosis, or where its layout does not hold.
+enum Part {
+    Done(Box<Diagnosis>),
+    Breaks { layout: LineLayout, breaks: Vec<consistency::Break> },
+    Nowhere { layout: LineLayout, held_share: f64 },
+}
+
+/// The report of a diagnosis made on `window` of `record`: what was left out and why.
+fn note_left_out(
+    report: &mut Report,
+    record: &Record,
+    window: &std::ops::Range<usize>,
+    breaks: &[(consistency::Break, LineLayout, (f64, f64))],
+) {
+    let (start, end) = (record.x_m(window.start), record.x_m(window.end.saturating_sub(1)));
+    let (first, last) = (record.x0_m, record.x_m(record.cwi_m.len().saturating_sub(1)));
+    report.left_out_m = [(first, start), (end, last)].into_iter().filter(|(a, b)| b - a > 0.5 * record.dx_m).collect();
+    for (b, layout, (laid_from, laid_to)) in breaks {
+        let kinks: Vec<String> = b.kinks_m.iter().take(8).map(|x| format!("{x:.1}")).collect();
+        report.unexplained.push(structure::Unexplained {
+            level: Level::Geometry,
+            locations_m: vec![b.from_m, b.to_m],
+            peak_mm: f64::NAN,
+            peak_at_m: f64::NAN,
+            rms_mm: f64::NAN,
+            wavelength_m: None,
+            shape: "layout_change".to_owned(),
+            note: format!(
+                "the layout found over {:.0}-{:.0} m ({:.2} m spans, {} droppers) does not hold here: {} of {} spans show the wire \
+                 held where it has no point, at {}{} m; another span or dropper pattern lies in this stretch (its edges are known \
+                 to a span or two); left out of the diagnosis",
+                laid_from,
+                laid_to,
+                layout.span_m,
+                layout.droppers_per_span,
+                b.breaking,
+                b.spans,
+                kinks.join(", "),
+                if b.kinks_m.len() > kinks.len() { ", ..." } else { "" }
+            ),
+        });
+    }
+}
+
+/// Diagnoses one stretch of a record, unless its layout does not hold on all of it.
+fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSettings) -> Result<Part, DiagnoseError> {
     let p = prepare::prepare(record);
     let w = design.contact_wire.weight_per_length();
     let declared_tension = design.contact_wire.tension;
@@ -256,7 +379,7 @@ pub fn diagnose(
     let mut z_for_layout = p.z.clone();
     let mut layout_tension = declared_tension;
     let mut first_base: Option<(Vec<f64>, Pass)> = None;
-    let mut last: Option<(Pass, Selection)> = None;
+    let mut last: Option<(Pass, Selection, Vec<f64>, f64)> = None;
     let mut last_amplitude: Option<f64> = None;
     for _ in 0..3 {
         let pass = layout_pass(&z_for_layout, &p, marks, w, layout_tension, settings)?;
@@ -295,7 +418,7 @@ pub fn diagnose(
                 (a, b) => a.is_some() != b.is_some(),
             };
         last_amplitude = amplitude;
-        last = Some((pass, sel));
+        last = Some((pass, sel, std::mem::take(&mut z_for_layout), layout_tension));
         // The next pass would lay the record out from the same tension and record: the same pass again.
         if !changed {
             break;
@@ -303,7 +426,22 @@ pub fn diagnose(
         layout_tension = tension_now;
         z_for_layout = next_z;
     }
-    let (pass, sel) = last.expect("at least one pass");
+    let (pass, sel, laid_on, laid_at) = last.expect("at least one pass");
+    match consistency::layout_holds(
+        &laid_on,
+        &p.valid,
+        p.x0,
+        p.dx,
+        &pass.layout,
+        w,
+        laid_at,
+        p.noise_m,
+        &settings.layout,
+    ) {
+        consistency::Holds::Everywhere => {}
+        consistency::Holds::Except(breaks) => return Ok(Part::Breaks { layout: pass.layout, breaks }),
+        consistency::Holds::Nowhere { held_share } => return Ok(Part::Nowhere { layout: pass.layout, held_share }),
+    }
     let (base_residual, base_pass) = first_base.expect("at least one pass");
     let trace = Trace { z: &p.z, valid: &p.valid, x0: p.x0, dx: p.dx };
     let g = Geometry::new(trace, pass.knots.clone(), pass.held.clone(), w, declared_tension, &pass.layout.supports_m);
@@ -558,8 +696,9 @@ pub fn diagnose(
         unexplained,
         considered,
         contact_force,
+        left_out_m: Vec::new(),
     };
-    Ok(Diagnosis { report, model, trace })
+    Ok(Part::Done(Box::new(Diagnosis { report, model, trace })))
 }
 
 /// The residual's strongest line (1.5-150 m) when it stands `min_ratio` times over its neighbourhood, as an

@@ -125,9 +125,24 @@ pub struct Report {
     pub unexplained: Vec<Unexplained>,
     pub considered: Vec<Considered>,
     pub contact_force: Vec<ForceComparison>,
+    /// Stretches of the record left out, m: another layout lies between them and the stretch diagnosed (each
+    /// such layout change is an unexplained `layout_change`).
+    #[serde(default)]
+    pub left_out_m: Vec<(f64, f64)>,
 }
 
 impl Report {
+    /// What was left out and why, when anything was: `a-b m, ... (the layout changes there: ...)`.
+    pub fn left_out_note(&self) -> Option<String> {
+        (!self.left_out_m.is_empty()).then(|| {
+            format!(
+                "{} (the layout changes there: see layout_change below); the figures are of the {:.0} m diagnosed",
+                self.left_out_m.iter().map(|(a, b)| format!("{a:.1}-{b:.1} m")).collect::<Vec<_>>().join(", "),
+                self.length_m
+            )
+        })
+    }
+
     /// The human summary.
     pub fn summary(&self) -> String {
         let mut s = format!(
@@ -139,6 +154,9 @@ impl Report {
             self.spikes,
             self.overlaps_m.len()
         );
+        if let Some(note) = self.left_out_note() {
+            s += &format!("left out: {note}\n");
+        }
         let l = &self.layout;
         s += &format!(
             "layout: span {:.2} m, {} droppers a span ({:.2} m apart), {} supports ({}){}\n",

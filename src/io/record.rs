@@ -52,6 +52,28 @@ impl Record {
         let marks = self.channel(ChannelRole::Support)?;
         Some(marks.values.iter().enumerate().filter(|(_, v)| !v.is_nan()).map(|(i, _)| self.x_m(i)).collect())
     }
+
+    /// Samples `range` of the record (clamped to it), side channels with them; the import's report is the
+    /// whole file's.
+    pub fn window(&self, range: std::ops::Range<usize>) -> Record {
+        let n = self.cwi_m.len();
+        let range = range.start.min(n)..range.end.min(n).max(range.start.min(n));
+        Record {
+            x0_m: self.x_m(range.start),
+            dx_m: self.dx_m,
+            cwi_m: self.cwi_m[range.clone()].to_vec(),
+            nominal_height_m: self.nominal_height_m,
+            report: self.report.clone(),
+            channels: self
+                .channels
+                .iter()
+                .map(|c| Channel {
+                    values: c.values.get(range.clone()).map_or_else(Vec::new, <[f64]>::to_vec),
+                    ..c.clone()
+                })
+                .collect(),
+        }
+    }
 }
 
 /// What the import found and did: enough to reproduce it, and to judge whether to override a guess.
