@@ -234,6 +234,13 @@ fn clean_records_claim_nothing_in_at_least_19_of_20() {
                 .filter(|u| u.shape == "spectral_line" && u.level == Level::Geometry)
                 .collect();
             assert!(lines.is_empty(), "seed {seed}: a line left in a clean record's residual: {lines:?}");
+            // One layout throughout: nothing is left out as another (src/diagnose/consistency.rs).
+            assert!(
+                d.report.left_out_m.is_empty(),
+                "seed {seed}: left out {:?}\n{}",
+                d.report.left_out_m,
+                d.report.summary()
+            );
             (seed, d.report.effects.iter().map(|f| f.kind).collect())
         })
         .collect();

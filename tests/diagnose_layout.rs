@@ -96,8 +96,9 @@ fn spans_droppers_and_supports_are_found_where_they_were_made() {
 /// droppers `first_m` from its supports and the rest evenly between, about `interval_m` apart (so a longer
 /// span has more); the held heights an AR(1) sequence (0.9, 1.5 mm steps: every dropper holding between about
 /// 0.7 and 1.3 times the wire's weight between its neighbours); the wire a string (china350's contact wire at
-/// 30 kN) between held points; 1 mm of white noise; every `dx_m` from chainage 10 m. Returns the CSV text.
-fn line_text(spans_m: &[f64], first_m: f64, interval_m: f64, dx_m: f64, seed: u64) -> String {
+/// 30 kN) between held points, with `mass` (chainage m, kg) clamped to it if given; 1 mm of white noise; every
+/// `dx_m` from chainage 10 m. Returns the CSV text.
+fn line_text(spans_m: &[f64], first_m: f64, interval_m: f64, dx_m: f64, seed: u64, mass: Option<(f64, f64)>) -> String {
     let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
     let mut uniform = move || {
         state ^= state >> 12;
@@ -134,7 +135,13 @@ fn line_text(spans_m: &[f64], first_m: f64, interval_m: f64, dx_m: f64, seed: u6
         }
         let (a, b) = (held[j], held[j + 1]);
         let t = (x - a) / (b - a);
-        let z = heights[j] * (1.0 - t) + heights[j + 1] * t - w * (x - a) * (b - x) / (2.0 * tension) + 0.001 * gauss();
+        let mut z = heights[j] * (1.0 - t) + heights[j + 1] * t - w * (x - a) * (b - x) / (2.0 * tension);
+        if let Some((c, kg)) = mass.filter(|&(c, _)| a <= c && c <= b) {
+            // A point load on a string between held points: a triangle under the load.
+            let p = kg * 9.81;
+            z -= if x <= c { p * (x - a) * (b - c) } else { p * (c - a) * (b - x) } / (tension * (b - a));
+        }
+        z += 0.001 * gauss();
         text += &format!("{x:.3},{:.2}\n", (5.3 + z) * 1e3);
     }
     text
@@ -153,7 +160,7 @@ fn a_stretch_with_another_layout_is_left_out_and_named_not_read_as_effects() {
     // on curves and near structures, and the dropper count with them). Before the layout was checked, the
     // 60 m stretch laid out as 50 m spans claimed a 13.8 kg mass at 1834 m and left 12 unexplained bumps.
     let spans: Vec<f64> = [50.0; 20].iter().chain(&[60.0; 20]).chain(&[50.0; 20]).copied().collect();
-    let d = diagnosed(&line_text(&spans, 5.0, 8.0, 0.2, 4)).unwrap();
+    let d = diagnosed(&line_text(&spans, 5.0, 8.0, 0.2, 4, None)).unwrap();
     let r = &d.report;
     eprintln!("{}", r.summary());
     assert!(r.effects.is_empty(), "claimed {:?}", r.effects.iter().map(|f| f.kind.name()).collect::<Vec<_>>());
@@ -164,14 +171,33 @@ fn a_stretch_with_another_layout_is_left_out_and_named_not_read_as_effects() {
     assert!(to <= 1000.0 + 5.0 || from >= 2200.0 - 5.0, "diagnosed {from:.0}-{to:.0} m");
     assert!(to - from > 900.0, "diagnosed {from:.0}-{to:.0} m");
     assert!(!r.left_out_m.is_empty());
-    // The 60 m stretch is named as a layout change over at least 80 % of it.
+    // The 60 m stretch is left out whole, and named as a layout change over at least half of it (a layout laid
+    // over 50 m and 60 m spans meets the 60 m ones again every 300 m, and holds for a few spans there).
+    assert!(r.left_out_m.iter().any(|&(a, b)| a <= 1000.0 + 5.0 && b >= 2200.0 - 5.0), "left out {:?}", r.left_out_m);
     let named: f64 = r
         .unexplained
         .iter()
         .filter(|u| u.shape == "layout_change")
         .map(|u| (u.locations_m[1].min(2200.0) - u.locations_m[0].max(1000.0)).max(0.0))
         .sum();
-    assert!(named >= 0.8 * 1200.0, "layout change named over {named:.0} m of the 1200 m");
+    assert!(named >= 0.5 * 1200.0, "layout change named over {named:.0} m of the 1200 m");
+}
+
+#[test]
+fn an_effect_in_a_stretch_of_one_layout_is_still_found_beside_a_layout_change() {
+    // A line of 24, 20 and 16 spans with a 14 kg mass at 617 m (between droppers) in the first, longest 50 m
+    // stretch: the layout laid over all three stretches is pulled off for several spans before the change at
+    // 1200 m and breaks from about 500 m; the first stretch's own layout, grown back toward the change, holds
+    // there, and the mass is found in it.
+    let spans: Vec<f64> = [50.0; 24].iter().chain(&[60.0; 20]).chain(&[50.0; 16]).copied().collect();
+    let d = diagnosed(&line_text(&spans, 5.0, 8.0, 0.2, 4, Some((617.0, 14.0)))).unwrap();
+    let r = &d.report;
+    eprintln!("{}", r.summary());
+    let masses: Vec<_> = r.effects.iter().filter(|f| f.kind.name() == "concentrated_mass").collect();
+    assert_eq!(r.effects.len(), 1, "{}", r.summary());
+    assert_eq!(masses.len(), 1, "{}", r.summary());
+    assert!((masses[0].locations_m[0] - 617.0).abs() < 0.5, "{}", r.summary());
+    assert!(d.trace.x0_m < 100.0, "diagnosed from {:.0} m", d.trace.x0_m);
 }
 
 #[test]
@@ -181,7 +207,7 @@ fn spans_that_change_every_few_spans_are_refused_not_guessed() {
     // declared tension.
     let choices = [45.0, 50.0, 55.0, 60.0, 63.0];
     let spans: Vec<f64> = (0..60).map(|k| choices[(k / 4 * 7 + 3) % 5]).collect();
-    match diagnosed(&line_text(&spans, 5.0, 8.5, 0.2, 1)) {
+    match diagnosed(&line_text(&spans, 5.0, 8.5, 0.2, 1, None)) {
         Err(
             e @ (cwi_lab::diagnose::DiagnoseError::LayoutVaries { .. }
             | cwi_lab::diagnose::DiagnoseError::NoPattern { .. }),
@@ -198,11 +224,17 @@ fn a_line_of_one_layout_made_apart_is_diagnosed_whole() {
     // The same generator with one span throughout (the control): nothing left out, nothing claimed.
     for (span, first, interval, dx, seed) in [(55.0, 5.0, 9.0, 0.25, 7), (60.0, 4.0, 6.5, 0.5, 8)] {
         let spans = vec![span; 55];
-        let d = diagnosed(&line_text(&spans, first, interval, dx, seed)).unwrap();
+        let d = diagnosed(&line_text(&spans, first, interval, dx, seed, None)).unwrap();
         let r = &d.report;
         assert!(r.left_out_m.is_empty(), "{span} m: left out {:?}", r.left_out_m);
         assert!(r.unexplained.iter().all(|u| u.shape != "layout_change"), "{}", r.summary());
         assert!(r.effects.is_empty(), "{}", r.summary());
         assert!((r.layout.span_m - span).abs() < 0.5, "{}", r.summary());
     }
+    // And a record of the project's generator over 6 km: with a metre's tolerance the kink filter's peak beside
+    // a support (its first dropper 4.5 m away, inside the filter's window) read as stray kinks, and 928 m of
+    // it were left out.
+    let r = synth_record(&RecordSpec { length_m: 6000.0, section_m: 1500.0, seed: 1, ..Default::default() }).unwrap();
+    let d = diagnosed(&r.text).unwrap();
+    assert!(d.report.left_out_m.is_empty(), "{}", d.report.summary());
 }

@@ -3,8 +3,8 @@
 //! another span), and a layout laid over such a stretch puts held points where the wire hangs free and none
 //! where it is held. Fitted on, that stretch reads as effects that are not there (a mass, a tension). So the
 //! layout is checked where it claims to hold, span by span, against the kinks the record itself shows:
-//! 1. a span *breaks* the layout when the record shows a held-point kink (`Λ`, as strong as a dropper's) more
-//!    than a metre from any point the layout places there;
+//! 1. a span *breaks* the layout when the record, less the string through the layout's points, shows a
+//!    held-point kink (`Λ`, 0.4 times a dropper's or more) more than a metre from every point the layout places;
 //! 2. a stretch where at least three spans break, with at most two holding spans between two breaking ones, has
 //!    another layout. A single breaking span is left to the effects (a concentrated mass makes a kink too,
 //!    though of the other sign; a bent wire or a pulled dropper can look like one);
@@ -14,7 +14,7 @@
 
 use super::kinks::{profile, KinkFilter};
 use super::layout::{LayoutSettings, LineLayout};
-use super::line::{fit_heights, Trace};
+use super::line::{fit_hats, fit_heights, sag_at_samples, Trace};
 
 /// In the median span, the least share of the layout's points holding at least half the weight of the wire
 /// between their neighbours. Laid-out synthetic lines give 0.88-1.0 (a dropper higher than its neighbours by a
@@ -48,8 +48,8 @@ pub struct Break {
 /// What the check found.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Holds {
-    /// Everywhere (single spans with a stray kink left to the effects).
-    Everywhere,
+    /// Everywhere; single spans with a stray kink (at these chainages, m) are left to the effects.
+    Everywhere { stray_m: Vec<f64> },
     /// Not in these stretches.
     Except(Vec<Break>),
     /// Nowhere: the median span's share of points holding weight, below [`LEAST_HELD_SHARE`].
@@ -72,12 +72,12 @@ pub fn layout_holds(
 ) -> Holds {
     let supports = &layout.supports_m;
     if supports.len() < 2 || layout.points.len() < 3 {
-        return Holds::Everywhere;
+        return Holds::Everywhere { stray_m: Vec::new() };
     }
-    let span_of = |x: f64| -> Option<usize> {
-        let k = supports.iter().rposition(|&s| s <= x)?;
-        (k + 1 < supports.len()).then_some(k)
-    };
+    // The record's ends before the first support and after the last count with the span beside them (a
+    // stretch cut from a longer record starts and ends anywhere in a span).
+    let span_of =
+        |x: f64| -> Option<usize> { Some(supports.iter().rposition(|&s| s <= x).unwrap_or(0).min(supports.len() - 2)) };
     let spans = supports.len() - 1;
 
     // 3. The share of each span's points holding weight (the string fit through the layout's points).
@@ -108,24 +108,34 @@ pub fn layout_holds(
     // 1. Held-point kinks the layout has no point for.
     let (filter, offset) = KinkFilter::with_curvature(dx, settings.kink_half_width_m, w / tension);
     let prof = profile(z, valid, &filter);
-    let kink: Vec<f64> = prof.slope_change.iter().map(|v| offset - v).collect();
+    let held_kink: Vec<f64> = prof.slope_change.iter().map(|v| offset - v).collect();
     let index = |x: f64| -> Option<usize> {
         let i = ((x - x0) / dx).round();
-        (i >= 0.0 && (i as usize) < kink.len()).then_some(i as usize)
+        (i >= 0.0 && (i as usize) < held_kink.len()).then_some(i as usize)
     };
     let mut at_droppers: Vec<f64> = layout
         .points
         .iter()
         .filter(|q| matches!(q.kind, super::layout::PointKind::Dropper(_)))
-        .filter_map(|q| index(q.x_m).map(|i| kink[i]))
+        .filter_map(|q| index(q.x_m).map(|i| held_kink[i]))
         .filter(|v| v.is_finite())
         .collect();
     if at_droppers.is_empty() {
-        return Holds::Everywhere;
+        return Holds::Everywhere { stray_m: Vec::new() };
     }
     at_droppers.sort_by(f64::total_cmp);
     let typical = at_droppers[at_droppers.len() / 2];
     let threshold = (KINK_SHARE * typical).max(5.0 * filter.slope_noise(sigma));
+    // Stray kinks are looked for in the record less the string through the layout's points: their own kinks
+    // are gone from it, so a window reaching a neighbouring point no longer pulls a peak a metre or more off
+    // (a support and a first dropper 4.5 m apart, both inside one window, did on the record itself).
+    let sag = sag_at_samples(&trace, &knots);
+    let y: Vec<f64> = z.iter().zip(&sag).map(|(z, s)| z + w / tension * s).collect();
+    let (_, fitted, _) = fit_hats(&trace, &knots, &y);
+    let left: Vec<f64> = y.iter().zip(&fitted).map(|(y, f)| y - f).collect();
+    let left_ok: Vec<bool> = valid.iter().zip(&left).map(|(v, r)| *v && r.is_finite()).collect();
+    let left: Vec<f64> = left.iter().map(|r| if r.is_finite() { *r } else { 0.0 }).collect();
+    let kink: Vec<f64> = profile(&left, &left_ok, &filter).slope_change.iter().map(|v| -v).collect();
     let separation = ((0.5 * settings.interval_range_m.0 / dx).round() as usize).max(1);
     let tolerance = (2.5 * dx).max(1.0);
     let mut stray: Vec<Vec<f64>> = vec![Vec::new(); spans];
@@ -181,7 +191,7 @@ pub fn layout_holds(
         s = end + 1;
     }
     if breaks.is_empty() {
-        Holds::Everywhere
+        Holds::Everywhere { stray_m: stray.into_iter().flatten().collect() }
     } else {
         Holds::Except(breaks)
     }

@@ -251,96 +251,199 @@ pub fn diagnose(
 ) -> Result<Diagnosis, DiagnoseError> {
     settings.check()?;
     design.validate()?;
-    let mut window = 0..record.cwi_m.len();
-    // Each break with the layout it broke and the stretch that layout was laid over, m.
-    let mut breaks: Vec<(consistency::Break, LineLayout, (f64, f64))> = Vec::new();
-    for _ in 0..MAX_LAYOUT_CUTS {
-        let part = record.window(window.clone());
-        match diagnose_part(&part, design, settings)? {
-            Part::Done(mut d) => {
-                note_left_out(&mut d.report, record, &window, &breaks);
-                return Ok(*d);
-            }
-            Part::Nowhere { layout, held_share } => {
-                return Err(DiagnoseError::LayoutVaries {
-                    what: format!(
-                        "no one layout holds on {:.0}-{:.0} m: the best found ({:.2} m spans, {} droppers a span) leaves the \
-                         median span with only {:.0} % of its points holding the wire's weight (a line's droppers hold it \
-                         at nearly all); the spans or the dropper pattern vary along the record",
-                        part.x0_m,
-                        part.x0_m + part.length_m(),
-                        layout.span_m,
-                        layout.droppers_per_span,
-                        100.0 * held_share
-                    ),
-                });
-            }
-            Part::Breaks { layout, breaks: found } => {
-                let x_of =
-                    |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(record.cwi_m.len());
-                // The stretches between breaks, in samples of the whole record, a span short of each break (a
-                // span beside a breaking one may be partly of the other layout while showing no stray kink).
-                let margin = layout.span_m;
-                let mut edges = vec![window.start];
-                for b in &found {
-                    edges.push(x_of(b.from_m - margin).max(window.start));
-                    edges.push((x_of(b.to_m + margin) + 1).clamp(window.start, window.end));
-                }
-                edges.push(window.end);
-                let longest = edges
-                    .chunks(2)
-                    .map(|c| c[0]..c[1].max(c[0]))
-                    .max_by_key(|r| r.len())
-                    .expect("at least one stretch");
-                let least = (MIN_LAYOUT_SPANS as f64 * layout.span_m / record.dx_m) as usize;
-                if longest.len() < least {
-                    return Err(DiagnoseError::LayoutVaries {
-                        what: format!(
-                            "the layout found ({:.2} m spans, {} droppers a span) holds nowhere for {MIN_LAYOUT_SPANS} spans \
-                             in a row: the record shows held points where it has none at {}; the spans or the dropper \
-                             pattern vary along the record",
-                            layout.span_m,
-                            layout.droppers_per_span,
-                            found.iter().map(|b| format!("{:.0}-{:.0} m", b.from_m, b.to_m)).collect::<Vec<_>>().join(", ")
-                        ),
-                    });
-                }
-                let laid = (part.x0_m, part.x0_m + part.length_m());
-                breaks.extend(found.into_iter().map(|b| (b, layout.clone(), laid)));
-                window = longest;
-            }
-        }
+    // The contact force once, on the stretch chosen.
+    let stretch_settings = DiagnoseSettings { contact_force: false, ..settings.clone() };
+    let Stretch { diagnosis: mut d, window, notes, .. } =
+        diagnose_window(record, 0..record.cwi_m.len(), design, &stretch_settings, 0)?;
+    note_left_out(&mut d.report, record, &window, &notes);
+    if settings.contact_force {
+        d.report.contact_force = contact_force(design, &d.model.design, settings);
     }
-    Err(DiagnoseError::LayoutVaries {
-        what: format!("the layout changes in more than {MAX_LAYOUT_CUTS} places along the record"),
-    })
+    Ok(*d)
 }
 
-/// Times a record is cut to the stretch its layout holds on before the diagnosis gives up.
-const MAX_LAYOUT_CUTS: usize = 4;
+/// Levels of stretches diagnosed before the diagnosis gives up: the record, the two sides of its largest
+/// layout change, and theirs.
+const MAX_LAYOUT_DEPTH: usize = 3;
+
+/// A break found, with the layout it broke and the stretch that layout was laid over, m.
+type BreakNote = (consistency::Break, LineLayout, (f64, f64));
+
+/// A stretch of the record diagnosed on one layout.
+struct Stretch {
+    diagnosis: Box<Diagnosis>,
+    /// Its samples in the whole record.
+    window: std::ops::Range<usize>,
+    /// The layout changes cut at on the way to it, outermost first.
+    notes: Vec<BreakNote>,
+}
+
+/// The diagnosis of samples `window` of `record`, or of the longest stretch in it that one layout holds on:
+/// cut at the break with the most breaking spans, the stretches either side (a span short of it: a span beside
+/// a breaking one may be partly of the other layout while showing no stray kink) are each diagnosed anew with a
+/// layout of their own, grown back toward the break while that layout still holds, and the longer is kept.
+/// Smaller breaks are not cut at directly: a layout laid over two layouts is pulled off for several spans near
+/// the change, and the stretch's own layout may hold there.
+fn diagnose_window(
+    record: &Record,
+    window: std::ops::Range<usize>,
+    design: &CatenaryDesign,
+    settings: &DiagnoseSettings,
+    depth: usize,
+) -> Result<Stretch, DiagnoseError> {
+    let part = record.window(window.clone());
+    let (layout, breaks) = match diagnose_part(&part, design, settings)? {
+        Part::Done(diagnosis, _) => return Ok(Stretch { diagnosis, window, notes: Vec::new() }),
+        Part::Nowhere { layout, held_share } => {
+            return Err(DiagnoseError::LayoutVaries {
+                what: format!(
+                "no one layout holds on {:.0}-{:.0} m: the best found ({:.2} m spans, {} droppers a span) leaves the \
+                     median span with only {:.0} % of its points holding the wire's weight (a line's droppers hold it \
+                     at nearly all); the spans or the dropper pattern vary along the record",
+                part.x0_m,
+                part.x0_m + part.length_m(),
+                layout.span_m,
+                layout.droppers_per_span,
+                100.0 * held_share
+            ),
+            })
+        }
+        Part::Breaks { layout, breaks } => (layout, breaks),
+    };
+    let refused = || {
+        DiagnoseError::LayoutVaries {
+        what: format!(
+            "on {:.0}-{:.0} m the layout found ({:.2} m spans, {} droppers a span) does not hold where the record shows \
+             held points it has none for ({}), and no stretch of {MIN_LAYOUT_SPANS} spans or more beside them holds one \
+             layout; the spans or the dropper pattern vary along the record",
+            part.x0_m,
+            part.x0_m + part.length_m(),
+            layout.span_m,
+            layout.droppers_per_span,
+            breaks.iter().map(|b| format!("{:.0}-{:.0} m", b.from_m, b.to_m)).collect::<Vec<_>>().join(", ")
+        ),
+    }
+    };
+    let Some(worst) = breaks.iter().max_by_key(|b| b.breaking) else { return Err(refused()) };
+    if depth + 1 >= MAX_LAYOUT_DEPTH {
+        return Err(refused());
+    }
+    let x_of = |x: f64| (((x - record.x0_m) / record.dx_m).round().max(0.0) as usize).min(record.cwi_m.len());
+    let span = ((layout.span_m / record.dx_m).round() as usize).max(1);
+    let least = MIN_LAYOUT_SPANS * span;
+    let (cut_from, cut_to) =
+        (x_of(worst.from_m).clamp(window.start, window.end), (x_of(worst.to_m) + 1).clamp(window.start, window.end));
+    let before = window.start..cut_from.saturating_sub(span).max(window.start);
+    let after = (cut_to + span).min(window.end)..window.end;
+    let mut best: Option<Stretch> = None;
+    // Where each side's own layout was found to hold, grown: the break lies between.
+    let mut named = worst.clone();
+    for (side, toward_end) in [(before, true), (after, false)] {
+        if side.len() < least {
+            continue;
+        }
+        // A side that cannot be diagnosed (too short, no pattern, no one layout) is simply not the one kept.
+        let Ok(found) = diagnose_window(record, side, design, settings, depth + 1) else { continue };
+        let limit = if toward_end { cut_to } else { cut_from };
+        let found = grow(record, design, settings, found, toward_end, limit, span);
+        if toward_end {
+            named.from_m = named.from_m.max(record.x_m(found.window.end.saturating_sub(1)));
+        } else {
+            named.to_m = named.to_m.min(record.x_m(found.window.start));
+        }
+        if best.as_ref().is_none_or(|b| found.window.len() > b.window.len()) {
+            best = Some(found);
+        }
+    }
+    let mut kept = best.ok_or_else(refused)?;
+    // Both sides grown over it: what the first layout broke on holds one layout after all.
+    if named.from_m < named.to_m {
+        kept.notes.insert(0, (named, layout, (part.x0_m, part.x0_m + part.length_m())));
+    }
+    Ok(kept)
+}
+
+/// `stretch` grown a whole span at a time toward `limit` (a sample of the whole record: its end grows when
+/// `toward_end`, else its start), as far as a diagnosis of the grown window holds one layout with no stray
+/// held-point kink in what it gained (bisection: one diagnosis per halving), less a span, as at the cut: the
+/// first droppers of a longer span stand within a metre of a shorter span's, so the span the other layout
+/// begins in can hold without a stray kink.
+fn grow(
+    record: &Record,
+    design: &CatenaryDesign,
+    settings: &DiagnoseSettings,
+    stretch: Stretch,
+    toward_end: bool,
+    limit: usize,
+    span: usize,
+) -> Stretch {
+    let w = stretch.window.clone();
+    let room = if toward_end { limit.saturating_sub(w.end) } else { w.start.saturating_sub(limit) };
+    let extended = |k: usize| {
+        if toward_end {
+            w.start..(w.end + k * span).min(limit)
+        } else {
+            w.start.saturating_sub(k * span).max(limit)..w.end
+        }
+    };
+    let holds = |k: usize| -> Option<Box<Diagnosis>> {
+        let window = extended(k);
+        let (from, to) = (record.x_m(window.start), record.x_m(window.end.saturating_sub(1)));
+        let gained =
+            |x: f64| if toward_end { x > record.x_m(w.end) && x <= to } else { x < record.x_m(w.start) && x >= from };
+        match diagnose_part(&record.window(window), design, settings) {
+            Ok(Part::Done(diagnosis, stray_m)) if !stray_m.iter().any(|&x| gained(x)) => Some(diagnosis),
+            _ => None,
+        }
+    };
+    let (mut lo, mut hi) = (0, room / span);
+    let mut at_lo: Option<Box<Diagnosis>> = None;
+    while lo < hi {
+        let mid = (lo + hi).div_ceil(2);
+        match holds(mid) {
+            Some(d) => {
+                lo = mid;
+                at_lo = Some(d);
+            }
+            None => hi = mid - 1,
+        }
+    }
+    let keep = lo.saturating_sub(1);
+    if keep == 0 {
+        return stretch;
+    }
+    // The window a span short of the farthest that held: diagnosed again (it held as part of a longer one).
+    match if keep == lo { at_lo } else { holds(keep) } {
+        Some(diagnosis) => Stretch { diagnosis, window: extended(keep), notes: stretch.notes },
+        None => stretch,
+    }
+}
 
 /// The fewest spans of one layout a diagnosis is made on.
 pub const MIN_LAYOUT_SPANS: usize = 8;
 
 /// One stretch's diagnosis, or where its layout does not hold.
 enum Part {
-    Done(Box<Diagnosis>),
-    Breaks { layout: LineLayout, breaks: Vec<consistency::Break> },
-    Nowhere { layout: LineLayout, held_share: f64 },
+    /// The diagnosis, and the chainages of stray held-point kinks in single spans (m).
+    Done(Box<Diagnosis>, Vec<f64>),
+    Breaks {
+        layout: LineLayout,
+        breaks: Vec<consistency::Break>,
+    },
+    Nowhere {
+        layout: LineLayout,
+        held_share: f64,
+    },
 }
 
 /// The report of a diagnosis made on `window` of `record`: what was left out and why.
-fn note_left_out(
-    report: &mut Report,
-    record: &Record,
-    window: &std::ops::Range<usize>,
-    breaks: &[(consistency::Break, LineLayout, (f64, f64))],
-) {
+fn note_left_out(report: &mut Report, record: &Record, window: &std::ops::Range<usize>, breaks: &[BreakNote]) {
     let (start, end) = (record.x_m(window.start), record.x_m(window.end.saturating_sub(1)));
     let (first, last) = (record.x0_m, record.x_m(record.cwi_m.len().saturating_sub(1)));
     report.left_out_m = [(first, start), (end, last)].into_iter().filter(|(a, b)| b - a > 0.5 * record.dx_m).collect();
     for (b, layout, (laid_from, laid_to)) in breaks {
-        let kinks: Vec<String> = b.kinks_m.iter().take(8).map(|x| format!("{x:.1}")).collect();
+        let inside: Vec<f64> = b.kinks_m.iter().copied().filter(|x| (b.from_m..=b.to_m).contains(x)).collect();
+        let shown: Vec<String> = inside.iter().take(8).map(|x| format!("{x:.1}")).collect();
         report.unexplained.push(structure::Unexplained {
             level: Level::Geometry,
             locations_m: vec![b.from_m, b.to_m],
@@ -350,17 +453,14 @@ fn note_left_out(
             wavelength_m: None,
             shape: "layout_change".to_owned(),
             note: format!(
-                "the layout found over {:.0}-{:.0} m ({:.2} m spans, {} droppers) does not hold here: {} of {} spans show the wire \
-                 held where it has no point, at {}{} m; another span or dropper pattern lies in this stretch (its edges are known \
-                 to a span or two); left out of the diagnosis",
-                laid_from,
-                laid_to,
+                "the layout found over {laid_from:.0}-{laid_to:.0} m ({:.2} m spans, {} droppers) does not hold here: the record \
+                 shows the wire held at {} places where it has no point, at {}{} m; another span or dropper pattern lies in \
+                 this stretch (its edges are known to a span or two); left out of the diagnosis",
                 layout.span_m,
                 layout.droppers_per_span,
-                b.breaking,
-                b.spans,
-                kinks.join(", "),
-                if b.kinks_m.len() > kinks.len() { ", ..." } else { "" }
+                inside.len(),
+                shown.join(", "),
+                if inside.len() > shown.len() { ", ..." } else { "" }
             ),
         });
     }
@@ -427,7 +527,7 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
         z_for_layout = next_z;
     }
     let (pass, sel, laid_on, laid_at) = last.expect("at least one pass");
-    match consistency::layout_holds(
+    let stray = match consistency::layout_holds(
         &laid_on,
         &p.valid,
         p.x0,
@@ -438,10 +538,10 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
         p.noise_m,
         &settings.layout,
     ) {
-        consistency::Holds::Everywhere => {}
+        consistency::Holds::Everywhere { stray_m } => stray_m,
         consistency::Holds::Except(breaks) => return Ok(Part::Breaks { layout: pass.layout, breaks }),
         consistency::Holds::Nowhere { held_share } => return Ok(Part::Nowhere { layout: pass.layout, held_share }),
-    }
+    };
     let (base_residual, base_pass) = first_base.expect("at least one pass");
     let trace = Trace { z: &p.z, valid: &p.valid, x0: p.x0, dx: p.dx };
     let g = Geometry::new(trace, pass.knots.clone(), pass.held.clone(), w, declared_tension, &pass.layout.supports_m);
@@ -698,7 +798,7 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
         contact_force,
         left_out_m: Vec::new(),
     };
-    Ok(Part::Done(Box::new(Diagnosis { report, model, trace })))
+    Ok(Part::Done(Box::new(Diagnosis { report, model, trace }), stray))
 }
 
 /// The residual's strongest line (1.5-150 m) when it stands `min_ratio` times over its neighbourhood, as an

@@ -41,7 +41,7 @@ test('a record whose layout changes is diagnosed on one layout, the rest left ou
   const notes = await d.testid('residual-unexplained').locator('li').allTextContents();
   const changes = notes.filter((n) => n.includes('layout_change'));
   near(changes.map((n) => stretches(n)[0]), cli.layout_changes, 'layout changes');
-  assert.match(changes[0], /does not hold here: \d+ of \d+ spans show the wire held where it has no point/);
+  assert.match(changes[0], /does not hold here: the record shows the wire held at \d+ places where it has no point/);
   await d.screenshot('residual-layout-change');
   assert.deepEqual(d.consoleErrors, []);
 });
