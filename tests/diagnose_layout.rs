@@ -227,6 +227,7 @@ fn a_line_of_one_layout_made_apart_is_diagnosed_whole() {
         let d = diagnosed(&line_text(&spans, first, interval, dx, seed, None)).unwrap();
         let r = &d.report;
         assert!(r.left_out_m.is_empty(), "{span} m: left out {:?}", r.left_out_m);
+        assert!(r.layout.odd_spans_m.is_empty(), "{}", r.summary());
         assert!(r.unexplained.iter().all(|u| u.shape != "layout_change"), "{}", r.summary());
         assert!(r.effects.is_empty(), "{}", r.summary());
         assert!((r.layout.span_m - span).abs() < 0.5, "{}", r.summary());
@@ -237,4 +238,51 @@ fn a_line_of_one_layout_made_apart_is_diagnosed_whole() {
     let r = synth_record(&RecordSpec { length_m: 6000.0, section_m: 1500.0, seed: 1, ..Default::default() }).unwrap();
     let d = diagnosed(&r.text).unwrap();
     assert!(d.report.left_out_m.is_empty(), "{}", d.report.summary());
+    assert!(d.report.layout.odd_spans_m.is_empty(), "{}", d.report.summary());
+}
+
+#[test]
+fn an_odd_span_standing_alone_is_left_out_not_the_stretch_around_it() {
+    // A span of another length among the pattern's (a structure, an overlap laid out apart) moves every
+    // support after it. Before the support search could take one, a 40 m span among 55 m ones was laid out as
+    // 36.7 m spans with 5 droppers (seed 3) or refused ("no one layout holds": 11 droppers a span, two phases
+    // folded together), and a mass beyond it was lost.
+    let mut covered = 0;
+    for (odd, at, seed) in [(40.0, 27, 3), (40.0, 27, 4), (70.0, 20, 5), (45.0, 6, 6), (40.0, 3, 6)] {
+        let spans: Vec<f64> = (0..58).map(|k| if k == at { odd } else { 55.0 }).collect();
+        let from = 55.0 * at as f64;
+        // The mass midway between two droppers of a span near 2400 m (a mass under a dropper is held by it).
+        let supports: Vec<f64> = spans.iter().scan(0.0, |x, s| Some(std::mem::replace(x, *x + s))).collect();
+        let near = supports.iter().copied().find(|&x| x >= 2380.0).unwrap();
+        let mass = (near + 5.0 + 9.0 * (seed as f64 - 2.0) + 4.5, 14.0);
+        let d = diagnosed(&line_text(&spans, 5.0, 9.0, 0.25, seed, Some(mass))).unwrap();
+        let r = &d.report;
+        eprintln!("{odd} m span at {from} m, seed {seed}: {}not held {:?}", r.summary(), r.layout.points_not_held_m);
+        if at < 5 {
+            // Three spans from the start, the support search may keep the pattern's phase over them (an odd
+            // span costs about what two spans of the pattern score); the layout check then leaves them out
+            // and names the change.
+            if r.layout.odd_spans_m.is_empty() {
+                assert!(r.left_out_m.iter().any(|&(a, b)| a <= 10.0 && b >= from - 5.0), "{}", r.summary());
+                assert!(r.unexplained.iter().any(|u| u.shape == "layout_change"), "{}", r.summary());
+            }
+        } else {
+            assert_eq!(r.layout.odd_spans_m.len(), 1, "{}", r.summary());
+            let (a, b) = r.layout.odd_spans_m[0];
+            assert!((a - from).abs() < 0.5 && (b - from - odd).abs() < 0.5, "odd span {a:.2}-{b:.2} m");
+            assert!(r.left_out_m.is_empty(), "left out {:?}", r.left_out_m);
+        }
+        assert_eq!(r.layout.droppers_per_span, 6, "{}", r.summary());
+        assert!((r.layout.span_m - 55.0).abs() < 0.2, "{}", r.summary());
+        // The mass beyond the odd span found where it was clamped, and nothing else claimed.
+        assert_eq!(r.effects.len(), 1, "{}", r.summary());
+        let found = &r.effects[0];
+        assert_eq!(found.kind.name(), "concentrated_mass", "{}", r.summary());
+        assert!((found.locations_m[0] - mass.0).abs() < 0.5, "{}", r.summary());
+        let kg = &found.params[0];
+        assert!((kg.value - mass.1).abs() < 0.15 * mass.1, "{} [{}, {}] kg", kg.value, kg.lo, kg.hi);
+        covered += usize::from(kg.lo <= mass.1 && mass.1 <= kg.hi);
+    }
+    // 95 % bounds: one miss in five is chance (seed 6 with the odd span at 165 m: 12.63 [11.22, 13.95] kg).
+    assert!(covered >= 4, "the mass within its bounds in {covered} of 5");
 }

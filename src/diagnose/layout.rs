@@ -57,6 +57,20 @@ impl Default for LayoutSettings {
     }
 }
 
+/// The least cost of an odd span in the support search (log-likelihood; 50 is a span 6 m off the pattern's
+/// at the prior's 0.6 m).
+const ODD_SPAN_LEAST_COST: f64 = 50.0;
+/// How much better a block must match the sum at another shift than near the last for the phase to jump.
+const REPHASE_LEAST_RATIO: f64 = 1.15;
+/// The support search's first grid, m (the kink profile's peaks are a few metres wide).
+const COARSE_SUPPORT_STEP_M: f64 = 0.5;
+/// How far from the pattern's span a span must be to be odd, m.
+const ODD_SPAN_LEAST_OFF_M: f64 = 3.0;
+/// How long an odd span may be, as a share of the pattern's span.
+const ODD_SPAN_RANGE: (f64, f64) = (0.4, 1.6);
+/// Spans of the pattern there must be between two odd spans for either to stand alone.
+const ODD_SPAN_LEAST_BETWEEN: usize = 3;
+
 /// What a held point is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", tag = "kind", content = "index")]
@@ -104,6 +118,10 @@ pub struct LineLayout {
     /// Every support and dropper within the record, in order.
     pub points: Vec<LayoutPoint>,
     pub support_evidence: SupportEvidence,
+    /// Spans that stand alone at another length than the pattern's (a structure, an overlap laid out apart),
+    /// from support to support, m: their droppers are not placed and their insides are left out of the fits.
+    #[serde(default)]
+    pub odd_spans_m: Vec<(f64, f64)>,
 }
 
 /// `p` at chainage offset `u` m from the first sample, linearly interpolated; 0 outside or where invalid.
@@ -339,8 +357,11 @@ fn layout_at(
     let bins = (span / dx).round() as usize;
     let mut folded = vec![0.0; bins];
     // Each block's shift against the sum before it, unwrapped (bins; a span a little off drifts steadily, a
-    // few metres over kilometres), and allowed to move by a metre or two from one block to the next only.
+    // few metres over kilometres), and allowed to move by a metre or two from one block to the next, unless
+    // the block matches the sum far better at another shift: the spans' phase jumped (a span of another
+    // length, at a structure, between blocks of the pattern).
     let mut shifts: Vec<i64> = Vec::new();
+    let spans_per_block = settings.block_spans.max(1) as f64;
     let mut start = 0;
     while start < n {
         let end = (start + block).min(n);
@@ -349,19 +370,22 @@ fn layout_at(
         let shift = if shifts.is_empty() {
             0
         } else {
-            let best = (0..bins)
-                .max_by(|&a, &b| {
-                    let score = |s: usize| (0..bins).map(|k| folded[k] * f[(k + s) % bins]).sum::<f64>();
-                    score(a).total_cmp(&score(b))
-                })
-                .unwrap_or(0) as i64;
+            let score = |s: i64| {
+                let s = s.rem_euclid(bins as i64) as usize;
+                (0..bins).map(|k| folded[k] * f[(k + s) % bins]).sum::<f64>()
+            };
             let wrapped = |d: i64| (d + bins as i64 / 2).rem_euclid(bins as i64) - bins as i64 / 2;
-            let step = wrapped(best - previous);
             let limit = (settings.support_search_m / dx) as i64;
-            if step.abs() <= limit {
-                previous + step
+            let by_score = |a: &i64, b: &i64| score(*a).total_cmp(&score(*b));
+            let near = (previous - limit..=previous + limit).max_by(by_score).unwrap_or(previous);
+            let any = (0..bins as i64).max_by(by_score).unwrap_or(0);
+            // The correlation's noise: the sum's norm times a bin's noise in one block's fold.
+            let spread = folded.iter().map(|v| v * v).sum::<f64>().sqrt() * noise / spans_per_block.sqrt();
+            let (at_near, at_any) = (score(near), score(any));
+            if at_any > REPHASE_LEAST_RATIO * at_near.max(0.0) && at_any - at_near > 6.0 * spread {
+                previous + wrapped(any - previous)
             } else {
-                previous
+                near
             }
         };
         let s = shift.rem_euclid(bins as i64) as usize;
@@ -376,7 +400,6 @@ fn layout_at(
     // of every span, block by block) and over a tenth of the strongest (a strongly held support must not hide
     // a weakly held first dropper, nor noise make a dropper).
     let top = folded.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let spans_per_block = settings.block_spans.max(1) as f64;
     let folded_noise = noise * (shifts.len() as f64 / spans_per_block).sqrt();
     let floor = (3.5 * folded_noise).max(0.1 * top);
     let separation = ((0.5 * settings.interval_range_m.0 / dx) as usize).max(1);
@@ -410,55 +433,67 @@ fn layout_at(
     pattern.sort_by(f64::total_cmp);
     let u: Vec<f64> = pattern.iter().map(|x| x / span).collect();
 
-    // Supports by Viterbi: candidate places around where the block's phase puts each support.
+    // Supports by Viterbi, in two passes: over every place of the period on a half-metre grid (the pattern's
+    // phase may jump anywhere: a span of another length), then to the sample within a couple of metres of that
+    // path.
     let first = support_phase - span;
     let count = ((length - first) / span).ceil() as usize + 2;
     let radius = (settings.support_search_m / dx).round() as i64;
-    let candidates: Vec<Vec<f64>> = (0..count)
+    let coarse_step = COARSE_SUPPORT_STEP_M.max(dx);
+    let half_period = (0.5 * span / coarse_step).floor() as i64;
+    let coarse: Vec<Vec<f64>> = (0..count)
         .map(|k| {
             let nominal = first + k as f64 * span;
             let b = ((nominal.max(0.0) / dx) as usize / block).min(shifts.len().saturating_sub(1));
-            let drift = shifts.get(b).map_or(0.0, |&s| s as f64 * dx);
             // A block whose fold matched the sum shifted by `s` has its supports `s` later.
-            let centre = nominal + drift;
-            (-radius..=radius).map(|j| centre + j as f64 * dx).collect()
+            let centre = nominal + shifts.get(b).map_or(0.0, |&s| s as f64 * dx);
+            (-half_period..=half_period).map(|j| centre + j as f64 * coarse_step).collect()
         })
         .collect();
     // Log-likelihood of a span's points being held (a matched filter: each point's profile times the
     // pattern's typical kink over the profile's noise variance, from the record's noise), plus a Gaussian
-    // prior on the span length.
+    // prior on the span length, capped at the cost of an odd span: twice what a span of the pattern
+    // typically scores, so that the path takes one only where the pattern's phase has moved for good (a detour
+    // of one support to chase noise costs two odd spans and the two true spans' score).
     let gain = top / (noise * noise);
     let emission = |a: f64, b: f64| -> f64 {
         gain * (at(p, ok, dx, a) + u.iter().map(|&t| at(p, ok, dx, a + t * (b - a))).sum::<f64>())
     };
-    let prior = |a: f64, b: f64| -((b - a - span) / settings.span_sigma_m).powi(2) / 2.0;
-    let score = |a: f64, b: f64| emission(a, b) + prior(a, b);
-    let width = candidates[0].len();
-    let mut best = vec![0.0; width];
-    let mut back: Vec<Vec<usize>> = Vec::with_capacity(count);
-    for k in 1..count {
-        let mut next = vec![f64::NEG_INFINITY; width];
-        let mut from = vec![0usize; width];
-        for (j, &b) in candidates[k].iter().enumerate() {
-            for (i, &a) in candidates[k - 1].iter().enumerate() {
-                let s = best[i] + score(a, b);
-                if s > next[j] {
-                    next[j] = s;
-                    from[j] = i;
-                }
-            }
+    let blocks = shifts.len().max(1) as f64;
+    let typical = gain * peaks.iter().map(|&k| folded[k]).sum::<f64>() / blocks;
+    let odd_cost = (2.0 * typical).max(ODD_SPAN_LEAST_COST);
+    let odd_range = (ODD_SPAN_RANGE.0 * span, ODD_SPAN_RANGE.1 * span);
+    let gaussian = |a: f64, b: f64| -((b - a - span) / settings.span_sigma_m).powi(2) / 2.0;
+    let is_odd = |a: f64, b: f64| (b - a - span).abs() > ODD_SPAN_LEAST_OFF_M;
+    let prior = |a: f64, b: f64| {
+        if !is_odd(a, b) {
+            gaussian(a, b)
+        } else if (odd_range.0..=odd_range.1).contains(&(b - a)) {
+            gaussian(a, b).max(-odd_cost)
+        } else {
+            f64::NEG_INFINITY
         }
-        back.push(from);
-        best = next;
-    }
-    let mut j = (0..width).max_by(|&a, &b| best[a].total_cmp(&best[b])).unwrap_or(0);
-    let mut supports_rel = vec![0.0; count];
-    for k in (0..count).rev() {
-        supports_rel[k] = candidates[k][j];
-        if k > 0 {
-            j = back[k - 1][j];
+    };
+    // An odd span's droppers are not the pattern's: it scores its support alone.
+    let score = |a: f64, b: f64| {
+        if is_odd(a, b) {
+            gain * at(p, ok, dx, a) + prior(a, b)
+        } else {
+            emission(a, b) + prior(a, b)
         }
-    }
+    };
+    let path = viterbi(&coarse, score);
+    let fine: Vec<Vec<f64>> = path.iter().map(|&c| (-radius..=radius).map(|j| c + j as f64 * dx).collect()).collect();
+    let supports_rel = viterbi(&fine, score);
+    // The odd spans, if each stands alone among spans of the pattern; a run of them is a stretch of another
+    // layout, for the consistency check to find, and is laid out as the path has it. Their insides are left
+    // out of every fit that follows: their droppers are not the pattern's.
+    let odd: Vec<usize> = (1..count).filter(|&k| is_odd(supports_rel[k - 1], supports_rel[k])).map(|k| k - 1).collect();
+    let alone = odd.windows(2).all(|w| w[1] - w[0] > ODD_SPAN_LEAST_BETWEEN);
+    let odd = if alone { odd } else { Vec::new() };
+    let all_valid = valid;
+    let masked = without_odd(all_valid, dx, &supports_rel, &odd);
+    let valid = &masked[..];
 
     let pattern = Pattern { span, offsets: pattern };
     let supports_rel =
@@ -486,12 +521,21 @@ fn layout_at(
             (supports, Pattern { span, offsets }, evidence)
         }
     };
+    let masked = without_odd(all_valid, dx, &supports_rel, &odd);
+    let valid = &masked[..];
     let supports_rel =
         refine_supports(z, valid, dx, &pattern, supports_rel, sag_per_m, settings.support_search_m / 2.0);
     let pattern = refine_pattern(z, valid, dx, pattern, &supports_rel, sag_per_m);
-    let points = place_points(&supports_rel, &pattern, x0, length);
+    let points = place_points(&supports_rel, &pattern, &odd, x0, length);
     let supports_m: Vec<f64> = supports_rel.iter().filter(|&&x| x >= 0.0 && x <= length).map(|x| x0 + x).collect();
-    let spans_found: Vec<f64> = supports_rel.windows(2).map(|w| w[1] - w[0]).collect();
+    let spans_found: Vec<f64> =
+        supports_rel.windows(2).enumerate().filter(|(s, _)| !odd.contains(s)).map(|(_, w)| w[1] - w[0]).collect();
+    let odd_spans_m: Vec<(f64, f64)> = odd
+        .iter()
+        .map(|&s| (supports_rel[s], supports_rel[s + 1]))
+        .filter(|&(a, b)| b > 0.0 && a < length)
+        .map(|(a, b)| (x0 + a, x0 + b))
+        .collect();
     let mean_span = spans_found.iter().sum::<f64>() / spans_found.len().max(1) as f64;
     let mut dropper_gaps: Vec<f64> = pattern.offsets.windows(2).map(|w| w[1] - w[0]).collect();
     dropper_gaps.sort_by(f64::total_cmp);
@@ -499,7 +543,10 @@ fn layout_at(
     let pattern_struct = pattern.clone();
     let pattern = pattern.offsets;
     let knots = held_points(&supports_rel, &pattern_struct, 0, supports_rel.len() - 1);
-    let total = sse_after_best_line(z, valid, dx, &knots, sag_per_m);
+    // The sum of squares over the samples left out charged at the mean of the rest: a layout is not
+    // better for leaving more out.
+    let in_fit = |v: &[bool]| v.iter().filter(|v| **v).count().max(1) as f64;
+    let total = sse_after_best_line(z, valid, dx, &knots, sag_per_m) * in_fit(all_valid) / in_fit(valid);
     Ok((
         LineLayout {
             span_m: mean_span,
@@ -509,6 +556,7 @@ fn layout_at(
             supports_m,
             points,
             support_evidence: evidence,
+            odd_spans_m,
         },
         total,
         knots.len(),
@@ -535,8 +583,64 @@ impl Pattern {
     }
 }
 
-/// Supports and droppers within `0..=length` (relative chainage), as layout points at `x0 + x`.
-fn place_points(supports: &[f64], pattern: &Pattern, x0: f64, length: f64) -> Vec<LayoutPoint> {
+/// The best path through `candidates` (one list of places per support) under `score(a, b)` of consecutive
+/// places.
+fn viterbi(candidates: &[Vec<f64>], score: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+    let Some(first) = candidates.first() else { return Vec::new() };
+    let mut best = vec![0.0; first.len()];
+    let mut back: Vec<Vec<usize>> = Vec::with_capacity(candidates.len());
+    for k in 1..candidates.len() {
+        let width = candidates[k].len();
+        let mut next = vec![f64::NEG_INFINITY; width];
+        let mut from = vec![0usize; width];
+        for (j, &b) in candidates[k].iter().enumerate() {
+            for (i, &a) in candidates[k - 1].iter().enumerate() {
+                let s = best[i] + score(a, b);
+                if s > next[j] {
+                    next[j] = s;
+                    from[j] = i;
+                }
+            }
+        }
+        back.push(from);
+        best = next;
+    }
+    let mut j = (0..best.len()).max_by(|&a, &b| best[a].total_cmp(&best[b])).unwrap_or(0);
+    let mut path = vec![0.0; candidates.len()];
+    for k in (0..candidates.len()).rev() {
+        path[k] = candidates[k][j];
+        if k > 0 {
+            j = back[k - 1][j];
+        }
+    }
+    path
+}
+
+/// `valid` (relative chainage, every `dx`) with the insides of spans `odd` of `supports` left out.
+fn without_odd(valid: &[bool], dx: f64, supports: &[f64], odd: &[usize]) -> Vec<bool> {
+    let mut v = valid.to_vec();
+    for &s in odd {
+        leave_out_between(&mut v, 0.0, dx, supports[s], supports[s + 1]);
+    }
+    v
+}
+
+/// `valid` (samples every `dx` from chainage `x0`) false strictly between chainages `a` and `b`: an odd span's
+/// inside, left out of the fits.
+pub fn leave_out_between(valid: &mut [bool], x0: f64, dx: f64, a: f64, b: f64) {
+    let from = ((a - x0) / dx).floor().max(0.0) as usize;
+    let to = (((b - x0) / dx).ceil().max(0.0) as usize).min(valid.len());
+    for (i, v) in valid.iter_mut().enumerate().take(to).skip(from) {
+        let x = x0 + i as f64 * dx;
+        if x > a && x < b {
+            *v = false;
+        }
+    }
+}
+
+/// Supports and droppers within `0..=length` (relative chainage), as layout points at `x0 + x`; spans `odd`
+/// get no droppers.
+fn place_points(supports: &[f64], pattern: &Pattern, odd: &[usize], x0: f64, length: f64) -> Vec<LayoutPoint> {
     let inside = |x: f64| x >= 0.0 && x <= length;
     let mut points = Vec::new();
     for (s, w) in supports.windows(2).enumerate() {
@@ -544,7 +648,8 @@ fn place_points(supports: &[f64], pattern: &Pattern, x0: f64, length: f64) -> Ve
         if inside(a) {
             points.push(LayoutPoint { x_m: x0 + a, kind: PointKind::Support, span: s, in_span: 0.0 });
         }
-        for (j, x) in pattern.place(a, b).into_iter().enumerate() {
+        let droppers = if odd.contains(&s) { Vec::new() } else { pattern.place(a, b) };
+        for (j, x) in droppers.into_iter().enumerate() {
             if inside(x) {
                 points.push(LayoutPoint {
                     x_m: x0 + x,

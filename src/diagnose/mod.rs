@@ -177,15 +177,20 @@ struct Pass {
     held: Vec<bool>,
 }
 
+/// The layout of `z`, its points and which of them hold the wire; an odd span's inside is left out of `p`
+/// from here on, as an overlap's is (its droppers are not the pattern's).
 fn layout_pass(
     z: &[f64],
-    p: &prepare::Prepared,
+    p: &mut prepare::Prepared,
     marks: Option<&[f64]>,
     w: f64,
     tension: f64,
     settings: &DiagnoseSettings,
 ) -> Result<Pass, DiagnoseError> {
     let layout = find_layout(z, &p.valid, p.x0, p.dx, marks, w / tension, &settings.layout)?;
+    for &(a, b) in &layout.odd_spans_m {
+        layout::leave_out_between(&mut p.valid, p.x0, p.dx, a, b);
+    }
     let knots: Vec<f64> = layout.points.iter().map(|q| q.x_m).collect();
     let kinds: Vec<PointKind> = layout.points.iter().map(|q| q.kind).collect();
     let trace = Trace { z, valid: &p.valid, x0: p.x0, dx: p.dx };
@@ -468,7 +473,7 @@ fn note_left_out(report: &mut Report, record: &Record, window: &std::ops::Range<
 
 /// Diagnoses one stretch of a record, unless its layout does not hold on all of it.
 fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSettings) -> Result<Part, DiagnoseError> {
-    let p = prepare::prepare(record);
+    let mut p = prepare::prepare(record);
     let w = design.contact_wire.weight_per_length();
     let declared_tension = design.contact_wire.tension;
     let marks = record.support_marks_m();
@@ -482,7 +487,7 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
     let mut last: Option<(Pass, Selection, Vec<f64>, f64)> = None;
     let mut last_amplitude: Option<f64> = None;
     for _ in 0..3 {
-        let pass = layout_pass(&z_for_layout, &p, marks, w, layout_tension, settings)?;
+        let pass = layout_pass(&z_for_layout, &mut p, marks, w, layout_tension, settings)?;
         let trace = Trace { z: &p.z, valid: &p.valid, x0: p.x0, dx: p.dx };
         let g =
             Geometry::new(trace, pass.knots.clone(), pass.held.clone(), w, declared_tension, &pass.layout.supports_m);
@@ -779,6 +784,7 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
             supports: layout.supports_m.len(),
             support_evidence: layout.support_evidence,
             points_not_held_m: pass.knots.iter().zip(&pass.held).filter(|(_, h)| !**h).map(|(x, _)| *x).collect(),
+            odd_spans_m: layout.odd_spans_m.clone(),
         },
         primary_level,
         rms_before_mm,

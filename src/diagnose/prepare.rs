@@ -15,7 +15,7 @@ pub struct Prepared {
     pub dx: f64,
     /// Despiked CWI, m.
     pub z: Vec<f64>,
-    /// False inside overlaps.
+    /// False inside overlaps (and, once the layout is found, inside its odd spans).
     pub valid: Vec<bool>,
     pub spikes: Vec<usize>,
     pub overlaps: Vec<Overlap>,

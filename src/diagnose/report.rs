@@ -11,6 +11,19 @@ use super::select::Considered;
 use super::spectrum::SpectrumLevel;
 use super::structure::{SpanRms, Unexplained};
 
+impl LayoutReport {
+    /// The odd spans, for a summary line: `"; 1 odd span left out (1485.0-1525.0 m, 40.0 m)"`, or empty.
+    pub fn odd_spans_note(&self) -> String {
+        if self.odd_spans_m.is_empty() {
+            return String::new();
+        }
+        let list: Vec<String> =
+            self.odd_spans_m.iter().map(|(a, b)| format!("{a:.1}-{b:.1} m, {:.1} m", b - a)).collect();
+        let n = self.odd_spans_m.len();
+        format!("; {n} odd span{} left out ({})", if n == 1 { "" } else { "s" }, list.join("; "))
+    }
+}
+
 /// The layout the record shows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LayoutReport {
@@ -23,6 +36,9 @@ pub struct LayoutReport {
     pub support_evidence: SupportEvidence,
     /// Layout points where the record shows no held wire, m.
     pub points_not_held_m: Vec<f64>,
+    /// Spans at another length than the pattern's, standing alone, support to support, m: left out.
+    #[serde(default)]
+    pub odd_spans_m: Vec<(f64, f64)>,
 }
 
 /// One level's error, before and after.
@@ -173,7 +189,7 @@ impl Report {
                 String::new()
             } else {
                 format!("; {} point(s) not held", l.points_not_held_m.len())
-            }
+            } + &l.odd_spans_note()
         );
         s += "level            error                                         before      after\n";
         for (name, e) in
