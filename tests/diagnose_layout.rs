@@ -99,6 +99,19 @@ fn spans_droppers_and_supports_are_found_where_they_were_made() {
 /// 30 kN) between held points, with `mass` (chainage m, kg) clamped to it if given; 1 mm of white noise; every
 /// `dx_m` from chainage 10 m. Returns the CSV text.
 fn line_text(spans_m: &[f64], first_m: f64, interval_m: f64, dx_m: f64, seed: u64, mass: Option<(f64, f64)>) -> String {
+    line_text_noisy(spans_m, first_m, interval_m, dx_m, seed, mass, 1e-3)
+}
+
+/// [`line_text`] with `noise_m` of white noise.
+fn line_text_noisy(
+    spans_m: &[f64],
+    first_m: f64,
+    interval_m: f64,
+    dx_m: f64,
+    seed: u64,
+    mass: Option<(f64, f64)>,
+    noise_m: f64,
+) -> String {
     let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
     let mut uniform = move || {
         state ^= state >> 12;
@@ -141,7 +154,7 @@ fn line_text(spans_m: &[f64], first_m: f64, interval_m: f64, dx_m: f64, seed: u6
             let p = kg * 9.81;
             z -= if x <= c { p * (x - a) * (b - c) } else { p * (c - a) * (b - x) } / (tension * (b - a));
         }
-        z += 0.001 * gauss();
+        z += noise_m * gauss();
         text += &format!("{x:.3},{:.2}\n", (5.3 + z) * 1e3);
     }
     text
@@ -222,9 +235,15 @@ fn spans_that_change_every_few_spans_are_refused_not_guessed() {
 #[test]
 fn a_line_of_one_layout_made_apart_is_diagnosed_whole() {
     // The same generator with one span throughout (the control): nothing left out, nothing claimed.
-    for (span, first, interval, dx, seed) in [(55.0, 5.0, 9.0, 0.25, 7), (60.0, 4.0, 6.5, 0.5, 8)] {
+    // The third: the droppers' lattice runs on across the supports (8.67 m apart, 8 m across a support), so
+    // every multiple of the interval folds them together; at 1.5 mm of noise the span search scored 42.8 m
+    // best and laid the record out as 42.8 m spans with 4 droppers, claiming the wire at 1.14 times its
+    // declared tension and two platform oscillations (at 12 and 20 m, a fifth and a third of the span).
+    for (span, first, interval, dx, seed, noise) in
+        [(55.0, 5.0, 9.0, 0.25, 7, 1e-3), (60.0, 4.0, 6.5, 0.5, 8, 1e-3), (60.0, 4.0, 8.67, 0.5, 11, 1.5e-3)]
+    {
         let spans = vec![span; 55];
-        let d = diagnosed(&line_text(&spans, first, interval, dx, seed, None)).unwrap();
+        let d = diagnosed(&line_text_noisy(&spans, first, interval, dx, seed, None, noise)).unwrap();
         let r = &d.report;
         assert!(r.left_out_m.is_empty(), "{span} m: left out {:?}", r.left_out_m);
         assert!(r.layout.odd_spans_m.is_empty(), "{}", r.summary());
@@ -271,6 +290,8 @@ fn an_odd_span_standing_alone_is_left_out_not_the_stretch_around_it() {
             let (a, b) = r.layout.odd_spans_m[0];
             assert!((a - from).abs() < 0.5 && (b - from - odd).abs() < 0.5, "odd span {a:.2}-{b:.2} m");
             assert!(r.left_out_m.is_empty(), "left out {:?}", r.left_out_m);
+            let note = format!("; 1 odd span left out ({a:.1}-{b:.1} m, {:.1} m)", b - a);
+            assert!(r.summary().contains(&note), "{}", r.summary());
         }
         assert_eq!(r.layout.droppers_per_span, 6, "{}", r.summary());
         assert!((r.layout.span_m - 55.0).abs() < 0.2, "{}", r.summary());

@@ -287,33 +287,57 @@ pub fn find_layout(
     // Candidate spans: the folds' strongest distinct periods (the span plus or minus a dropper interval folds
     // evenly spaced droppers nearly as well as the span), each laid out in full and judged by the string fit:
     // the one with the least Bayesian information criterion (the sum of squares against the heights it fits).
+    // Periods down to 0.6 of the best are weak candidates: laid out roughly (the supports found, nothing
+    // refined), and in full only if that beats every strong one laid out roughly. Where the droppers' lattice
+    // runs on across the supports (the first dropper 4 m from its support, 8.67 m apart in a 60 m span), every
+    // multiple of the interval folds them together, and at 1.5 mm of noise 42.8 m scored best and the true 60 m
+    // only 0.67 of it; laying every weak one out in full tripled the diagnosis' time.
     let mut order: Vec<usize> = (1..scores.len().saturating_sub(1))
-        .filter(|&i| scores[i] >= scores[i - 1] && scores[i] >= scores[i + 1] && scores[i] >= 0.8 * best)
+        .filter(|&i| scores[i] >= scores[i - 1] && scores[i] >= scores[i + 1] && scores[i] >= 0.6 * best)
         .collect();
     order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]));
-    let mut candidates: Vec<f64> = vec![span];
+    let (mut strong, mut weak): (Vec<f64>, Vec<f64>) = (vec![span], Vec::new());
     for i in order {
-        if candidates.len() >= 4 {
-            break;
+        let taken = strong.iter().chain(&weak).all(|&c| (c - periods[i]).abs() > 2.0);
+        if !taken {
+            continue;
         }
-        if candidates.iter().all(|&c| (c - periods[i]).abs() > 2.0) {
-            candidates.push(periods[i]);
+        if scores[i] >= 0.8 * best && strong.len() < 4 {
+            strong.push(periods[i]);
+        } else if scores[i] < 0.8 * best && weak.len() < 3 {
+            weak.push(periods[i]);
         }
     }
     let valid_count = valid.iter().filter(|v| **v).count().max(1) as f64;
+    let bic = |sse: f64, knots: usize| {
+        valid_count * (sse / valid_count).max(f64::MIN_POSITIVE).ln() + knots as f64 * valid_count.ln()
+    };
+    let lay = |candidate: f64, rough: bool| {
+        layout_at(z, valid, x0, dx, marks, sag_per_m, settings, candidate, &p, &ok, noise, length, rough)
+    };
     let mut best_layout: Option<(LineLayout, f64)> = None;
     let mut last_error = None;
-    for candidate in candidates {
-        let result = layout_at(z, valid, x0, dx, marks, sag_per_m, settings, candidate, &p, &ok, noise, length);
-        match result {
-            Ok((layout, sse, knots)) => {
-                let bic =
-                    valid_count * (sse / valid_count).max(f64::MIN_POSITIVE).ln() + knots as f64 * valid_count.ln();
-                if best_layout.as_ref().is_none_or(|(_, b)| bic < *b) {
-                    best_layout = Some((layout, bic));
+    // Keeps the layout if it is the best so far; its rough criterion.
+    let mut keep = |laid: Result<Laid, DiagnoseError>| -> f64 {
+        match laid {
+            Ok(Laid { layout: Some(layout), sse, knots, rough_sse, rough_knots }) => {
+                let full = bic(sse, knots);
+                if best_layout.as_ref().is_none_or(|(_, b)| full < *b) {
+                    best_layout = Some((layout, full));
                 }
+                bic(rough_sse, rough_knots)
             }
-            Err(e) => last_error = Some(e),
+            Ok(Laid { layout: None, .. }) => f64::INFINITY,
+            Err(e) => {
+                last_error = Some(e);
+                f64::INFINITY
+            }
+        }
+    };
+    let strong_rough = strong.iter().map(|&c| keep(lay(c, false))).fold(f64::INFINITY, f64::min);
+    for candidate in weak {
+        if lay(candidate, true).is_ok_and(|l| bic(l.rough_sse, l.rough_knots) < strong_rough) {
+            keep(lay(candidate, false));
         }
     }
     match (best_layout, last_error) {
@@ -334,8 +358,18 @@ pub fn find_layout(
     }
 }
 
+/// A layout laid with one span: the layout (none when laid roughly), the string fit's sum of squares and its
+/// number of heights, and the same for the supports and pattern as first found, before any refinement.
+struct Laid {
+    layout: Option<LineLayout>,
+    sse: f64,
+    knots: usize,
+    rough_sse: f64,
+    rough_knots: usize,
+}
+
 /// The layout with span `span`: the fold's pattern, its support, the supports by Viterbi, all refined by the
-/// string fit; with the fit's sum of squares and its number of heights.
+/// string fit (`rough`: left there, before any refinement).
 #[allow(clippy::too_many_arguments)]
 fn layout_at(
     z: &[f64],
@@ -350,7 +384,8 @@ fn layout_at(
     ok: &[bool],
     noise: f64,
     length: f64,
-) -> Result<(LineLayout, f64, usize), DiagnoseError> {
+    rough: bool,
+) -> Result<Laid, DiagnoseError> {
     let n = z.len();
     // Fold block by block, each block aligned to the sum of those before it (real spans drift).
     let block = ((settings.block_spans as f64 * span / dx) as usize).max(1);
@@ -494,8 +529,15 @@ fn layout_at(
     let all_valid = valid;
     let masked = without_odd(all_valid, dx, &supports_rel, &odd);
     let valid = &masked[..];
+    let in_fit = |v: &[bool]| v.iter().filter(|v| **v).count().max(1) as f64;
 
     let pattern = Pattern { span, offsets: pattern };
+    let first_knots = held_points(&supports_rel, &pattern, 0, supports_rel.len() - 1);
+    let rough_knots = first_knots.len();
+    let rough_sse = sse_after_best_line(z, valid, dx, &first_knots, sag_per_m) * in_fit(all_valid) / in_fit(valid);
+    if rough {
+        return Ok(Laid { layout: None, sse: rough_sse, knots: rough_knots, rough_sse, rough_knots });
+    }
     let supports_rel =
         refine_supports(z, valid, dx, &pattern, supports_rel, sag_per_m, settings.support_search_m / 2.0);
     // The pattern checked point by point against the string fit: a point whose removal costs less than the
@@ -545,10 +587,9 @@ fn layout_at(
     let knots = held_points(&supports_rel, &pattern_struct, 0, supports_rel.len() - 1);
     // The sum of squares over the samples left out charged at the mean of the rest: a layout is not
     // better for leaving more out.
-    let in_fit = |v: &[bool]| v.iter().filter(|v| **v).count().max(1) as f64;
     let total = sse_after_best_line(z, valid, dx, &knots, sag_per_m) * in_fit(all_valid) / in_fit(valid);
-    Ok((
-        LineLayout {
+    Ok(Laid {
+        layout: Some(LineLayout {
             span_m: mean_span,
             dropper_interval_m,
             droppers_per_span: pattern.len(),
@@ -557,10 +598,12 @@ fn layout_at(
             points,
             support_evidence: evidence,
             odd_spans_m,
-        },
-        total,
-        knots.len(),
-    ))
+        }),
+        sse: total,
+        knots: knots.len(),
+        rough_sse,
+        rough_knots,
+    })
 }
 
 /// The droppers' places in a span, as designers set them: the first and the last dropper at fixed distances

@@ -31,7 +31,9 @@ test('a record whose layout changes is diagnosed on one layout, the rest left ou
     && !document.querySelector('[data-testid=residual-status]'), null, { timeout: 120000 });
 
   const summary = await text(d, 'residual-summary');
-  assert.match(summary, new RegExp(`^residual_layout_change\\.csv: ${Math.round(cli.length_m)} m against china350`), summary);
+  // The length as the view prints it (to the metre: 1024.5 m may print as 1024 or 1025).
+  const length = summary.match(/^residual_layout_change\.csv: (\d+) m against china350/);
+  assert.ok(length && Math.abs(Number(length[1]) - cli.length_m) <= 0.5, summary);
   assert.match(summary, new RegExp(`span ${cli.span_m.toFixed(2)} m, ${cli.droppers_per_span} droppers a span`), summary);
   const leftOut = summary.match(/Left out: (.*?) \(the layout changes there/);
   assert.ok(leftOut, summary);
