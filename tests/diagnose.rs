@@ -241,6 +241,10 @@ fn clean_records_claim_nothing_in_at_least_19_of_20() {
                 d.report.left_out_m,
                 d.report.summary()
             );
+            // Every span of the pattern's length: none odd, not even across the overlaps, where the support
+            // search sees no kink (`cwi synth-record --seed 11` had one there before supports unseen were
+            // kept from making a span odd).
+            assert!(d.report.layout.odd_spans_m.is_empty(), "seed {seed}: {}", d.report.summary());
             (seed, d.report.effects.iter().map(|f| f.kind).collect())
         })
         .collect();

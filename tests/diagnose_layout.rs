@@ -99,10 +99,11 @@ fn spans_droppers_and_supports_are_found_where_they_were_made() {
 /// 30 kN) between held points, with `mass` (chainage m, kg) clamped to it if given; 1 mm of white noise; every
 /// `dx_m` from chainage 10 m. Returns the CSV text.
 fn line_text(spans_m: &[f64], first_m: f64, interval_m: f64, dx_m: f64, seed: u64, mass: Option<(f64, f64)>) -> String {
-    line_text_noisy(spans_m, first_m, interval_m, dx_m, seed, mass, 1e-3)
+    line_text_noisy(spans_m, first_m, interval_m, dx_m, seed, mass, 1e-3, 30_000.0)
 }
 
-/// [`line_text`] with `noise_m` of white noise.
+/// [`line_text`] with `noise_m` of white noise and the wire at `tension_n`.
+#[allow(clippy::too_many_arguments)]
 fn line_text_noisy(
     spans_m: &[f64],
     first_m: f64,
@@ -111,6 +112,7 @@ fn line_text_noisy(
     seed: u64,
     mass: Option<(f64, f64)>,
     noise_m: f64,
+    tension_n: f64,
 ) -> String {
     let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
     let mut uniform = move || {
@@ -137,7 +139,7 @@ fn line_text_noisy(
             e
         })
         .collect();
-    let (w, tension) = (1.35 * 9.81, 30_000.0);
+    let (w, tension) = (1.35 * 9.81, tension_n);
     let length = held.last().unwrap() - 20.0;
     let mut text = String::from("chainage [m],height [mm]\n");
     let mut j = 0;
@@ -243,7 +245,7 @@ fn a_line_of_one_layout_made_apart_is_diagnosed_whole() {
         [(55.0, 5.0, 9.0, 0.25, 7, 1e-3), (60.0, 4.0, 6.5, 0.5, 8, 1e-3), (60.0, 4.0, 8.67, 0.5, 11, 1.5e-3)]
     {
         let spans = vec![span; 55];
-        let d = diagnosed(&line_text_noisy(&spans, first, interval, dx, seed, None, noise)).unwrap();
+        let d = diagnosed(&line_text_noisy(&spans, first, interval, dx, seed, None, noise, 30_000.0)).unwrap();
         let r = &d.report;
         assert!(r.left_out_m.is_empty(), "{span} m: left out {:?}", r.left_out_m);
         assert!(r.layout.odd_spans_m.is_empty(), "{}", r.summary());
@@ -267,14 +269,17 @@ fn an_odd_span_standing_alone_is_left_out_not_the_stretch_around_it() {
     // 36.7 m spans with 5 droppers (seed 3) or refused ("no one layout holds": 11 droppers a span, two phases
     // folded together), and a mass beyond it was lost.
     let mut covered = 0;
-    for (odd, at, seed) in [(40.0, 27, 3), (40.0, 27, 4), (70.0, 20, 5), (45.0, 6, 6), (40.0, 3, 6)] {
+    for (odd, at, seed) in [(40.0, 27, 3), (40.0, 27, 4), (70.0, 20, 5), (45.0, 6, 6), (40.0, 3, 6), (44.0, 41, 23)] {
         let spans: Vec<f64> = (0..58).map(|k| if k == at { odd } else { 55.0 }).collect();
         let from = 55.0 * at as f64;
         // The mass midway between two droppers of a span near 2400 m (a mass under a dropper is held by it).
         let supports: Vec<f64> = spans.iter().scan(0.0, |x, s| Some(std::mem::replace(x, *x + s))).collect();
         let near = supports.iter().copied().find(|&x| x >= 2380.0).unwrap();
         let mass = (near + 5.0 + 9.0 * (seed as f64 - 2.0) + 4.5, 14.0);
-        let d = diagnosed(&line_text(&spans, 5.0, 9.0, 0.25, seed, Some(mass))).unwrap();
+        // The last at 27 kN against the 30 kN declared: the tension is claimed, and the record laid out again
+        // with it, the odd span already left out (its inner side blank to the support search).
+        let tension = if seed == 23 { 27_000.0 } else { 30_000.0 };
+        let d = diagnosed(&line_text_noisy(&spans, 5.0, 9.0, 0.25, seed, Some(mass), 1e-3, tension)).unwrap();
         let r = &d.report;
         eprintln!("{odd} m span at {from} m, seed {seed}: {}not held {:?}", r.summary(), r.layout.points_not_held_m);
         if at < 5 {
@@ -295,15 +300,17 @@ fn an_odd_span_standing_alone_is_left_out_not_the_stretch_around_it() {
         }
         assert_eq!(r.layout.droppers_per_span, 6, "{}", r.summary());
         assert!((r.layout.span_m - 55.0).abs() < 0.2, "{}", r.summary());
-        // The mass beyond the odd span found where it was clamped, and nothing else claimed.
-        assert_eq!(r.effects.len(), 1, "{}", r.summary());
-        let found = &r.effects[0];
+        // The mass beyond the odd span found where it was clamped, and nothing else claimed (but the tension).
+        let claimed: Vec<_> = r.effects.iter().filter(|f| f.kind.name() != "tension").collect();
+        assert_eq!(claimed.len(), 1, "{}", r.summary());
+        assert_eq!(r.effects.len(), if seed == 23 { 2 } else { 1 }, "{}", r.summary());
+        let found = claimed[0];
         assert_eq!(found.kind.name(), "concentrated_mass", "{}", r.summary());
         assert!((found.locations_m[0] - mass.0).abs() < 0.5, "{}", r.summary());
         let kg = &found.params[0];
         assert!((kg.value - mass.1).abs() < 0.15 * mass.1, "{} [{}, {}] kg", kg.value, kg.lo, kg.hi);
         covered += usize::from(kg.lo <= mass.1 && mass.1 <= kg.hi);
     }
-    // 95 % bounds: one miss in five is chance (seed 6 with the odd span at 165 m: 12.63 [11.22, 13.95] kg).
-    assert!(covered >= 4, "the mass within its bounds in {covered} of 5");
+    // 95 % bounds: one miss in six is chance (seed 6 with the odd span at 165 m: 12.63 [11.22, 13.95] kg).
+    assert!(covered >= 5, "the mass within its bounds in {covered} of 6");
 }

@@ -523,7 +523,23 @@ fn layout_at(
     // The odd spans, if each stands alone among spans of the pattern; a run of them is a stretch of another
     // layout, for the consistency check to find, and is laid out as the path has it. Their insides are left
     // out of every fit that follows: their droppers are not the pattern's.
-    let odd: Vec<usize> = (1..count).filter(|&k| is_odd(supports_rel[k - 1], supports_rel[k])).map(|k| k - 1).collect();
+    // A span is judged odd only where the search saw both its supports, the kink profile there or just to one
+    // side of it (an odd span left out by an earlier pass blanks the profile on its inner side): in an overlap,
+    // where the profile is blank, the path is the prior's alone.
+    let seen = |x: f64| {
+        let reach = settings.kink_half_width_m + 1.0;
+        [x, x - reach, x + reach].iter().any(|&y| {
+            let i = (y / dx).round();
+            i >= 0.0 && (i as usize) < ok.len() && ok[i as usize]
+        })
+    };
+    let odd: Vec<usize> = (1..count)
+        .filter(|&k| {
+            let (a, b) = (supports_rel[k - 1], supports_rel[k]);
+            is_odd(a, b) && seen(a) && seen(b)
+        })
+        .map(|k| k - 1)
+        .collect();
     let alone = odd.windows(2).all(|w| w[1] - w[0] > ODD_SPAN_LEAST_BETWEEN);
     let odd = if alone { odd } else { Vec::new() };
     let all_valid = valid;
