@@ -314,3 +314,36 @@ fn an_odd_span_standing_alone_is_left_out_not_the_stretch_around_it() {
     // 95 % bounds: one miss in six is chance (seed 6 with the odd span at 165 m: 12.63 [11.22, 13.95] kg).
     assert!(covered >= 5, "the mass within its bounds in {covered} of 6");
 }
+
+#[test]
+fn a_first_dropper_close_to_its_support_is_found_not_merged_into_it() {
+    // Droppers 2-3.5 m from their supports (a stitched line's first droppers): within the kink filter's
+    // window, the support's kink (which then holds only the few metres of wire between them) merges into the
+    // two droppers' beside it, and the fold shows the droppers alone. Before the pattern's cleaning could
+    // place a point within 2.5 m of another, the first two were laid out with 6 droppers a span (7 made) and
+    // an ambiguous support, and the third with 7 (8 made), claiming five masses of 4.9-6.3 kg and leaving 11
+    // stretches unexplained.
+    for (span, first, interval, dx, seed, noise) in [
+        (55.0, 2.5, 8.5, 0.25, 3, 1e-3),
+        (55.0, 2.0, 8.5, 0.25, 4, 1e-3),
+        (65.0, 2.5, 8.57, 0.1, 5, 0.5e-3),
+        (65.0, 3.5, 8.5, 0.25, 6, 1e-3),
+    ] {
+        let spans = vec![span; 50];
+        let d = diagnosed(&line_text_noisy(&spans, first, interval, dx, seed, None, noise, 30_000.0)).unwrap();
+        let r = &d.report;
+        eprintln!("{span} m, first {first} m: {} pattern {:?}", r.summary(), r.layout.pattern_m);
+        let n = ((span - 2.0 * first) / interval).round() as usize + 1;
+        assert_eq!(r.layout.droppers_per_span, n, "{span} m, first {first} m: {}", r.summary());
+        assert!((r.layout.span_m - span).abs() < 0.2, "{}", r.summary());
+        // Each dropper within 0.3 m of where it was made (with 1 mm of noise a kink 2.5 m from another is
+        // placed to a decimetre or two).
+        for (k, &x) in r.layout.pattern_m.iter().enumerate() {
+            let made = first + k as f64 * (span - 2.0 * first) / (n - 1) as f64;
+            assert!((x - made).abs() < 0.3, "{span} m, first {first} m: dropper {k} at {x:.2} m, made at {made:.2} m");
+        }
+        assert_eq!(r.layout.support_evidence, cwi_lab::diagnose::layout::SupportEvidence::Pattern);
+        assert!(r.left_out_m.is_empty(), "left out {:?}", r.left_out_m);
+        assert!(r.effects.is_empty(), "{}", r.summary());
+    }
+}

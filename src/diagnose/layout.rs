@@ -68,6 +68,10 @@ const COARSE_SUPPORT_STEP_M: f64 = 0.5;
 const ODD_SPAN_LEAST_OFF_M: f64 = 3.0;
 /// How long an odd span may be, as a share of the pattern's span.
 const ODD_SPAN_RANGE: (f64, f64) = (0.4, 1.6);
+/// Two held points closer than this share one kink unless the weaker holds the wire firmly, m.
+const CROWDED_M: f64 = 2.5;
+/// The closest two held points may stand, m.
+const CLOSEST_POINTS_M: f64 = 1.5;
 /// Spans of the pattern there must be between two odd spans for either to stand alone.
 const ODD_SPAN_LEAST_BETWEEN: usize = 3;
 
@@ -806,6 +810,20 @@ fn refine_supports(
     supports
 }
 
+/// Where point `j` of `pattern` may move within `reach` m: no closer than [`CLOSEST_POINTS_M`] to the points
+/// beside it, the supports included (empty, `lo >= hi`, where it stands too close already).
+fn room(pattern: &Pattern, j: usize, reach: f64) -> (f64, f64) {
+    let here = pattern.offsets[j];
+    let (before, after) = neighbours(pattern, j);
+    ((here - reach).max(before + CLOSEST_POINTS_M), (here + reach).min(after - CLOSEST_POINTS_M))
+}
+
+/// The places of the points either side of point `j` of `pattern`, the supports (0 and the span) included.
+fn neighbours(pattern: &Pattern, j: usize) -> (f64, f64) {
+    let before = if j == 0 { 0.0 } else { pattern.offsets[j - 1] };
+    (before, pattern.offsets.get(j + 1).copied().unwrap_or(pattern.span))
+}
+
 /// Each dropper's place in the pattern moved (in every span at once) to where the string fits the whole
 /// record best, within a metre, in turn, twice over.
 fn refine_pattern(
@@ -819,8 +837,10 @@ fn refine_pattern(
     let last = supports.len() - 1;
     for _ in 0..2 {
         for j in 0..pattern.offsets.len() {
-            let lo = if j == 0 { 0.5 } else { pattern.offsets[j - 1] + 0.5 };
-            let hi = pattern.offsets.get(j + 1).map_or(pattern.span - 0.5, |&c| c - 0.5);
+            let (lo, hi) = room(&pattern, j, f64::INFINITY);
+            if lo >= hi {
+                continue;
+            }
             let trial = |c: f64| {
                 let mut p = pattern.clone();
                 p.offsets[j] = c;
@@ -913,8 +933,10 @@ fn held_shares(
 /// pattern, it holds at least 0.15 of theirs (a first dropper beside a steady arm set high may hold only a
 /// quarter), over a tenth in at least 60 % of the spans (a knot that only soaks up a neighbour's misplaced
 /// kink does in a tenth), and lowers the string fit's sum of squares by more than the noise would
-/// (`sigma^2 (K + 6 sqrt(2 K))`, `K` the heights it adds, one a span). Held by forces, not by the sum of
-/// squares alone: any knot lowers it a little where the model is not exact.
+/// (`sigma^2 (K + 6 sqrt(2 K))`, `K` the heights it adds, one a span), its neighbours refined with it and
+/// without it. Held by forces, not by the sum of squares alone: any knot lowers it a little where the model is
+/// not exact. Two points may stand [`CLOSEST_POINTS_M`] apart, and closer than [`CROWDED_M`] only where both
+/// hold firmly: a stitched line's first droppers stand 2-3 m from their supports.
 fn clean_pattern(
     z: &[f64],
     valid: &[bool],
@@ -929,19 +951,21 @@ fn clean_pattern(
     let threshold = sigma * sigma * (k + 6.0 * (2.0 * k).sqrt());
     let total = |p: &Pattern| sse(z, valid, dx, &held_points(supports, p, 0, last), sag_per_m);
     for _ in 0..2 * (pattern.offsets.len() + 4) {
-        let shares: Vec<f64> = held_shares(z, valid, dx, supports, &pattern, sag_per_m).iter().map(|s| s.0).collect();
-        // Two points within 2.5 m of each other (or of the support) share one kink: the weaker goes.
+        let held = held_shares(z, valid, dx, supports, &pattern, sag_per_m);
+        let shares: Vec<f64> = held.iter().map(|s| s.0).collect();
+        // Two points within `CROWDED_M` of each other (or of the support) share one kink, unless the weaker
+        // holds the wire firmly (a support whose first droppers stand 2.5 m away): the weaker goes; within
+        // `CLOSEST_POINTS_M`, always.
         let places: Vec<f64> = std::iter::once(0.0).chain(pattern.offsets.iter().copied()).collect();
         let crowded = (1..places.len()).find_map(|q| {
             let next = places.get(q + 1).copied().unwrap_or(pattern.span);
-            let near = if places[q] - places[q - 1] < 2.5 {
-                Some(q - 1)
-            } else if next - places[q] < 2.5 {
-                Some((q + 1) % places.len())
+            let (gap, other) = if places[q] - places[q - 1] <= next - places[q] {
+                (places[q] - places[q - 1], q - 1)
             } else {
-                None
+                (next - places[q], (q + 1) % places.len())
             };
-            near.map(|other| if other != 0 && shares[other] < shares[q] { other } else { q })
+            let weaker = if other != 0 && shares[other] < shares[q] { other } else { q };
+            (gap < CLOSEST_POINTS_M || (gap < CROWDED_M && !holds_firmly(held[weaker]))).then_some(weaker)
         });
         if let Some(q) = crowded.filter(|&q| q > 0 && pattern.offsets.len() > 1) {
             pattern.offsets.remove(q - 1);
@@ -954,52 +978,86 @@ fn clean_pattern(
             pattern.offsets.remove(q - 1);
             continue;
         }
-        // The place that gains most, at least 2 m from the points there are, if it holds the wire.
+        // The place that gains most, at least `CLOSEST_POINTS_M` from the points there are, if it holds the
+        // wire. (Trying the next places where the best held nothing, as a mass clamped in one span gains more
+        // there than a weakly held support does over the record, took a platform oscillation's crests at five
+        // to the span for droppers.)
         let now = total(&pattern);
         let taken: Vec<f64> =
             std::iter::once(0.0).chain(pattern.offsets.iter().copied()).chain(std::iter::once(pattern.span)).collect();
         let best = (0..)
-            .map(|i| 2.0 + i as f64 * dx)
-            .take_while(|&x| x < pattern.span - 2.0)
-            .filter(|&x| taken.iter().all(|&t| (t - x).abs() >= 2.0))
-            .map(|x| {
-                let mut p = pattern.clone();
-                p.offsets.push(x);
-                p.offsets.sort_by(f64::total_cmp);
-                let gain = now - total(&p);
-                (p, gain)
-            })
+            .map(|i| CLOSEST_POINTS_M + i as f64 * dx)
+            .take_while(|&x| x < pattern.span - CLOSEST_POINTS_M)
+            .filter(|&x| taken.iter().all(|&t| (t - x).abs() >= CLOSEST_POINTS_M))
+            .map(|x| (x, now - total(&with_point(&pattern, x))))
             .max_by(|a, b| a.1.total_cmp(&b.1));
-        let Some((mut candidate, gain)) = best else { break };
-        if gain <= threshold {
+        let Some((x, gain)) = best.filter(|&(_, gain)| gain > threshold) else { break };
+        let (candidate, j, own_gain) = refined_addition(&pattern, x, &total);
+        let shares = held_shares(z, valid, dx, supports, &candidate, sag_per_m);
+        let share = shares[j + 1];
+        // Held: a share of its weight in most spans; or, where the fit gains five times what noise could (a
+        // weakly held point beside a registration point set high holds a tenth of its weight or less), a
+        // positive share in nearly half of them (a wave's crest holds with either sign). Within `CROWDED_M`
+        // of a point there is, firmly held only; and not pressed against a neighbour (refined to the least
+        // distance allowed: that is the neighbour's kink, or a wave's crest beside it).
+        let ((before, after), at) = (neighbours(&candidate, j), candidate.offsets[j]);
+        let crowded = at - before < CROWDED_M || after - at < CROWDED_M;
+        let pressed = (at - before).min(after - at) < CLOSEST_POINTS_M + 0.05;
+        let holds = own_gain > threshold
+            && !pressed
+            && (holds_firmly(share) || (!crowded && gain >= 5.0 * threshold && share.0 >= 0.05 && share.1 >= 0.4));
+        if !holds {
             break;
         }
-        // The new place refined to where the fit is best within a metre, before it is judged.
-        let added = candidate.offsets.iter().position(|x| !pattern.offsets.contains(x)).map(|j| j + 1);
-        if let Some(q) = added {
-            let (lo, hi) = (candidate.offsets[q - 1] - 1.0, candidate.offsets[q - 1] + 1.0);
-            let place = golden(lo.max(0.5), hi.min(pattern.span - 0.5), 16, |x| {
-                let mut p = candidate.clone();
-                p.offsets[q - 1] = x;
-                total(&p)
-            });
-            candidate.offsets[q - 1] = place;
-        }
-        let shares = held_shares(z, valid, dx, supports, &candidate, sag_per_m);
-        match added {
-            // Held: a share of its weight in most spans; or, where the fit gains five times what noise
-            // could (a weakly held point beside a registration point set high holds a tenth of its weight or
-            // less), a positive share in nearly half of them (a wave's crest holds with either sign).
-            Some(q)
-                if (shares[q].0 >= 0.15 && shares[q].1 >= 0.6)
-                    || (gain >= 5.0 * threshold && shares[q].0 >= 0.05 && shares[q].1 >= 0.4) =>
-            {
-                pattern = candidate
-            }
-            _ => break,
-        }
+        pattern = candidate;
     }
     pattern
+}
+
+/// Whether a point (its median share of its weight, and the share of spans where it holds over a tenth; see
+/// [`held_shares`]) holds the wire firmly: over 0.15 of its weight, and over a tenth in 60 % of the spans.
+fn holds_firmly((share, holding): (f64, f64)) -> bool {
+    share >= 0.15 && holding >= 0.6
+}
+
+/// `pattern` with a point at `x`.
+fn with_point(pattern: &Pattern, x: f64) -> Pattern {
+    let mut p = pattern.clone();
+    p.offsets.push(x);
+    p.offsets.sort_by(f64::total_cmp);
+    p
+}
+
+/// `pattern` with a point added at `x` and refined to where `total` (the string fit's sum of squares) is
+/// least within a metre, then its two neighbours (a kink the pattern lacked pulls the points beside it toward
+/// itself: a support whose first droppers stand 2.5 m away kinks the wire little, and the fold placed its
+/// neighbours half a metre its way), then the new point again; the new point's index among the offsets; and
+/// what the new point gains of itself: the sum of squares with its neighbours refined alike but without it,
+/// less that with it (a point beside a misplaced one gains by standing in for it).
+fn refined_addition(pattern: &Pattern, x: f64, total: &impl Fn(&Pattern) -> f64) -> (Pattern, usize, f64) {
+    let mut candidate = with_point(pattern, x);
+    let j = candidate.offsets.partition_point(|&c| c < x);
+    refine_points(&mut candidate, &[Some(j), j.checked_sub(1), Some(j + 1), Some(j)], total);
+    let mut without = pattern.clone();
+    refine_points(&mut without, &[j.checked_sub(1), Some(j)], total);
+    let own_gain = total(&without) - total(&candidate);
+    (candidate, j, own_gain)
+}
+
+/// Points `which` of `pattern` in turn (those that exist) moved to where `total` is least within a metre.
+fn refine_points(pattern: &mut Pattern, which: &[Option<usize>], total: &impl Fn(&Pattern) -> f64) {
+    for &k in which.iter().flatten() {
+        if k < pattern.offsets.len() {
+            let (lo, hi) = room(pattern, k, 1.0);
+            if lo < hi {
+                pattern.offsets[k] = golden(lo, hi, 16, |c| {
+                    let mut p = pattern.clone();
+                    p.offsets[k] = c;
+                    total(&p)
+                });
+            }
+        }
+    }
 }
 
 /// The string fit's sum of squares over `knots`, less what the record's strongest line (a measuring
