@@ -347,3 +347,50 @@ fn a_first_dropper_close_to_its_support_is_found_not_merged_into_it() {
         assert!(r.effects.is_empty(), "{}", r.summary());
     }
 }
+
+#[test]
+fn a_first_dropper_close_to_its_support_is_found_beside_a_mass_and_at_any_span() {
+    // Lines found laid out with a dropper fewer (the support merged with a first dropper 2.5 m away into one
+    // point, the support "ambiguous"), by an independent generator of the same kind as this file's, varying
+    // span, interval, sampling and noise: the fold may place that point nearer the dropper than the support,
+    // and a point added beside it on the dropper's side was pressed against it and refused; and a mass
+    // clamped in one span gained more there than the support did over the whole record, so the support was
+    // never tried. A clean line of 45 m spans at 1.5 mm of noise was then read as a tension of 32 kN (30 kN
+    // made). The places to add are now ranked by what they gain over the record less the most they gain in
+    // one span, and each is refined beside the point it stands next to, on both sides of it.
+    for (span, first, interval, dx, seed, noise, mass) in [
+        (45.0f64, 2.5f64, 9.0f64, 0.25, 11u64, 1.5e-3, None::<(f64, f64)>),
+        (70.0, 2.5, 9.0, 0.25, 12, 1e-3, None),
+        (48.0, 2.5, 9.0, 0.1, 13, 1.5e-3, None),
+        (60.0, 2.5, 7.0, 0.25, 14, 0.5e-3, Some((25.0, 16.0))),
+        (65.0, 2.5, 7.0, 0.25, 15, 1e-3, Some((20.0, 12.0))),
+    ] {
+        let spans = vec![span; (3000.0 / span) as usize];
+        let n = ((span - 2.0 * first) / interval).round() as usize + 1;
+        let gap = (span - 2.0 * first) / (n - 1) as f64;
+        // The mass half way between the third and fourth droppers of span `s`.
+        let mass = mass.map(|(s, kg)| (s * span + first + 2.5 * gap, kg));
+        let d = diagnosed(&line_text_noisy(&spans, first, interval, dx, seed, mass, noise, 30_000.0)).unwrap();
+        let r = &d.report;
+        eprintln!("{span} m, first {first} m, mass {mass:?}: {} pattern {:?}", r.summary(), r.layout.pattern_m);
+        assert_eq!(r.layout.droppers_per_span, n, "{span} m: {}", r.summary());
+        assert!((r.layout.span_m - span).abs() < 0.2, "{}", r.summary());
+        for (k, &x) in r.layout.pattern_m.iter().enumerate() {
+            let made = first + k as f64 * gap;
+            assert!((x - made).abs() < 0.3, "{span} m: dropper {k} at {x:.2} m, made at {made:.2} m");
+        }
+        assert_eq!(r.layout.support_evidence, cwi_lab::diagnose::layout::SupportEvidence::Pattern);
+        match mass {
+            None => assert!(r.effects.is_empty(), "{}", r.summary()),
+            Some((at, kg)) => {
+                // The mass and nothing else; its bounds cover what was made.
+                assert_eq!(r.effects.len(), 1, "{}", r.summary());
+                let e = &r.effects[0];
+                assert_eq!(e.kind, cwi_lab::diagnose::effects::Kind::ConcentratedMass, "{}", r.summary());
+                assert!((e.locations_m[0] - at).abs() < 1.0, "{}", r.summary());
+                let p = &e.params[0];
+                assert!(p.lo <= kg && kg <= p.hi, "{kg} kg made: {}", r.summary());
+            }
+        }
+    }
+}

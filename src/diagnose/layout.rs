@@ -18,7 +18,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::kinks::{profile, KinkFilter};
-use super::line::{fit_heights, Trace};
+use super::line::{fit_hats, fit_heights, sag_at_samples, Trace};
 use super::noise::noise_level;
 use super::DiagnoseError;
 
@@ -72,6 +72,8 @@ const ODD_SPAN_RANGE: (f64, f64) = (0.4, 1.6);
 const CROWDED_M: f64 = 2.5;
 /// The closest two held points may stand, m.
 const CLOSEST_POINTS_M: f64 = 1.5;
+/// Rounds of refinement of a point added to the pattern and the knots beside it, at most.
+const ADDITION_ROUNDS: usize = 4;
 /// Spans of the pattern there must be between two odd spans for either to stand alone.
 const ODD_SPAN_LEAST_BETWEEN: usize = 3;
 
@@ -319,16 +321,14 @@ pub fn find_layout(
     let lay = |candidate: f64, rough: bool| {
         layout_at(z, valid, x0, dx, marks, sag_per_m, settings, candidate, &p, &ok, noise, length, rough)
     };
-    let mut best_layout: Option<(LineLayout, f64)> = None;
+    let mut laid_out: Vec<(LineLayout, f64)> = Vec::new();
     let mut last_error = None;
-    // Keeps the layout if it is the best so far; its rough criterion.
+    // Keeps the layout; its rough criterion.
     let mut keep = |laid: Result<Laid, DiagnoseError>| -> f64 {
         match laid {
             Ok(Laid { layout: Some(layout), sse, knots, rough_sse, rough_knots }) => {
                 let full = bic(sse, knots);
-                if best_layout.as_ref().is_none_or(|(_, b)| full < *b) {
-                    best_layout = Some((layout, full));
-                }
+                laid_out.push((layout, full));
                 bic(rough_sse, rough_knots)
             }
             Ok(Laid { layout: None, .. }) => f64::INFINITY,
@@ -344,8 +344,8 @@ pub fn find_layout(
             keep(lay(candidate, false));
         }
     }
-    match (best_layout, last_error) {
-        (Some((layout, _)), _) => {
+    match (best_of(laid_out), last_error) {
+        (Some(layout), _) => {
             // The wire is held where the layout says: at each place of the pattern the kink, averaged over
             // every span, stands well above its noise. A layout laid over noise or a smooth wave (which the
             // string fit can follow with knots anywhere) has kinks of either sign there.
@@ -360,6 +360,27 @@ pub fn find_layout(
         (None, Some(e)) => Err(e),
         (None, None) => Err(DiagnoseError::NoPattern { what: "no dropper pattern" }),
     }
+}
+
+/// The layout with the least Bayesian information criterion of those `laid_out` (each with its criterion),
+/// unless a layout of a half or a third of its span has a point within a metre of nine in ten of its points
+/// (it is the shorter one repeated, less some points): that one. A first dropper 2.5 m from its support at
+/// 1.5 mm of noise gains less than the criterion asks of the heights it adds, and 90 m spans in which every
+/// other support merged with it won over the 45 m spans with every point; the pattern's cleaning, which
+/// judges each point by its holding and by what noise could gain, had kept it.
+fn best_of(mut laid_out: Vec<(LineLayout, f64)>) -> Option<LineLayout> {
+    laid_out.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let mut best = 0;
+    for (i, (shorter, _)) in laid_out.iter().enumerate().skip(1) {
+        let longer = &laid_out[best].0;
+        let repeats = [2.0, 3.0].iter().any(|k| (longer.span_m - k * shorter.span_m).abs() < 0.01 * longer.span_m);
+        let covered =
+            longer.points.iter().filter(|p| shorter.points.iter().any(|q| (q.x_m - p.x_m).abs() <= 1.0)).count() as f64;
+        if repeats && !longer.points.is_empty() && covered >= 0.9 * longer.points.len() as f64 {
+            best = i;
+        }
+    }
+    laid_out.into_iter().nth(best).map(|(layout, _)| layout)
 }
 
 /// A layout laid with one span: the layout (none when laid roughly), the string fit's sum of squares and its
@@ -752,6 +773,26 @@ fn sse(z: &[f64], valid: &[bool], dx: f64, points: &[f64], sag_per_m: f64) -> f6
     fit_heights(&Trace { z, valid, x0: 0.0, dx }, points, sag_per_m).sse
 }
 
+/// The string fit's sum of squares over `points` (relative chainage), span by span of `supports`: before the
+/// first support, in each span, after the last.
+fn sse_by_span(z: &[f64], valid: &[bool], dx: f64, supports: &[f64], points: &[f64], sag_per_m: f64) -> Vec<f64> {
+    let trace = Trace { z, valid, x0: 0.0, dx };
+    let sag = sag_at_samples(&trace, points);
+    let y: Vec<f64> = z.iter().zip(&sag).map(|(z, s)| z + sag_per_m * s).collect();
+    let (_, fitted, _) = fit_hats(&trace, points, &y);
+    let mut out = vec![0.0; supports.len() + 1];
+    let mut span = 0;
+    for i in 0..z.len() {
+        while span < supports.len() && supports[span] <= i as f64 * dx {
+            span += 1;
+        }
+        if valid[i] && fitted[i].is_finite() && y[i].is_finite() {
+            out[span] += (y[i] - fitted[i]) * (y[i] - fitted[i]);
+        }
+    }
+    out
+}
+
 /// Golden-section minimum of `f` on `[a, b]`.
 pub(crate) fn golden(mut a: f64, mut b: f64, iterations: usize, f: impl Fn(f64) -> f64) -> f64 {
     let g = 0.5 * (5f64.sqrt() - 1.0);
@@ -950,6 +991,7 @@ fn clean_pattern(
     let k = last as f64;
     let threshold = sigma * sigma * (k + 6.0 * (2.0 * k).sqrt());
     let total = |p: &Pattern| sse(z, valid, dx, &held_points(supports, p, 0, last), sag_per_m);
+    let by_span = |p: &Pattern| sse_by_span(z, valid, dx, supports, &held_points(supports, p, 0, last), sag_per_m);
     for _ in 0..2 * (pattern.offsets.len() + 4) {
         let held = held_shares(z, valid, dx, supports, &pattern, sag_per_m);
         let shares: Vec<f64> = held.iter().map(|s| s.0).collect();
@@ -982,17 +1024,36 @@ fn clean_pattern(
         // wire. (Trying the next places where the best held nothing, as a mass clamped in one span gains more
         // there than a weakly held support does over the record, took a platform oscillation's crests at five
         // to the span for droppers.)
-        let now = total(&pattern);
+        // Ranked by what the place gains over the record less the most it gains in one span: a mass clamped in
+        // one span gains more there than a weakly held first dropper does over the whole record.
+        let now = by_span(&pattern);
         let taken: Vec<f64> =
             std::iter::once(0.0).chain(pattern.offsets.iter().copied()).chain(std::iter::once(pattern.span)).collect();
         let best = (0..)
             .map(|i| CLOSEST_POINTS_M + i as f64 * dx)
             .take_while(|&x| x < pattern.span - CLOSEST_POINTS_M)
             .filter(|&x| taken.iter().all(|&t| (t - x).abs() >= CLOSEST_POINTS_M))
-            .map(|x| (x, now - total(&with_point(&pattern, x))))
+            .map(|x| {
+                let gains: Vec<f64> = now.iter().zip(by_span(&with_point(&pattern, x))).map(|(a, b)| a - b).collect();
+                (x, gains.iter().sum::<f64>() - gains.iter().copied().fold(0.0, f64::max))
+            })
             .max_by(|a, b| a.1.total_cmp(&b.1));
         let Some((x, gain)) = best.filter(|&(_, gain)| gain > threshold) else { break };
-        let (candidate, j, own_gain) = refined_addition(&pattern, x, &total);
+        // Beside a point there is, the place may be a kink that point merges with on its other side (the fold
+        // put one point between a support and a first dropper 2.5 m away, nearer the dropper, and the best
+        // place to add is then beside the dropper, not at the support): both are refined, the better kept.
+        let span = pattern.span;
+        let nearest = taken.iter().copied().min_by(|a, b| (a - x).abs().total_cmp(&(b - x).abs())).unwrap_or(x);
+        let mirror = (2.0 * nearest - x).rem_euclid(span);
+        let mirrored = ((nearest - x).abs() < CROWDED_M + 1.0
+            && mirror > CLOSEST_POINTS_M
+            && mirror < span - CLOSEST_POINTS_M
+            && taken.iter().all(|&t| (t - mirror).abs() >= CLOSEST_POINTS_M))
+        .then(|| refined_addition(&pattern, mirror, &total));
+        let (candidate, j, own_gain) = match (refined_addition(&pattern, x, &total), mirrored) {
+            (here, Some(there)) if total(&there.0) < total(&here.0) => there,
+            (here, _) => here,
+        };
         let shares = held_shares(z, valid, dx, supports, &candidate, sag_per_m);
         let share = shares[j + 1];
         // Held: a share of its weight in most spans; or, where the fit gains five times what noise could (a
@@ -1031,17 +1092,30 @@ fn with_point(pattern: &Pattern, x: f64) -> Pattern {
 /// `pattern` with a point added at `x` and refined to where `total` (the string fit's sum of squares) is
 /// least within a metre, then its two neighbours (a kink the pattern lacked pulls the points beside it toward
 /// itself: a support whose first droppers stand 2.5 m away kinks the wire little, and the fold placed its
-/// neighbours half a metre its way), then the new point again; the new point's index among the offsets; and
-/// what the new point gains of itself: the sum of squares with its neighbours refined alike but without it,
-/// less that with it (a point beside a misplaced one gains by standing in for it).
+/// neighbours half a metre its way), in turn until nothing moves, [`ADDITION_ROUNDS`] times at most (a
+/// neighbour pressed against the new point by the least distance allowed may need to go further); the new
+/// point's index among the offsets; and what the new point gains of itself: the sum of squares with its
+/// neighbours refined alike but without it, less that with it (a point beside a misplaced one gains by
+/// standing in for it).
 fn refined_addition(pattern: &Pattern, x: f64, total: &impl Fn(&Pattern) -> f64) -> (Pattern, usize, f64) {
     let mut candidate = with_point(pattern, x);
     let j = candidate.offsets.partition_point(|&c| c < x);
-    refine_points(&mut candidate, &[Some(j), j.checked_sub(1), Some(j + 1), Some(j)], total);
+    refine_until_still(&mut candidate, &[Some(j), j.checked_sub(1), Some(j + 1)], total);
     let mut without = pattern.clone();
-    refine_points(&mut without, &[j.checked_sub(1), Some(j)], total);
+    refine_until_still(&mut without, &[j.checked_sub(1), Some(j)], total);
     let own_gain = total(&without) - total(&candidate);
     (candidate, j, own_gain)
+}
+
+/// [`refine_points`] over and over until no point moves a centimetre, [`ADDITION_ROUNDS`] times at most.
+fn refine_until_still(pattern: &mut Pattern, which: &[Option<usize>], total: &impl Fn(&Pattern) -> f64) {
+    for _ in 0..ADDITION_ROUNDS {
+        let was = pattern.offsets.clone();
+        refine_points(pattern, which, total);
+        if pattern.offsets.iter().zip(&was).all(|(a, b)| (a - b).abs() < 0.01) {
+            break;
+        }
+    }
 }
 
 /// Points `which` of `pattern` in turn (those that exist) moved to where `total` is least within a metre.
