@@ -1021,11 +1021,10 @@ fn clean_pattern(
             continue;
         }
         // The place that gains most, at least `CLOSEST_POINTS_M` from the points there are, if it holds the
-        // wire. (Trying the next places where the best held nothing, as a mass clamped in one span gains more
-        // there than a weakly held support does over the record, took a platform oscillation's crests at five
-        // to the span for droppers.)
-        // Ranked by what the place gains over the record less the most it gains in one span: a mass clamped in
-        // one span gains more there than a weakly held first dropper does over the whole record.
+        // wire; its gain (ranked, and held to the threshold) is what it gains over the record less the most it
+        // gains in one span: a mass clamped in one span gains more there than a weakly held first dropper does
+        // over the whole record. (Trying the next places where the best held nothing took a platform
+        // oscillation's crests at five to the span for droppers.)
         let now = by_span(&pattern);
         let taken: Vec<f64> =
             std::iter::once(0.0).chain(pattern.offsets.iter().copied()).chain(std::iter::once(pattern.span)).collect();
