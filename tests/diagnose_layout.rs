@@ -216,6 +216,66 @@ fn an_effect_in_a_stretch_of_one_layout_is_still_found_beside_a_layout_change() 
 }
 
 #[test]
+fn a_record_of_two_layouts_half_and_half_is_diagnosed_on_one_not_refused() {
+    // Two stretches of one length each, 50 m spans with 5 droppers then 60 m spans with 7 (a record over two
+    // lines of other designs): laid out as one, the best layout (about 60 m spans with 11 droppers) has a third
+    // of its points holding nothing, and the record was refused whole. Each half is now laid out alone, grown
+    // toward the other while its layout holds, and the longer kept; the other is named with its own layout. A
+    // 14 kg mass (midway between two droppers) in the 50 m stretch, a line at 27 kN in the second record.
+    let mut halves = 0;
+    for (n50, n60, seed, mass, tension) in
+        [(34, 22, 3, Some((505.0 + 5.0, 14.0)), 30_000.0), (25, 30, 4, None, 27_000.0)]
+    {
+        let spans: Vec<f64> = [50.0].repeat(n50).into_iter().chain([60.0].repeat(n60)).collect();
+        let change = 50.0 * n50 as f64;
+        let d = diagnosed(&line_text_noisy(&spans, 5.0, 9.0, 0.2, seed, mass, 1e-3, tension)).unwrap();
+        let r = &d.report;
+        eprintln!("{n50} x 50 m, {n60} x 60 m, seed {seed}: {}", r.summary());
+        let (from, to) = (d.trace.x0_m, d.trace.x0_m + d.trace.dx_m * (d.trace.measured_m.len() - 1) as f64);
+        let (span, droppers, lo, hi) =
+            if r.layout.droppers_per_span == 5 { (50.0, 5, 0.0, change) } else { (60.0, 7, change, 1e9) };
+        assert_eq!(r.layout.droppers_per_span, droppers, "{}", r.summary());
+        assert!((r.layout.span_m - span).abs() < 0.5, "{}", r.summary());
+        // Within its own stretch but for a span at the change (its edge is known to a span), whole but for two.
+        let end = 10.0 + spans.iter().sum::<f64>() - 20.0;
+        assert!(from >= lo - span && to <= hi.min(end) + span, "diagnosed {from:.0}-{to:.0} m");
+        assert!(to - from >= (hi.min(end) - lo.max(10.0)) - 2.0 * span - 1.0, "diagnosed {from:.0}-{to:.0} m");
+        // The rest left out and named; where no one layout held on the whole, with its own layout.
+        let named = r.unexplained.iter().find(|u| u.shape == "layout_change").expect("the change named");
+        if named.note.starts_with("no one layout holds") {
+            let own: f64 =
+                named.note.split(" of it has ").nth(1).and_then(|t| t.split(' ').next()?.parse().ok()).unwrap();
+            assert!((own - (110.0 - span)).abs() < 0.5, "{}", named.note);
+            halves += 1;
+        }
+        assert!(!r.left_out_m.is_empty());
+        // Nothing claimed but what was made (the mass where it lies in the stretch diagnosed).
+        let mass_inside = mass.filter(|&(x, _)| (from..=to).contains(&x));
+        let claimed: Vec<&str> = r.effects.iter().map(|f| f.kind.name()).collect();
+        let mut expected = Vec::new();
+        if tension < 30_000.0 {
+            expected.push("tension");
+        }
+        if mass_inside.is_some() {
+            expected.push("concentrated_mass");
+        }
+        let mut sorted = claimed.clone();
+        sorted.sort();
+        expected.sort();
+        assert_eq!(sorted, expected, "{}", r.summary());
+        for f in &r.effects {
+            let p = &f.params[0];
+            match f.kind.name() {
+                "tension" => assert!(p.lo <= tension && tension <= p.hi, "{} [{}, {}] N", p.value, p.lo, p.hi),
+                _ => assert!((p.value - 14.0).abs() < 0.25 * 14.0, "{} [{}, {}] kg", p.value, p.lo, p.hi),
+            }
+        }
+    }
+    // At least one of them laid out as one found no layout holding anywhere (the records once refused).
+    assert!(halves >= 1, "every record took the path of a layout that breaks in one stretch");
+}
+
+#[test]
 fn spans_that_change_every_few_spans_are_refused_not_guessed() {
     // Spans of 45-63 m changing every four spans: no one layout holds for eight spans in a row. Before the
     // check the diagnosis laid 36 m spans with 7 droppers over it and claimed the wire at 1.94 times its

@@ -271,8 +271,18 @@ pub fn diagnose(
 /// layout change, and theirs.
 const MAX_LAYOUT_DEPTH: usize = 3;
 
-/// A break found, with the layout it broke and the stretch that layout was laid over, m.
-type BreakNote = (consistency::Break, LineLayout, (f64, f64));
+/// Why a stretch of the record was left out on the way to the one diagnosed.
+enum LayoutNote {
+    /// A break found, with the layout it broke and the stretch that layout was laid over, m.
+    Broke(consistency::Break, LineLayout, (f64, f64)),
+    /// No one layout held over `laid_m` (the best found, `layout`, had only `held_share` of its points in the
+    /// median span holding); `from_m`-`to_m` lies beyond the stretch diagnosed, with `own` the layout found on
+    /// the other half where one was (its stretch from and to, m; span, m; droppers a span).
+    Split { from_m: f64, to_m: f64, layout: LineLayout, held_share: f64, laid_m: (f64, f64), own: Option<OwnLayout> },
+}
+
+/// The layout found on a stretch that was not kept: where (m) and what (span m, droppers a span).
+type OwnLayout = ((f64, f64), f64, usize);
 
 /// A stretch of the record diagnosed on one layout.
 struct Stretch {
@@ -280,7 +290,7 @@ struct Stretch {
     /// Its samples in the whole record.
     window: std::ops::Range<usize>,
     /// The layout changes cut at on the way to it, outermost first.
-    notes: Vec<BreakNote>,
+    notes: Vec<LayoutNote>,
 }
 
 /// The diagnosis of samples `window` of `record`, or of the longest stretch in it that one layout holds on:
@@ -300,18 +310,20 @@ fn diagnose_window(
     let (layout, breaks) = match diagnose_part(&part, design, settings)? {
         Part::Done(diagnosis, _) => return Ok(Stretch { diagnosis, window, notes: Vec::new() }),
         Part::Nowhere { layout, held_share } => {
-            return Err(DiagnoseError::LayoutVaries {
+            let nowhere = DiagnoseError::LayoutVaries {
                 what: format!(
-                "no one layout holds on {:.0}-{:.0} m: the best found ({:.2} m spans, {} droppers a span) leaves the \
+                    "no one layout holds on {:.0}-{:.0} m: the best found ({:.2} m spans, {} droppers a span) leaves the \
                      median span with only {:.0} % of its points holding the wire's weight (a line's droppers hold it \
-                     at nearly all); the spans or the dropper pattern vary along the record",
-                part.x0_m,
-                part.x0_m + part.length_m(),
-                layout.span_m,
-                layout.droppers_per_span,
-                100.0 * held_share
-            ),
-            })
+                     at nearly all), and neither half of it holds one layout for {MIN_LAYOUT_SPANS} spans; the spans or \
+                     the dropper pattern vary along the record",
+                    part.x0_m,
+                    part.x0_m + part.length_m(),
+                    layout.span_m,
+                    layout.droppers_per_span,
+                    100.0 * held_share
+                ),
+            };
+            return split_in_halves(record, window, design, settings, depth, layout, held_share).ok_or(nowhere);
         }
         Part::Breaks { layout, breaks } => (layout, breaks),
     };
@@ -363,9 +375,62 @@ fn diagnose_window(
     let mut kept = best.ok_or_else(refused)?;
     // Both sides grown over it: what the first layout broke on holds one layout after all.
     if named.from_m < named.to_m {
-        kept.notes.insert(0, (named, layout, (part.x0_m, part.x0_m + part.length_m())));
+        kept.notes.insert(0, LayoutNote::Broke(named, layout, (part.x0_m, part.x0_m + part.length_m())));
     }
     Ok(kept)
+}
+
+/// The diagnosis of `window` of `record` where no one layout holds on all of it (`layout`, the best found, had
+/// `held_share` of its points holding in the median span): each half diagnosed anew (a half of one layout, or
+/// one with a break its own layout finds and cuts at), grown toward the window's other end while its layout
+/// holds, and the longer kept; the rest is named as left out, with the other half's own layout where one was
+/// found. Two stretches of 50 m and 60 m spans, 1.5 km each (`tests/sweep/line_record.py`), laid out as one
+/// gave 59.56 m spans with 11 droppers, only 67 % of them holding, and the record was refused whole. None when
+/// neither half holds one.
+fn split_in_halves(
+    record: &Record,
+    window: std::ops::Range<usize>,
+    design: &CatenaryDesign,
+    settings: &DiagnoseSettings,
+    depth: usize,
+    layout: LineLayout,
+    held_share: f64,
+) -> Option<Stretch> {
+    if depth + 1 >= MAX_LAYOUT_DEPTH {
+        return None;
+    }
+    let samples = |span_m: f64| ((span_m / record.dx_m).round() as usize).max(1);
+    let mid = window.start + window.len() / 2;
+    let mut found: Vec<(Stretch, bool)> = Vec::new();
+    for (side, toward_end) in [(window.start..mid, true), (mid..window.end, false)] {
+        if side.len() < MIN_LAYOUT_SPANS * samples(layout.span_m) {
+            continue;
+        }
+        let Ok(stretch) = diagnose_window(record, side, design, settings, depth + 1) else { continue };
+        let span = samples(stretch.diagnosis.report.layout.span_m);
+        let limit = if toward_end { window.end } else { window.start };
+        found.push((grow(record, design, settings, stretch, toward_end, limit, span), toward_end));
+    }
+    let longest = (0..found.len()).max_by_key(|&i| found[i].0.window.len())?;
+    let (mut kept, toward_end) = found.remove(longest);
+    let own = found.first().map(|(s, _)| {
+        let layout = &s.diagnosis.report.layout;
+        (
+            (record.x_m(s.window.start), record.x_m(s.window.end.saturating_sub(1))),
+            layout.span_m,
+            layout.droppers_per_span,
+        )
+    });
+    let (from_m, to_m) = if toward_end {
+        (record.x_m(kept.window.end.saturating_sub(1)), record.x_m(window.end.saturating_sub(1)))
+    } else {
+        (record.x_m(window.start), record.x_m(kept.window.start))
+    };
+    if to_m - from_m > 0.5 * record.dx_m {
+        let laid_m = (record.x_m(window.start), record.x_m(window.end.saturating_sub(1)));
+        kept.notes.insert(0, LayoutNote::Split { from_m, to_m, layout, held_share, laid_m, own });
+    }
+    Some(kept)
 }
 
 /// `stretch` grown a whole span at a time toward `limit` (a sample of the whole record: its end grows when
@@ -442,31 +507,55 @@ enum Part {
 }
 
 /// The report of a diagnosis made on `window` of `record`: what was left out and why.
-fn note_left_out(report: &mut Report, record: &Record, window: &std::ops::Range<usize>, breaks: &[BreakNote]) {
+fn note_left_out(report: &mut Report, record: &Record, window: &std::ops::Range<usize>, notes: &[LayoutNote]) {
     let (start, end) = (record.x_m(window.start), record.x_m(window.end.saturating_sub(1)));
     let (first, last) = (record.x0_m, record.x_m(record.cwi_m.len().saturating_sub(1)));
     report.left_out_m = [(first, start), (end, last)].into_iter().filter(|(a, b)| b - a > 0.5 * record.dx_m).collect();
-    for (b, layout, (laid_from, laid_to)) in breaks {
-        let inside: Vec<f64> = b.kinks_m.iter().copied().filter(|x| (b.from_m..=b.to_m).contains(x)).collect();
-        let shown: Vec<String> = inside.iter().take(8).map(|x| format!("{x:.1}")).collect();
+    for note in notes {
+        let (from_m, to_m, note) = match note {
+            LayoutNote::Broke(b, layout, (laid_from, laid_to)) => {
+                let inside: Vec<f64> = b.kinks_m.iter().copied().filter(|x| (b.from_m..=b.to_m).contains(x)).collect();
+                let shown: Vec<String> = inside.iter().take(8).map(|x| format!("{x:.1}")).collect();
+                let note = format!(
+                    "the layout found over {laid_from:.0}-{laid_to:.0} m ({:.2} m spans, {} droppers) does not hold here: the \
+                     record shows the wire held at {} places where it has no point, at {}{} m; another span or dropper \
+                     pattern lies in this stretch (its edges are known to a span or two); left out of the diagnosis",
+                    layout.span_m,
+                    layout.droppers_per_span,
+                    inside.len(),
+                    shown.join(", "),
+                    if inside.len() > shown.len() { ", ..." } else { "" }
+                );
+                (b.from_m, b.to_m, note)
+            }
+            LayoutNote::Split { from_m, to_m, layout, held_share, laid_m: (laid_from, laid_to), own } => {
+                let own = match own {
+                    Some(((a, b), span, droppers)) => {
+                        format!("laid out alone, {a:.0}-{b:.0} m of it has {span:.2} m spans with {droppers} droppers")
+                    }
+                    None => "laid out alone, no one layout was found on it".to_owned(),
+                };
+                let note = format!(
+                    "no one layout holds over {laid_from:.0}-{laid_to:.0} m (the best found, {:.2} m spans with {} droppers, has \
+                     only {:.0} % of its points holding the wire's weight in the median span); the diagnosis is of the \
+                     longest stretch one layout holds on, and this one, beyond it, is left out: {own} (its edge is known to a \
+                     span or two)",
+                    layout.span_m,
+                    layout.droppers_per_span,
+                    100.0 * held_share
+                );
+                (*from_m, *to_m, note)
+            }
+        };
         report.unexplained.push(structure::Unexplained {
             level: Level::Geometry,
-            locations_m: vec![b.from_m, b.to_m],
+            locations_m: vec![from_m, to_m],
             peak_mm: f64::NAN,
             peak_at_m: f64::NAN,
             rms_mm: f64::NAN,
             wavelength_m: None,
             shape: "layout_change".to_owned(),
-            note: format!(
-                "the layout found over {laid_from:.0}-{laid_to:.0} m ({:.2} m spans, {} droppers) does not hold here: the record \
-                 shows the wire held at {} places where it has no point, at {}{} m; another span or dropper pattern lies in \
-                 this stretch (its edges are known to a span or two); left out of the diagnosis",
-                layout.span_m,
-                layout.droppers_per_span,
-                inside.len(),
-                shown.join(", "),
-                if inside.len() > shown.len() { ", ..." } else { "" }
-            ),
+            note,
         });
     }
 }
