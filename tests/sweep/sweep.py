@@ -15,8 +15,8 @@ between droppers, or the wire at 0.85-0.95 of the declared 30 kN.
 
 `changes`: two or three stretches of 0.7-2 km, each of its own span (neighbours 5 m or more apart) and, on one
 record in three, its own first dropper and interval; nothing, a mass in the longest stretch or a tension over the
-whole record. Right when the stretch diagnosed lies within one made stretch (a span's slack at each edge), its
-layout is that stretch's and the rest is named as left out, or when the record is refused.
+whole record. LAYOUT OK when the stretch diagnosed lies within one made stretch (a span's slack at each edge)
+and has that stretch's span (within 0.3 m) and dropper count; a refused record is counted apart.
 """
 import json
 import os
