@@ -19,6 +19,9 @@ Arguments (one JSON object):
 - tension (30000 N), tension_to (the tension at the record's end: a gradient along it);
 - mass [x m, kg]: a point load on the wire at x, clamped between the held points either side;
 - offset_mm: every support held this much above the heights sequence (a registration offset);
+- jitter (0 m): each sample is taken up to this far either side of its place on the grid, uniformly (uneven
+  chainage, as a car that samples by time or by an odometer gives; the chainage written is where it was taken;
+  drawn from a generator of its own, so a record's wire is the same with or without it);
 - out: the CSV written (chainage [m], height [mm], from chainage 10 m).
 """
 import json
@@ -53,8 +56,9 @@ def make(a):
     rows = ["chainage [m],height [mm]"]
     j = 0
     mass = a.get("mass")
+    jitter, shake = a.get("jitter", 0.0), random.Random(a.get("seed", 1) + 7919)
     for i in range(int(length / dx)):
-        x = 10.0 + i * dx
+        x = 10.0 + i * dx + jitter * shake.uniform(-1, 1)
         while held[j + 1] < x:
             j += 1
         lo, hi = held[j], held[j + 1]

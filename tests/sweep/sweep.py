@@ -3,6 +3,7 @@
 
     python3 tests/sweep/sweep.py one [COUNT [START]]       # one layout a record (80 records: seeds 1000-1079)
     python3 tests/sweep/sweep.py changes [COUNT [START]]   # the layout changes along the record (seeds 2000+)
+    python3 tests/sweep/sweep.py uneven [COUNT [START]]    # `one`'s records sampled at uneven chainage
 
 Each record is diagnosed with `cwi diagnose FILE --catenary china350 --no-contact-force --json` (the binary in
 $CWI, default target/release/cwi under $CARGO_TARGET_DIR or the repo) and one line a record is printed: what was
@@ -12,6 +13,9 @@ line counts them. Records go to a temporary folder. Standard library only; CI ne
 `one`: a span of 45-70 m, the first dropper 2.5-6 m from its support, 5.5-10.5 m between droppers, sampling
 0.1-0.5 m, 0.5-1.5 mm of noise; nothing, or one effect: a registration offset of -12 to +14 mm, a mass of 8-16 kg
 between droppers, or the wire at 0.85-0.95 of the declared 30 kN.
+
+`uneven`: the records of `one`, each sample taken up to 2, 5 or 10 % of the interval either side of its place
+on the grid (drawn per record from seed 3000 + i), the chainage written where it was taken: the import resamples.
 
 `changes`: two or three stretches of 0.7-2 km, each of its own span (neighbours 5 m or more apart) and, on one
 record in three, its own first dropper and interval; nothing, a mass in the longest stretch or a tension over the
@@ -72,6 +76,12 @@ def one(i):
     return c, made, stretches
 
 
+def uneven(i):
+    c, made, stretches = one(i)
+    c["jitter"] = c["dx"] * random.Random(3000 + i).choice([0.02, 0.05, 0.1])
+    return c, made + f" jitter {c['jitter']:.3f}", stretches
+
+
 def changes(i):
     r = random.Random(2000 + i)
     first = r.choice([3.5, 4.5, 5.0, 6.0])
@@ -115,7 +125,7 @@ def write(c, path):
 
 
 def run(kind, i, folder):
-    c, made, stretches = (one if kind == "one" else changes)(i)
+    c, made, stretches = {"one": one, "uneven": uneven, "changes": changes}[kind](i)
     path = os.path.join(folder, f"r{i}.csv")
     write(c, path)
     p = subprocess.run([binary(), "diagnose", path, "--catenary", "china350", "--no-contact-force", "--json"],
@@ -148,8 +158,8 @@ def run(kind, i, folder):
 
 def main():
     kind = sys.argv[1] if len(sys.argv) > 1 else "one"
-    if kind not in ("one", "changes"):
-        sys.exit("usage: sweep.py one|changes [COUNT [START]]")
+    if kind not in ("one", "uneven", "changes"):
+        sys.exit("usage: sweep.py one|uneven|changes [COUNT [START]]")
     count = int(sys.argv[2]) if len(sys.argv) > 2 else 80
     start = int(sys.argv[3]) if len(sys.argv) > 3 else 0
     tally = {}
