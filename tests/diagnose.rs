@@ -252,6 +252,32 @@ fn clean_records_claim_nothing_in_at_least_19_of_20() {
     assert!(dirty.len() <= 1, "effects claimed on clean records: {dirty:?}");
 }
 
+/// A car that samples by time or by odometer pulses writes uneven chainage; the import puts it on a grid by
+/// linear interpolation, which averages neighbouring samples, so the grid's own second differences read the
+/// noise at 0.6 of what it is (8 % jitter on 0.25 m). Diagnosed with that, a clean 3 km record had 22 stretches
+/// of plain noise reported as unexplained. The import now measures the noise on the samples as read.
+#[test]
+fn a_record_sampled_at_uneven_chainage_is_diagnosed_as_one_on_a_grid() {
+    for (seed, (layout, jitter)) in LAYOUTS.into_iter().zip([0.1, 0.05, 0.2]).enumerate() {
+        let clean = RecordSpec { chainage_jitter: jitter, ..spec(760 + seed as u64, layout, Vec::new()) };
+        let (d, _) = run(&clean);
+        let case = format!("clean, {layout:?}, chainage jitter {jitter} of the interval");
+        // 1 mm made; the estimate's own scatter is about 1 % (MAD over 4000-20 000 samples).
+        assert!((d.report.noise_mm - 1.0).abs() < 0.05, "{case}: noise {} mm", d.report.noise_mm);
+        assert!(d.report.effects.is_empty(), "{case}\n{}", d.report.summary());
+        let unexplained: Vec<_> = d.report.unexplained.iter().filter(|u| u.shape != "layout_change").collect();
+        assert!(unexplained.is_empty(), "{case}: {unexplained:?}\n{}", d.report.summary());
+    }
+    // An effect is still found as on a grid: the missing dropper of the catalogue's second layout.
+    let at = 1234.0;
+    let missing =
+        RecordSpec { chainage_jitter: 0.1, ..spec(201, LAYOUTS[1], vec![Effect::MissingDropper { x_m: at }]) };
+    let (d, t) = run(&missing);
+    let f = only(&d, Kind::MissingDropper, "missing dropper, chainage jitter 0.1");
+    assert_eq!(d.report.effects.len(), 1, "{}", d.report.summary());
+    assert!((f.locations_m[0] - t.missing_droppers_m[0]).abs() < 0.5, "{:?} {:?}", f.locations_m, t.missing_droppers_m);
+}
+
 #[test]
 fn an_effect_outside_the_catalogue_is_reported_as_unexplained_where_it_is() {
     for (seed, layout) in [LAYOUTS[0], LAYOUTS[1]].into_iter().enumerate() {

@@ -16,8 +16,17 @@ fn layout_of(spec: &RecordSpec) -> (cwi_lab::diagnose::layout::LineLayout, cwi_l
     for o in &overlaps {
         valid[o.start..o.end].iter_mut().for_each(|v| *v = false);
     }
-    let l = find_layout(&z, &valid, record.x0_m, record.dx_m, None, 1.35 * 9.81 / 27_000.0, &LayoutSettings::default())
-        .unwrap();
+    let l = find_layout(
+        &z,
+        &valid,
+        record.x0_m,
+        record.dx_m,
+        None,
+        1.35 * 9.81 / 27_000.0,
+        record.report.resampled_noise_m,
+        &LayoutSettings::default(),
+    )
+    .unwrap();
     (l, r.truth)
 }
 

@@ -190,7 +190,9 @@ fn fold(p: &[f64], valid: &[bool], dx: f64, span: f64, range: std::ops::Range<us
 
 /// Finds the layout of record heights `z` (m, every `dx` from chainage `x0`; `valid` false in overlaps);
 /// `marks`: support chainages from the record, if it has them; `sag_per_m`: the declared `w / H`, 1/m, for the
-/// refinement by the string fit.
+/// refinement by the string fit; `noise_m`: the sensor noise where it is known better than `z`'s own second
+/// differences tell (a resampled record's, measured on its samples as read), else `None`.
+#[allow(clippy::too_many_arguments)]
 pub fn find_layout(
     z: &[f64],
     valid: &[bool],
@@ -198,6 +200,7 @@ pub fn find_layout(
     dx: f64,
     marks: Option<&[f64]>,
     sag_per_m: f64,
+    noise_m: Option<f64>,
     settings: &LayoutSettings,
 ) -> Result<LineLayout, DiagnoseError> {
     let n = z.len();
@@ -224,8 +227,9 @@ pub fn find_layout(
 
     // The span: the period at which the profile, folded block by block, keeps the most structure (mean
     // square of the folded profile less what noise alone leaves in it). Folding at a divisor of the span
-    // smears the pattern; at a multiple it keeps it but with more noise.
-    let sigma = noise_level(z, valid).unwrap_or(1e-3);
+    // smears the pattern; at a multiple it keeps it but with more noise. Noise read low leaves some in every
+    // period's score and the pattern stands out less (a record resampled from uneven chainage was refused).
+    let sigma = noise_m.or_else(|| noise_level(z, valid)).unwrap_or(1e-3);
     let free_noise = free.slope_noise(sigma).max(1e-9);
     let noise = filter.slope_noise(sigma).max(1e-9);
     let scan_end = n.min((6000.0 / dx) as usize);
@@ -319,7 +323,7 @@ pub fn find_layout(
         valid_count * (sse / valid_count).max(f64::MIN_POSITIVE).ln() + knots as f64 * valid_count.ln()
     };
     let lay = |candidate: f64, rough: bool| {
-        layout_at(z, valid, x0, dx, marks, sag_per_m, settings, candidate, &p, &ok, noise, length, rough)
+        layout_at(z, valid, x0, dx, marks, sag_per_m, settings, candidate, &p, &ok, (sigma, noise), length, rough)
     };
     let mut laid_out: Vec<(LineLayout, f64)> = Vec::new();
     let mut last_error = None;
@@ -407,7 +411,7 @@ fn layout_at(
     span: f64,
     p: &[f64],
     ok: &[bool],
-    noise: f64,
+    (sigma, noise): (f64, f64),
     length: f64,
     rough: bool,
 ) -> Result<Laid, DiagnoseError> {
@@ -584,7 +588,6 @@ fn layout_at(
     // The pattern checked point by point against the string fit: a point whose removal costs less than the
     // noise would is dropped, a place whose addition gains more is added (a kink filter's peaks miss a weakly
     // held point beside a strongly held one, and can make one of a wave).
-    let sigma = noise_level(z, valid).unwrap_or(1e-3);
     let pattern = clean_pattern(z, valid, dx, pattern, &supports_rel, sag_per_m, sigma);
     // The support among the cleaned points, again; the supports moved if it is another.
     let (supports_rel, pattern, evidence) = {

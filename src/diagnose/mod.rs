@@ -187,7 +187,7 @@ fn layout_pass(
     tension: f64,
     settings: &DiagnoseSettings,
 ) -> Result<Pass, DiagnoseError> {
-    let layout = find_layout(z, &p.valid, p.x0, p.dx, marks, w / tension, &settings.layout)?;
+    let layout = find_layout(z, &p.valid, p.x0, p.dx, marks, w / tension, p.resampled_noise_m, &settings.layout)?;
     for &(a, b) in &layout.odd_spans_m {
         layout::leave_out_between(&mut p.valid, p.x0, p.dx, a, b);
     }

@@ -21,8 +21,10 @@ pub struct Prepared {
     pub overlaps: Vec<Overlap>,
     /// Sample ranges of the tension sections (between overlaps).
     pub sections: Vec<std::ops::Range<usize>>,
-    /// Sensor noise, m.
+    /// Sensor noise, m: white noise with the record's noise power per metre.
     pub noise_m: f64,
+    /// The noise as the import measured it on the samples as read, for a resampled record (`noise_m` then).
+    pub resampled_noise_m: Option<f64>,
 }
 
 /// Extra length cut either side of an overlap, m.
@@ -46,6 +48,17 @@ pub fn prepare(record: &Record) -> Prepared {
     for o in &overlaps {
         valid[o.start.min(n)..o.end.min(n)].iter_mut().for_each(|v| *v = false);
     }
+    // Interpolation onto the grid spreads a spike over the grid samples beside it (each may carry up to half
+    // of it, under the despiking threshold): where the record was resampled they are left out.
+    if record.report.resampled {
+        for &i in &spikes {
+            for j in [i.wrapping_sub(1), i + 1] {
+                if j < n && spikes.binary_search(&j).is_err() {
+                    valid[j] = false;
+                }
+            }
+        }
+    }
     let mut sections = Vec::new();
     let mut start = 0;
     for o in &overlaps {
@@ -57,6 +70,9 @@ pub fn prepare(record: &Record) -> Prepared {
     if start < n {
         sections.push(start..n);
     }
-    let noise_m = noise_level(&z, &valid).unwrap_or(0.0);
-    Prepared { x0: record.x0_m, dx: record.dx_m, z, valid, spikes, overlaps, sections, noise_m }
+    // A resampled record's own second differences read its noise low (interpolation averages neighbours);
+    // the import measured it on the samples as read.
+    let noise_m = record.report.resampled_noise_m.or_else(|| noise_level(&z, &valid)).unwrap_or(0.0);
+    let resampled_noise_m = record.report.resampled_noise_m;
+    Prepared { x0: record.x0_m, dx: record.dx_m, z, valid, spikes, overlaps, sections, noise_m, resampled_noise_m }
 }

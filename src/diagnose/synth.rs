@@ -79,6 +79,10 @@ impl Default for RecordFormat {
 pub struct RecordSpec {
     pub length_m: f64,
     pub dx_m: f64,
+    /// Each sample taken up to this fraction of `dx_m` either side of its place on the grid, uniformly (uneven
+    /// chainage, as a car sampling by time or by odometer pulses gives; the chainage written is where it was
+    /// taken, so the import resamples); 0 for a uniform grid. Drawn apart from the line's randomness.
+    pub chainage_jitter: f64,
     pub span_m: f64,
     pub span_jitter_m: f64,
     pub droppers: usize,
@@ -106,6 +110,7 @@ impl Default for RecordSpec {
         RecordSpec {
             length_m: 3000.0,
             dx_m: 0.25,
+            chainage_jitter: 0.0,
             span_m: 55.0,
             span_jitter_m: 0.3,
             droppers: 7,
@@ -165,7 +170,10 @@ pub fn synth_record(spec: &RecordSpec) -> Result<SynthRecord, SynthRecordError> 
     check(spec)?;
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let n = (spec.length_m / spec.dx_m).round() as usize + 1;
-    let xs: Vec<f64> = (0..n).map(|i| i as f64 * spec.dx_m).collect();
+    let mut shake = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x6a17_7e12);
+    let xs: Vec<f64> = (0..n)
+        .map(|i| i as f64 * spec.dx_m + spec.chainage_jitter * spec.dx_m * (2.0 * uniform(&mut shake) - 1.0))
+        .collect();
 
     // Supports and droppers, from 0 (the record starts a little into the first span).
     let lead = 0.3 * spec.span_m * uniform(&mut rng);
@@ -397,6 +405,9 @@ fn check(spec: &RecordSpec) -> Result<(), SynthRecordError> {
     }
     if !(spec.tension_n > 1000.0 && spec.mass_per_length > 0.1) {
         return bad("the tension (N)", spec.tension_n, "a contact wire's: over 1 kN, over 0.1 kg/m");
+    }
+    if !(spec.chainage_jitter >= 0.0 && spec.chainage_jitter < 0.5) {
+        return bad("the chainage jitter (of the sampling interval)", spec.chainage_jitter, "0 to under 0.5");
     }
     if !(spec.noise_m >= 0.0 && spec.noise_m < 0.05) {
         return bad("the noise (m)", spec.noise_m, "0 to 50 mm");

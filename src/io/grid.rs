@@ -35,6 +35,8 @@ pub(crate) struct Gridded {
     /// Largest relative deviation of a chainage step from `dx_m` before resampling.
     pub step_spread: f64,
     pub resampled: bool,
+    /// For a resampled record, the samples' own white noise as a grid sample's (see [`resampled_noise`]), m.
+    pub resampled_noise_m: Option<f64>,
     /// The file's sections (one unless its chainage restarts) and which one (0-based) is on the grid.
     pub sections: Vec<Section>,
     pub section: usize,
@@ -208,7 +210,8 @@ fn general(
         return Err(ImportError::ZeroLength { file: file.to_owned(), value: first });
     }
     let steps: Vec<f64> = xs.windows(2).map(|w| w[1] - w[0]).collect();
-    let dx = settings.dx_m.unwrap_or_else(|| snap(median(&steps)));
+    let typical_step = median(&steps);
+    let dx = settings.dx_m.unwrap_or_else(|| snap(typical_step));
     // Gaps between consecutive valid samples: missing heights, or chainage jumps.
     let mut gaps = Vec::new();
     for w in valid.windows(2) {
@@ -232,6 +235,7 @@ fn general(
     let step_spread = steps.iter().fold(0.0_f64, |m, s| m.max((s - dx).abs() / dx));
     let on_grid =
         settings.dx_m.is_none() && gaps.is_empty() && step_spread <= UNIFORM_TOLERANCE && valid.len() == xs.len();
+    let mut resampled_noise_m = None;
     let z_m = if on_grid {
         zs.iter().map(|z| z.expect("all valid")).collect()
     } else {
@@ -243,6 +247,7 @@ fn general(
         let count = count as usize;
         let vx: Vec<f64> = valid.iter().map(|&i| xs[i]).collect();
         let vz: Vec<f64> = valid.iter().map(|&i| zs[i].expect("valid")).collect();
+        resampled_noise_m = resampled_noise(&vx, &vz, typical_step, dx);
         linear_resample(&vx, &vz, first, dx, count)
     };
     Ok(Gridded {
@@ -255,6 +260,7 @@ fn general(
         gaps,
         step_spread,
         resampled: !on_grid,
+        resampled_noise_m,
         sections: Vec::new(),
         section: 0,
         channels: Vec::new(),
@@ -321,6 +327,7 @@ fn regular(table: &mut Table, units: (LengthUnit, LengthUnit), settings: &Import
         gaps: Vec::new(),
         step_spread,
         resampled: false,
+        resampled_noise_m: None,
         sections: Vec::new(),
         section: 0,
         channels: Vec::new(),
@@ -336,6 +343,47 @@ fn snap(dx: f64) -> f64 {
     } else {
         dx
     }
+}
+
+/// The white noise of samples `(x, z)` (increasing `x`, m; `typical` their median step) as a sample of their
+/// linear interpolation onto a grid every `dx` carries it, m; `None` with fewer than 16 usable triples.
+///
+/// Interpolation averages neighbouring samples: a grid sample between two of them carries between half and
+/// all of their noise variance, and its neighbours share it, so the grid's own second differences read the
+/// noise low (0.6 of it where the steps were jittered by 8 %). What the diagnosis weighs is noise over many
+/// samples (running means, least-squares fits), and that interpolation keeps: the noise power per metre of
+/// the samples, `s^2` times their mean step. A white series on the grid with that power has `s sqrt(step /
+/// dx)`. `s` is read off the samples themselves: the second divided difference of three neighbours over the
+/// root sum of squares of its weights has standard deviation `s` for white noise, whatever the steps, and a
+/// string's curvature (w / H, about 4e-4 1/m) adds a hundredth of a millimetre to it; the median absolute
+/// value (robust to the kinks and spikes) over 0.6745 estimates `s`. Triples across a gap (a step over
+/// 1.5 times the median step) or a repeated chainage are skipped.
+fn resampled_noise(x: &[f64], z: &[f64], typical: f64, dx: f64) -> Option<f64> {
+    let usable = |h: f64| h > 1e-6 * typical && h <= GAP_FACTOR * typical;
+    let (mut length, mut steps) = (0.0, 0usize);
+    for w in x.windows(2) {
+        if usable(w[1] - w[0]) {
+            length += w[1] - w[0];
+            steps += 1;
+        }
+    }
+    let mut scaled: Vec<f64> = (1..x.len().saturating_sub(1))
+        .filter_map(|i| {
+            let (h0, h1) = (x[i] - x[i - 1], x[i + 1] - x[i]);
+            if !(usable(h0) && usable(h1)) {
+                return None;
+            }
+            let (a, b, c) = (1.0 / (h0 * (h0 + h1)), -1.0 / (h0 * h1), 1.0 / (h1 * (h0 + h1)));
+            let d = a * z[i - 1] + b * z[i] + c * z[i + 1];
+            Some((d / (a * a + b * b + c * c).sqrt()).abs())
+        })
+        .collect();
+    if scaled.len() < 16 || steps == 0 {
+        return None;
+    }
+    let mid = scaled.len() / 2;
+    let mad = *scaled.select_nth_unstable_by(mid, f64::total_cmp).1;
+    Some(mad / 0.6745 * (length / steps as f64 / dx).sqrt())
 }
 
 /// Linear interpolation of increasing `(x, z)` onto `x0 + k dx`, k < count. O(n + count).
@@ -355,7 +403,43 @@ fn linear_resample(x: &[f64], z: &[f64], x0: f64, dx: f64, count: usize) -> Vec<
 
 #[cfg(test)]
 mod tests {
-    use super::linear_resample;
+    use super::{linear_resample, resampled_noise};
+    use rand::{Rng, SeedableRng};
+
+    /// Samples of a held wire (a string sagging 4 mm between points 8 m apart, kinked at each, on a long wave)
+    /// with white noise of 1 mm, taken every 0.25 m up to `jitter` of that either side of the grid.
+    fn wire(jitter: f64, seed: u64) -> (Vec<f64>, Vec<f64>) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let x: Vec<f64> = (0..20_000).map(|i| 0.25 * (i as f64 + jitter * rng.random_range(-1.0..1.0))).collect();
+        let z = x
+            .iter()
+            .map(|&x| {
+                let t = (x / 8.0).fract();
+                let gauss: f64 = (0..12).map(|_| rng.random::<f64>()).sum::<f64>() - 6.0;
+                -0.016 * t * (1.0 - t) + 0.01 * (x / 300.0).sin() + 0.001 * gauss
+            })
+            .collect();
+        (x, z)
+    }
+
+    #[test]
+    fn the_noise_of_uneven_samples_is_read_off_them_not_off_the_grid() {
+        for (jitter, seed) in [(0.02, 1), (0.1, 2), (0.4, 3)] {
+            let (x, z) = wire(jitter, seed);
+            let s = resampled_noise(&x, &z, 0.25, 0.25).unwrap();
+            // 20 000 samples: the MAD's standard error is about 1.1 %; 5 % is over four of them.
+            assert!((s - 0.001).abs() < 0.05e-3, "jitter {jitter}: {s}");
+            // The grid's own second differences read it low: that is why the samples are asked.
+            let grid = linear_resample(&x, &z, x[0], 0.25, 19_000);
+            let on_grid = crate::diagnose::noise::noise_level(&grid, &vec![true; grid.len()]).unwrap();
+            assert!(jitter < 0.1 || on_grid < 0.9 * s, "jitter {jitter}: {on_grid} on the grid against {s}");
+        }
+        // On a grid twice as fine, each sample carries half the power per metre of a sample as read.
+        let (x, z) = wire(0.1, 4);
+        let s = resampled_noise(&x, &z, 0.25, 0.125).unwrap();
+        assert!((s - 0.001 * 2f64.sqrt()).abs() < 0.07e-3, "{s}");
+        assert_eq!(resampled_noise(&x[..10], &z[..10], 0.25, 0.25), None);
+    }
 
     #[test]
     fn resampling_reproduces_a_straight_line_exactly() {

@@ -104,6 +104,10 @@ pub struct ImportReport {
     pub resampled: bool,
     /// Largest relative deviation of a chainage step from the sampling interval, before resampling.
     pub step_spread: f64,
+    /// For a resampled record, the white noise of the samples as read, scaled to a grid sample's share of its
+    /// power per metre, m (the grid's own second differences read it low: interpolation averages neighbours).
+    #[serde(default)]
+    pub resampled_noise_m: Option<f64>,
     /// The file's sections: more than one when its chainage restarts (each a record of its own).
     #[serde(default)]
     pub sections: Vec<Section>,
@@ -230,6 +234,7 @@ pub(crate) fn finish(
             gaps: gridded.gaps,
             resampled: gridded.resampled,
             step_spread: gridded.step_spread,
+            resampled_noise_m: gridded.resampled_noise_m,
             sections: gridded.sections,
             section: gridded.section,
             warnings,
