@@ -304,6 +304,32 @@ fn an_effect_outside_the_catalogue_is_reported_as_unexplained_where_it_is() {
     }
 }
 
+/// Also out of the catalogue: the measurement jumps (a sensor re-zeroed). No wire jumps, so nothing in the
+/// catalogue fits it; a mass or a missing dropper half fits it and was claimed, with the stretch beside it left
+/// unexplained (8 mm: a 17.5 kg mass; 15 mm: a 43 kg mass and a missing dropper, on `line_record.py` records).
+#[test]
+fn a_step_in_the_measurement_is_reported_unexplained_not_read_as_a_mass() {
+    for (seed, (layout, (at, step))) in
+        LAYOUTS.into_iter().zip([(611.3, 0.008), (1111.1, 0.015), (1555.5, -0.010)]).enumerate()
+    {
+        let (d, _) = run(&spec(820 + seed as u64, layout, vec![Effect::MeasurementStep { x_m: at, height_m: step }]));
+        let case = format!("a {} mm step at {at} m on {layout:?}", step * 1e3);
+        let local: Vec<_> = d
+            .report
+            .effects
+            .iter()
+            .filter(|f| matches!(f.kind, Kind::ConcentratedMass | Kind::MissingDropper))
+            .collect();
+        assert!(local.is_empty(), "{case}: read as {local:?}\n{}", d.report.summary());
+        let u = d
+            .report
+            .unexplained
+            .iter()
+            .find(|u| u.level == Level::Geometry && u.locations_m[0] <= at + 1.0 && u.locations_m[1] >= at - 1.0);
+        u.unwrap_or_else(|| panic!("{case}: not reported\n{}", d.report.summary()));
+    }
+}
+
 #[test]
 fn an_oscillation_whose_amplitude_drifts_is_claimed_as_steady_and_its_sideband_reported() {
     // Out of the catalogue too: the platform's oscillation modulated by 60 % over 700 m. The steady part is

@@ -16,7 +16,7 @@ use super::effects::{concentrated_mass, missing_dropper, platform_oscillation, t
 use super::geometry::Geometry;
 use super::layout::{golden, PointKind};
 use super::lsq::{fit, Fit};
-use super::structure::Systematic;
+use super::structure::{anomalies, Systematic};
 
 /// What an effect is about.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -574,10 +574,58 @@ pub fn select_geometry(
         }
     }
 
+    // 6. A local claim must account for what is there. Where the residual with every claim fitted still
+    // stands out about a mass or a missing dropper (a stretch the report would leave unexplained), the wire
+    // shows a shape the claim only half fits: a measurement's 8 mm step was read as a 17.5 kg mass with the
+    // stretch beside it unexplained, a 15 mm step as a 43 kg mass and a missing dropper. Such a claim is
+    // withdrawn, the worst first, and the stretch is reported whole with what was tried there.
+    while accepted.iter().any(is_local) {
+        let Some(f) = problem.fit(&accepted) else { break };
+        let columns: Vec<Vec<f64>> = accepted.iter().flat_map(|t| t.columns.clone()).collect();
+        let coefs: Vec<f64> = f.coefs.iter().flatten().copied().collect();
+        let after = g.predict(&columns, &coefs).residual;
+        let stretches = anomalies(&after, g.trace.x0, g.trace.dx, noise, inflation(&after), 4.0, 5e-4);
+        let inside = |x: f64| stretches.iter().find(|u| u.locations_m[0] - 1.0 <= x && x <= u.locations_m[1] + 1.0);
+        let Some((k, stretch)) = accepted
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| is_local(t))
+            .filter_map(|(k, t)| inside(place_of(g, t)?).map(|u| (k, u)))
+            .max_by(|a, b| a.1.rms_mm.total_cmp(&b.1.rms_mm))
+        else {
+            break;
+        };
+        let t = accepted.remove(k);
+        if let Some(c) = considered.iter_mut().rev().find(|c| c.kind == t.kind && c.claimed) {
+            c.claimed = false;
+            c.why = format!(
+                "fitted, it left {:.2}-{:.2} m standing out ({:.1} mm RMS against {:.1} mm of noise): not the shape there",
+                stretch.locations_m[0],
+                stretch.locations_m[1],
+                stretch.rms_mm,
+                1e3 * noise
+            );
+        }
+    }
+
     let fitted = problem.fit(&accepted);
     let coefs = fitted.as_ref().map_or(Vec::new(), |f| f.coefs.clone());
     let found = describe(g, &problem, &accepted, fitted.as_ref(), systematic);
     Selection { terms: accepted, coefs, found, considered }
+}
+
+/// A local effect's: a mass's or a missing dropper's (not the tension's or the oscillation's, over the record).
+fn is_local(t: &Term) -> bool {
+    matches!(t.kind, Kind::ConcentratedMass | Kind::MissingDropper)
+}
+
+/// Where a local effect acts, m.
+fn place_of(g: &Geometry, t: &Term) -> Option<f64> {
+    match t.site {
+        Site::At(x) => Some(x),
+        Site::Knot(j) => g.knots.get(j).copied(),
+        Site::Section(_) | Site::Wavelength(_) | Site::Bump(..) => None,
+    }
 }
 
 /// Covariance of the two oscillation coefficients at `k`, `k + 1` of a fit.

@@ -40,6 +40,9 @@ pub enum Effect {
     /// Not in the diagnosis' catalogue, on purpose: a bent wire, a smooth bump of `amplitude_m` (positive up)
     /// over `length_m` centred at `x_m`, as a kinked or hammered wire shows.
     BentWire { x_m: f64, amplitude_m: f64, length_m: f64 },
+    /// Not in the diagnosis' catalogue, on purpose: the measurement jumps by `height_m` from `x_m` on (a sensor
+    /// re-zeroed, a camera switched); the wire itself is continuous, as a wire is.
+    MeasurementStep { x_m: f64, height_m: f64 },
 }
 
 /// How the record is written.
@@ -303,6 +306,15 @@ pub fn synth_record(spec: &RecordSpec) -> Result<SynthRecord, SynthRecordError> 
             for (i, z) in measured.iter_mut().enumerate() {
                 let a = amplitude_m * (1.0 + modulation * libm::sin(2.0 * std::f64::consts::PI * xs[i] / 700.0));
                 *z += a * libm::sin(2.0 * std::f64::consts::PI * xs[i] / wavelength_m + phase);
+            }
+        }
+    }
+    for e in &spec.effects {
+        if let Effect::MeasurementStep { x_m, height_m } = e {
+            for (z, &x) in measured.iter_mut().zip(&xs) {
+                if x >= *x_m {
+                    *z += height_m;
+                }
             }
         }
     }
