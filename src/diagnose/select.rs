@@ -596,7 +596,13 @@ pub fn select_geometry(
             break;
         };
         let t = accepted.remove(k);
-        if let Some(c) = considered.iter_mut().rev().find(|c| c.kind == t.kind && c.claimed) {
+        // Its own entry among those considered (two masses may stand): the claimed one of its kind at its place.
+        let at = place_of(g, &t).unwrap_or(f64::NAN);
+        let entry = considered
+            .iter_mut()
+            .filter(|c| c.kind == t.kind && c.claimed)
+            .min_by(|a, b| (a.where_m - at).abs().total_cmp(&(b.where_m - at).abs()));
+        if let Some(c) = entry {
             c.claimed = false;
             c.why = format!(
                 "fitted, it left {:.2}-{:.2} m standing out ({:.1} mm RMS against {:.1} mm of noise): not the shape there",
