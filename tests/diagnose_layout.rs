@@ -463,3 +463,21 @@ fn a_first_dropper_close_to_its_support_is_found_beside_a_mass_and_at_any_span()
         }
     }
 }
+
+#[test]
+fn a_noisy_line_whose_droppers_stand_evenly_across_its_supports_is_laid_out_on_its_span() {
+    // 55 m spans, droppers 5 m from their supports and 9 m apart: the droppers' lattice (9.17 m) runs on
+    // across the supports, so every multiple of it folds them together. At 2 mm of noise sampled every 0.5 m
+    // the free kink profile that scans for the span is noisy enough that 36.7, 45.8 and 64.1 m scored as well
+    // as 55 m or better, and 55 m was not always among the candidates: 5 seeds of 30 of this generator (and 6
+    // of 20 of the Python one, four of them claiming the wire at 1.16-1.22 times its declared tension) were
+    // laid out on a multiple. Seeds 17, 22 and 28 are three of them (45.8, 36.7 and 64.1 m); seed 1 was right.
+    for seed in [1, 17, 22, 28] {
+        let spans = vec![55.0; 55];
+        let d = diagnosed(&line_text_noisy(&spans, 5.0, 9.0, 0.5, seed, None, 2e-3, 30_000.0)).unwrap();
+        let r = &d.report;
+        assert!((r.layout.span_m - 55.0).abs() < 0.3, "seed {seed}: {}", r.summary());
+        assert_eq!(r.layout.droppers_per_span, 6, "seed {seed}: {}", r.summary());
+        assert!(r.effects.is_empty(), "seed {seed}: {}", r.summary());
+    }
+}

@@ -74,6 +74,8 @@ const CROWDED_M: f64 = 2.5;
 const CLOSEST_POINTS_M: f64 = 1.5;
 /// Rounds of refinement of a point added to the pattern and the knots beside it, at most.
 const ADDITION_ROUNDS: usize = 4;
+/// The least skewness of the curvature-known profile's fold for its best period to be a candidate span.
+const LEAST_HELD_SKEWNESS: f64 = 0.15;
 /// Spans of the pattern there must be between two odd spans for either to stand alone.
 const ODD_SPAN_LEAST_BETWEEN: usize = 3;
 
@@ -188,6 +190,29 @@ fn fold(p: &[f64], valid: &[bool], dx: f64, span: f64, range: std::ops::Range<us
     sum.iter().zip(&count).map(|(s, &c)| if c > 0 { s / c as f64 } else { 0.0 }).collect()
 }
 
+/// The skewness of the profile folded at `period` block by block over its first `end` samples (the blocks'
+/// third moments over their second's, each averaged over the blocks): the wire is held up, so a fold of held
+/// points has peaks standing over a flat floor (0.2-0.45 on synthetic lines at 1-2 mm of noise), while a smooth
+/// wave's fold is as deep as it is high (within 0.03 of 0).
+fn fold_skewness(p: &[f64], valid: &[bool], dx: f64, period: f64, block: usize, end: usize) -> f64 {
+    let (mut m2, mut m3, mut bins, mut start) = (0.0, 0.0, 0usize, 0);
+    while start + block / 2 < end {
+        let stop = (start + block).min(end);
+        let f = fold(p, valid, dx, period, start..stop);
+        let mean = f.iter().sum::<f64>() / f.len() as f64;
+        m2 += f.iter().map(|v| (v - mean).powi(2)).sum::<f64>();
+        m3 += f.iter().map(|v| (v - mean).powi(3)).sum::<f64>();
+        bins += f.len();
+        start = stop;
+    }
+    let (m2, m3) = (m2 / bins.max(1) as f64, m3 / bins.max(1) as f64);
+    if m2 > 0.0 {
+        m3 / m2.powf(1.5)
+    } else {
+        0.0
+    }
+}
+
 /// Finds the layout of record heights `z` (m, every `dx` from chainage `x0`; `valid` false in overlaps);
 /// `marks`: support chainages from the record, if it has them; `sag_per_m`: the declared `w / H`, 1/m, for the
 /// refinement by the string fit; `noise_m`: the sensor noise where it is known better than `z`'s own second
@@ -233,8 +258,9 @@ pub fn find_layout(
     let free_noise = free.slope_noise(sigma).max(1e-9);
     let noise = filter.slope_noise(sigma).max(1e-9);
     let scan_end = n.min((6000.0 / dx) as usize);
-    let structure = |period: f64| -> f64 {
-        let (p, ok, noise) = (&p_free, &ok_free, free_noise);
+    // `known`: the curvature-known profile's structure, else the free one's.
+    let structure = |period: f64, known: bool| -> f64 {
+        let (p, ok, noise) = if known { (&p, &ok, noise) } else { (&p_free, &ok_free, free_noise) };
         let block = ((settings.block_spans as f64 * period / dx) as usize).max(1);
         let (mut total, mut blocks) = (0.0, 0usize);
         let mut start = 0;
@@ -257,34 +283,10 @@ pub fn find_layout(
         .map(|k| settings.span_range_m.0 + k as f64 * step)
         .take_while(|&s| s <= settings.span_range_m.1)
         .collect();
-    let scores: Vec<f64> = periods.iter().map(|&s| structure(s)).collect();
+    let scores: Vec<f64> = periods.iter().map(|&s| structure(s, false)).collect();
     let best = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    // The best period, unless half or a third of it (an exact divisor: the span when the best is a multiple)
-    // keeps nine tenths of its structure. Not the shortest of the good ones: with evenly spaced droppers the
-    // span plus or minus one dropper interval folds most of them together too.
-    let score_at = |period: f64| -> f64 {
-        let k = ((period - settings.span_range_m.0) / step).round();
-        if k < 0.0 || k as usize >= scores.len() {
-            return f64::NEG_INFINITY;
-        }
-        // The best score within a step either side (the divisor of a best between grid points).
-        let k = k as usize;
-        scores[k.saturating_sub(1)..(k + 2).min(scores.len())].iter().copied().fold(f64::NEG_INFINITY, f64::max)
-    };
-    let best_period = periods[(0..scores.len())
-        .max_by(|&a, &b| scores[a].total_cmp(&scores[b]))
-        .ok_or(DiagnoseError::NoPattern { what: "no span: the record's kinks do not repeat at 35-90 m" })?];
-    let span = [3.0, 2.0]
-        .iter()
-        .map(|k| best_period / k)
-        .find(|&p| score_at(p) >= 0.9 * best)
-        .map(|p| {
-            // Refined on the grid near the divisor.
-            let k = ((p - settings.span_range_m.0) / step).round() as usize;
-            let lo = k.saturating_sub(1);
-            (lo..(k + 2).min(scores.len())).max_by(|&a, &b| scores[a].total_cmp(&scores[b])).map_or(p, |j| periods[j])
-        })
-        .unwrap_or(best_period);
+    let span = span_of_scan(&periods, &scores)
+        .ok_or(DiagnoseError::NoPattern { what: "no span: the record's kinks do not repeat at 35-90 m" })?;
     // The pattern must stand out: its structure well above what noise leaves at other periods.
     let mut sorted = scores.clone();
     sorted.sort_by(f64::total_cmp);
@@ -317,6 +319,25 @@ pub fn find_layout(
         } else if scores[i] < 0.8 * best && weak.len() < 3 {
             weak.push(periods[i]);
         }
+    }
+    // One more strong candidate: the span as the curvature-known profile scans it. Ten times less noisy, it
+    // finds the span where the free profile's scan drowns in noise: at 2 mm of noise sampled every 0.5 m, on
+    // 55 m spans whose droppers (5 m from the supports, 9 m apart) stand nearly evenly across the supports,
+    // the free scan ranked 55 m under four multiples of the 9.17 m lattice in 6 seeds of 20, or not at
+    // all, and the layout laid on a multiple claimed a false tension. It is only a candidate (the string fit
+    // judges it with the rest), and only where its fold leans to held points: a smooth wave enters this
+    // profile, and folded at a multiple of its wavelength (9 m, 2 mm on 55 m and 48 m spans: 36 m) it won the
+    // string fit, whose knots at its crests take some of it up.
+    let held_scores: Vec<f64> = periods.iter().map(|&s| structure(s, true)).collect();
+    let held_span = span_of_scan(&periods, &held_scores).filter(|&c| {
+        let block = ((settings.block_spans as f64 * c / dx) as usize).max(1);
+        fold_skewness(&p, &ok, dx, c, block, scan_end) >= LEAST_HELD_SKEWNESS
+    });
+    if let Some(held_span) = held_span {
+        if strong.iter().all(|&c| (c - held_span).abs() > 2.0) {
+            strong.push(held_span);
+        }
+        weak.retain(|&c| (c - held_span).abs() > 2.0);
     }
     let valid_count = valid.iter().filter(|v| **v).count().max(1) as f64;
     let bic = |sse: f64, knots: usize| {
@@ -364,6 +385,33 @@ pub fn find_layout(
         (None, Some(e)) => Err(e),
         (None, None) => Err(DiagnoseError::NoPattern { what: "no dropper pattern" }),
     }
+}
+
+/// The span a scan of `scores` over `periods` (evenly spaced) points to: the best period, unless half or a
+/// third of it (an exact divisor: the span when the best is a multiple) keeps nine tenths of its structure.
+/// Not the shortest of the good ones: with evenly spaced droppers the span plus or minus one dropper interval
+/// folds most of them together too.
+fn span_of_scan(periods: &[f64], scores: &[f64]) -> Option<f64> {
+    let (&first, step) = (periods.first()?, periods.get(1).map_or(1.0, |p| p - periods[0]));
+    let best_k = (0..scores.len()).max_by(|&a, &b| scores[a].total_cmp(&scores[b]))?;
+    let best = scores[best_k];
+    // The grid points within a step either side of `period` (none outside the scan).
+    let near = |period: f64| {
+        let k = ((period - first) / step).round();
+        if k < 0.0 || k as usize >= scores.len() {
+            return 0..0;
+        }
+        let k = k as usize;
+        k.saturating_sub(1)..(k + 2).min(scores.len())
+    };
+    let span = [3.0, 2.0]
+        .iter()
+        .map(|k| periods[best_k] / k)
+        .find(|&p| near(p).any(|j| scores[j] >= 0.9 * best))
+        // Refined on the grid near the divisor.
+        .map(|p| near(p).max_by(|&a, &b| scores[a].total_cmp(&scores[b])).map_or(p, |j| periods[j]))
+        .unwrap_or(periods[best_k]);
+    Some(span)
 }
 
 /// The layout with the least Bayesian information criterion of those `laid_out` (each with its criterion),
