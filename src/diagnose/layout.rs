@@ -206,7 +206,7 @@ fn fold(p: &[f64], valid: &[bool], dx: f64, span: f64, range: std::ops::Range<us
 
 /// The skewness of the profile folded at `period` block by block over its first `end` samples (the blocks'
 /// third moments over their second's, each averaged over the blocks): the wire is held up, so a fold of held
-/// points has peaks standing over a flat floor (0.2-0.45 on synthetic lines at 1-2 mm of noise), while a smooth
+/// points has peaks standing over a flat floor (0.21-0.54 on synthetic lines at 1-2 mm of noise), while a smooth
 /// wave's fold is as deep as it is high (within 0.03 of 0).
 fn fold_skewness(p: &[f64], valid: &[bool], dx: f64, period: f64, block: usize, end: usize) -> f64 {
     let (mut m2, mut m3, mut bins, mut start) = (0.0, 0.0, 0usize, 0);
