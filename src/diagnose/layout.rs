@@ -176,27 +176,13 @@ fn held_significance(layout: &LineLayout, p: &[f64], ok: &[bool], x0: f64, dx: f
     t[t.len() / 2]
 }
 
-/// `x` less the whole multiples of `span` in it (both positive): `x % span` without a call to fmod, which was
-/// most of the span scans' time; exact wherever `x` and `span` are multiples of a power of two (a chainage
-/// every 0.25 m, a 55 m span), as fmod is.
-fn remainder(x: f64, span: f64) -> f64 {
-    let r = x - (x / span).floor() * span;
-    if r < 0.0 {
-        r + span
-    } else if r >= span {
-        r - span
-    } else {
-        r
-    }
-}
-
 /// The profile folded at `span` over samples `range`, in bins of `dx`, as a mean per bin.
 fn fold(p: &[f64], valid: &[bool], dx: f64, span: f64, range: std::ops::Range<usize>) -> Vec<f64> {
     let bins = (span / dx).round().max(1.0) as usize;
     let (mut sum, mut count) = (vec![0.0; bins], vec![0usize; bins]);
     for i in range {
         if valid[i] {
-            let b = ((remainder(i as f64 * dx, span)) / span * bins as f64) as usize % bins;
+            let b = (((i as f64 * dx) % span) / span * bins as f64) as usize % bins;
             sum[b] += p[i];
             count[b] += 1;
         }
