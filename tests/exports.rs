@@ -230,6 +230,33 @@ fn a_chainage_that_restarts_is_reported_section_by_section_never_merged() {
     assert!(e.unwrap_err().to_string().contains("a section from 1 to 2"));
 }
 
+/// A sensor that loses the wire writes rows without a height; a stretch crossed without measuring leaves
+/// none. The import refused the first gap over 2 m; now such gaps are filled and marked unmeasured, and one
+/// longer than 200 m splits the file (`make_exports.py` says how the file was made).
+#[test]
+fn a_sensor_that_loses_the_wire_leaves_unmeasured_gaps_and_a_tunnel_two_sections() {
+    let r = import("dropouts.csv");
+    let s = &r.report.sections;
+    assert_eq!(s.len(), 2, "{s:?}");
+    assert_eq!((s[0].from_m, s[0].to_m, s[0].rows), (3000.0, 3999.75, 4000));
+    assert_eq!((s[1].first_line, s[1].from_m, s[1].rows), (4002, 4400.0, 2001));
+    assert_eq!(s[1].begins, cwi_lab::io::SectionStart::AfterGap { gap_m: 400.25 });
+    assert_eq!((r.report.section, r.x0_m, r.report.samples), (0, 3000.0, 4000), "the longer section");
+    let gaps: Vec<(f64, f64, bool)> = r.report.gaps.iter().map(|g| (g.from_m, g.to_m, g.unmeasured)).collect();
+    assert_eq!(gaps, vec![(3299.75, 3303.5, true), (3619.75, 3655.0, true)]);
+    assert_eq!(r.report.missing_values, 14 + 140);
+    let warnings = r.report.warnings.join("\n");
+    for needle in
+        ["gap of 3.750 m from 3299.750 m", "gap of 35.250 m", "not measured", "a gap of 400.2 m without heights"]
+    {
+        assert!(warnings.contains(needle), "{needle}: {warnings}");
+    }
+    let tunnel =
+        import_file(fixture("dropouts.csv").as_ref(), &ImportSettings { section: Some(2), ..Default::default() })
+            .unwrap();
+    assert_eq!((tunnel.x0_m, tunnel.report.samples, tunnel.report.gaps.len()), (4400.0, 2001, 0));
+}
+
 #[test]
 fn columns_are_chosen_by_name_or_number_and_bad_names_are_named() {
     let path = fixture("ohl_kvrp.csv");

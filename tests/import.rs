@@ -96,6 +96,58 @@ fn missing_values_and_short_gaps_are_interpolated_and_reported() {
 }
 
 #[test]
+fn a_gap_that_may_hide_a_dropper_point_is_filled_and_marked_unmeasured_and_a_longer_one_splits_the_file() {
+    // 27.75 m without samples (a chainage jump), then 5 m of rows without heights (in km and mm).
+    let r = import(&(rows(10, |x, z| format!("{x},{z}")) + "30,5300\n30.25,5301\n30.5,5302\n30.75,5303\n")).unwrap();
+    assert_eq!(r.report.gaps.len(), 1, "{:?}", r.report.gaps);
+    let g = &r.report.gaps[0];
+    assert_eq!((g.from_m, g.to_m, g.line, g.unmeasured), (2.25, 30.0, 11, true));
+    assert_eq!((r.report.samples, r.report.sections.len()), (124, 1));
+    assert!(
+        r.report
+            .warnings
+            .iter()
+            .any(|w| w.contains("gap of 27.750 m") && w.contains("not measured") && w.contains("line 11")),
+        "{:?}",
+        r.report.warnings
+    );
+    let mut km = String::from("chainage_km,height_mm\n");
+    for i in 0..80 {
+        let missing = (40..60).contains(&i);
+        km +=
+            &format!("{},{}\n", f64::from(i) * 0.00025, if missing { String::new() } else { format!("{}", 5300 + i) });
+    }
+    let r = import(&km).unwrap();
+    let g = &r.report.gaps[0];
+    assert!((g.to_m - g.from_m - 5.25).abs() < 1e-9 && g.unmeasured && g.line == 62, "{g:?}");
+    assert_eq!(r.report.samples, 80);
+    // A short gap is read as measured.
+    let r = import(&(rows(10, |x, z| format!("{x},{z}")) + "3.5,5300\n3.75,5301\n4,5302\n")).unwrap();
+    assert!(!r.report.gaps[0].unmeasured, "{:?}", r.report.gaps);
+    // Over the longest that is filled (200 m) the car measured nothing: two records, the longer imported.
+    let split = rows(10, |x, z| format!("{x},{z}")) + &rows(12, |x, z| format!("{},{z}", x + 500.0));
+    let r = import(&split).unwrap();
+    let s = &r.report.sections;
+    assert_eq!(s.len(), 2);
+    assert_eq!((s[0].first_line, s[0].last_line, s[0].from_m, s[0].to_m), (1, 10, 0.0, 2.25));
+    assert_eq!(s[1].begins, cwi_lab::io::SectionStart::AfterGap { gap_m: 497.75 });
+    assert_eq!((r.report.section, r.x0_m, r.report.samples), (1, 500.0, 12), "the longer section");
+    assert!(
+        r.report
+            .warnings
+            .iter()
+            .any(|w| w.contains("2 sections") && w.contains("a gap of 497.8 m without heights before line 11")),
+        "{:?}",
+        r.report.warnings
+    );
+    let wider = ImportSettings { max_unmeasured_m: 600.0, ..Default::default() };
+    let r = import_text("t.csv", &split, &wider).unwrap();
+    assert_eq!((r.report.sections.len(), r.report.gaps.len(), r.report.samples), (1, 1, 2012));
+    let first = ImportSettings { section: Some(1), ..Default::default() };
+    assert_eq!(import_text("t.csv", &split, &first).unwrap().report.samples, 10);
+}
+
+#[test]
 fn duplicate_chainage_is_averaged_and_uneven_chainage_resampled() {
     let r = import("x,z\n0,5300\n0.25,5301\n0.25,5303\n0.5,5302\n0.75,5303\n1.0,5304\n").unwrap();
     assert_eq!(r.report.duplicates, 1);
@@ -146,7 +198,6 @@ fn malformed_files_name_file_line_column_and_value() {
     expect_error("x,z\n0,5300\n0.25,5301\n", &["2 usable", "at least 4"]);
     expect_error("x,z\n0,5300\n0.5,5301\n0.25,5302\n1,5303\n", &["line 4", "goes back"]);
     expect_error("x,z\n1,5300\n1,5301\n1,5302\n1,5303\n", &["all chainage values are equal"]);
-    expect_error(&(rows(10, |x, z| format!("{x},{z}")) + "30,5300\n30.25,5301\n"), &["line 11", "gap of 27.750 m"]);
     expect_error("x,z\n0,\n0.25,\n0.5,\n0.75,5300\n", &["1 usable"]);
     expect_error("x,z\n0,5300\n", &["1 usable", "at least 4"]);
     expect_error("x,z\n0,5300\nNaN,5301\n0.5,5302\n0.75,5300\n", &["line 3", "column 1", "every row needs one"]);
@@ -154,10 +205,6 @@ fn malformed_files_name_file_line_column_and_value() {
     expect_error("x,z\n0,5300\n0.25,1e999\n0.5,5302\n0.75,5300\n", &["line 3", "'1e999'", "not finite"]);
     expect_error("x\tz\n0\t5300\n0.25\t5301\n0.5\n0.75\t5300\n", &["line 4", "1 column", "delimiter tab"]);
     expect_error("3,5300\n2.75,5301\n2.5,5302\n2.6,5300\n2.25,5300\n", &["line 4", "goes back"]);
-    expect_error(
-        "chainage_km,height_mm\n0.000,5300\n0.00025,5301\n0.0005,5302\n0.0105,5303\n",
-        &["line 5", "gap of 10.000 m"],
-    );
     expect_error("x;z\n0,0;5300\n0,25;53,0,1\n0,5;5302\n0,75;5300\n", &["line 3", "'53,0,1'"]);
 }
 
@@ -174,6 +221,9 @@ fn contradictory_settings_are_refused() {
     let negative_gap = ImportSettings { max_gap_m: -1.0, ..Default::default() };
     let e = import_text("s.csv", text, &negative_gap).unwrap_err().to_string();
     assert!(e.contains("longest gap to interpolate -1"), "{e}");
+    let nan_gap = ImportSettings { max_unmeasured_m: f64::NAN, ..Default::default() };
+    let e = import_text("s.csv", text, &nan_gap).unwrap_err().to_string();
+    assert!(e.contains("longest unmeasured gap to fill NaN"), "{e}");
 }
 
 #[test]

@@ -1,10 +1,12 @@
-//! Chainage as inspection systems write it, and records whose chainage restarts.
+//! Chainage as inspection systems write it, and records whose chainage restarts or breaks off.
 //!
 //! - `km+m`: `194+0418.00` is 194 km plus 418.00 m (194 418.00 m); also `194 + 418.00`, `km 194+418,00` with a
 //!   decimal comma, and a leading `-` for chainage before the origin.
 //! - Sections: a line section's chainage restarts (jumps back by far more than a sampling step, then runs on).
 //!   Each section is a record of its own: the import takes one (the longest, or the one asked for) and reports
 //!   every section, never joining them.
+//! - A gap without heights longer than the longest filled (`max_unmeasured_m`, a few spans: a tunnel, a
+//!   station crossed without measuring) breaks the file into sections the same way.
 
 use serde::{Deserialize, Serialize};
 
@@ -34,16 +36,32 @@ pub fn km_plus_m(field: &str) -> Option<f64> {
     Some(if negative { -value } else { value })
 }
 
-/// A stretch of rows whose chainage runs one way without restarting.
+/// A stretch of rows whose chainage runs one way without restarting or breaking off.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Section {
-    /// 1-based file lines of its first and last rows.
+    /// 1-based file lines of its first and last rows with a height.
     pub first_line: usize,
     pub last_line: usize,
-    /// Chainage of its first and last rows, m.
+    /// Chainage of its first and last rows with a height, m.
     pub from_m: f64,
     pub to_m: f64,
     pub rows: usize,
+    /// What ends the section before it.
+    #[serde(default)]
+    pub begins: SectionStart,
+}
+
+/// Why a section begins where it does.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SectionStart {
+    /// The file's first section.
+    #[default]
+    FileStart,
+    /// The chainage restarted.
+    Restart,
+    /// A gap without heights longer than the longest that is filled (m).
+    AfterGap { gap_m: f64 },
 }
 
 /// A backward jump longer than this many median steps (and at least [`MIN_RESTART_M`]) is a restart.
@@ -78,6 +96,35 @@ pub(crate) fn sections(chainage: &[f64], to_m: f64) -> Vec<std::ops::Range<usize
     out
 }
 
+/// `range` of the rows split where consecutive rows with a height (`height` NaN where missing) lie more than
+/// `longest` apart (file units, `to_m` metres per unit): the car measured nothing there, and the wire either
+/// side is a record of its own. The rows without a height in such a gap end the section before it.
+pub(crate) fn split_at_gaps(
+    chainage: &[f64],
+    height: &[f64],
+    range: std::ops::Range<usize>,
+    longest: f64,
+    to_m: f64,
+) -> Vec<(std::ops::Range<usize>, Option<f64>)> {
+    let mut out = Vec::new();
+    let (mut start, mut gap_before, mut last) = (range.start, None, None::<usize>);
+    for i in range.clone() {
+        if height[i].is_nan() {
+            continue;
+        }
+        if let Some(j) = last {
+            let gap = (chainage[i] - chainage[j]).abs();
+            if gap > longest {
+                out.push((start..j + 1, gap_before));
+                (start, gap_before) = (j + 1, Some(gap * to_m));
+            }
+        }
+        last = Some(i);
+    }
+    out.push((start..range.end, gap_before));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -92,6 +139,20 @@ mod tests {
         for bad in ["194", "194.5", "+12", "12+", "a+1", "1+2+3", "12+3.4.5", "1e3+2"] {
             assert_eq!(km_plus_m(bad), None, "{bad}");
         }
+    }
+
+    #[test]
+    fn a_gap_longer_than_the_longest_filled_splits_and_its_missing_rows_end_the_section_before() {
+        // Rows every 1 m; heights missing at 10-14 (a 6 m gap); a chainage jump of 50 m after row 30.
+        let mut x: Vec<f64> = (0..31).map(f64::from).collect();
+        x.extend((0..20).map(|i| 80.0 + f64::from(i)));
+        let z: Vec<f64> = (0..x.len()).map(|i| if (10..15).contains(&i) { f64::NAN } else { 0.0 }).collect();
+        assert_eq!(split_at_gaps(&x, &z, 0..x.len(), 10.0, 1.0), vec![(0..31, None), (31..51, Some(50.0))]);
+        assert_eq!(
+            split_at_gaps(&x, &z, 0..x.len(), 5.0, 1000.0),
+            vec![(0..10, None), (10..31, Some(6000.0)), (31..51, Some(50_000.0))]
+        );
+        assert_eq!(split_at_gaps(&x, &z, 0..x.len(), 60.0, 1.0), vec![(0..51, None)]);
     }
 
     #[test]

@@ -27,8 +27,6 @@ pub enum ImportError {
     NotMonotonic { file: String, line: usize, value: f64, previous: f64 },
     #[error("{file}: all chainage values are equal ({value} m); expected a record along the line")]
     ZeroLength { file: String, value: f64 },
-    #[error("{file}: line {line}: gap of {gap_m:.3} m in the chainage (from {from_m:.3} m to {to_m:.3} m) is longer than the {max_m} m that may be interpolated; split the file there or raise the limit")]
-    GapTooLong { file: String, line: usize, from_m: f64, to_m: f64, gap_m: f64, max_m: f64 },
     #[error("{file}: line {line}: {message}")]
     Malformed { file: String, line: usize, message: String },
     #[error("{file}: {what} {value} is invalid: {expected}")]

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::chainage::{sections, Section};
+use super::chainage::{sections, split_at_gaps, Section, SectionStart};
 use super::channels::to_grid;
 use super::detect::Detected;
 use super::error::ImportError;
@@ -20,6 +20,10 @@ pub struct Gap {
     pub to_m: f64,
     /// File line of the sample after the gap.
     pub line: usize,
+    /// Longer than the longest gap read as measured (`max_gap_m`): a dropper point may lie in it, so the
+    /// diagnosis leaves it out.
+    #[serde(default)]
+    pub unmeasured: bool,
 }
 
 #[derive(Debug, Clone)]
@@ -37,7 +41,7 @@ pub(crate) struct Gridded {
     pub resampled: bool,
     /// For a resampled record, the samples' own white noise as a grid sample's (see [`resampled_noise`]), m.
     pub resampled_noise_m: Option<f64>,
-    /// The file's sections (one unless its chainage restarts) and which one (0-based) is on the grid.
+    /// The file's sections (one unless its chainage restarts or breaks off) and which one (0-based) is on the grid.
     pub sections: Vec<Section>,
     pub section: usize,
     /// The side channels on the grid (SI units, NaN where missing), in `Detected::channels` order.
@@ -88,19 +92,40 @@ fn keep_one_section(
 ) -> Result<(Vec<Section>, usize), ImportError> {
     let (lo, hi) = table.step_range;
     // Only a file whose steps go both ways can restart.
-    let ranges = if lo < 0.0 && hi > 0.0 {
+    let restarts = if lo < 0.0 && hi > 0.0 {
         sections(&table.chainage, to_m)
     } else {
         std::iter::once(0..table.chainage.len()).collect()
     };
+    // Only a file with a long step or a missing height can break off.
+    let longest = settings.max_unmeasured_m.max(settings.max_gap_m) / to_m;
+    let may_break = table.missing > 0 || lo.abs().max(hi.abs()) > longest;
+    let mut ranges = Vec::new();
+    let mut begins = Vec::new();
+    for (k, r) in restarts.into_iter().enumerate() {
+        let first = if k == 0 { SectionStart::FileStart } else { SectionStart::Restart };
+        let parts =
+            if may_break { split_at_gaps(&table.chainage, &table.height, r, longest, to_m) } else { vec![(r, None)] };
+        for (part, gap) in parts {
+            begins.push(gap.map_or(first, |gap_m| SectionStart::AfterGap { gap_m }));
+            ranges.push(part);
+        }
+    }
     let described: Vec<Section> = ranges
         .iter()
-        .map(|r| Section {
-            first_line: table.line_at(r.start),
-            last_line: table.line_at(r.end - 1),
-            from_m: table.chainage[r.start] * to_m,
-            to_m: table.chainage[r.end - 1] * to_m,
-            rows: r.len(),
+        .zip(&begins)
+        .map(|(r, &begins)| {
+            // Described by its rows with a height (a section may start or end on rows without one).
+            let first = r.clone().find(|&i| table.height_at(i).is_some()).unwrap_or(r.start);
+            let last = r.clone().rev().find(|&i| table.height_at(i).is_some()).unwrap_or(r.end - 1);
+            Section {
+                first_line: table.line_at(first),
+                last_line: table.line_at(last),
+                from_m: table.chainage[first] * to_m,
+                to_m: table.chainage[last] * to_m,
+                rows: r.len(),
+                begins,
+            }
         })
         .collect();
     let chosen = match settings.section {
@@ -111,7 +136,7 @@ fn keep_one_section(
                 what: "section".to_owned(),
                 value: k.to_string(),
                 expected: format!(
-                    "a section from 1 to {} (the file's chainage restarts {} time(s))",
+                    "a section from 1 to {} (the file's chainage restarts or breaks off {} time(s))",
                     ranges.len(),
                     ranges.len() - 1
                 ),
@@ -218,17 +243,9 @@ fn general(
         let (a, b) = (w[0], w[1]);
         let span = xs[b] - xs[a];
         if b > a + 1 || span > GAP_FACTOR * dx {
-            if span > settings.max_gap_m.max(GAP_FACTOR * dx) {
-                return Err(ImportError::GapTooLong {
-                    file: file.to_owned(),
-                    line: lines[b],
-                    from_m: xs[a],
-                    to_m: xs[b],
-                    gap_m: span,
-                    max_m: settings.max_gap_m,
-                });
-            }
-            gaps.push(Gap { from_m: xs[a], to_m: xs[b], line: lines[b] });
+            // Longer gaps were split off as sections of their own.
+            let unmeasured = span > settings.max_gap_m.max(GAP_FACTOR * dx);
+            gaps.push(Gap { from_m: xs[a], to_m: xs[b], line: lines[b], unmeasured });
         }
     }
 
@@ -278,13 +295,18 @@ fn check_settings(file: &str, settings: &ImportSettings) -> Result<(), ImportErr
             });
         }
     }
-    if !settings.max_gap_m.is_finite() || settings.max_gap_m < 0.0 {
-        return Err(ImportError::BadSetting {
-            file: file.to_owned(),
-            what: "longest gap to interpolate".to_owned(),
-            value: settings.max_gap_m.to_string(),
-            expected: "zero or a positive number of metres".to_owned(),
-        });
+    for (what, value) in [
+        ("longest gap to interpolate", settings.max_gap_m),
+        ("longest unmeasured gap to fill", settings.max_unmeasured_m),
+    ] {
+        if !value.is_finite() || value < 0.0 {
+            return Err(ImportError::BadSetting {
+                file: file.to_owned(),
+                what: what.to_owned(),
+                value: value.to_string(),
+                expected: "zero or a positive number of metres".to_owned(),
+            });
+        }
     }
     Ok(())
 }

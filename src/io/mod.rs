@@ -21,7 +21,7 @@ mod settings;
 mod table;
 mod threads;
 
-pub use chainage::{km_plus_m, Section};
+pub use chainage::{km_plus_m, Section, SectionStart};
 pub use channels::{Channel, ChannelRole, ChannelSpec};
 pub use columns::{ColumnQuestion, ColumnSummary, SPARKLINE};
 pub use detect::{ColumnInfo, Delimiter, Detected};

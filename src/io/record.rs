@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::chainage::Section;
+use super::chainage::{Section, SectionStart};
 use super::channels::{Channel, ChannelRole};
 use super::columns::{REFUSE_HEIGHT_M, REFUSE_IRREGULARITY_M};
 use super::detect::Detected;
@@ -40,6 +40,23 @@ impl Record {
     /// Length from the first to the last sample, m.
     pub fn length_m(&self) -> f64 {
         self.cwi_m.len().saturating_sub(1) as f64 * self.dx_m
+    }
+
+    /// Sample ranges inside the gaps marked unmeasured (the import's straight line), in chainage order.
+    pub fn unmeasured_samples(&self) -> Vec<std::ops::Range<usize>> {
+        let n = self.cwi_m.len();
+        self.report
+            .gaps
+            .iter()
+            .filter(|g| g.unmeasured)
+            .filter_map(|g| {
+                // Strictly between the valid samples either side.
+                let first = ((g.from_m - self.x0_m) / self.dx_m).floor() + 1.0;
+                let end = ((g.to_m - self.x0_m) / self.dx_m).ceil();
+                let (first, end) = (first.max(0.0) as usize, (end.max(0.0) as usize).min(n));
+                (first < end).then_some(first..end)
+            })
+            .collect()
     }
 
     /// The first side channel with this role.
@@ -108,7 +125,7 @@ pub struct ImportReport {
     /// power per metre, m (the grid's own second differences read it low: interpolation averages neighbours).
     #[serde(default)]
     pub resampled_noise_m: Option<f64>,
-    /// The file's sections: more than one when its chainage restarts (each a record of its own).
+    /// The file's sections: more than one when its chainage restarts or breaks off (each a record of its own).
     #[serde(default)]
     pub sections: Vec<Section>,
     /// Which of them (0-based) this record is.
@@ -145,10 +162,22 @@ pub(crate) fn finish(
         warnings.push(format!("{} row(s) have no height value", gridded.missing_values));
     }
     for gap in &gridded.gaps {
-        warnings.push(format!(
-            "gap from {:.3} m to {:.3} m (line {}) filled by linear interpolation",
-            gap.from_m, gap.to_m, gap.line
-        ));
+        warnings.push(if gap.unmeasured {
+            format!(
+                "gap of {:.3} m from {:.3} m to {:.3} m (line {}) not measured: longer than {} m, so a dropper \
+                 point may lie in it; filled by linear interpolation on the grid, left out of the diagnosis",
+                gap.to_m - gap.from_m,
+                gap.from_m,
+                gap.to_m,
+                gap.line,
+                settings.max_gap_m
+            )
+        } else {
+            format!(
+                "gap from {:.3} m to {:.3} m (line {}) filled by linear interpolation",
+                gap.from_m, gap.to_m, gap.line
+            )
+        });
     }
     if gridded.resampled {
         warnings.push(format!(
@@ -168,10 +197,20 @@ pub(crate) fn finish(
     }
     if gridded.sections.len() > 1 {
         let s = &gridded.sections[gridded.section];
+        let breaks: Vec<String> = gridded.sections[1..]
+            .iter()
+            .map(|s| match s.begins {
+                SectionStart::AfterGap { gap_m } => {
+                    format!("a gap of {gap_m:.1} m without heights before line {}", s.first_line)
+                }
+                _ => format!("a restart at line {}", s.first_line),
+            })
+            .collect();
         warnings.push(format!(
-            "the chainage restarts: the file holds {} sections (each a record of its own, never joined); section {} \
+            "the file holds {} sections (each a record of its own, never joined; broken by {}); section {} \
              (lines {}-{}, {:.2} to {:.2} m) was imported{}",
             gridded.sections.len(),
+            breaks.join(", "),
             gridded.section + 1,
             s.first_line,
             s.last_line,

@@ -140,9 +140,12 @@ pub struct ImportSettings {
     pub nominal_height: NominalHeight,
     /// Sampling interval of the output grid in m; `None` takes the median chainage step.
     pub dx_m: Option<f64>,
-    /// Gaps up to this length (m) are filled by linear interpolation; longer gaps are refused.
+    /// Gaps up to this length (m) are filled by linear interpolation and read as measured.
     pub max_gap_m: f64,
-    /// Which section (1-based) of a file whose chainage restarts is imported; `None`: the longest.
+    /// Longer gaps up to this length (m) are filled too but marked unmeasured (a dropper point may lie in
+    /// them: the diagnosis leaves them out); a longer gap splits the file into sections, records of their own.
+    pub max_unmeasured_m: f64,
+    /// Which section (1-based) of a file whose chainage restarts or breaks off is imported; `None`: the longest.
     pub section: Option<usize>,
 }
 
@@ -161,6 +164,9 @@ impl Default for ImportSettings {
             dx_m: None,
             // A dropper interval is about 5-10 m: a gap up to 2 m cannot hide a dropper point.
             max_gap_m: 2.0,
+            // A few spans: a sensor's dropout at a bridge or a clamp, not a tunnel or a station the car
+            // crossed without measuring (the wire either side is then two records).
+            max_unmeasured_m: 200.0,
             section: None,
         }
     }

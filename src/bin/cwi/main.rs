@@ -188,7 +188,7 @@ pub mod cli {
         /// The height (or irregularity) column: its 1-based number or its header name.
         #[arg(long, value_name = "NAME|NUMBER", value_parser = column_ref)]
         height_column: Option<ColumnRef>,
-        /// Which section to import when the chainage restarts (1-based; default: the longest).
+        /// Which section to import when the chainage restarts or breaks off (1-based; default: the longest).
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
         section: Option<u32>,
         #[arg(long, value_parser = unit)]
@@ -207,9 +207,13 @@ pub mod cli {
         /// Output sampling interval, m (default: the median chainage step).
         #[arg(long)]
         dx_m: Option<f64>,
-        /// Longest gap filled by interpolation, m.
+        /// Longest gap filled by interpolation and read as measured, m.
         #[arg(long, default_value_t = ImportSettings::default().max_gap_m)]
         max_gap_m: f64,
+        /// Longest gap filled and marked unmeasured (left out of the diagnosis), m; a longer one splits the
+        /// file into sections.
+        #[arg(long, default_value_t = ImportSettings::default().max_unmeasured_m)]
+        max_unmeasured_m: f64,
     }
 
     #[derive(Clone, Copy, ValueEnum)]
@@ -253,6 +257,7 @@ pub mod cli {
                 nominal_height: self.nominal_height_m.map_or(NominalHeight::Median, NominalHeight::Given),
                 dx_m: self.dx_m,
                 max_gap_m: self.max_gap_m,
+                max_unmeasured_m: self.max_unmeasured_m,
                 section: self.section.map(|k| k as usize),
             }
         }
