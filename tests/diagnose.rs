@@ -278,6 +278,65 @@ fn a_record_sampled_at_uneven_chainage_is_diagnosed_as_one_on_a_grid() {
     assert!((f.locations_m[0] - t.missing_droppers_m[0]).abs() < 0.5, "{:?} {:?}", f.locations_m, t.missing_droppers_m);
 }
 
+/// The record's text with no height over each `(from, to, cut)` stretch of chainage (m): its rows' heights
+/// blanked, or (`cut`) the rows themselves dropped, as a sensor that loses the wire writes either.
+fn with_gaps(text: &str, gaps: &[(f64, f64, bool)]) -> String {
+    let mut lines = text.lines();
+    let mut out = lines.next().unwrap().to_owned() + "\n";
+    for line in lines {
+        let x: f64 = line.split(',').next().unwrap().parse().unwrap();
+        match gaps.iter().find(|(a, b, _)| (*a..*b).contains(&x)) {
+            Some((.., true)) => continue,
+            Some((.., false)) => out += &(line.split(',').next().unwrap().to_owned() + ",\n"),
+            None => out += &(line.to_owned() + "\n"),
+        }
+    }
+    out
+}
+
+/// A sensor loses the wire for metres at a clamp, a bridge or in rain, and the export carries rows without a
+/// height or a jump in chainage. A gap over 2 m may hide a dropper point, and the import refused every one
+/// (the 6 m gap below: "gap of 6.000 m ... is longer than the 2 m that may be interpolated"). It is now filled
+/// and marked unmeasured, and the diagnosis leaves it out as it does an overlap.
+#[test]
+fn unmeasured_gaps_are_left_out_and_the_line_either_side_diagnosed() {
+    for (seed, layout) in LAYOUTS.into_iter().enumerate() {
+        // The mass test's first record (a mass it finds) and two clean ones.
+        let effects = if seed == 0 { vec![Effect::ConcentratedMass { x_m: 611.3, mass_kg: 14.0 }] } else { Vec::new() };
+        let s = spec(600 + seed as u64, layout, effects);
+        let r = synth_record(&s).unwrap();
+        let t = &r.truth;
+        let near = |x: f64| *t.droppers_m.iter().min_by(|a, b| (*a - x).abs().total_cmp(&(*b - x).abs())).unwrap();
+        let support = |x: f64| *t.supports_m.iter().min_by(|a, b| (*a - x).abs().total_cmp(&(*b - x).abs())).unwrap();
+        // 6 m blank about a dropper, 30 m of rows cut across a support, 120 m blank (two spans and more).
+        let (d1, s1) = (near(400.0), support(1350.0));
+        let gaps = [(d1 - 3.0, d1 + 3.0, false), (s1 - 14.0, s1 + 16.0, true), (1650.0, 1770.0, false)];
+        let record = import_text("gaps.csv", &with_gaps(&r.text, &gaps), &ImportSettings::default())
+            .unwrap_or_else(|e| panic!("{layout:?}: {e}"));
+        let unmeasured: Vec<_> = record.report.gaps.iter().filter(|g| g.unmeasured).collect();
+        assert_eq!(unmeasured.len(), 3, "{layout:?}: {:?}", record.report.gaps);
+        let d = diagnose(&record, &declared(&s), &DiagnoseSettings { contact_force: false, ..Default::default() })
+            .unwrap_or_else(|e| panic!("{layout:?}: {e}"));
+        let listed: Vec<String> =
+            gaps.iter().map(|(a, b, cut)| format!("{a:.1}-{b:.1} m{}", if *cut { " cut" } else { "" })).collect();
+        let case = format!("{layout:?} with gaps {}", listed.join(", "));
+        assert_eq!(d.report.unmeasured_m.len(), 3, "{case}");
+        let l = &d.report.layout;
+        assert!((l.span_m - layout.0).abs() < 0.01 * layout.0, "{case}\n{}", d.report.summary());
+        assert_eq!(l.droppers_per_span, layout.1, "{case}\n{}", d.report.summary());
+        assert!(d.report.left_out_m.is_empty() && l.odd_spans_m.is_empty(), "{case}\n{}", d.report.summary());
+        let unexplained: Vec<_> = d.report.unexplained.iter().map(|u| (&u.shape, &u.locations_m)).collect();
+        assert!(unexplained.is_empty(), "{case}: {unexplained:?}\n{}", d.report.summary());
+        if seed == 0 {
+            let f = only(&d, Kind::ConcentratedMass, &case);
+            let (m, ..) = param(&f, "mass");
+            assert!((f.locations_m[0] - 611.3).abs() < 0.5 && (m - 14.0).abs() < 0.35 * 14.0, "{case}: {m} kg");
+        } else {
+            assert!(d.report.effects.is_empty(), "{case}\n{}", d.report.summary());
+        }
+    }
+}
+
 #[test]
 fn an_effect_outside_the_catalogue_is_reported_as_unexplained_where_it_is() {
     for (seed, layout) in [LAYOUTS[0], LAYOUTS[1]].into_iter().enumerate() {

@@ -383,7 +383,8 @@ fn report_view(r: &Report, trace: &ResidualTrace) -> impl IntoView {
             format!("; not held at {}", l.points_not_held_m.iter().map(|x| format!("{x:.1} m")).collect::<Vec<_>>().join(", "))
         } + &l.odd_spans_note(),
         trace.held_m.len()
-    ) + &r.left_out_note().map_or(String::new(), |note| format!(" Left out: {note}."));
+    ) + &r.unmeasured_note().map_or(String::new(), |note| format!(" Gaps: {note}."))
+        + &r.left_out_note().map_or(String::new(), |note| format!(" Left out: {note}."));
     let levels = [("geometry", &r.geometry), ("dropper points", &r.dropper_points), ("spectrum", &r.spectrum)];
     let level_rows = levels
         .into_iter()

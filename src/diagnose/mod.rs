@@ -865,6 +865,7 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
         noise_mm: p.noise_m * 1e3,
         spikes: p.spikes.len(),
         overlaps_m: p.overlaps.iter().map(|o| (o.start_m, o.end_m)).collect(),
+        unmeasured_m: p.unmeasured_m.clone(),
         layout: LayoutReport {
             span_m: layout.span_m,
             dropper_interval_m: layout.dropper_interval_m,

@@ -1,6 +1,6 @@
 //! The record as the diagnosis reads it: despiked (spikes belong to the sensor), overlaps cut out (another
-//! wire is in contact there) with a generous margin, split into tension sections at the overlaps, and its
-//! noise level.
+//! wire is in contact there) with a generous margin, unmeasured gaps left out, split into tension sections at
+//! the overlaps, and its noise level.
 
 use crate::io::Record;
 use crate::signal::overlap::{record_overlaps, Overlap, OverlapSettings};
@@ -15,10 +15,12 @@ pub struct Prepared {
     pub dx: f64,
     /// Despiked CWI, m.
     pub z: Vec<f64>,
-    /// False inside overlaps (and, once the layout is found, inside its odd spans).
+    /// False inside overlaps and unmeasured gaps (and, once the layout is found, inside its odd spans).
     pub valid: Vec<bool>,
     pub spikes: Vec<usize>,
     pub overlaps: Vec<Overlap>,
+    /// Gaps the import filled but marked unmeasured (`valid` false inside), chainage m.
+    pub unmeasured_m: Vec<(f64, f64)>,
     /// Sample ranges of the tension sections (between overlaps).
     pub sections: Vec<std::ops::Range<usize>>,
     /// Sensor noise, m: white noise with the record's noise power per metre.
@@ -48,6 +50,12 @@ pub fn prepare(record: &Record) -> Prepared {
     for o in &overlaps {
         valid[o.start.min(n)..o.end.min(n)].iter_mut().for_each(|v| *v = false);
     }
+    // An unmeasured gap's grid samples are the import's straight line: a dropper point may lie in it.
+    for r in record.unmeasured_samples() {
+        valid[r].iter_mut().for_each(|v| *v = false);
+    }
+    let unmeasured_m: Vec<(f64, f64)> =
+        record.report.gaps.iter().filter(|g| g.unmeasured).map(|g| (g.from_m, g.to_m)).collect();
     // Interpolation onto the grid spreads a spike over the grid samples beside it (each may carry up to half
     // of it, under the despiking threshold): where the record was resampled they are left out.
     if record.report.resampled {
@@ -74,5 +82,16 @@ pub fn prepare(record: &Record) -> Prepared {
     // the import measured it on the samples as read.
     let noise_m = record.report.resampled_noise_m.or_else(|| noise_level(&z, &valid)).unwrap_or(0.0);
     let resampled_noise_m = record.report.resampled_noise_m;
-    Prepared { x0: record.x0_m, dx: record.dx_m, z, valid, spikes, overlaps, sections, noise_m, resampled_noise_m }
+    Prepared {
+        x0: record.x0_m,
+        dx: record.dx_m,
+        z,
+        valid,
+        spikes,
+        overlaps,
+        unmeasured_m,
+        sections,
+        noise_m,
+        resampled_noise_m,
+    }
 }

@@ -121,6 +121,9 @@ pub struct Report {
     pub noise_mm: f64,
     pub spikes: usize,
     pub overlaps_m: Vec<(f64, f64)>,
+    /// Gaps the import filled but marked unmeasured, left out of every fit, chainage m.
+    #[serde(default)]
+    pub unmeasured_m: Vec<(f64, f64)>,
     pub layout: LayoutReport,
     /// The level of the effect that explains the most (geometry when none is found), and its error over the
     /// whole record before and after.
@@ -159,6 +162,16 @@ impl Report {
         })
     }
 
+    /// The unmeasured gaps, when there are any: `1203.4-1208.4 m (5.0 m), ...: not measured, left out of every
+    /// fit`.
+    pub fn unmeasured_note(&self) -> Option<String> {
+        (!self.unmeasured_m.is_empty()).then(|| {
+            let list: Vec<String> =
+                self.unmeasured_m.iter().map(|(a, b)| format!("{a:.1}-{b:.1} m ({:.1} m)", b - a)).collect();
+            format!("{}: not measured (the import filled them), left out of every fit", list.join(", "))
+        })
+    }
+
     /// The human summary.
     pub fn summary(&self) -> String {
         let mut s = format!(
@@ -170,6 +183,9 @@ impl Report {
             self.spikes,
             self.overlaps_m.len()
         );
+        if let Some(note) = self.unmeasured_note() {
+            s += &format!("gaps: {note}\n");
+        }
         if let Some(note) = self.left_out_note() {
             s += &format!("left out: {note}\n");
         }

@@ -1,5 +1,6 @@
 //! The first half of the paper's section III as one stage: decompose the measured CWI, keep the IMFs that
-//! describe the wire, cut out the overlaps and take the upper envelope (the dropper points).
+//! describe the wire, cut out the overlaps (and the gaps the import marked unmeasured) and take the upper envelope
+//! (the dropper points).
 
 use serde::{Deserialize, Serialize};
 
@@ -8,7 +9,7 @@ use super::eemd::{eemd, EemdError, EemdSettings, RunControl};
 use super::emd::{emd, Decomposition};
 use super::envelope::{cue_through_peaks, EnvelopeError, EnvelopeSettings, UpperEnvelope};
 use super::imf::{imf_stats, ImfSelection, ImfStats};
-use super::overlap::{clean_segments, record_overlaps, without_overlaps, Overlap, OverlapSettings};
+use super::overlap::{clean_segments, record_overlaps, spliced, Overlap, OverlapSettings};
 use super::sections::{self, SectionClean, SectionSettings, SectionSummary};
 use super::spikes::{despike, SpikeSettings};
 use crate::io::Record;
@@ -56,9 +57,9 @@ pub struct Cleaned {
     /// Reconstruction from the kept IMFs and the residue, on the record's grid, m.
     pub cleaned_m: Vec<f64>,
     pub overlaps: Vec<Overlap>,
-    /// Sample ranges between overlaps.
+    /// Sample ranges between overlaps and unmeasured gaps.
     pub segments: Vec<(usize, usize)>,
-    /// `cleaned_m` with the overlaps cut out and the segments joined, m.
+    /// `cleaned_m` with the overlaps and unmeasured gaps cut out and the segments joined, m.
     pub without_overlaps_m: Vec<f64>,
     /// Upper envelope of `without_overlaps_m` (its own grid: indices into that signal). Its `span_m` is
     /// estimated from the peaks' true chainages, so the cut-out overlaps do not shift the pattern.
@@ -182,9 +183,13 @@ pub fn from_reconstruction(
     settings.check()?;
     let cleaned_m = r.cleaned_m;
     let overlaps = record_overlaps(record, &cleaned_m, &settings.overlaps);
-    let segments = clean_segments(cleaned_m.len(), &overlaps);
-    let without_overlaps_m = without_overlaps(&cleaned_m, &overlaps);
-    // The interval and span from the peaks' true chainages, so the cut-out overlaps do not shift the pattern.
+    // The unmeasured gaps are cut out with the overlaps: their straight line has no dropper point to give.
+    let mut cuts: Vec<std::ops::Range<usize>> = overlaps.iter().map(|o| o.start..o.end).collect();
+    cuts.extend(record.unmeasured_samples());
+    cuts.sort_by_key(|r| r.start);
+    let segments = clean_segments(cleaned_m.len(), &cuts);
+    let without_overlaps_m = spliced(&cleaned_m, &segments);
+    // The interval and span from the peaks' true chainages, so the cut-out stretches do not shift the pattern.
     let (cue_m, peaks) = cue_through_peaks(&without_overlaps_m, record.dx_m, &settings.envelope)?;
     let peaks_m: Vec<f64> = peaks.iter().map(|&p| record.x_m(spliced_to_record(&segments, p))).collect();
     let envelope = UpperEnvelope::with_peak_chainages(cue_m, peaks, &peaks_m);

@@ -187,11 +187,12 @@ pub fn find_overlaps(x0_m: f64, dx_m: f64, signal: &[f64], settings: &OverlapSet
     out
 }
 
-/// The samples between overlaps: `(start, end)` ranges in order, each at least two samples long.
-pub fn clean_segments(n: usize, overlaps: &[Overlap]) -> Vec<(usize, usize)> {
+/// The samples between the cut-out stretches (overlaps and unmeasured gaps, sample ranges sorted by start):
+/// `(start, end)` ranges in order, each at least two samples long.
+pub fn clean_segments(n: usize, cuts: &[std::ops::Range<usize>]) -> Vec<(usize, usize)> {
     let mut segments = Vec::new();
     let mut start = 0;
-    for o in overlaps {
+    for o in cuts {
         if o.start > start + 1 {
             segments.push((start, o.start));
         }
@@ -203,9 +204,9 @@ pub fn clean_segments(n: usize, overlaps: &[Overlap]) -> Vec<(usize, usize)> {
     segments
 }
 
-/// `signal` with the overlaps cut out and the clean segments joined end to end.
-pub fn without_overlaps(signal: &[f64], overlaps: &[Overlap]) -> Vec<f64> {
-    clean_segments(signal.len(), overlaps).into_iter().flat_map(|(a, b)| signal[a..b].iter().copied()).collect()
+/// `signal`'s clean segments ([`clean_segments`]) joined end to end.
+pub fn spliced(signal: &[f64], segments: &[(usize, usize)]) -> Vec<f64> {
+    segments.iter().flat_map(|&(a, b)| signal[a..b].iter().copied()).collect()
 }
 
 #[cfg(test)]
@@ -232,9 +233,12 @@ mod tests {
         assert!((o[0].rise_m - 0.4).abs() < 0.02);
         assert!(o[0].start_m < 976.0 && o[0].end_m > 1024.0, "{:?}", o[0]);
         assert!(o[0].start_m > 960.0 && o[0].end_m < 1040.0, "{:?}", o[0]);
-        let segments = clean_segments(s.len(), &o);
+        let cut: Vec<std::ops::Range<usize>> = o.iter().map(|o| o.start..o.end).collect();
+        let segments = clean_segments(s.len(), &cut);
         assert_eq!(segments, vec![(0, o[0].start), (o[0].end, 8000)]);
-        assert_eq!(without_overlaps(&s, &o).len(), 8000 - (o[0].end - o[0].start));
+        assert_eq!(spliced(&s, &segments).len(), 8000 - (o[0].end - o[0].start));
+        // Cuts that overlap or touch leave no segment between them.
+        assert_eq!(clean_segments(100, &[10..30, 20..40, 40..50]), vec![(0, 10), (50, 100)]);
     }
 
     #[test]

@@ -22,6 +22,8 @@ Arguments (one JSON object):
 - jitter (0 m): each sample is taken up to this far either side of its place on the grid, uniformly (uneven
   chainage, as a car that samples by time or by an odometer gives; the chainage written is where it was taken;
   drawn from a generator of its own, so a record's wire is the same with or without it);
+- gaps: [[from, to, "blank" | "cut"], ...] (m of written chainage): no height there, its rows written with an
+  empty height or left out (a sensor that loses the wire; the wire and noise drawn are the same without them);
 - out: the CSV written (chainage [m], height [mm], from chainage 10 m).
 """
 import json
@@ -69,7 +71,11 @@ def make(a):
             p, c = mass[1] * 9.81, mass[0]
             z -= (p * (x - lo) * (hi - c) if x <= c else p * (c - lo) * (hi - x)) / (tension * (hi - lo))
         z += noise * rng.gauss(0, 1)
-        rows.append(f"{x:.3f},{(5.3 + z) * 1e3:.2f}")
+        gap = next((g for g in a.get("gaps", []) if g[0] <= x < g[1]), None)
+        if gap is None:
+            rows.append(f"{x:.3f},{(5.3 + z) * 1e3:.2f}")
+        elif gap[2] == "blank":
+            rows.append(f"{x:.3f},")
     with open(a["out"], "w") as f:
         f.write("\n".join(rows) + "\n")
     return len(rows) - 1

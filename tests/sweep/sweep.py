@@ -4,6 +4,7 @@
     python3 tests/sweep/sweep.py one [COUNT [START]]       # one layout a record (80 records: seeds 1000-1079)
     python3 tests/sweep/sweep.py changes [COUNT [START]]   # the layout changes along the record (seeds 2000+)
     python3 tests/sweep/sweep.py uneven [COUNT [START]]    # `one`'s records sampled at uneven chainage
+    python3 tests/sweep/sweep.py gaps [COUNT [START]]      # `one`'s records with stretches not measured
 
 Each record is diagnosed with `cwi diagnose FILE --catenary china350 --no-contact-force --json` (the binary in
 $CWI, default target/release/cwi under $CARGO_TARGET_DIR or the repo) and one line a record is printed: what was
@@ -16,6 +17,9 @@ between droppers, or the wire at 0.85-0.95 of the declared 30 kN.
 
 `uneven`: the records of `one`, each sample taken up to 2, 5 or 10 % of the interval either side of its place
 on the grid (drawn per record from seed 3000 + i), the chainage written where it was taken: the import resamples.
+
+`gaps`: the records of `one`, each with one to three stretches of 2.5-150 m without heights (drawn per record
+from seed 4000 + i; blank heights or rows left out; none within two spans of a mass, which it would hide).
 
 `changes`: two or three stretches of 0.7-2 km, each of its own span (neighbours 5 m or more apart) and, on one
 record in three, its own first dropper and interval; nothing, a mass in the longest stretch or a tension over the
@@ -82,6 +86,20 @@ def uneven(i):
     return c, made + f" jitter {c['jitter']:.3f}", stretches
 
 
+def gaps(i):
+    c, made, stretches = one(i)
+    r = random.Random(4000 + i)
+    length, span = stretches[0][1], stretches[0][2]
+    c["gaps"], count = [], r.choice([1, 2, 3])
+    while len(c["gaps"]) < count:
+        size = r.choice([2.5, 4, 6, 10, 25, 60, 150])
+        a = 10 + r.uniform(2 * span, length - 2 * span - size)
+        if "mass" in c and a - 2 * span < c["mass"][0] < a + size + 2 * span:
+            continue
+        c["gaps"].append([round(a, 2), round(a + size, 2), r.choice(["blank", "cut"])])
+    return c, made + " gaps " + " ".join(f"{g[0]:.0f}+{g[1] - g[0]:g}{g[2][0]}" for g in c["gaps"]), stretches
+
+
 def changes(i):
     r = random.Random(2000 + i)
     first = r.choice([3.5, 4.5, 5.0, 6.0])
@@ -125,7 +143,7 @@ def write(c, path):
 
 
 def run(kind, i, folder):
-    c, made, stretches = {"one": one, "uneven": uneven, "changes": changes}[kind](i)
+    c, made, stretches = {"one": one, "uneven": uneven, "gaps": gaps, "changes": changes}[kind](i)
     path = os.path.join(folder, f"r{i}.csv")
     write(c, path)
     p = subprocess.run([binary(), "diagnose", path, "--catenary", "china350", "--no-contact-force", "--json"],
@@ -158,8 +176,8 @@ def run(kind, i, folder):
 
 def main():
     kind = sys.argv[1] if len(sys.argv) > 1 else "one"
-    if kind not in ("one", "uneven", "changes"):
-        sys.exit("usage: sweep.py one|uneven|changes [COUNT [START]]")
+    if kind not in ("one", "uneven", "gaps", "changes"):
+        sys.exit("usage: sweep.py one|uneven|gaps|changes [COUNT [START]]")
     count = int(sys.argv[2]) if len(sys.argv) > 2 else 80
     start = int(sys.argv[3]) if len(sys.argv) > 3 else 0
     tally = {}
