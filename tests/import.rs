@@ -121,6 +121,12 @@ fn a_gap_that_may_hide_a_dropper_point_is_filled_and_marked_unmeasured_and_a_lon
     let g = &r.report.gaps[0];
     assert!((g.to_m - g.from_m - 5.25).abs() < 1e-9 && g.unmeasured && g.line == 62, "{g:?}");
     assert_eq!(r.report.samples, 80);
+    // The steps are even: the grid is only there to fill the gap, and the warning says so.
+    assert!(
+        r.report.warnings.iter().any(|w| w.contains("uniform 0.25 m grid to fill the gaps")),
+        "{:?}",
+        r.report.warnings
+    );
     // A short gap is read as measured.
     let r = import(&(rows(10, |x, z| format!("{x},{z}")) + "3.5,5300\n3.75,5301\n4,5302\n")).unwrap();
     assert!(!r.report.gaps[0].unmeasured, "{:?}", r.report.gaps);

@@ -9,7 +9,8 @@ use super::drop_zone::DropZone;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{plot, Shared};
 use crate::io::{
-    decode_text, ColumnKind, ColumnQuestion, ColumnRef, ImportSettings, LengthUnit, NominalHeight, Record,
+    decode_text, ColumnKind, ColumnQuestion, ColumnRef, Gap, ImportSettings, LengthUnit, NominalHeight, Record,
+    SectionStart,
 };
 use crate::jobs::{Job, JobOutput};
 use crate::view_state::session::Project;
@@ -147,10 +148,24 @@ fn report_view(record: &Record) -> impl IntoView {
     };
     rows.push(("Chainage column", column(r.detected.chainage_column)));
     rows.push(("Height column", column(r.detected.height_column)));
+    if !r.gaps.is_empty() {
+        let unmeasured: Vec<&Gap> = r.gaps.iter().filter(|g| g.unmeasured).collect();
+        let length: f64 = unmeasured.iter().map(|g| g.to_m - g.from_m).sum();
+        rows.push((
+            "Gaps",
+            format!(
+                "{} filled and read as measured; {} not measured ({length:.1} m, over {} m: left out of the \
+                 envelope and the diagnosis)",
+                r.gaps.len() - unmeasured.len(),
+                unmeasured.len(),
+                ImportSettings::default().max_gap_m
+            ),
+        ));
+    }
     if r.sections.len() > 1 {
         rows.push((
             "Sections",
-            format!("{} (the chainage restarts); section {} imported", r.sections.len(), r.section + 1),
+            format!("{} (the chainage restarts or breaks off); section {} imported", r.sections.len(), r.section + 1),
         ));
     }
     let metadata: Vec<(String, String)> = r
@@ -215,10 +230,14 @@ fn report_view(record: &Record) -> impl IntoView {
                 </table>
             })}
             {sections.map(|sections| view! {
-                <table class="sections" data-testid="report-sections">
-                    <tr><th>"section"</th><th>"lines"</th><th>"chainage (m)"</th><th>"rows"</th></tr>
+                <table class="sections" data-testid="report-section-table">
+                    <tr><th>"section"</th><th>"begins"</th><th>"lines"</th><th>"chainage (m)"</th><th>"rows"</th></tr>
                     {sections.into_iter().enumerate().map(|(k, s)| view! {
-                        <tr><td>{k + 1}</td><td>{format!("{}-{}", s.first_line, s.last_line)}</td><td>{format!("{:.2} to {:.2}", s.from_m, s.to_m)}</td><td>{s.rows}</td></tr>
+                        <tr><td>{k + 1}</td><td>{match s.begins {
+                            SectionStart::FileStart => "the file's start".to_owned(),
+                            SectionStart::Restart => "the chainage restarts".to_owned(),
+                            SectionStart::AfterGap { gap_m } => format!("after {gap_m:.1} m not measured"),
+                        }}</td><td>{format!("{}-{}", s.first_line, s.last_line)}</td><td>{format!("{:.2} to {:.2}", s.from_m, s.to_m)}</td><td>{s.rows}</td></tr>
                     }).collect_view()}
                 </table>
             })}
@@ -472,7 +491,7 @@ fn Overrides() -> impl IntoView {
             <div class="controls">
                 <label title="a column number (1, 2, ...) or a header name">"chainage column " <input type="text" size="12" placeholder="auto: number or name" data-testid="override-chainage-column" on:change=move |ev| set_chain_col.set(event_target_value(&ev)) /></label>
                 <label title="a column number (1, 2, ...) or a header name">"height column " <input type="text" size="12" placeholder="auto: number or name" data-testid="override-height-column" on:change=move |ev| set_height_col.set(event_target_value(&ev)) /></label>
-                <label title="when the chainage restarts: which section to import">"section " <input type="text" size="3" placeholder="longest" data-testid="override-section" on:change=move |ev| set_section.set(event_target_value(&ev)) /></label>
+                <label title="when the chainage restarts or breaks off: which section to import">"section " <input type="text" size="3" placeholder="longest" data-testid="override-section" on:change=move |ev| set_section.set(event_target_value(&ev)) /></label>
                 <label>"chainage in " {choice("chainage-unit", set_chain_unit, &[("", "auto"), ("m", "m"), ("km", "km"), ("mm", "mm")])}</label>
                 <label>"heights in " {choice("height-unit", set_height_unit, &[("", "auto"), ("mm", "mm"), ("m", "m")])}</label>
                 <label>"column holds " {choice("kind", set_kind, &[("", "auto"), ("height", "heights"), ("irregularity", "irregularity")])}</label>

@@ -49,7 +49,7 @@ pub(crate) struct Gridded {
 }
 
 /// Relative step deviation under which the chainage is taken as already uniform (rounding of printed values).
-const UNIFORM_TOLERANCE: f64 = 1e-3;
+pub(crate) const UNIFORM_TOLERANCE: f64 = 1e-3;
 /// Steps over this multiple of the sampling interval are gaps.
 const GAP_FACTOR: f64 = 1.5;
 /// Fewest samples a record may have.
@@ -249,7 +249,8 @@ fn general(
         }
     }
 
-    let step_spread = steps.iter().fold(0.0_f64, |m, s| m.max((s - dx).abs() / dx));
+    // Over the steps that are not gaps (those are reported as gaps).
+    let step_spread = steps.iter().filter(|&&s| s <= GAP_FACTOR * dx).fold(0.0_f64, |m, s| m.max((s - dx).abs() / dx));
     let on_grid =
         settings.dx_m.is_none() && gaps.is_empty() && step_spread <= UNIFORM_TOLERANCE && valid.len() == xs.len();
     let mut resampled_noise_m = None;

@@ -180,11 +180,15 @@ pub(crate) fn finish(
         });
     }
     if gridded.resampled {
-        warnings.push(format!(
-            "resampled onto a uniform {} m grid (chainage steps deviated by up to {:.1} %)",
-            gridded.dx_m,
-            100.0 * gridded.step_spread
-        ));
+        warnings.push(if gridded.step_spread > super::grid::UNIFORM_TOLERANCE || gridded.gaps.is_empty() {
+            format!(
+                "resampled onto a uniform {} m grid (chainage steps deviated by up to {:.1} %)",
+                gridded.dx_m,
+                100.0 * gridded.step_spread
+            )
+        } else {
+            format!("put on a uniform {} m grid to fill the gaps (the steps between them are even)", gridded.dx_m)
+        });
     }
     if let Some(info) = detected.columns.iter().find(|c| c.column == detected.height_column + 1) {
         if !matches!(info.role, Role::Height | Role::Irregularity | Role::Other) {

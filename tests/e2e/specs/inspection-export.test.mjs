@@ -86,3 +86,27 @@ test('a height column that holds speeds is refused with the reason, and the reco
   assert.equal(await d.reportValue('file'), 'sncf_pk.txt');
   assert.deepEqual(d.consoleErrors, []);
 });
+
+test('a sensor that lost the wire: its gaps are named as not measured, a tunnel splits the file', async () => {
+  const d = await open();
+  await d.dropFile(join(exports, 'dropouts.csv'));
+  await d.waitForReport('dropouts.csv');
+  assert.equal(await d.reportValue('gaps'), '0 filled and read as measured; 2 not measured (39.0 m, over 2 m: left out of the envelope and the diagnosis)');
+  assert.equal(await d.reportValue('sections'), '2 (the chainage restarts or breaks off); section 1 imported');
+  const sections = (await d.testid('report-section-table').textContent()).replace(/\s+/g, ' ');
+  assert.match(sections, /2after 400\.2 m not measured4002-6002/);
+  const warnings = await d.testid('import-warnings').textContent();
+  assert.match(warnings, /gap of 3\.750 m from 3299\.750 m to 3303\.500 m \(line 1216\) not measured/);
+  assert.match(warnings, /gap of 35\.250 m/);
+  assert.match(warnings, /broken by a gap of 400\.2 m without heights before line 4002/);
+  await d.screenshot('data-view-dropouts');
+  // The other section, asked for by number.
+  await d.page.locator('[data-testid=import-overrides] summary').click();
+  await d.testid('override-section').fill('2');
+  await d.testid('override-section').dispatchEvent('change');
+  await d.testid('override-reread').click();
+  await d.page.waitForFunction(() => document.querySelector('[data-testid=report-first-chainage]')?.textContent === '4400.000 m');
+  assert.equal(await d.reportValue('samples'), '2001');
+  assert.equal(await d.testid('report-gaps').count(), 0, 'no gap in the tunnel\'s far side');
+  assert.deepEqual(d.consoleErrors, []);
+});
