@@ -325,6 +325,14 @@ fn unmeasured_gaps_are_left_out_and_the_line_either_side_diagnosed() {
         assert!((l.span_m - layout.0).abs() < 0.01 * layout.0, "{case}\n{}", d.report.summary());
         assert_eq!(l.droppers_per_span, layout.1, "{case}\n{}", d.report.summary());
         assert!(d.report.left_out_m.is_empty() && l.odd_spans_m.is_empty(), "{case}\n{}", d.report.summary());
+        // The spectrum level runs stretch by stretch (a CUE through a gap's unmeasured points read NaN, and the
+        // corrected model carried no PSD).
+        assert!(
+            d.report.spectrum.before.is_finite() && d.report.spectrum.after.is_finite(),
+            "{case}: {:?}",
+            d.report.spectrum
+        );
+        assert!(d.model.psd.is_some(), "{case}: the corrected model has no PSD");
         let unexplained: Vec<_> = d.report.unexplained.iter().map(|u| (&u.shape, &u.locations_m)).collect();
         assert!(unexplained.is_empty(), "{case}: {unexplained:?}\n{}", d.report.summary());
         if seed == 0 {

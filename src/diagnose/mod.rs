@@ -694,14 +694,16 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
     let final_heights: Vec<(f64, f64)> = (0..points.x.len())
         .map(|k| (points.x[k], points.h[k] - profile(points.in_span[k], points.position[k]) - declared_heights[k]))
         .collect();
+    // Across an unmeasured gap the CUE would join held points nothing measured: it runs stretch by stretch.
+    let stretches = p.measured_stretches();
     let spectrum_before = spectrum::spectrum_level(
-        &spectrum::cue(p.x0, p.dx, &base_heights, &p.sections),
+        &spectrum::cue(p.x0, p.dx, &base_heights, &stretches),
         p.dx,
         pass.layout.span_m,
         pass.layout.dropper_interval_m,
     );
     let spectrum_after = spectrum::spectrum_level(
-        &spectrum::cue(p.x0, p.dx, &final_heights, &p.sections),
+        &spectrum::cue(p.x0, p.dx, &final_heights, &stretches),
         p.dx,
         pass.layout.span_m,
         pass.layout.dropper_interval_m,

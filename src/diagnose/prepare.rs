@@ -19,14 +19,35 @@ pub struct Prepared {
     pub valid: Vec<bool>,
     pub spikes: Vec<usize>,
     pub overlaps: Vec<Overlap>,
-    /// Gaps the import filled but marked unmeasured (`valid` false inside), chainage m.
+    /// Gaps the import filled but marked unmeasured (`valid` false inside), chainage m, and their samples.
     pub unmeasured_m: Vec<(f64, f64)>,
+    pub unmeasured: Vec<std::ops::Range<usize>>,
     /// Sample ranges of the tension sections (between overlaps).
     pub sections: Vec<std::ops::Range<usize>>,
     /// Sensor noise, m: white noise with the record's noise power per metre.
     pub noise_m: f64,
     /// The noise as the import measured it on the samples as read, for a resampled record (`noise_m` then).
     pub resampled_noise_m: Option<f64>,
+}
+
+impl Prepared {
+    /// The tension sections cut at the unmeasured gaps: the stretches whose every held point was measured.
+    pub fn measured_stretches(&self) -> Vec<std::ops::Range<usize>> {
+        let mut out = Vec::new();
+        for s in &self.sections {
+            let mut start = s.start;
+            for g in self.unmeasured.iter().filter(|g| g.start < s.end && g.end > s.start) {
+                if g.start > start {
+                    out.push(start..g.start);
+                }
+                start = start.max(g.end);
+            }
+            if s.end > start {
+                out.push(start..s.end);
+            }
+        }
+        out
+    }
 }
 
 /// Extra length cut either side of an overlap, m.
@@ -51,8 +72,9 @@ pub fn prepare(record: &Record) -> Prepared {
         valid[o.start.min(n)..o.end.min(n)].iter_mut().for_each(|v| *v = false);
     }
     // An unmeasured gap's grid samples are the import's straight line: a dropper point may lie in it.
-    for r in record.unmeasured_samples() {
-        valid[r].iter_mut().for_each(|v| *v = false);
+    let unmeasured = record.unmeasured_samples();
+    for r in &unmeasured {
+        valid[r.clone()].iter_mut().for_each(|v| *v = false);
     }
     let unmeasured_m: Vec<(f64, f64)> =
         record.report.gaps.iter().filter(|g| g.unmeasured).map(|g| (g.from_m, g.to_m)).collect();
@@ -90,6 +112,7 @@ pub fn prepare(record: &Record) -> Prepared {
         spikes,
         overlaps,
         unmeasured_m,
+        unmeasured,
         sections,
         noise_m,
         resampled_noise_m,
