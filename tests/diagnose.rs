@@ -151,6 +151,19 @@ fn a_registration_offset_is_found_at_the_supports() {
         let (r, ..) = param(&f, "offset");
         assert!((r - offset).abs() < 0.002, "{case}: {r}");
     }
+    // Set low, the support presses the wire down (a steady arm alone presses with its weight only, but a record
+    // made by setting the heights of the held points, as the Python generator of the sweeps does, holds it
+    // there): its kink is a `V`, the fold's peaks miss it, and the layout was laid one dropper short with its
+    // support on a dropper, then read as a tension of 17-25 kN (30 kN made) and stray masses.
+    for (seed, layout) in LAYOUTS.into_iter().enumerate() {
+        let offset = [-0.008, -0.012, -0.01][seed];
+        let (d, _) = run(&spec(410 + seed as u64, layout, vec![Effect::RegistrationOffset { offset_m: offset }]));
+        let case = format!("registration offset {offset} m on {layout:?}");
+        assert_eq!(d.report.layout.droppers_per_span, layout.1, "{case}\n{}", d.report.summary());
+        let f = only(&d, Kind::RegistrationOffset, &case);
+        let (r, ..) = param(&f, "offset");
+        assert!((r - offset).abs() < 0.002, "{case}: {r}");
+    }
     // Set high enough that the first and last droppers hold a tenth of their weight or less: they stay in the
     // layout (found once on a record tried by hand, where they were dropped and a false tension followed).
     let (d, _) = run(&RecordSpec {

@@ -9,7 +9,8 @@
 //!    another layout. A single breaking span is left to the effects (a concentrated mass makes a kink too,
 //!    though of the other sign; a bent wire or a pulled dropper can look like one);
 //! 3. on the whole record, the layout holds only if in the median span at least [`LEAST_HELD_SHARE`] of its
-//!    points carry a share of the wire's weight: a layout with too many points (knots every few metres)
+//!    points carry a share of the wire's weight (in the sense their place of the pattern holds in: a steady arm
+//!    set low presses the wire down span after span): a layout with too many points (knots every few metres)
 //!    follows any wire without missing a kink, but half its points then hold nothing.
 
 use super::kinks::{profile, KinkFilter};
@@ -84,15 +85,43 @@ pub fn layout_holds(
     let knots: Vec<f64> = layout.points.iter().map(|q| q.x_m).collect();
     let trace = Trace { z, valid, x0, dx };
     let forces = fit_heights(&trace, &knots, w / tension).with_forces(w, tension).force_n;
-    let mut held = vec![(0usize, 0usize); spans];
-    for j in 1..knots.len() - 1 {
+    // Each point's force as a share of its weight, and the sense its place of the pattern holds in: down
+    // where, in the median span, the place presses the wire down by half its weight or more (a steady arm set
+    // low; a first dropper beside one set high), up elsewhere.
+    let place = |q: &super::layout::LayoutPoint| match q.kind {
+        super::layout::PointKind::Support => 0,
+        super::layout::PointKind::Dropper(j) => j + 1,
+    };
+    let places = layout.droppers_per_span + 1;
+    let share_of = |j: usize| {
         let weight = w * (knots[j + 1] - knots[j - 1]) / 2.0;
-        let Some(s) = span_of(knots[j]) else { continue };
-        if !forces[j].is_finite() || !weight.is_finite() || weight <= 0.0 {
-            continue;
+        (forces[j].is_finite() && weight.is_finite() && weight > 0.0).then(|| forces[j] / weight)
+    };
+    let mut by_place: Vec<Vec<f64>> = vec![Vec::new(); places];
+    for j in 1..knots.len() - 1 {
+        if let (Some(share), Some(list)) = (share_of(j), by_place.get_mut(place(&layout.points[j]))) {
+            list.push(share);
         }
+    }
+    let sense: Vec<f64> = by_place
+        .iter_mut()
+        .map(|list| {
+            if list.is_empty() {
+                return 1.0;
+            }
+            let mid = list.len() / 2;
+            if *list.select_nth_unstable_by(mid, f64::total_cmp).1 <= -0.5 {
+                -1.0
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut held = vec![(0usize, 0usize); spans];
+    for (j, &x) in knots.iter().enumerate().take(knots.len() - 1).skip(1) {
+        let (Some(s), Some(share)) = (span_of(x), share_of(j)) else { continue };
         held[s].1 += 1;
-        if forces[j] >= 0.5 * weight {
+        if sense.get(place(&layout.points[j])).copied().unwrap_or(1.0) * share >= 0.5 {
             held[s].0 += 1;
         }
     }

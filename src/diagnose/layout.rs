@@ -72,6 +72,8 @@ const ODD_SPAN_RANGE: (f64, f64) = (0.4, 1.6);
 const CROWDED_M: f64 = 2.5;
 /// The closest two held points may stand, m.
 const CLOSEST_POINTS_M: f64 = 1.5;
+/// What a point pressing the wire down counts for against one pulling it up (see [`hold_strength`]).
+const PRESSING_WEIGHT: f64 = 0.375;
 /// Rounds of refinement of a point added to the pattern and the knots beside it, at most.
 const ADDITION_ROUNDS: usize = 4;
 /// The least skewness of the curvature-known profile's fold for its best period to be a candidate span.
@@ -1013,9 +1015,14 @@ fn held_shares(
             if shares.is_empty() {
                 return (f64::NAN, 0.0);
             }
-            let holding = shares.iter().filter(|&&v| v > 0.1).count() as f64 / shares.len() as f64;
             let mid = shares.len() / 2;
-            (*shares.select_nth_unstable_by(mid, f64::total_cmp).1, holding)
+            let median = *shares.select_nth_unstable_by(mid, f64::total_cmp).1;
+            // The spans where it holds in the median's sense: over a tenth of its weight as
+            // [`hold_strength`] counts it.
+            let sense = median.signum();
+            let holding = shares.iter().filter(|&&v| v * sense > 0.0 && hold_strength(v) > 0.1).count() as f64
+                / shares.len() as f64;
+            (median, holding)
         })
         .collect()
 }
@@ -1057,7 +1064,7 @@ fn clean_pattern(
             } else {
                 (next - places[q], (q + 1) % places.len())
             };
-            let weaker = if other != 0 && shares[other] < shares[q] { other } else { q };
+            let weaker = if other != 0 && hold_strength(shares[other]) < hold_strength(shares[q]) { other } else { q };
             (gap < CLOSEST_POINTS_M || (gap < CROWDED_M && !holds_firmly(held[weaker]))).then_some(weaker)
         });
         if let Some(q) = crowded.filter(|&q| q > 0 && pattern.offsets.len() > 1) {
@@ -1065,9 +1072,10 @@ fn clean_pattern(
             continue;
         }
         // The weakest point, if it holds nothing.
-        let weakest =
-            (1..shares.len()).filter(|&q| shares[q].is_finite()).min_by(|&a, &b| shares[a].total_cmp(&shares[b]));
-        if let Some(q) = weakest.filter(|&q| shares[q] < 0.1 && pattern.offsets.len() > 1) {
+        let weakest = (1..shares.len())
+            .filter(|&q| shares[q].is_finite())
+            .min_by(|&a, &b| hold_strength(shares[a]).total_cmp(&hold_strength(shares[b])));
+        if let Some(q) = weakest.filter(|&q| hold_strength(shares[q]) < 0.1 && pattern.offsets.len() > 1) {
             pattern.offsets.remove(q - 1);
             continue;
         }
@@ -1126,9 +1134,25 @@ fn clean_pattern(
 }
 
 /// Whether a point (its median share of its weight, and the share of spans where it holds over a tenth; see
-/// [`held_shares`]) holds the wire firmly: over 0.15 of its weight, and over a tenth in 60 % of the spans.
+/// [`held_shares`]) holds the wire firmly: over 0.15 of its weight as [`hold_strength`] counts it, and over a
+/// tenth in 60 % of the spans.
 fn holds_firmly((share, holding): (f64, f64)) -> bool {
-    share >= 0.15 && holding >= 0.6
+    hold_strength(share) >= 0.15 && holding >= 0.6
+}
+
+/// How strongly a point holds the wire, from its force as a share of its weight: the share itself where it
+/// pulls the wire up, [`PRESSING_WEIGHT`] of it where it presses the wire down. A point that presses down
+/// span after span is still held (a steady arm set low; the first dropper beside one set high: the Python
+/// generator's sweep makes both, and 8 of its 80 records were laid out one or two droppers short without
+/// them), but a knot between droppers presses a little wherever the wire sags more than the declared tension
+/// says (a fifth of its weight at 27 kN against 30), so pressing counts for less: firmly held from 0.4 of its
+/// weight pressing, against 0.15 pulling.
+fn hold_strength(share: f64) -> f64 {
+    if share >= 0.0 {
+        share
+    } else {
+        -PRESSING_WEIGHT * share
+    }
 }
 
 /// `pattern` with a point at `x`.
