@@ -235,6 +235,44 @@ fn a_concentrated_mass_is_found_where_it_hangs() {
 }
 
 #[test]
+fn masses_at_one_place_of_the_span_in_three_spans_are_left_unexplained_not_claimed() {
+    // A held point the layout lacks (one that barely kinks the wire) leaves a small `V` at one place span
+    // after span, and the sweep of the Python generator's records read 5 to 13 masses of 1.5-3 kg there. What
+    // recurs at one place of the span is not a mass clamped to the wire: none is claimed, each is named as
+    // recurring among what was tried, and the stretches stay unexplained. Two at one place are still claimed.
+    let layout = LAYOUTS[1];
+    // Midway between a span's third and fourth droppers, in spans 10, 15 and 20 of the line.
+    let truth = synth_record(&spec(640, layout, Vec::new())).unwrap().truth;
+    let midway = |s: usize| {
+        let (a, b) = (truth.supports_m[s], truth.supports_m[s + 1]);
+        let inside: Vec<f64> = truth.droppers_m.iter().copied().filter(|&x| a < x && x < b).collect();
+        (inside[2] + inside[3]) / 2.0
+    };
+    for count in [3usize, 2] {
+        let places: Vec<f64> = (0..count).map(|k| midway(10 + 5 * k)).collect();
+        let effects = places.iter().map(|&x_m| Effect::ConcentratedMass { x_m, mass_kg: 10.0 }).collect();
+        let (d, _) = run(&spec(640, layout, effects));
+        let r = &d.report;
+        let claimed: Vec<&Found> = r.effects.iter().filter(|f| f.kind == Kind::ConcentratedMass).collect();
+        let recurring = r.considered.iter().filter(|c| c.why.contains("masses within")).count();
+        if count == 3 {
+            assert!(claimed.is_empty(), "{}", r.summary());
+            assert_eq!(recurring, 3, "{:?}", r.considered);
+            for x in &places {
+                let seen = r
+                    .unexplained
+                    .iter()
+                    .any(|u| u.locations_m.len() == 2 && u.locations_m[0] - 2.0 <= *x && *x <= u.locations_m[1] + 2.0);
+                assert!(seen, "{x} m: {}", r.summary());
+            }
+        } else {
+            assert_eq!(claimed.len(), 2, "{}", r.summary());
+            assert_eq!(recurring, 0, "{:?}", r.considered);
+        }
+    }
+}
+
+#[test]
 fn clean_records_claim_nothing_in_at_least_19_of_20() {
     let claims: Vec<(u64, Vec<Kind>)> = (0..20u64)
         .map(|seed| {

@@ -574,6 +574,49 @@ pub fn select_geometry(
         }
     }
 
+    // 7 (before 6, which judges each claim by the residual about it). Masses that recur at one place of the
+    // span are not masses clamped to the wire one by one but something of the pattern the layout lacks: a held
+    // point that barely kinks the wire (a first dropper beside a steady arm set high, a support set low), whose
+    // small `V` span after span read as masses of 1.5-3 kg at 3.5-4.5 m from the supports, 5 to 13 on one
+    // record of the Python generator's sweep. They are withdrawn, and the stretches stay for the report to
+    // leave unexplained.
+    let supports: Vec<f64> =
+        g.knots.iter().zip(kinds).filter(|(_, k)| matches!(k, PointKind::Support)).map(|(x, _)| *x).collect();
+    if let (Some(&first), true) = (supports.first(), span_m > 0.0) {
+        let in_span = |x: f64| {
+            let s = supports.iter().rev().find(|&&s| s <= x).copied().unwrap_or(first);
+            (x - s).rem_euclid(span_m)
+        };
+        let apart = |a: f64, b: f64| {
+            let d = (a - b).abs();
+            d.min(span_m - d)
+        };
+        let masses: Vec<(usize, f64)> = accepted
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.kind == Kind::ConcentratedMass)
+            .filter_map(|(k, t)| place_of(g, t).map(|x| (k, in_span(x))))
+            .collect();
+        let recurring: Vec<usize> = masses
+            .iter()
+            .filter(|(_, p)| {
+                masses.iter().filter(|(_, q)| apart(*p, *q) <= RECURRING_MASS_M).count() >= RECURRING_MASSES
+            })
+            .map(|&(k, _)| k)
+            .collect();
+        for &k in recurring.iter().rev() {
+            let t = accepted.remove(k);
+            let at = place_of(g, &t).unwrap_or(f64::NAN);
+            let why = format!(
+                "one of {} masses within {RECURRING_MASS_M} m of {:.1} m from their supports: a feature of the span \
+                 pattern (a held point the layout lacks?), not a mass",
+                recurring.len(),
+                in_span(at)
+            );
+            withdraw(&mut considered, g, &t, why);
+        }
+    }
+
     // 6. A local claim must account for what is there. Where the residual with every claim fitted still
     // stands out about a mass or a missing dropper (a stretch the report would leave unexplained), the wire
     // shows a shape the claim only half fits: a measurement's 8 mm step was read as a 17.5 kg mass with the
@@ -596,22 +639,14 @@ pub fn select_geometry(
             break;
         };
         let t = accepted.remove(k);
-        // Its own entry among those considered (two masses may stand): the claimed one of its kind at its place.
-        let at = place_of(g, &t).unwrap_or(f64::NAN);
-        let entry = considered
-            .iter_mut()
-            .filter(|c| c.kind == t.kind && c.claimed)
-            .min_by(|a, b| (a.where_m - at).abs().total_cmp(&(b.where_m - at).abs()));
-        if let Some(c) = entry {
-            c.claimed = false;
-            c.why = format!(
-                "fitted, it left {:.2}-{:.2} m standing out ({:.1} mm RMS against {:.1} mm of noise): not the shape there",
-                stretch.locations_m[0],
-                stretch.locations_m[1],
-                stretch.rms_mm,
-                1e3 * noise
-            );
-        }
+        let why = format!(
+            "fitted, it left {:.2}-{:.2} m standing out ({:.1} mm RMS against {:.1} mm of noise): not the shape there",
+            stretch.locations_m[0],
+            stretch.locations_m[1],
+            stretch.rms_mm,
+            1e3 * noise
+        );
+        withdraw(&mut considered, g, &t, why);
     }
 
     let fitted = problem.fit(&accepted);
@@ -619,6 +654,25 @@ pub fn select_geometry(
     let found = describe(g, &problem, &accepted, fitted.as_ref(), systematic);
     Selection { terms: accepted, coefs, found, considered }
 }
+
+/// Marks local claim `t`, withdrawn, as not claimed among those `considered`, with `why`: its own entry (two
+/// masses may stand), the claimed one of its kind nearest its place.
+fn withdraw(considered: &mut [Considered], g: &Geometry, t: &Term, why: String) {
+    let at = place_of(g, t).unwrap_or(f64::NAN);
+    let entry = considered
+        .iter_mut()
+        .filter(|c| c.kind == t.kind && c.claimed)
+        .min_by(|a, b| (a.where_m - at).abs().total_cmp(&(b.where_m - at).abs()));
+    if let Some(c) = entry {
+        c.claimed = false;
+        c.why = why;
+    }
+}
+
+/// Masses claimed at one place of the span, within this much of each other (m), in at least this many spans,
+/// are a feature of the span pattern, not masses (see step 7 of [`select_geometry`]).
+const RECURRING_MASS_M: f64 = 1.5;
+const RECURRING_MASSES: usize = 3;
 
 /// A local effect's: a mass's or a missing dropper's (not the tension's or the oscillation's, over the record).
 fn is_local(t: &Term) -> bool {
