@@ -277,7 +277,23 @@ fn clean_records_claim_nothing_in_at_least_19_of_20() {
     let claims: Vec<(u64, Vec<Kind>)> = (0..20u64)
         .map(|seed| {
             let layout = LAYOUTS[(seed % 3) as usize];
-            let (d, _) = run(&spec(700 + seed, layout, Vec::new()));
+            let s = spec(700 + seed, layout, Vec::new());
+            let (d, t) = run(&s);
+            // The report says where the supports are: each one made (away from the record's ends and the
+            // overlaps, where no kink is seen) within 0.5 m of one reported, as the layout test asks of
+            // `find_layout`, and nothing reported that was not made.
+            let l = &d.report.layout;
+            assert_eq!(l.supports_m.len(), l.supports, "seed {seed}");
+            let away = |x: f64| {
+                x > 10.0 && x < s.length_m - 10.0 && t.overlaps_m.iter().all(|&(a, b)| x < a - 10.0 || x > b + 10.0)
+            };
+            let off = |x: f64, from: &[f64]| from.iter().map(|y| (x - y).abs()).fold(f64::INFINITY, f64::min);
+            for &x in t.supports_m.iter().filter(|&&x| away(x)) {
+                assert!(off(x, &l.supports_m) < 0.5, "seed {seed}: made at {x} m, reported {:?}", l.supports_m);
+            }
+            for &x in l.supports_m.iter().filter(|&&x| away(x)) {
+                assert!(off(x, &t.supports_m) < 0.5, "seed {seed}: reported at {x} m, made {:?}", t.supports_m);
+            }
             let lines: Vec<_> = d
                 .report
                 .unexplained

@@ -874,6 +874,7 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
             droppers_per_span: layout.droppers_per_span,
             pattern_m: layout.pattern_m.clone(),
             supports: layout.supports_m.len(),
+            supports_m: layout.supports_m.clone(),
             support_evidence: layout.support_evidence,
             points_not_held_m: pass.knots.iter().zip(&pass.held).filter(|(_, h)| !**h).map(|(x, _)| *x).collect(),
             odd_spans_m: layout.odd_spans_m.clone(),

@@ -33,6 +33,9 @@ pub struct LayoutReport {
     /// Dropper places from the span's first support, m.
     pub pattern_m: Vec<f64>,
     pub supports: usize,
+    /// Where the layout puts them, m of chainage (those within the record).
+    #[serde(default)]
+    pub supports_m: Vec<f64>,
     pub support_evidence: SupportEvidence,
     /// Layout points where the record shows no held wire, m.
     pub points_not_held_m: Vec<f64>,

@@ -25,6 +25,10 @@ from seed 4000 + i; blank heights or rows left out; none within two spans of a m
 record in three, its own first dropper and interval; nothing, a mass in the longest stretch or a tension over the
 whole record. LAYOUT OK when the stretch diagnosed lies within one made stretch (a span's slack at each edge)
 and has that stretch's span (within 0.3 m) and dropper count; a refused record is counted apart.
+
+Each line also gives how far the supports the report places inside the stretch diagnosed lie from the nearest
+made one: the median and the largest, m. A layout of the right span and count whose median is 1 m or more (its
+supports on droppers) is laid out wrong too.
 """
 import json
 import os
@@ -162,15 +166,25 @@ def run(kind, i, folder):
         if b >= hi - 1:
             hi = min(hi, a)
     inside = [s for s in stretches if s[0] - s[2] <= lo and hi <= s[1] + s[2]]
-    right = bool(inside) and lay["droppers_per_span"] == inside[0][3] and abs(lay["span_m"] - inside[0][2]) < 0.3
     effects = []
     for e in d["effects"]:
         p0 = e["params"][0]
         effects.append(f"{e['kind']}({p0['name']}={p0['value']:.4g} [{p0['lo']:.3g},{p0['hi']:.3g}] "
                        f"@{[round(x) for x in e['locations_m']][:3]})")
+    # Where the supports were made (line_record holds the wire at 0 and at each span's end) against where the
+    # report puts them, inside the stretch diagnosed: the median and the largest distance to the nearest.
+    made_supports, x = [0.0], 0.0
+    spans = [s["span"] for s in c["stretches"] for _ in range(s["n"])] if "stretches" in c else [c["span"]] * c["n"]
+    for span in spans:
+        x += span
+        made_supports.append(x)
+    off = sorted(min(abs(s - m) for m in made_supports) for s in lay.get("supports_m", []) if lo <= s <= hi)
+    supports = f"supports off {off[len(off) // 2]:.2f}/{off[-1]:.2f} m" if off else "no supports reported"
     unexplained = [u for u in d["unexplained"] if u["shape"] != "layout_change"]
-    verdict = "LAYOUT OK" if right else f"LAYOUT BAD span {lay['span_m']:.2f} nd {lay['droppers_per_span']}"
-    return i, made, verdict, (f"diagnosed {lo:.0f}-{hi:.0f} m, {lay['support_evidence']} | "
+    right = bool(inside) and lay["droppers_per_span"] == inside[0][3] and abs(lay["span_m"] - inside[0][2]) < 0.3
+    placed = bool(off) and off[len(off) // 2] < 1.0
+    verdict = "LAYOUT OK" if right and placed else f"LAYOUT BAD span {lay['span_m']:.2f} nd {lay['droppers_per_span']}"
+    return i, made, verdict, (f"diagnosed {lo:.0f}-{hi:.0f} m, {lay['support_evidence']}, {supports} | "
                               f"{'; '.join(effects) or '-'} | unexplained {len(unexplained)}")
 
 
