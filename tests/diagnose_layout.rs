@@ -481,3 +481,30 @@ fn a_noisy_line_whose_droppers_stand_evenly_across_its_supports_is_laid_out_on_i
         assert!(r.effects.is_empty(), "seed {seed}: {}", r.summary());
     }
 }
+
+#[test]
+fn a_support_whose_gaps_differ_little_from_the_dropper_interval_is_told_by_the_droppers_even_between() {
+    // The first dropper 5-6 m from its support and the rest 5.5-7 m apart: the gaps beside the support are
+    // 9-11 % longer than the dropper interval, under the 12 % that told it before, and every point read as the
+    // support ("ambiguous"), the strongest kink taken. On 4 of the Python generator's 80 records that was a
+    // dropper's, and the supports lay 6-17 m off their places, on a layout of the right span and count. Only
+    // at the support are the droppers between the first and the last evenly spaced: it is taken there, said
+    // to be told by the pattern, and each support is found within 0.5 m of where it was made.
+    use cwi_lab::diagnose::layout::SupportEvidence;
+    for (span, first, interval, dx, seed) in
+        [(65.0, 6.0, 7.0, 0.5, 1), (55.0, 5.0, 5.5, 0.5, 2), (60.0, 5.0, 5.5, 0.25, 3), (45.0, 6.0, 5.5, 0.25, 4)]
+    {
+        let spans = vec![span; 3000 / span as usize];
+        let d = diagnosed(&line_text_noisy(&spans, first, interval, dx, seed, None, 0.5e-3, 30_000.0)).unwrap();
+        let r = &d.report;
+        let case = format!("{span} m, first {first} m, {interval} m apart");
+        assert_eq!(r.layout.support_evidence, SupportEvidence::Pattern, "{case}: {}", r.summary());
+        for &x in &r.layout.supports_m {
+            let off = (x - (x / span).round() * span).abs();
+            assert!(off < 0.5, "{case}: a support at {x:.2} m, {off:.2} m from one made");
+        }
+        assert!(r.effects.is_empty(), "{case}: {}", r.summary());
+    }
+    // Where every point reads alike (the support's gaps the droppers' too) none is taken for the support by
+    // its evenness: `evenly_between`'s unit tests in src/diagnose/layout.rs.
+}

@@ -80,6 +80,11 @@ const ADDITION_ROUNDS: usize = 4;
 const LEAST_HELD_SKEWNESS: f64 = 0.15;
 /// Spans of the pattern there must be between two odd spans for either to stand alone.
 const ODD_SPAN_LEAST_BETWEEN: usize = 3;
+/// The most the gaps of a span's droppers between its first and last may spread, and its first and last
+/// gaps differ, for a point to be told the support by their evenness, m (the pattern's places are known to
+/// about a decimetre), and the least they spread at every other point.
+const EVEN_SPREAD_M: f64 = 0.25;
+const UNEVEN_SPREAD_M: f64 = 0.4;
 
 /// What a held point is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -108,7 +113,8 @@ pub struct LayoutPoint {
 pub enum SupportEvidence {
     /// The record's support-mark column.
     Marks,
-    /// The gaps next to the support differ from the dropper interval.
+    /// The gaps next to the support differ from the dropper interval (by over 12 %, or by less but with the
+    /// droppers between the first and the last evenly spaced only when read from it).
     Pattern,
     /// Every gap is alike: the support could be any of the pattern's points (the strongest kink was taken).
     Ambiguous,
@@ -961,8 +967,9 @@ fn choose_support(phases: &[f64], strengths: &[f64], span: f64, mark_phase: Opti
     let m = phases.len();
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by(|&a, &b| phases[a].total_cmp(&phases[b]));
-    let gap = |i: usize| (phases[order[(i + 1) % m]] - phases[order[i]] + span) % span;
-    let mut gaps: Vec<f64> = (0..m).map(gap).collect();
+    let in_order = gaps_from(phases, &order, span);
+    let gap = |i: usize| in_order[i];
+    let mut gaps = in_order.clone();
     gaps.sort_by(f64::total_cmp);
     let typical = gaps[m / 2];
     if let Some(target) = mark_phase {
@@ -984,8 +991,44 @@ fn choose_support(phases: &[f64], strengths: &[f64], span: f64, mark_phase: Opti
     match candidates.as_slice() {
         [(one, _)] => (*one, SupportEvidence::Pattern),
         [(one, a), (_, b), ..] if b - a > 0.1 * typical => (*one, SupportEvidence::Pattern),
-        _ => ((0..m).max_by(|&a, &b| strengths[a].total_cmp(&strengths[b])).unwrap_or(0), SupportEvidence::Ambiguous),
+        _ => match evenly_between(&in_order) {
+            Some(i) => (order[i], SupportEvidence::Pattern),
+            None => {
+                ((0..m).max_by(|&a, &b| strengths[a].total_cmp(&strengths[b])).unwrap_or(0), SupportEvidence::Ambiguous)
+            }
+        },
     }
+}
+
+/// The gaps of a span's held points in order of phase: `gaps[i]` from point `order[i]` to the next, m.
+fn gaps_from(phases: &[f64], order: &[usize], span: f64) -> Vec<f64> {
+    let m = order.len();
+    (0..m).map(|i| (phases[order[(i + 1) % m]] - phases[order[i]] + span) % span).collect()
+}
+
+/// Where every gap is within 12 % of the others, the one point (its place in `gaps`' order) that, taken for
+/// the support, leaves the droppers between the first and the last evenly spaced, as designers place them, and
+/// the first and the last as far from their supports: the spread of the gaps so read is under
+/// [`EVEN_SPREAD_M`] there and over [`UNEVEN_SPREAD_M`] at every other point. Taken at a dropper, the support
+/// puts the two gaps beside the true support among the even ones: on the Python generator's 45 m spans with the
+/// first dropper 6 m out and 5.5 m between droppers (a support gap 9 % longer), the strongest kink was a
+/// dropper's and the supports lay 6-17 m off in 4 of its 80 records. None where the support's gaps are the
+/// droppers' too (every point then reads alike), or differ from them by less than the places are known to.
+fn evenly_between(gaps: &[f64]) -> Option<usize> {
+    let m = gaps.len();
+    if m < 4 {
+        return None;
+    }
+    // Taken at point i: the gap after it is the first dropper's, the gap before it the last's.
+    let spread = |i: usize| {
+        let inner: Vec<f64> = (1..m - 1).map(|k| gaps[(i + k) % m]).collect();
+        let (lo, hi) = inner.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &g| (lo.min(g), hi.max(g)));
+        (hi - lo).max((gaps[i] - gaps[(i + m - 1) % m]).abs())
+    };
+    let best = (0..m).min_by(|&a, &b| spread(a).total_cmp(&spread(b)))?;
+    let even = spread(best) < EVEN_SPREAD_M;
+    let others_uneven = (0..m).filter(|&i| i != best).all(|i| spread(i) > UNEVEN_SPREAD_M);
+    (even && others_uneven).then_some(best)
 }
 
 /// Each pattern point's force (support first) as a share of the force that holds its two half intervals of
@@ -1237,4 +1280,40 @@ fn sse_after_best_line(z: &[f64], valid: &[bool], dx: f64, knots: &[f64], sag_pe
             super::lsq::fit(&columns, &y, None).ok().map(|f| f.sse)
         })
         .fold(plain, f64::min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::evenly_between;
+
+    /// A span's gaps from its support: the first dropper `first` m out, `n` droppers evenly to the last.
+    fn gaps(span: f64, first: f64, n: usize) -> Vec<f64> {
+        let inner = (span - 2.0 * first) / (n - 1) as f64;
+        std::iter::once(first).chain(std::iter::repeat_n(inner, n - 1)).chain(std::iter::once(first)).collect()
+    }
+
+    #[test]
+    fn the_support_is_the_point_with_the_droppers_even_between_the_first_and_the_last() {
+        // 45 m, the first dropper 6 m out, 7 droppers 5.5 m apart (the support gap 9 % longer), read from
+        // each point in turn: the support found wherever the reading starts, with 0.08 m of error on a gap.
+        let g = gaps(45.0, 6.0, 7);
+        for start in 0..g.len() {
+            let mut read: Vec<f64> = g.iter().cycle().skip(start).take(g.len()).copied().collect();
+            read[2] += 0.08;
+            let support = (g.len() - start) % g.len();
+            assert_eq!(evenly_between(&read), Some(support), "read from point {start}: {read:?}");
+        }
+    }
+
+    #[test]
+    fn no_point_is_the_support_where_every_reading_is_alike_or_none_is_even() {
+        // Every gap alike, the support's too (48 m, 6 droppers 48 / 7 m apart and as far from the supports):
+        // every point reads alike.
+        assert_eq!(evenly_between(&gaps(48.0, 48.0 / 7.0, 6)), None);
+        // The support's gaps 0.3 m longer than the droppers' (5.5 against 5.2 m): the other points read
+        // nearly as even, within what a pattern's places can be known to.
+        assert_eq!(evenly_between(&gaps(42.2, 5.5, 7)), None);
+        // Gaps uneven everywhere (a pattern misread): nothing is even between the first and the last.
+        assert_eq!(evenly_between(&[6.0, 5.0, 6.5, 5.5, 7.0, 5.0, 6.0]), None);
+    }
 }
