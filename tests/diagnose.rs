@@ -254,7 +254,8 @@ fn masses_at_one_place_of_the_span_in_three_spans_are_left_unexplained_not_claim
         let (d, _) = run(&spec(640, layout, effects));
         let r = &d.report;
         let claimed: Vec<&Found> = r.effects.iter().filter(|f| f.kind == Kind::ConcentratedMass).collect();
-        let recurring = r.considered.iter().filter(|c| c.why.contains("masses within")).count();
+        let recurring =
+            r.considered.iter().filter(|c| c.why.contains(&format!("one of {count} masses within"))).count();
         if count == 3 {
             assert!(claimed.is_empty(), "{}", r.summary());
             assert_eq!(recurring, 3, "{:?}", r.considered);

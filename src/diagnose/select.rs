@@ -597,21 +597,17 @@ pub fn select_geometry(
             .filter(|(_, t)| t.kind == Kind::ConcentratedMass)
             .filter_map(|(k, t)| place_of(g, t).map(|x| (k, in_span(x))))
             .collect();
-        let recurring: Vec<usize> = masses
+        // Each with how many masses stand within reach of its place (itself among them).
+        let recurring: Vec<(usize, f64, usize)> = masses
             .iter()
-            .filter(|(_, p)| {
-                masses.iter().filter(|(_, q)| apart(*p, *q) <= RECURRING_MASS_M).count() >= RECURRING_MASSES
-            })
-            .map(|&(k, _)| k)
+            .map(|&(k, p)| (k, p, masses.iter().filter(|(_, q)| apart(p, *q) <= RECURRING_MASS_M).count()))
+            .filter(|&(_, _, count)| count >= RECURRING_MASSES)
             .collect();
-        for &k in recurring.iter().rev() {
+        for &(k, place, count) in recurring.iter().rev() {
             let t = accepted.remove(k);
-            let at = place_of(g, &t).unwrap_or(f64::NAN);
             let why = format!(
-                "one of {} masses within {RECURRING_MASS_M} m of {:.1} m from their supports: a feature of the span \
-                 pattern (a held point the layout lacks?), not a mass",
-                recurring.len(),
-                in_span(at)
+                "one of {count} masses within {RECURRING_MASS_M} m of {place:.1} m from their supports: a feature of \
+                 the span pattern (a held point the layout lacks?), not a mass"
             );
             withdraw(&mut considered, g, &t, why);
         }
