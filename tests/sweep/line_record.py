@@ -19,6 +19,13 @@ Arguments (one JSON object):
 - tension (30000 N), tension_to (the tension at the record's end: a gradient along it);
 - mass [x m, kg]: a point load on the wire at x, clamped between the held points either side;
 - offset_mm: every support held this much above the heights sequence (a registration offset);
+- shift [span, dropper, m]: that dropper (both counted from 0) stands this far from its place along the line (an
+  installation error in one span; the others stay);
+- kink [x m, mm, half-width m]: the wire bent at x, this much above (or below) the string between its held
+  points, falling linearly to nothing over the half-width either side (a wire kinked in installation);
+- wave [from m, to m, wavelength m, mm]: a sinusoidal waviness of the wire itself between from and to, with its
+  amplitude raised and lowered over one wavelength at each end (a wire that kept its drum's set);
+- step [x m, mm]: every height from x on reads this much more (a sensor whose zero moved);
 - jitter (0 m): each sample is taken up to this far either side of its place on the grid, uniformly (uneven
   chainage, as a car that samples by time or by an odometer gives; the chainage written is where it was taken;
   drawn from a generator of its own, so a record's wire is the same with or without it);
@@ -27,6 +34,7 @@ Arguments (one JSON object):
 - out: the CSV written (chainage [m], height [mm], from chainage 10 m).
 """
 import json
+import math
 import random
 import sys
 
@@ -41,13 +49,16 @@ def make(a):
     w = 1.35 * 9.81
     firsts = a.get("firsts") or [first] * len(spans)
     intervals = a.get("intervals") or [interval] * len(spans)
-    held, kind = [0.0], ["s"]
+    held, kind, kind_spans = [0.0], ["s"], []
     for s, first, interval in zip(spans, firsts, intervals):
         x0 = held[-1]
         nd = round((s - 2 * first) / interval) + 1
+        shift = a.get("shift")
         for k in range(nd):
-            held.append(x0 + first + k * (s - 2 * first) / (nd - 1))
+            moved = shift[2] if shift and shift[0] == len(kind_spans) and shift[1] == k else 0.0
+            held.append(x0 + first + k * (s - 2 * first) / (nd - 1) + moved)
             kind.append("d")
+        kind_spans.append(s)
         held.append(x0 + s)
         kind.append("s")
     e, h = 0.0, []
@@ -70,6 +81,16 @@ def make(a):
         if mass and lo <= mass[0] <= hi:
             p, c = mass[1] * 9.81, mass[0]
             z -= (p * (x - lo) * (hi - c) if x <= c else p * (c - lo) * (hi - x)) / (tension * (hi - lo))
+        kink = a.get("kink")
+        if kink:
+            z += kink[1] * 1e-3 * max(0.0, 1.0 - abs(x - kink[0]) / kink[2])
+        wave = a.get("wave")
+        if wave and wave[0] <= x <= wave[1]:
+            edge = min(x - wave[0], wave[1] - x, wave[2]) / wave[2]
+            z += wave[3] * 1e-3 * edge * math.sin(2 * math.pi * (x - wave[0]) / wave[2])
+        step = a.get("step")
+        if step and x >= step[0]:
+            z += step[1] * 1e-3
         z += noise * rng.gauss(0, 1)
         gap = next((g for g in a.get("gaps", []) if g[0] <= x < g[1]), None)
         if gap is None:

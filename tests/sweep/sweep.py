@@ -5,6 +5,7 @@
     python3 tests/sweep/sweep.py changes [COUNT [START]]   # the layout changes along the record (seeds 2000+)
     python3 tests/sweep/sweep.py uneven [COUNT [START]]    # `one`'s records sampled at uneven chainage
     python3 tests/sweep/sweep.py gaps [COUNT [START]]      # `one`'s records with stretches not measured
+    python3 tests/sweep/sweep.py unknown [COUNT [START]]   # one effect the catalogue lacks (seeds 5000+)
 
 Each record is diagnosed with `cwi diagnose FILE --catenary china350 --no-contact-force --json` (the binary in
 $CWI, default target/release/cwi under $CARGO_TARGET_DIR or the repo) and one line a record is printed: what was
@@ -20,6 +21,15 @@ on the grid (drawn per record from seed 3000 + i), the chainage written where it
 
 `gaps`: the records of `one`, each with one to three stretches of 2.5-150 m without heights (drawn per record
 from seed 4000 + i; blank heights or rows left out; none within two spans of a mass, which it would hide).
+
+`unknown`: `one`'s kind of layout (drawn from seed 5000 + i) with one effect that is not in the diagnosis's
+catalogue: a wire kinked at a point (3-6 mm up or down over 0.4-1.5 m either side), a sinusoidal waviness of the
+wire (1.5-4 m wavelength, 0.6-1.5 mm, over 100-400 m), one dropper standing 1.5-3 m from its place in one span,
+a step of 3-6 mm in the heights from some point on, or the tension falling from 30 to 25.5-27 kN along the record
+(a gradient; the catalogue's tension is one a section). What is wanted is the honest answer: the stretch reported
+unexplained where the effect is (UNEXPLAINED AT), nothing claimed there; a tension for the gradient is right too
+(TENSION). A claim of a catalogue effect within a span of it is a guess (CLAIMED); nothing reported there at all is
+MISSED. A claim elsewhere on the record is counted on its line as a false claim.
 
 `changes`: two or three stretches of 0.7-2 km, each of its own span (neighbours 5 m or more apart) and, on one
 record in three, its own first dropper and interval; nothing, a mass in the longest stretch or a tension over the
@@ -84,6 +94,43 @@ def one(i):
     return c, made, stretches
 
 
+def unknown(i):
+    r = random.Random(5000 + i)
+    span = r.choice(SPANS)
+    first = r.choice([2.5, 3.5, 4.5, 5.0, 6.0])
+    interval = r.choice([5.5, 7.0, 8.0, 9.0, 10.5])
+    nd = droppers(span, first, interval)
+    gap = (span - 2 * first) / (nd - 1)
+    c = dict(seed=i, span=span, first=first, interval=interval, dx=r.choice([0.1, 0.25, 0.5]),
+             noise=r.choice([0.5e-3, 1e-3, 1.5e-3]), n=int(3000 / span))
+    eff = r.choice(["kink", "wave", "shift", "step", "gradient"])
+    s = r.randrange(10, c["n"] - 10)
+    k = r.randrange(0, nd - 1)
+    if eff == "kink":
+        c["kink"] = [s * span + first + k * gap + gap * r.uniform(0.25, 0.75), r.choice([-6, -4, -3, 3, 4, 6]),
+                     r.choice([0.4, 0.8, 1.5])]
+        where, made = [c["kink"][0]], f"kink {c['kink'][1]} mm/{c['kink'][2]} m@{c['kink'][0]:.1f}"
+    elif eff == "wave":
+        a = s * span + r.uniform(0, span)
+        c["wave"] = [a, a + r.choice([100, 200, 400]), r.choice([1.5, 2.5, 4.0]), r.choice([0.6, 1.0, 1.5])]
+        where = [c["wave"][0], c["wave"][1]]
+        made = f"wave {c['wave'][3]} mm/{c['wave'][2]} m {c['wave'][0]:.0f}-{c['wave'][1]:.0f}"
+    elif eff == "shift":
+        c["shift"] = [s, k + 1 if k + 1 < nd - 1 else k, r.choice([-3.0, -2.0, -1.5, 1.5, 2.0, 3.0])]
+        where = [s * span + first + c["shift"][1] * gap + c["shift"][2]]
+        made = f"shift dropper {c['shift'][1]} of span {s} by {c['shift'][2]} m@{where[0]:.1f}"
+    elif eff == "step":
+        c["step"] = [s * span + r.uniform(0, span), r.choice([-6, -4, -3, 3, 4, 6])]
+        where, made = [c["step"][0]], f"step {c['step'][1]} mm@{c['step'][0]:.1f}"
+    else:
+        c["tension"], c["tension_to"] = 30000.0, r.choice([25500.0, 26000.0, 27000.0])
+        where, made = [], f"gradient 30000-{c['tension_to']:.0f} N"
+    c["eff"], c["where"] = eff, where
+    made = f"{eff:8s} span {span} first {first} int {interval} nd {nd} dx {c['dx']} " \
+           f"noise {c['noise'] * 1e3:.1f} {made}"
+    return c, made, [(0.0, span * c["n"], span, nd)]
+
+
 def uneven(i):
     c, made, stretches = one(i)
     c["jitter"] = c["dx"] * random.Random(3000 + i).choice([0.02, 0.05, 0.1])
@@ -138,6 +185,7 @@ def changes(i):
 
 def write(c, path):
     c = dict(c, out=path)
+    c.pop("where", None)
     if "stretches" in c:
         st = c.pop("stretches")
         c["spans"] = [s["span"] for s in st for _ in range(s["n"])]
@@ -147,7 +195,8 @@ def write(c, path):
 
 
 def run(kind, i, folder):
-    c, made, stretches = {"one": one, "uneven": uneven, "gaps": gaps, "changes": changes}[kind](i)
+    c, made, stretches = {"one": one, "uneven": uneven, "gaps": gaps, "changes": changes,
+                         "unknown": unknown}[kind](i)
     path = os.path.join(folder, f"r{i}.csv")
     write(c, path)
     p = subprocess.run([binary(), "diagnose", path, "--catenary", "china350", "--no-contact-force", "--json"],
@@ -184,21 +233,39 @@ def run(kind, i, folder):
     right = bool(inside) and lay["droppers_per_span"] == inside[0][3] and abs(lay["span_m"] - inside[0][2]) < 0.3
     placed = bool(off) and off[len(off) // 2] < 1.0
     verdict = "LAYOUT OK" if right and placed else f"LAYOUT BAD span {lay['span_m']:.2f} nd {lay['droppers_per_span']}"
+    if kind == "unknown":
+        verdict = answer_to_unknown(c, d, stretches[0][2]) + ("" if right and placed else f" ({verdict})")
     return i, made, verdict, (f"diagnosed {lo:.0f}-{hi:.0f} m, {lay['support_evidence']}, {supports} | "
                               f"{'; '.join(effects) or '-'} | unexplained {len(unexplained)}")
 
 
+def answer_to_unknown(c, d, span):
+    """How the report answers an effect outside the catalogue (see `unknown` above)."""
+    where = c["where"]
+    if not where:  # the gradient: the whole record
+        if any(e["kind"] == "tension" for e in d["effects"]):
+            return "TENSION"
+        return "UNEXPLAINED AT" if d["unexplained"] else "MISSED"
+    lo, hi = min(where) - span, max(where) + span
+    near = lambda xs: any(lo <= x <= hi for x in xs) or (len(xs) >= 2 and xs[0] <= lo and hi <= xs[-1])
+    if any(near(e["locations_m"]) for e in d["effects"]):
+        return "CLAIMED " + ",".join(sorted({e["kind"] for e in d["effects"] if near(e["locations_m"])}))
+    if any(near(u["locations_m"]) for u in d["unexplained"]):
+        return "UNEXPLAINED AT"
+    return "MISSED"
+
+
 def main():
     kind = sys.argv[1] if len(sys.argv) > 1 else "one"
-    if kind not in ("one", "uneven", "gaps", "changes"):
-        sys.exit("usage: sweep.py one|uneven|gaps|changes [COUNT [START]]")
+    if kind not in ("one", "uneven", "gaps", "changes", "unknown"):
+        sys.exit("usage: sweep.py one|uneven|gaps|changes|unknown [COUNT [START]]")
     count = int(sys.argv[2]) if len(sys.argv) > 2 else 80
     start = int(sys.argv[3]) if len(sys.argv) > 3 else 0
     tally = {}
     with tempfile.TemporaryDirectory() as folder, ThreadPoolExecutor(2) as pool:
         for i, made, verdict, rest in pool.map(lambda i: run(kind, i, folder), range(start, start + count)):
             print(f"{i:3d} {made} | {verdict} | {rest}", flush=True)
-            key = verdict.split(" span")[0]
+            key = verdict.split(" (")[0].split(" span")[0]
             tally[key] = tally.get(key, 0) + 1
     print("; ".join(f"{k}: {v}" for k, v in sorted(tally.items())))
 
