@@ -711,7 +711,7 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
 
     // What stays unexplained.
     let inflation = select::inflation(&final_prediction.residual);
-    let mut unexplained = structure::anomalies(&final_prediction.residual, p.x0, p.dx, p.noise_m, inflation, 4.0, 5e-4);
+    let mut unexplained = structure::standing_out(&final_prediction.residual, p.x0, p.dx, p.noise_m, inflation);
     // A line left in the geometry residual, named and not claimed: the catalogue's oscillation is steady, so
     // one whose amplitude or wavelength drifts along the record leaves its sidebands, and a periodic profile
     // of the wire no entry carries leaves its line.

@@ -16,7 +16,7 @@ use super::effects::{concentrated_mass, missing_dropper, platform_oscillation, t
 use super::geometry::Geometry;
 use super::layout::{golden, PointKind};
 use super::lsq::{fit, Fit};
-use super::structure::{anomalies, Systematic};
+use super::structure::{standing_out, Systematic};
 
 /// What an effect is about.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -623,7 +623,7 @@ pub fn select_geometry(
         let columns: Vec<Vec<f64>> = accepted.iter().flat_map(|t| t.columns.clone()).collect();
         let coefs: Vec<f64> = f.coefs.iter().flatten().copied().collect();
         let after = g.predict(&columns, &coefs).residual;
-        let stretches = anomalies(&after, g.trace.x0, g.trace.dx, noise, inflation(&after), 4.0, 5e-4);
+        let stretches = standing_out(&after, g.trace.x0, g.trace.dx, noise, inflation(&after));
         let inside = |x: f64| stretches.iter().find(|u| u.locations_m[0] - 1.0 <= x && x <= u.locations_m[1] + 1.0);
         let Some((k, stretch)) = accepted
             .iter()
