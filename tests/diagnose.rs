@@ -98,12 +98,47 @@ fn a_tension_other_than_declared_is_found_section_by_section() {
             assert!((ratio.value - factor).abs() < 0.03, "{case}: {ratio:?}");
             assert_eq!(f.level, Level::Geometry);
         }
+        // One tension a section, as made: none reads as varying along its section.
+        let varying: Vec<_> = d.report.unexplained.iter().filter(|u| u.shape == "tension_varies").collect();
+        assert!(varying.is_empty(), "{case}: {varying:?}");
     }
     // One section only: the other is left alone.
     let (d, _) = run(&spec(110, LAYOUTS[1], vec![Effect::Tension { factor: 0.9, section: Some(1) }]));
     let f = only(&d, Kind::Tension, "tension in section 2");
     assert_eq!(d.report.effects.len(), 1, "{}", d.report.summary());
     assert!(f.locations_m[0] > 900.0, "{:?}", f.locations_m);
+}
+
+/// Out of the catalogue: the tension falls along the record (friction along a section, a tensioner that
+/// sticks), from the declared 27 kN to 0.8 of it over one 2 km section. The section's tension is claimed as
+/// its mean, and the halves' tensions, apart, are reported unexplained: on `line_record.py` records a fall of 10
+/// to 15 % over 3 km was claimed as one tension and nothing said of the fall.
+#[test]
+fn a_tension_that_falls_along_its_section_is_claimed_as_its_mean_and_reported_as_varying() {
+    for (seed, layout) in [LAYOUTS[0], LAYOUTS[1]].into_iter().enumerate() {
+        let s = RecordSpec {
+            section_m: 2000.0,
+            ..spec(130 + seed as u64, layout, vec![Effect::TensionGradient { to_factor: 0.8 }])
+        };
+        let (d, _) = run(&s);
+        let case = format!("tension falling to 0.8 on {layout:?}");
+        let f = only(&d, Kind::Tension, &case);
+        let ratio = f.params.iter().find(|p| p.name.ends_with("ratio_to_declared")).unwrap();
+        assert!((0.85..0.95).contains(&ratio.value), "{case}: {ratio:?}");
+        let u = d.report.unexplained.iter().find(|u| u.shape == "tension_varies");
+        let u = u.unwrap_or_else(|| panic!("{case}: not reported\n{}", d.report.summary()));
+        // The halves' tensions as the note gives them, first then second: the first the higher.
+        let numbers: Vec<f64> = u
+            .note
+            .split(|c: char| !c.is_ascii_digit() && c != '.')
+            .filter_map(|w| w.parse::<f64>().ok())
+            .filter(|v| *v > 1000.0)
+            .collect();
+        assert!(numbers.len() >= 6 && numbers[0] > numbers[3], "{case}: {}", u.note);
+        // Each half near the mean the gradient gives it (0.95 and 0.85 of 27 kN), within its own bounds' reach.
+        assert!((numbers[0] / 27_000.0 - 0.95).abs() < 0.04, "{case}: {}", u.note);
+        assert!((numbers[3] / 27_000.0 - 0.85).abs() < 0.04, "{case}: {}", u.note);
+    }
 }
 
 #[test]

@@ -718,6 +718,8 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
     if let Some(u) = residual_line(&final_prediction.residual, p.x0, p.dx, settings.select.oscillation_min_ratio) {
         unexplained.push(u);
     }
+    // A claimed tension that differs between its section's halves: the claim is their mean.
+    unexplained.extend(sel.varying.iter().cloned());
     if point_sel.after.p_value < 1e-4 && point_sel.after.excess_rms_m > 1e-3 {
         unexplained.push(structure::Unexplained {
             level: Level::DropperPoints,

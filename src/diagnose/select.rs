@@ -12,11 +12,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::effects::{concentrated_mass, missing_dropper, platform_oscillation, tension, Found, Kind, Param};
-use super::geometry::Geometry;
+use super::effects::{concentrated_mass, missing_dropper, platform_oscillation, tension, Found, Kind, Level, Param};
+use super::geometry::{tension_regressor, Geometry};
 use super::layout::{golden, PointKind};
 use super::lsq::{fit, Fit};
-use super::structure::{standing_out, Systematic};
+use super::structure::{standing_out, Systematic, Unexplained};
 
 /// What an effect is about.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,6 +27,9 @@ pub enum Site {
     Wavelength(f64),
     /// A smooth bump (centre and half width, m): the alternative a mass is tested against, never claimed.
     Bump(f64, f64),
+    /// A tension over the samples from..to of a section claimed, never claimed itself: the halves a claimed
+    /// tension is tried on to tell whether it varies along the section ([`varying_tension`]).
+    Part(usize, usize),
 }
 
 /// A candidate effect at the geometry level: its regressors (unprojected) and where it acts.
@@ -91,6 +94,8 @@ pub struct Selection {
     pub coefs: Vec<Vec<f64>>,
     pub found: Vec<Found>,
     pub considered: Vec<Considered>,
+    /// Sections whose claimed tension varies along them ([`varying_tension`]), for the report's unexplained.
+    pub varying: Vec<Unexplained>,
 }
 
 /// The fitted coefficients of `terms` with two covariances: span-clustered and noise-based.
@@ -414,6 +419,7 @@ pub fn select_geometry(
                 "under the least mass that matters",
             ),
             Site::Bump(..) => (false, "a smooth bump is not an effect"),
+            Site::Part(..) => (false, "part of a section's tension is not an effect"),
             Site::Wavelength(w) => {
                 let cov = oscillation_cov(&f.robust, f.robust.params.len() - 2);
                 (
@@ -426,7 +432,7 @@ pub fn select_geometry(
             }
         };
         let where_m = match candidate.site {
-            Site::Section(_) => g.trace.x(candidate.reach.start),
+            Site::Section(_) | Site::Part(..) => g.trace.x(candidate.reach.start),
             Site::Knot(k) => g.knots[k],
             Site::At(x) | Site::Bump(x, _) => x,
             Site::Wavelength(w) => w,
@@ -648,7 +654,57 @@ pub fn select_geometry(
     let fitted = problem.fit(&accepted);
     let coefs = fitted.as_ref().map_or(Vec::new(), |f| f.coefs.clone());
     let found = describe(g, &problem, &accepted, fitted.as_ref(), systematic);
-    Selection { terms: accepted, coefs, found, considered }
+    let varying = varying_tension(&problem, g, &accepted, settings.tension_margin);
+    Selection { terms: accepted, coefs, found, considered, varying }
+}
+
+/// A claimed tension is one tension over its section. Where the section's two halves, each fitted a tension
+/// of its own with every other claim in, ask for tensions apart by more than three of their difference's
+/// span-clustered standard errors and by more than the tensioner's `margin`, the tension varies along the
+/// section (friction along it, a tensioner that sticks), which no entry of the catalogue carries: the claim
+/// stands as the section's mean, and the variation is reported unexplained with both halves' tensions.
+fn varying_tension(problem: &Problem, g: &Geometry, accepted: &[Term], margin: f64) -> Vec<Unexplained> {
+    accepted
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| t.kind == Kind::Tension && t.reach.len() >= 8)
+        .filter_map(|(k, t)| {
+            let r = t.reach.clone();
+            let mid = r.start + r.len() / 2;
+            let mut terms: Vec<Term> =
+                accepted.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, t)| t.clone()).collect();
+            let n = terms.len();
+            for part in [r.start..mid, mid..r.end] {
+                terms.push(Term {
+                    kind: Kind::Tension,
+                    columns: vec![tension_regressor(g, part.clone())],
+                    site: Site::Part(part.start, part.end),
+                    reach: part,
+                });
+            }
+            let f = problem.fit(&terms)?;
+            let (b, se) = ([f.coefs[n][0], f.coefs[n + 1][0]], [f.robust_se[n][0], f.robust_se[n + 1][0]]);
+            let tension = |b: f64| g.tension / (1.0 + b);
+            let (first, second) = (tension(b[0]), tension(b[1]));
+            let z = (b[0] - b[1]).abs() / se[0].hypot(se[1]).max(f64::MIN_POSITIVE);
+            let bounds = |k: usize| (tension(b[k] + 1.96 * se[k]), tension(b[k] - 1.96 * se[k]));
+            let ((lo1, hi1), (lo2, hi2)) = (bounds(0), bounds(1));
+            (z > 3.0 && (first - second).abs() > margin * g.tension).then(|| Unexplained {
+                level: Level::Geometry,
+                locations_m: vec![g.trace.x(r.start), g.trace.x(r.end.saturating_sub(1))],
+                peak_mm: f64::NAN,
+                peak_at_m: f64::NAN,
+                rms_mm: f64::NAN,
+                wavelength_m: None,
+                shape: "tension_varies".to_owned(),
+                note: format!(
+                    "the tension varies along the section: {first:.0} [{lo1:.0}, {hi1:.0}] N over its first half, \
+                     {second:.0} [{lo2:.0}, {hi2:.0}] N over its second ({z:.1} standard errors apart); the claim \
+                     is their mean, and no entry of the catalogue carries a tension that changes within a section"
+                ),
+            })
+        })
+        .collect()
 }
 
 /// Marks local claim `t`, withdrawn, as not claimed among those `considered`, with `why`: its own entry (two
@@ -680,7 +736,7 @@ fn place_of(g: &Geometry, t: &Term) -> Option<f64> {
     match t.site {
         Site::At(x) => Some(x),
         Site::Knot(j) => g.knots.get(j).copied(),
-        Site::Section(_) | Site::Wavelength(_) | Site::Bump(..) => None,
+        Site::Section(_) | Site::Wavelength(_) | Site::Bump(..) | Site::Part(..) => None,
     }
 }
 
@@ -827,7 +883,7 @@ fn describe(
                     }
                     (params, vec![x])
                 }
-                Site::Bump(..) => unreachable!("a bump is never claimed"),
+                Site::Bump(..) | Site::Part(..) => unreachable!("a bump or part of a section is never claimed"),
                 Site::Wavelength(w) => {
                     let cov = oscillation_cov(&f.robust, k0);
                     let others: Vec<Term> =

@@ -363,19 +363,26 @@ pub fn local_departures(residual: &[f64], x0: f64, dx: f64, scales_m: &[f64], mi
 /// The smallest oscillation [`local_lines`] reports, m (its amplitude).
 pub const LOCAL_LINE_MIN_M: f64 = 5e-4;
 
+/// How far a local line's bin must stand over the median of its window's bins three to eight away (each
+/// against its median over the record): a sine's power sits in two or three bins, a transient's (a kink, a
+/// mass's misfit) spreads over them all.
+const LOCAL_LINE_NARROW: f64 = 8.0;
+
 /// The window of [`local_lines`], m: long enough to hold a dozen waves of the longest wavelength it looks for.
 pub const LOCAL_LINE_WINDOW_M: f64 = 50.0;
 
-/// The wavelengths [`local_lines`] looks for, m: from four samples to the window's sixth; longer waves are the
-/// held heights' business and the local means'.
-const LOCAL_LINE_WAVELENGTHS_M: (f64, f64) = (1.0, LOCAL_LINE_WINDOW_M / 6.0);
+/// The wavelengths [`local_lines`] looks for, m: from four samples (at least a metre) to 4 m. Longer waves
+/// are the held heights' business and the local means': a mass's misfit between two droppers 8-10 m apart put
+/// its power at 5-8 m and was read as a line.
+const LOCAL_LINE_WAVELENGTHS_M: (f64, f64) = (1.0, 4.0);
 
 /// Oscillations of the residual confined to a stretch: the periodogram of each window of
 /// [`LOCAL_LINE_WINDOW_M`] (half overlapping, Hann-tapered, only windows measured throughout) bin by bin against
 /// the median of that bin over every window of the record. A line the whole record carries raises its bin's
 /// median and is not flagged here (the whole-record line search names it); one confined to some windows stands
 /// out of it. A bin is flagged when its power exceeds the median's exponential tail at `DEPARTURE_FALSE_ALARMS`
-/// over all windows and bins, and the wave it implies is at least `min_amplitude_m`; flagged windows at most one
+/// over all windows and bins and [`LOCAL_LINE_NARROW`] times its window's bins around it, and the wave it implies is
+/// at least `min_amplitude_m`; flagged windows at most one
 /// apart within two bins are one stretch. Needs eight windows.
 pub fn local_lines(residual: &[f64], x0: f64, dx: f64, min_amplitude_m: f64) -> Vec<Unexplained> {
     let w = ((LOCAL_LINE_WINDOW_M / dx).round() as usize).max(16);
@@ -409,29 +416,39 @@ pub fn local_lines(residual: &[f64], x0: f64, dx: f64, min_amplitude_m: f64) -> 
                 *x = (r - mean) * t;
             }
             fft.process(&mut input, &mut output).expect("buffers of the plan's size");
-            output[bins.0..=bins.1].iter().map(|c| c.norm_sqr()).collect()
+            output.iter().map(|c| c.norm_sqr()).collect()
         })
         .collect();
-    let count = bins.1 - bins.0 + 1;
-    // The bin's mean power over the record, from its median (an exponential's median is ln 2 of its mean).
-    let mean: Vec<f64> = (0..count)
+    // Each bin's mean power over the record, from its median (an exponential's median is ln 2 of its mean),
+    // and each window's bins against it.
+    let mean: Vec<f64> = (0..power[0].len())
         .map(|b| {
             let mut column: Vec<f64> = power.iter().map(|p| p[b]).collect();
             median(&mut column) / std::f64::consts::LN_2
         })
         .collect();
+    let count = bins.1 - bins.0 + 1;
     let bar = (starts.len() as f64 * count as f64 / DEPARTURE_FALSE_ALARMS).ln();
     // A Hann-tapered sine of amplitude A over w samples puts (A w / 4)^2 in its bin.
     let amplitude = |excess: f64| 4.0 * excess.max(0.0).sqrt() / w as f64;
     let mut flagged: Vec<(usize, usize, f64, f64)> = Vec::new(); // window, bin, ratio, amplitude
     for (j, p) in power.iter().enumerate() {
-        let best = (0..count).filter(|&b| mean[b] > 0.0).max_by(|&a, &b| (p[a] / mean[a]).total_cmp(&(p[b] / mean[b])));
-        if let Some(b) = best {
-            let ratio = p[b] / mean[b];
-            let a = amplitude(p[b] - mean[b]);
-            if ratio > bar && a >= min_amplitude_m {
-                flagged.push((j, b, ratio, a));
-            }
+        let relative: Vec<f64> = p.iter().zip(&mean).map(|(p, m)| if *m > 0.0 { p / m } else { f64::NAN }).collect();
+        let Some(b) =
+            (bins.0..=bins.1).filter(|&b| relative[b].is_finite()).max_by(|&a, &b| relative[a].total_cmp(&relative[b]))
+        else {
+            continue;
+        };
+        // A line, not a transient: a sine's power sits in two or three bins, so it stands over the bins three
+        // to eight away on either side; a kink's or a misfitted mass's spreads over all of them.
+        let mut near: Vec<f64> = (b.saturating_sub(8)..=(b + 8).min(relative.len() - 1))
+            .filter(|&c| c.abs_diff(b) >= 3 && c > 0 && relative[c].is_finite())
+            .map(|c| relative[c])
+            .collect();
+        let around = median(&mut near);
+        let a = amplitude(p[b] - mean[b]);
+        if relative[b] > bar && relative[b] > LOCAL_LINE_NARROW * around && a >= min_amplitude_m {
+            flagged.push((j, b, relative[b], a));
         }
     }
     let mut groups: Vec<Vec<(usize, usize, f64, f64)>> = Vec::new();
@@ -446,7 +463,7 @@ pub fn local_lines(residual: &[f64], x0: f64, dx: f64, min_amplitude_m: f64) -> 
         .map(|g| {
             let (a, b) = (starts[g[0].0], starts[g[g.len() - 1].0] + w);
             let strongest = g.iter().max_by(|p, q| p.2.total_cmp(&q.2)).expect("groups are not empty");
-            let wavelength = w as f64 * dx / (bins.0 + strongest.1) as f64;
+            let wavelength = w as f64 * dx / strongest.1 as f64;
             let v = &residual[a..b];
             let rms = (v.iter().map(|r| r * r).sum::<f64>() / v.len() as f64).sqrt();
             Unexplained {

@@ -43,6 +43,10 @@ pub enum Effect {
     /// Not in the diagnosis' catalogue, on purpose: the measurement jumps by `height_m` from `x_m` on (a sensor
     /// re-zeroed, a camera switched); the wire itself is continuous, as a wire is.
     MeasurementStep { x_m: f64, height_m: f64 },
+    /// Not in the diagnosis' catalogue, on purpose: the tension changes linearly along the record, from what
+    /// its section gives at the record's start to `to_factor` times that at its end (friction along a section,
+    /// a tensioner that sticks); the catalogue's tension is one a section.
+    TensionGradient { to_factor: f64 },
 }
 
 /// How the record is written.
@@ -266,11 +270,26 @@ pub fn synth_record(spec: &RecordSpec) -> Result<SynthRecord, SynthRecordError> 
         .collect();
     let w = spec.mass_per_length * GRAVITY;
     let mut wire = vec![0.0; n];
+    let gradient = spec.effects.iter().find_map(|e| match e {
+        Effect::TensionGradient { to_factor } => Some(*to_factor),
+        _ => None,
+    });
     for (s, &tension) in section_tension.iter().enumerate() {
         let idx: Vec<usize> = (0..n).filter(|&i| section_of(xs[i]) == s).collect();
         let x_s: Vec<f64> = idx.iter().map(|&i| xs[i]).collect();
-        for (&i, z) in idx.iter().zip(heights(&held, w, tension, &loads, &x_s)) {
-            wire[i] = z;
+        match gradient {
+            None => {
+                for (&i, z) in idx.iter().zip(heights(&held, w, tension, &loads, &x_s)) {
+                    wire[i] = z;
+                }
+            }
+            // Sample by sample at the tension there (it changes by a few parts in ten thousand over an interval).
+            Some(to) => {
+                for &i in &idx {
+                    let here = tension * (1.0 + (to - 1.0) * xs[i] / spec.length_m);
+                    wire[i] = heights(&held, w, here, &loads, &[xs[i]])[0];
+                }
+            }
         }
     }
     for e in &spec.effects {

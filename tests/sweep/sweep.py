@@ -28,7 +28,8 @@ wire (1.5-4 m wavelength, 0.6-1.5 mm, over 100-400 m), one dropper standing 1.5-
 a step of 3-6 mm in the heights from some point on, or the tension falling from 30 to 25.5-27 kN along the record
 (a gradient; the catalogue's tension is one a section). What is wanted is the honest answer: the stretch reported
 unexplained where the effect is (UNEXPLAINED AT), nothing claimed there; a tension for the gradient is right too
-(TENSION). A claim of a catalogue effect within a span of it is a guess (CLAIMED); nothing reported there at all is
+(TENSION, its mean; TENSION VARYING when the report also says it varies along the section). A claim of a
+catalogue effect within a span of it is a guess (CLAIMED); nothing reported there at all is
 MISSED. A claim elsewhere on the record is counted on its line as a false claim.
 
 `changes`: two or three stretches of 0.7-2 km, each of its own span (neighbours 5 m or more apart) and, on one
@@ -244,7 +245,7 @@ def answer_to_unknown(c, d, span):
     where = c["where"]
     if not where:  # the gradient: the whole record
         if any(e["kind"] == "tension" for e in d["effects"]):
-            return "TENSION"
+            return "TENSION VARYING" if any(u["shape"] == "tension_varies" for u in d["unexplained"]) else "TENSION"
         return "UNEXPLAINED AT" if d["unexplained"] else "MISSED"
     lo, hi = min(where) - span, max(where) + span
     near = lambda xs: any(lo <= x <= hi for x in xs) or (len(xs) >= 2 and xs[0] <= lo and hi <= xs[-1])

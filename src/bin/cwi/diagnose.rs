@@ -91,7 +91,7 @@ pub struct SynthRecordArgs {
     /// `{"kind":"registration_offset","offset_m":0.01}`,
     /// `{"kind":"platform_oscillation","wavelength_m":23.7,"amplitude_m":0.001,"phase":0,"modulation":0}`,
     /// `{"kind":"concentrated_mass","x_m":611,"mass_kg":12}`,
-    /// `{"kind":"bent_wire","x_m":800,"amplitude_m":0.004,"length_m":3}`, `{"kind":"measurement_step","x_m":900,"height_m":0.008}` (both outside the diagnosis' catalogue).
+    /// `{"kind":"bent_wire","x_m":800,"amplitude_m":0.004,"length_m":3}`, `{"kind":"measurement_step","x_m":900,"height_m":0.008}`, `{"kind":"tension_gradient","to_factor":0.9}` (the last three outside the diagnosis' catalogue).
     #[arg(long, value_parser = effect)]
     effect: Vec<Effect>,
     /// The record, as CSV.
