@@ -48,19 +48,21 @@ pub struct Systematic {
     pub floor: f64,
 }
 
+/// Means of `residual` over `m` samples centred on each one (NaN where the window is not whole or holds a
+/// NaN), by running sums.
 fn running_means(residual: &[f64], m: usize) -> Vec<f64> {
+    let (mut sum, mut bad) = (vec![0.0; residual.len() + 1], vec![0usize; residual.len() + 1]);
+    for (i, r) in residual.iter().enumerate() {
+        sum[i + 1] = sum[i] + if r.is_finite() { *r } else { 0.0 };
+        bad[i + 1] = bad[i] + usize::from(!r.is_finite());
+    }
     let half = m / 2;
     (0..residual.len())
         .map(|i| {
-            if i < half || i + half >= residual.len() {
+            if i < half || i + half >= residual.len() || bad[i + half + 1] != bad[i - half] {
                 return f64::NAN;
             }
-            let window = &residual[i - half..=i + half];
-            if window.iter().all(|v| v.is_finite()) {
-                window.iter().sum::<f64>() / m as f64
-            } else {
-                f64::NAN
-            }
+            (sum[i + half + 1] - sum[i - half]) / m as f64
         })
         .collect()
 }
@@ -237,25 +239,6 @@ const DEPARTURE_FALSE_ALARMS: f64 = 1e-4;
 /// The least bar of [`local_departures`], in spreads, however short the record.
 const DEPARTURE_LEAST_BAR: f64 = 5.5;
 
-/// Means of `residual` over `m` samples centred on each one (NaN where the window is not whole or holds a
-/// NaN), by running sums.
-fn centred_means(residual: &[f64], m: usize) -> Vec<f64> {
-    let (mut sum, mut bad) = (vec![0.0; residual.len() + 1], vec![0usize; residual.len() + 1]);
-    for (i, r) in residual.iter().enumerate() {
-        sum[i + 1] = sum[i] + if r.is_finite() { *r } else { 0.0 };
-        bad[i + 1] = bad[i] + usize::from(!r.is_finite());
-    }
-    let half = m / 2;
-    (0..residual.len())
-        .map(|i| {
-            if i < half || i + half >= residual.len() || bad[i + half + 1] != bad[i - half] {
-                return f64::NAN;
-            }
-            (sum[i + half + 1] - sum[i - half]) / m as f64
-        })
-        .collect()
-}
-
 /// The median of `v` (reordered), or NaN when empty.
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
@@ -299,7 +282,7 @@ pub fn local_departures(residual: &[f64], x0: f64, dx: f64, scales_m: &[f64], mi
     let means: Vec<(usize, Vec<f64>, f64)> = windows
         .iter()
         .map(|&m| {
-            let means = centred_means(residual, m);
+            let means = running_means(residual, m);
             let mut finite: Vec<f64> = means.iter().copied().filter(|v| v.is_finite()).collect();
             let centre = median(&mut finite);
             let mut deviations: Vec<f64> = finite.iter().map(|v| (v - centre).abs()).collect();
