@@ -508,3 +508,32 @@ fn a_support_whose_gaps_differ_little_from_the_dropper_interval_is_told_by_the_d
     // Where every point reads alike (the support's gaps the droppers' too) none is taken for the support by
     // its evenness: `evenly_between`'s unit tests in src/diagnose/layout.rs.
 }
+
+#[test]
+fn a_span_whose_double_scans_better_is_laid_out_on_the_span_when_its_layout_covers_the_doubles() {
+    // 45 m spans, the first dropper 2.5 m from its support and eight 5.7 m apart, sampled every 0.5 m at 1 mm of
+    // noise: the support and the droppers 2.5 m either side merge in the kink profile, and the free profile's
+    // scan (noisy at long periods, where a block holds few spans) gave 90 m the most structure and 45 m 0.84 of
+    // it, under the nine tenths `span_of_scan` asks to take a half, behind three other candidates. 45 m was never
+    // laid out: 90 m spans of 15 droppers won, supports "ambiguous", and nothing wrong was said. The half of the
+    // span chosen is now laid out and taken where it is that layout's pattern repeated. The record is the
+    // Python generator's, the `one` sweep's record 27, made by `python3 tests/sweep/line_record.py '{"seed": 27,
+    // "span": 45, "first": 2.5, "interval": 5.5, "dx": 0.5, "noise": 0.001, "n": 66, "out":
+    // "tests/fixtures/line_record_45m_first_2.5m.csv"}'`; not this file's `line_text_noisy`, of whose records
+    // like it (seeds 1-8) three are right and four are laid out on a multiple of the lattice the supports and
+    // droppers make (39-79 m), before as after: there the information criterion asks more of the 45 m layout's
+    // extra heights than they gain.
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/line_record_45m_first_2.5m.csv"))
+            .unwrap();
+    let d = diagnosed(&text).unwrap();
+    let r = &d.report;
+    assert!((r.layout.span_m - 45.0).abs() < 0.3, "{}", r.summary());
+    assert_eq!(r.layout.droppers_per_span, 8, "{}", r.summary());
+    assert_eq!(r.layout.support_evidence, cwi_lab::diagnose::layout::SupportEvidence::Pattern, "{}", r.summary());
+    for &x in &r.layout.supports_m {
+        let off = (x - (x / 45.0).round() * 45.0).abs();
+        assert!(off < 1.0, "a support at {x:.2} m, {off:.2} m from one made");
+    }
+    assert!(r.effects.is_empty(), "{}", r.summary());
+}

@@ -354,14 +354,14 @@ pub fn find_layout(
     let lay = |candidate: f64, rough: bool| {
         layout_at(z, valid, x0, dx, marks, sag_per_m, settings, candidate, &p, &ok, (sigma, noise), length, rough)
     };
-    let mut laid_out: Vec<(LineLayout, f64)> = Vec::new();
+    let mut laid_out: Vec<(LineLayout, f64, f64)> = Vec::new();
     let mut last_error = None;
     // Keeps the layout; its rough criterion.
     let mut keep = |laid: Result<Laid, DiagnoseError>| -> f64 {
         match laid {
             Ok(Laid { layout: Some(layout), sse, knots, rough_sse, rough_knots }) => {
                 let full = bic(sse, knots);
-                laid_out.push((layout, full));
+                laid_out.push((layout, full, sse));
                 bic(rough_sse, rough_knots)
             }
             Ok(Laid { layout: None, .. }) => f64::INFINITY,
@@ -377,7 +377,27 @@ pub fn find_layout(
             keep(lay(candidate, false));
         }
     }
-    match (best_of(laid_out), last_error) {
+    let laid_spans: Vec<f64> = laid_out.iter().map(|l| l.0.span_m).collect();
+    // The layout chosen, or the one of a half or a third of its span where that is its pattern repeated: the
+    // free profile's scan is noisy at long periods (few spans a block), and on 45 m spans whose first droppers
+    // stand 2.5 m from their supports (merging with them at 0.5 m sampling) 45 m kept 0.84 of 90 m's
+    // structure, under `span_of_scan`'s nine tenths, behind three other candidates: it was never laid out,
+    // and 90 m spans of 15 droppers won. The shorter is laid out only to be tested against the chosen, never
+    // to win on the criterion among the others (as a candidate like them, 35 m layouts of 70 m spans changed
+    // which layout a record of several layouts was cut to).
+    let chosen = best_of(laid_out).map(|(layout, sse)| {
+        let shorter = divisor_of_span(&periods, &scores, layout.span_m, DIVISOR_LEAST_SHARE * best)
+            .filter(|d| laid_spans.iter().all(|s| (s - d).abs() > 2.0))
+            .and_then(|d| match lay(d, false) {
+                Ok(Laid { layout: Some(shorter), sse: shorter_sse, .. }) => Some((shorter, shorter_sse)),
+                _ => None,
+            });
+        match shorter {
+            Some((shorter, shorter_sse)) if repeats(&layout, sse, &shorter, shorter_sse) => shorter,
+            _ => layout,
+        }
+    });
+    match (chosen, last_error) {
         (Some(layout), _) => {
             // The wire is held where the layout says: at each place of the pattern the kink, averaged over
             // every span, stands well above its noise. A layout laid over noise or a smooth wave (which the
@@ -422,25 +442,49 @@ fn span_of_scan(periods: &[f64], scores: &[f64]) -> Option<f64> {
     Some(span)
 }
 
-/// The layout with the least Bayesian information criterion of those `laid_out` (each with its criterion),
-/// unless a layout of a half or a third of its span has a point within a metre of nine in ten of its points
-/// (it is the shorter one repeated, less some points): that one. A first dropper 2.5 m from its support at
-/// 1.5 mm of noise gains less than the criterion asks of the heights it adds, and 90 m spans in which every
-/// other support merged with it won over the 45 m spans with every point; the pattern's cleaning, which
-/// judges each point by its holding and by what noise could gain, had kept it.
-fn best_of(mut laid_out: Vec<(LineLayout, f64)>) -> Option<LineLayout> {
+/// The least share of the best period's structure at which a half or a third of it is laid out too.
+const DIVISOR_LEAST_SHARE: f64 = 0.6;
+
+/// The best period within half a metre of a half or a third of `span` (the half first) that scores at least
+/// `least`, if it lies in the scan.
+fn divisor_of_span(periods: &[f64], scores: &[f64], span: f64, least: f64) -> Option<f64> {
+    [2.0, 3.0].iter().find_map(|k| {
+        let target = span / k;
+        (0..periods.len())
+            .filter(|&i| (periods[i] - target).abs() <= 0.5)
+            .max_by(|&a, &b| scores[a].total_cmp(&scores[b]))
+            .filter(|&i| scores[i] >= least)
+            .map(|i| periods[i])
+    })
+}
+
+/// The layout with the least Bayesian information criterion of those `laid_out` (each with its criterion and
+/// its string fit's sum of squares), unless a layout of a half or a third of its span [`repeats`] it: that
+/// one; with its sum of squares. A first dropper 2.5 m from its support at 1.5 mm of noise gains less than the
+/// criterion asks of the heights it adds, and 90 m spans in which every other support merged with it won over
+/// the 45 m spans with every point; the pattern's cleaning, which judges each point by its holding and by what
+/// noise could gain, had kept it.
+fn best_of(mut laid_out: Vec<(LineLayout, f64, f64)>) -> Option<(LineLayout, f64)> {
     laid_out.sort_by(|a, b| a.1.total_cmp(&b.1));
     let mut best = 0;
-    for (i, (shorter, _)) in laid_out.iter().enumerate().skip(1) {
-        let longer = &laid_out[best].0;
-        let repeats = [2.0, 3.0].iter().any(|k| (longer.span_m - k * shorter.span_m).abs() < 0.01 * longer.span_m);
-        let covered =
-            longer.points.iter().filter(|p| shorter.points.iter().any(|q| (q.x_m - p.x_m).abs() <= 1.0)).count() as f64;
-        if repeats && !longer.points.is_empty() && covered >= 0.9 * longer.points.len() as f64 {
+    for (i, (shorter, _, shorter_sse)) in laid_out.iter().enumerate().skip(1) {
+        let (longer, _, longer_sse) = &laid_out[best];
+        if repeats(longer, *longer_sse, shorter, *shorter_sse) {
             best = i;
         }
     }
-    laid_out.into_iter().nth(best).map(|(layout, _)| layout)
+    laid_out.into_iter().nth(best).map(|(layout, _, sse)| (layout, sse))
+}
+
+/// Whether `shorter`, of a half or a third of `longer`'s span, is `longer`'s pattern repeated: a point within a
+/// metre of nine in ten of `longer`'s points, and a string fit at least as good (each sum of squares given). A
+/// shorter layout that fits worse with more points is not the longer one's pattern: 35 m spans of 4 droppers,
+/// their points near most of a 70 m span's 8, fitted 2.6 % worse.
+fn repeats(longer: &LineLayout, longer_sse: f64, shorter: &LineLayout, shorter_sse: f64) -> bool {
+    let divides = [2.0, 3.0].iter().any(|k| (longer.span_m - k * shorter.span_m).abs() < 0.01 * longer.span_m);
+    let covered =
+        longer.points.iter().filter(|p| shorter.points.iter().any(|q| (q.x_m - p.x_m).abs() <= 1.0)).count() as f64;
+    divides && !longer.points.is_empty() && covered >= 0.9 * longer.points.len() as f64 && shorter_sse <= longer_sse
 }
 
 /// A layout laid with one span: the layout (none when laid roughly), the string fit's sum of squares and its
@@ -1284,7 +1328,23 @@ fn sse_after_best_line(z: &[f64], valid: &[bool], dx: f64, knots: &[f64], sag_pe
 
 #[cfg(test)]
 mod tests {
-    use super::evenly_between;
+    use super::{divisor_of_span, evenly_between};
+
+    #[test]
+    fn the_divisor_of_a_span_is_its_half_first_then_its_third_where_it_scores() {
+        let periods: Vec<f64> = (0..1101).map(|k| 35.0 + 0.05 * k as f64).collect();
+        // Structure peaking at 45.05 and 30.0 m (a fold's), nothing elsewhere.
+        let peak = |p: f64, at: f64, height: f64| height * (-((p - at) / 0.1).powi(2)).exp();
+        let scores: Vec<f64> = periods.iter().map(|&p| peak(p, 45.05, 0.84) + peak(p, 30.0, 0.9)).collect();
+        // The half of 90 m, refined to its peak within half a metre.
+        assert_eq!(divisor_of_span(&periods, &scores, 90.0, 0.6).map(|p| (p * 100.0).round() / 100.0), Some(45.05));
+        // Under the least share, no half; the third of 90 m (30 m) is outside the scan.
+        assert_eq!(divisor_of_span(&periods, &scores, 90.0, 0.9), None);
+        // Of 120 m, the half (60 m) and the third (40 m) score nothing: none; then the third where it scores.
+        assert_eq!(divisor_of_span(&periods, &scores, 120.0, 0.6), None);
+        let scores: Vec<f64> = periods.iter().map(|&p| peak(p, 40.0, 0.7)).collect();
+        assert_eq!(divisor_of_span(&periods, &scores, 120.0, 0.6).map(|p| (p * 100.0).round() / 100.0), Some(40.0));
+    }
 
     /// A span's gaps from its support: the first dropper `first` m out, `n` droppers evenly to the last.
     fn gaps(span: f64, first: f64, n: usize) -> Vec<f64> {
