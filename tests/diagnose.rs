@@ -507,6 +507,21 @@ fn a_kink_of_a_few_millimetres_over_a_metre_or_two_is_reported_where_it_is() {
     }
 }
 
+/// Neither a mass nor a missing dropper claimed, and a stretch at the geometry level reported unexplained within
+/// `reach_m` of `at` (a step made there).
+fn step_left_unexplained(d: &Diagnosis, at: f64, reach_m: f64, case: &str) {
+    let local: Vec<_> =
+        d.report.effects.iter().filter(|f| matches!(f.kind, Kind::ConcentratedMass | Kind::MissingDropper)).collect();
+    assert!(local.is_empty(), "{case}: read as {local:?}\n{}", d.report.summary());
+    let reported = d.report.unexplained.iter().any(|u| {
+        u.level == Level::Geometry
+            && u.locations_m.len() == 2
+            && u.locations_m[0] <= at + reach_m
+            && u.locations_m[1] >= at - reach_m
+    });
+    assert!(reported, "{case}: not reported\n{}", d.report.summary());
+}
+
 /// Also out of the catalogue: the measurement jumps (a sensor re-zeroed). No wire jumps, so nothing in the
 /// catalogue fits it; a mass or a missing dropper half fits it and was claimed, with the stretch beside it left
 /// unexplained (8 mm: a 17.5 kg mass; 15 mm: a 43 kg mass and a missing dropper, on `line_record.py` records).
@@ -517,19 +532,28 @@ fn a_step_in_the_measurement_is_reported_unexplained_not_read_as_a_mass() {
     {
         let (d, _) = run(&spec(820 + seed as u64, layout, vec![Effect::MeasurementStep { x_m: at, height_m: step }]));
         let case = format!("a {} mm step at {at} m on {layout:?}", step * 1e3);
-        let local: Vec<_> = d
-            .report
-            .effects
-            .iter()
-            .filter(|f| matches!(f.kind, Kind::ConcentratedMass | Kind::MissingDropper))
-            .collect();
-        assert!(local.is_empty(), "{case}: read as {local:?}\n{}", d.report.summary());
-        let u = d
-            .report
-            .unexplained
-            .iter()
-            .find(|u| u.level == Level::Geometry && u.locations_m[0] <= at + 1.0 && u.locations_m[1] >= at - 1.0);
-        u.unwrap_or_else(|| panic!("{case}: not reported\n{}", d.report.summary()));
+        step_left_unexplained(&d, at, 1.0, &case);
+    }
+}
+
+/// A smaller step beside a dropper, under 1.5 mm of noise: the mass that half fits it left nothing standing out
+/// about it once fitted, and was claimed (on `line_record.py` records, a 6 mm step 0.1 m from a dropper as a
+/// 23 kg mass, a 4 mm step as a 5.1 kg mass 1.3 m away). A mass must now fit better than a step of the heights
+/// within 2 m of it does.
+#[test]
+fn a_step_of_a_few_millimetres_beside_a_dropper_is_not_read_as_a_mass() {
+    for (seed, layout, dropper, (beside, step)) in [
+        (830, LAYOUTS[0], 12, (0.1, 0.006)),
+        (831, LAYOUTS[1], 30, (-0.6, -0.005)),
+        (832, LAYOUTS[0], 25, (1.3, 0.004)),
+        (833, LAYOUTS[2], 20, (0.3, -0.006)),
+    ] {
+        let clean = RecordSpec { noise_m: 1.5e-3, ..spec(seed, layout, Vec::new()) };
+        let at = synth_record(&clean).unwrap().truth.droppers_m[dropper] + beside;
+        let (d, _) =
+            run(&RecordSpec { effects: vec![Effect::MeasurementStep { x_m: at, height_m: step }], ..clean.clone() });
+        let case = format!("a {} mm step at {at:.1} m, {beside} m from a dropper, on {layout:?}", step * 1e3);
+        step_left_unexplained(&d, at, 2.0, &case);
     }
 }
 

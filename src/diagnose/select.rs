@@ -27,6 +27,8 @@ pub enum Site {
     Wavelength(f64),
     /// A smooth bump (centre and half width, m): the alternative a mass is tested against, never claimed.
     Bump(f64, f64),
+    /// A step of the heights from a place on, m: the other alternative a mass is tested against, never claimed.
+    Step(f64),
     /// A tension over the samples from..to of a section claimed, never claimed itself: the halves a claimed
     /// tension is tried on to tell whether it varies along the section ([`varying_tension`]).
     Part(usize, usize),
@@ -418,7 +420,7 @@ pub fn select_geometry(
                 ),
                 "under the least mass that matters",
             ),
-            Site::Bump(..) => (false, "a smooth bump is not an effect"),
+            Site::Bump(..) | Site::Step(_) => (false, "a smooth bump or a step is not an effect"),
             Site::Part(..) => (false, "part of a section's tension is not an effect"),
             Site::Wavelength(w) => {
                 let cov = oscillation_cov(&f.robust, f.robust.params.len() - 2);
@@ -434,35 +436,54 @@ pub fn select_geometry(
         let where_m = match candidate.site {
             Site::Section(_) | Site::Part(..) => g.trace.x(candidate.reach.start),
             Site::Knot(k) => g.knots[k],
-            Site::At(x) | Site::Bump(x, _) => x,
+            Site::At(x) | Site::Bump(x, _) | Site::Step(x) => x,
             Site::Wavelength(w) => w,
         };
-        // A mass must explain its stretch better than a smooth local bump (up to 3 m long, as a bent wire's) does,
-        // by 25 noise variances (five standard deviations of a one-parameter chi-square): else it is something
-        // the catalogue lacks.
-        let bump_explains = matches!(candidate.site, Site::At(_)) && {
-            let Site::At(x) = candidate.site else { unreachable!() };
-            let screen = problem.screen(accepted);
-            let sse_with = |term: Term| problem.trial_sse(&screen, &term);
-            let mass = sse_with(candidate.clone());
-            let bump = [0.5, 1.0, 1.5]
-                .iter()
-                .flat_map(|&h| [-0.5, 0.0, 0.5].map(|d| (h, x + d)))
-                .map(|(h, c)| {
-                    sse_with(Term {
-                        kind: Kind::ConcentratedMass,
-                        columns: vec![concentrated_mass::bump_regressor(g, c, h)],
-                        reach: candidate.reach.clone(),
-                        site: Site::Bump(c, h),
-                    })
-                })
-                .fold(f64::INFINITY, f64::min);
-            mass > bump - 25.0 * noise * noise
+        // A mass must explain its stretch better than a smooth local bump (up to 3 m long, as a bent wire's)
+        // does, by 25 noise variances (five standard deviations of a one-parameter chi-square), and better than a
+        // step of the heights within 2 m of it (a measurement's offset that jumps: a 6 mm step 0.1 m from a
+        // dropper was read as a 23 kg mass beside it, fitting 11 noise variances worse than the step): else it
+        // is something the catalogue lacks. Against the step no margin: a step half fits a true mass's `V`, and
+        // a 10 kg mass between droppers 7 m apart (t = 10) fitted only 12-15 noise variances better than one.
+        let alternative = match candidate.site {
+            Site::At(x) => {
+                let screen = problem.screen(accepted);
+                let sse_with = |columns: Vec<f64>, site: Site| {
+                    problem.trial_sse(
+                        &screen,
+                        &Term {
+                            kind: Kind::ConcentratedMass,
+                            columns: vec![columns],
+                            reach: candidate.reach.clone(),
+                            site,
+                        },
+                    )
+                };
+                let mass = problem.trial_sse(&screen, &candidate);
+                let bump = [0.5, 1.0, 1.5]
+                    .iter()
+                    .flat_map(|&h| [-0.5, 0.0, 0.5].map(|d| (h, x + d)))
+                    .map(|(h, c)| sse_with(concentrated_mass::bump_regressor(g, c, h), Site::Bump(c, h)))
+                    .fold(f64::INFINITY, f64::min);
+                let step = (-8..=8)
+                    .map(|k| x + 0.25 * k as f64)
+                    .map(|c| sse_with(concentrated_mass::step_regressor(g, c), Site::Step(c)))
+                    .fold(f64::INFINITY, f64::min);
+                let margin = 25.0 * noise * noise;
+                if mass > bump - margin {
+                    Some("a smooth local bump explains it as well: not a point load")
+                } else if mass > step {
+                    Some("a step of the heights explains it better: not a point load")
+                } else {
+                    None
+                }
+            }
+            _ => None,
         };
         let (claimed, why) = if t < threshold {
             (false, format!("t = {t:.1} under {threshold}"))
-        } else if bump_explains {
-            (false, "a smooth local bump explains it as well: not a point load".to_owned())
+        } else if let Some(alternative) = alternative {
+            (false, alternative.to_owned())
         } else if !size_ok {
             (false, what.to_owned())
         } else if !problem.predicts(accepted, &candidate, local) {
@@ -603,10 +624,17 @@ pub fn select_geometry(
             .filter(|(_, t)| t.kind == Kind::ConcentratedMass)
             .filter_map(|(k, t)| place_of(g, t).map(|x| (k, in_span(x))))
             .collect();
-        // Each with how many masses stand within reach of its place (itself among them).
+        // Each with how many masses stand within reach of its place (itself among them), counting those that
+        // stood clear of the noise but were not taken because a bump or a step fits as well: the same feature
+        // of the pattern, recurring, is not a mass where it happens to fit one better.
+        let mass_like: Vec<f64> = considered
+            .iter()
+            .filter(|c| c.kind == Kind::ConcentratedMass && c.t >= settings.t_local)
+            .map(|c| in_span(c.where_m))
+            .collect();
         let recurring: Vec<(usize, f64, usize)> = masses
             .iter()
-            .map(|&(k, p)| (k, p, masses.iter().filter(|(_, q)| apart(p, *q) <= RECURRING_MASS_M).count()))
+            .map(|&(k, p)| (k, p, mass_like.iter().filter(|&&q| apart(p, q) <= RECURRING_MASS_M).count()))
             .filter(|&(_, _, count)| count >= RECURRING_MASSES)
             .collect();
         for &(k, place, count) in recurring.iter().rev() {
@@ -736,7 +764,7 @@ fn place_of(g: &Geometry, t: &Term) -> Option<f64> {
     match t.site {
         Site::At(x) => Some(x),
         Site::Knot(j) => g.knots.get(j).copied(),
-        Site::Section(_) | Site::Wavelength(_) | Site::Bump(..) | Site::Part(..) => None,
+        Site::Section(_) | Site::Wavelength(_) | Site::Bump(..) | Site::Step(_) | Site::Part(..) => None,
     }
 }
 
@@ -883,7 +911,9 @@ fn describe(
                     }
                     (params, vec![x])
                 }
-                Site::Bump(..) | Site::Part(..) => unreachable!("a bump or part of a section is never claimed"),
+                Site::Bump(..) | Site::Step(_) | Site::Part(..) => {
+                    unreachable!("a bump, a step or part of a section is never claimed")
+                }
                 Site::Wavelength(w) => {
                     let cov = oscillation_cov(&f.robust, k0);
                     let others: Vec<Term> =

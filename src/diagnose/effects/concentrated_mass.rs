@@ -89,6 +89,12 @@ pub fn bump_regressor(g: &Geometry, x: f64, half_width_m: f64) -> Vec<f64> {
         .collect()
 }
 
+/// A step of the heights at `x`: one from there on, zero before (a measurement's offset that jumps, which a
+/// mass beside a dropper can half fit); never claimed, only tested against a mass.
+pub fn step_regressor(g: &Geometry, x: f64) -> Vec<f64> {
+    (0..g.trace.z.len()).map(|i| if g.trace.x(i) >= x { 1.0 } else { 0.0 }).collect()
+}
+
 /// Mass (kg) at the wire's tension `tension` (the coefficient is in terms of the declared one).
 pub fn params(g: &Geometry, x: f64, coef: f64, se: f64, tension: f64) -> Vec<Param> {
     let scale = tension / g.tension;
