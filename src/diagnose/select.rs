@@ -445,7 +445,8 @@ pub fn select_geometry(
         // dropper was read as a 23 kg mass beside it, fitting 11 noise variances worse than the step): else it
         // is something the catalogue lacks. Against the step no margin: a step half fits a true mass's `V`, and
         // a 10 kg mass between droppers 7 m apart (t = 10) fitted only 12-15 noise variances better than one.
-        let alternative = match candidate.site {
+        // Tried only for a mass that stands clear of the noise (17 + 9 trial fits).
+        let alternative = || match candidate.site {
             Site::At(x) => {
                 let screen = problem.screen(accepted);
                 let sse_with = |columns: Vec<f64>, site: Site| {
@@ -482,7 +483,7 @@ pub fn select_geometry(
         };
         let (claimed, why) = if t < threshold {
             (false, format!("t = {t:.1} under {threshold}"))
-        } else if let Some(alternative) = alternative {
+        } else if let Some(alternative) = alternative() {
             (false, alternative.to_owned())
         } else if !size_ok {
             (false, what.to_owned())
