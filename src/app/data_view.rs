@@ -8,11 +8,9 @@ use web_sys::File;
 use super::drop_zone::DropZone;
 use super::zoom::{ChainageZoom, RangeInputs, ZoomCanvas};
 use super::{plot, Shared};
-use crate::io::{
-    decode_text, ColumnKind, ColumnQuestion, ColumnRef, Gap, ImportSettings, LengthUnit, NominalHeight, Record,
-    SectionStart,
-};
+use crate::io::{decode_text, ColumnKind, ColumnQuestion, ColumnRef, Gap, ImportSettings, Record, SectionStart};
 use crate::jobs::{Job, JobOutput};
+use crate::view_state::import_overrides::ImportOverrides;
 use crate::view_state::session::Project;
 
 #[component]
@@ -151,16 +149,24 @@ fn report_view(record: &Record) -> impl IntoView {
     if !r.gaps.is_empty() {
         let unmeasured: Vec<&Gap> = r.gaps.iter().filter(|g| g.unmeasured).collect();
         let length: f64 = unmeasured.iter().map(|g| g.to_m - g.from_m).sum();
-        rows.push((
-            "Gaps",
-            format!(
-                "{} filled and read as measured; {} not measured ({length:.1} m, over {} m: left out of the \
-                 envelope and the diagnosis)",
-                r.gaps.len() - unmeasured.len(),
+        let filled = r.gaps.len() - unmeasured.len();
+        let mut parts = Vec::new();
+        if filled > 0 {
+            parts.push(format!(
+                "{filled} filled and read as measured (each up to {} m, amber on the plot)",
+                r.max_gap_m
+            ));
+        }
+        if !unmeasured.is_empty() {
+            parts.push(format!(
+                "{} not measured ({length:.1} m in all, each over {} m: filled but left out of the envelope and the \
+                 diagnosis, grey on the plot)",
                 unmeasured.len(),
-                ImportSettings::default().max_gap_m
-            ),
-        ));
+                r.max_gap_m
+            ));
+        }
+        let text = parts.join("; ");
+        rows.push(("Gaps", text));
     }
     if r.sections.len() > 1 {
         rows.push((
@@ -328,6 +334,7 @@ fn read_and_import(
             };
         }
         shared.session.update(|s| s.source = Some((name.clone(), text.clone())));
+        shared.forms.import_overrides.set(ImportOverrides::default());
         import(shared, name, text, ImportSettings::default());
     });
 }
@@ -362,6 +369,7 @@ pub(super) fn ColumnPicker(question: ColumnQuestion) -> impl IntoView {
     let shared = expect_context::<Shared>();
     let pick = move |column: usize| {
         let Some((name, text)) = shared.session.with_untracked(|s| s.source.clone()) else { return };
+        shared.forms.import_overrides.update(|o| o.height_column = column.to_string());
         let settings = ImportSettings {
             height_column: Some(ColumnRef::Index(column - 1)),
             ..shared.session.with_untracked(|s| s.import_settings.clone())
@@ -417,70 +425,43 @@ fn sparkline(values: &[f64]) -> impl IntoView {
     }
 }
 
-/// "Override what was detected": every guess of the importer as a control; the same file is read again.
+/// "Override what was detected": every guess of the importer, and every import setting `cwi import` takes, as a
+/// control; the same file is read again. The fields are the session's forms (kept across views and reloads,
+/// back to "auto" when another file is read).
 #[component]
 fn Overrides() -> impl IntoView {
     let shared = expect_context::<Shared>();
+    let overrides = shared.forms.import_overrides;
     let (error, set_error) = signal(None::<String>);
-    let (chain_col, set_chain_col) = signal(String::new());
-    let (height_col, set_height_col) = signal(String::new());
-    let (chain_unit, set_chain_unit) = signal(String::new());
-    let (height_unit, set_height_unit) = signal(String::new());
-    let (kind, set_kind) = signal(String::new());
-    let (comma, set_comma) = signal(String::new());
-    let (header, set_header) = signal(String::new());
-    let (nominal, set_nominal) = signal(String::new());
-    let (section, set_section) = signal(String::new());
-    let reread = move |_| {
-        let settings = (|| -> Result<ImportSettings, String> {
-            let column = |what: &str, t: String| ColumnRef::parse_field(what, &t).map_err(|e| e.to_string());
-            let section = match section.get_untracked().trim() {
-                "" => None,
-                v => Some(
-                    v.parse::<usize>()
-                        .ok()
-                        .filter(|&k| k >= 1)
-                        .ok_or(format!("section: '{v}' is not a section number (1, 2, ...)"))?,
-                ),
-            };
-            let unit = |t: String| LengthUnit::from_symbol(&t);
-            let yes_no = |t: String| match t.as_str() {
-                "yes" => Some(true),
-                "no" => Some(false),
-                _ => None,
-            };
-            let nominal_height = match nominal.get_untracked().trim() {
-                "" => NominalHeight::Median,
-                v => NominalHeight::Given(
-                    v.parse::<f64>().map_err(|_| format!("nominal height: '{v}' is not a number of mm"))? * 1e-3,
-                ),
-            };
-            Ok(ImportSettings {
-                chainage_column: column("chainage column", chain_col.get_untracked())?,
-                height_column: column("height column", height_col.get_untracked())?,
-                chainage_unit: unit(chain_unit.get_untracked()),
-                height_unit: unit(height_unit.get_untracked()),
-                height_kind: ColumnKind::from_name(&kind.get_untracked()),
-                decimal_comma: yes_no(comma.get_untracked()),
-                has_header: yes_no(header.get_untracked()),
-                nominal_height,
-                section,
-                ..ImportSettings::default()
-            })
-        })();
-        match (settings, shared.session.with_untracked(|s| s.source.clone())) {
-            (Ok(settings), Some((name, text))) => {
-                set_error.set(None);
-                shared.session.update(|s| s.begin_load(&name));
-                import(shared, name, text, settings);
-            }
-            (Err(e), _) => set_error.set(Some(e)),
-            (_, None) => {}
+    let reread = move |_| match (
+        overrides.with_untracked(|o| o.settings()),
+        shared.session.with_untracked(|s| s.source.clone()),
+    ) {
+        (Ok(settings), Some((name, text))) => {
+            set_error.set(None);
+            shared.session.update(|s| s.begin_load(&name));
+            import(shared, name, text, settings);
+        }
+        (Err(e), _) => set_error.set(Some(e.to_string())),
+        (_, None) => {}
+    };
+    let text = move |id: &'static str,
+                     size: u32,
+                     placeholder: &'static str,
+                     field: fn(&mut ImportOverrides) -> &mut String| {
+        view! {
+            <input type="text" size=size placeholder=placeholder data-testid=format!("override-{id}")
+                prop:value=move || field(&mut overrides.get()).clone()
+                on:change=move |ev| overrides.update(|o| *field(o) = event_target_value(&ev)) />
         }
     };
-    let choice = move |id: &'static str, set: WriteSignal<String>, options: &'static [(&'static str, &'static str)]| {
+    let choice = move |id: &'static str,
+                       field: fn(&mut ImportOverrides) -> &mut String,
+                       options: &'static [(&'static str, &'static str)]| {
         view! {
-            <select data-testid=format!("override-{id}") on:change=move |ev| set.set(event_target_value(&ev))>
+            <select data-testid=format!("override-{id}")
+                prop:value=move || field(&mut overrides.get()).clone()
+                on:change=move |ev| overrides.update(|o| *field(o) = event_target_value(&ev))>
                 {options.iter().map(|&(v, label)| view! { <option value=v>{label}</option> }).collect_view()}
             </select>
         }
@@ -489,15 +470,18 @@ fn Overrides() -> impl IntoView {
         <details class="overrides" data-testid="import-overrides">
             <summary>"Override what was detected"</summary>
             <div class="controls">
-                <label title="a column number (1, 2, ...) or a header name">"chainage column " <input type="text" size="12" placeholder="auto: number or name" data-testid="override-chainage-column" on:change=move |ev| set_chain_col.set(event_target_value(&ev)) /></label>
-                <label title="a column number (1, 2, ...) or a header name">"height column " <input type="text" size="12" placeholder="auto: number or name" data-testid="override-height-column" on:change=move |ev| set_height_col.set(event_target_value(&ev)) /></label>
-                <label title="when the chainage restarts or breaks off: which section to import">"section " <input type="text" size="3" placeholder="longest" data-testid="override-section" on:change=move |ev| set_section.set(event_target_value(&ev)) /></label>
-                <label>"chainage in " {choice("chainage-unit", set_chain_unit, &[("", "auto"), ("m", "m"), ("km", "km"), ("mm", "mm")])}</label>
-                <label>"heights in " {choice("height-unit", set_height_unit, &[("", "auto"), ("mm", "mm"), ("m", "m")])}</label>
-                <label>"column holds " {choice("kind", set_kind, &[("", "auto"), ("height", "heights"), ("irregularity", "irregularity")])}</label>
-                <label>"decimal comma " {choice("decimal-comma", set_comma, &[("", "auto"), ("yes", "yes"), ("no", "no")])}</label>
-                <label>"header line " {choice("header", set_header, &[("", "auto"), ("yes", "yes"), ("no", "no")])}</label>
-                <label>"nominal height (mm) " <input type="text" size="7" placeholder="median" data-testid="override-nominal" on:change=move |ev| set_nominal.set(event_target_value(&ev)) /></label>
+                <label title="a column number (1, 2, ...) or a header name">"chainage column " {text("chainage-column", 12, "auto: number or name", |o| &mut o.chainage_column)}</label>
+                <label title="a column number (1, 2, ...) or a header name">"height column " {text("height-column", 12, "auto: number or name", |o| &mut o.height_column)}</label>
+                <label title="when the chainage restarts or breaks off: which section to import">"section " {text("section", 3, "longest", |o| &mut o.section)}</label>
+                <label>"chainage in " {choice("chainage-unit", |o| &mut o.chainage_unit, &[("", "auto"), ("m", "m"), ("km", "km"), ("mm", "mm")])}</label>
+                <label>"heights in " {choice("height-unit", |o| &mut o.height_unit, &[("", "auto"), ("mm", "mm"), ("m", "m")])}</label>
+                <label>"column holds " {choice("kind", |o| &mut o.kind, &[("", "auto"), ("height", "heights"), ("irregularity", "irregularity")])}</label>
+                <label>"decimal comma " {choice("decimal-comma", |o| &mut o.decimal_comma, &[("", "auto"), ("yes", "yes"), ("no", "no")])}</label>
+                <label>"header line " {choice("header", |o| &mut o.header, &[("", "auto"), ("yes", "yes"), ("no", "no")])}</label>
+                <label>"nominal height (mm) " {text("nominal", 7, "median", |o| &mut o.nominal_mm)}</label>
+                <label title="the grid the record is put on; auto: the file's median chainage step">"sampling (m) " {text("dx", 6, "median step", |o| &mut o.dx_m)}</label>
+                <label title="a gap this long or shorter is filled by linear interpolation and read as measured (a dropper interval is 5-10 m: 2 m cannot hide a dropper point)">"gaps read as measured up to (m) " {text("max-gap", 5, "2", |o| &mut o.max_gap_m)}</label>
+                <label title="a longer gap up to this length is filled too but marked not measured, and left out of the envelope and the diagnosis; a longer one splits the file into sections">"filled as not measured up to (m) " {text("max-unmeasured", 5, "200", |o| &mut o.max_unmeasured_m)}</label>
                 <button data-testid="override-reread" on:click=reread>"Read the file again"</button>
             </div>
             {move || error.get().map(|e| view! { <p class="error" role="alert" data-testid="override-error">{e}</p> })}

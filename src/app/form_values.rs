@@ -7,6 +7,7 @@ use leptos::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::irregularity::Source;
+use crate::view_state::import_overrides::ImportOverrides;
 
 const KEY: &str = "cwi-lab-forms";
 
@@ -14,9 +15,9 @@ const KEY: &str = "cwi-lab-forms";
 /// list, so that a field is named once.
 macro_rules! form_fields {
     ($($(#[$doc:meta])* $name:ident: $ty:ty = $default:expr,)*) => {
-        /// The inputs of the EEMD, Samples, Catenary, Dynamics, Campaign and Residual views. An irregularity of
-        /// `None` is the default: the corrected model's PSD once one is taken, else the PSD view's fit once
-        /// there is one, else the view's own.
+        /// The inputs of the Data view's overrides and of the EEMD, Samples, Catenary, Dynamics, Campaign and
+        /// Residual views. An irregularity of `None` is the default: the corrected model's PSD once one is
+        /// taken, else the PSD view's fit once there is one, else the view's own.
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
         #[serde(default)]
         pub struct FormValues {
@@ -88,6 +89,9 @@ form_fields! {
     residual_speeds: String = "300, 350",
     /// Whether the contact force is compared (the slowest part: two runs a speed).
     residual_force: bool = true,
+    /// The Data view's "Override what was detected" (back to "auto" when another file is read: it is read
+    /// with the defaults).
+    import_overrides: ImportOverrides = ImportOverrides::default(),
 }
 
 impl Forms {

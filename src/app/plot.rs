@@ -153,17 +153,25 @@ pub fn draw_record(
 ) -> Result<LinearAxis, PlotError> {
     let second = record.channel(ChannelRole::SecondWire);
     let supports = record.support_marks_m().unwrap_or_default();
-    let caption = match (second.is_some(), supports.is_empty()) {
+    let (x0, dx, y) = (record.x0_m, record.dx_m, record.cwi_m.as_slice());
+    let extent = (x0, x0 + (y.len().max(2) - 1) as f64 * dx);
+    let range = window.unwrap_or(extent);
+    // The gaps the import filled, in view: read as measured (amber) or not measured (grey).
+    let gaps: Vec<_> = record.report.gaps.iter().filter(|g| g.to_m >= range.0 && g.from_m <= range.1).collect();
+    let mut caption = match (second.is_some(), supports.is_empty()) {
         (false, true) => format!("{} — CWI (nominal height removed)", record.report.file),
         (true, true) => format!("{} — CWI (blue), second wire at overlaps (orange)", record.report.file),
         (false, false) => format!("{} — CWI (blue), supports (grey)", record.report.file),
         (true, false) => format!("{} — CWI (blue), second wire (orange), supports (grey)", record.report.file),
     };
-    let (x0, dx, y) = (record.x0_m, record.dx_m, record.cwi_m.as_slice());
+    match (gaps.iter().any(|g| !g.unmeasured), gaps.iter().any(|g| g.unmeasured)) {
+        (true, true) => caption.push_str(", gaps filled (amber) and not measured (grey)"),
+        (true, false) => caption.push_str(", gaps filled (amber)"),
+        (false, true) => caption.push_str(", gaps not measured (grey)"),
+        (false, false) => {}
+    }
     let root = blank(canvas)?;
-    let extent = (x0, x0 + (y.len().max(2) - 1) as f64 * dx);
     let (i0, i1) = window_indices(x0, dx, y.len(), window);
-    let range = window.unwrap_or(extent);
     let second_in_window: Vec<(f64, f64)> = second
         .map(|c| (i0..=i1.min(c.values.len().saturating_sub(1))).map(|i| (record.x_m(i), c.values[i])).collect())
         .unwrap_or_default();
@@ -181,8 +189,16 @@ pub fn draw_record(
         chart.draw_series(LineSeries::new(points, orange.stroke_width(1)))?;
     }
     let (y_lo, y_hi) = (chart.y_range().start, chart.y_range().end);
-    let marks = supports.iter().filter(|&&x| x >= range.0 && x <= range.1);
     let grey = RGBColor(120, 120, 120);
+    // A gap is drawn three pixels wide at least: a 2 m gap in a record of kilometres is narrower than one.
+    let least = 3.0 * (range.1 - range.0) / root.dim_in_pixel().0.max(1) as f64;
+    chart.draw_series(gaps.iter().map(|g| {
+        let middle = 0.5 * (g.from_m + g.to_m);
+        let half = 0.5 * (g.to_m - g.from_m).max(least);
+        let colour = if g.unmeasured { grey.mix(0.35) } else { RGBColor(235, 165, 30).mix(0.45) };
+        Rectangle::new([(middle - half, y_lo), (middle + half, y_hi)], colour.filled())
+    }))?;
+    let marks = supports.iter().filter(|&&x| x >= range.0 && x <= range.1);
     chart.draw_series(
         marks.map(|&x| PathElement::new(vec![(x, y_hi), (x, y_hi - 0.08 * (y_hi - y_lo))], grey.stroke_width(2))),
     )?;

@@ -93,6 +93,10 @@ impl Record {
     }
 }
 
+fn default_max_gap_m() -> f64 {
+    ImportSettings::default().max_gap_m
+}
+
 /// What the import found and did: enough to reproduce it, and to judge whether to override a guess.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ImportReport {
@@ -117,6 +121,11 @@ pub struct ImportReport {
     pub missing_values: usize,
     /// Stretches filled by linear interpolation.
     pub gaps: Vec<Gap>,
+    /// The longest gap read as measured (m): shorter gaps are filled and read as measured, longer ones are
+    /// filled but marked unmeasured (the setting the file was read with; projects saved before it was kept
+    /// were read with the default).
+    #[serde(default = "default_max_gap_m")]
+    pub max_gap_m: f64,
     /// The samples were interpolated onto a uniform grid (uneven, rounded or gapped chainage).
     pub resampled: bool,
     /// Largest relative deviation of a chainage step from the sampling interval, before resampling.
@@ -275,6 +284,7 @@ pub(crate) fn finish(
             duplicates: gridded.duplicates,
             missing_values: gridded.missing_values,
             gaps: gridded.gaps,
+            max_gap_m: settings.max_gap_m,
             resampled: gridded.resampled,
             step_spread: gridded.step_spread,
             resampled_noise_m: gridded.resampled_noise_m,

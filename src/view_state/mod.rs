@@ -4,9 +4,11 @@
 //! [`psd_fit`] (the PSD & fit view's bands and fits), [`samples`] (the Samples view's summary of a sample set),
 //! [`stages`] (the pipeline's stages as the navigation shows them), [`viewport`] (the chainage a plot shows),
 //! [`plot_data`] (long series reduced to what a plot draws), [`fields`] (what is typed into a form, parsed),
-//! [`kept`] (the views' last results as a project keeps them), [`listing`] (long lists in a sentence).
+//! [`kept`] (the views' last results as a project keeps them), [`listing`] (long lists in a sentence),
+//! [`import_overrides`] (the Data view's overrides of what the importer detected).
 
 pub mod fields;
+pub mod import_overrides;
 pub mod kept;
 pub mod listing;
 pub mod plot_data;

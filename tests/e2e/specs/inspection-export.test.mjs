@@ -91,7 +91,7 @@ test('a sensor that lost the wire: its gaps are named as not measured, a tunnel 
   const d = await open();
   await d.dropFile(join(exports, 'dropouts.csv'));
   await d.waitForReport('dropouts.csv');
-  assert.equal(await d.reportValue('gaps'), '0 filled and read as measured; 2 not measured (39.0 m, over 2 m: left out of the envelope and the diagnosis)');
+  assert.equal(await d.reportValue('gaps'), '2 not measured (39.0 m in all, each over 2 m: filled but left out of the envelope and the diagnosis, grey on the plot)');
   assert.equal(await d.reportValue('sections'), '2 (the chainage restarts or breaks off); section 1 imported');
   const sections = (await d.testid('report-section-table').textContent()).replace(/\s+/g, ' ');
   assert.match(sections, /2after 400\.2 m not measured4002-6002/);
