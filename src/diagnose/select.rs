@@ -625,9 +625,10 @@ pub fn select_geometry(
             .filter(|(_, t)| t.kind == Kind::ConcentratedMass)
             .filter_map(|(k, t)| place_of(g, t).map(|x| (k, in_span(x))))
             .collect();
-        // Each with how many masses stand within reach of its place (itself among them), counting those that
-        // stood clear of the noise but were not taken because a bump or a step fits as well: the same feature
-        // of the pattern, recurring, is not a mass where it happens to fit one better.
+        // Each with how many masses stand within reach of its place (itself among them), counting every
+        // candidate that stood clear of the noise, whether it was taken or turned down (a bump or a step fits
+        // as well, it is out of the range of masses, it did not predict): the same feature of the pattern,
+        // recurring, is not a mass where it happens to fit one better.
         let mass_like: Vec<f64> = considered
             .iter()
             .filter(|c| c.kind == Kind::ConcentratedMass && c.t >= settings.t_local)
