@@ -6,6 +6,7 @@
     python3 tests/sweep/sweep.py uneven [COUNT [START]]    # `one`'s records sampled at uneven chainage
     python3 tests/sweep/sweep.py gaps [COUNT [START]]      # `one`'s records with stretches not measured
     python3 tests/sweep/sweep.py unknown [COUNT [START]]   # one effect the catalogue lacks (seeds 5000+)
+    python3 tests/sweep/sweep.py varying [COUNT [START]]   # spans that vary from one to the next (seeds 6000+)
 
 Each record is diagnosed with `cwi diagnose FILE --catenary china350 --no-contact-force --json` (the binary in
 $CWI, default target/release/cwi under $CARGO_TARGET_DIR or the repo) and one line a record is printed: what was
@@ -31,6 +32,11 @@ unexplained where the effect is (UNEXPLAINED AT), nothing claimed there; a tensi
 (TENSION, its mean; TENSION VARYING when the report also says it varies along the section). A claim of a
 catalogue effect within a span of it is a guess (CLAIMED); nothing reported there at all is
 MISSED. A claim elsewhere on the record is counted on its line as a false claim.
+
+`varying`: no effect; each span drawn about a span of 45-70 m, up to 0.5, 1, 2 or 3 m either side (a line on
+curves and near structures), each with its droppers as designers set them (the first and last 2.5-6 m from the
+supports, the others evenly between, their count rounded from the interval). LAYOUT OK as for `one`, with the
+mean of the spans made and their most common dropper count; a refused record is counted apart (REFUSED).
 
 `changes`: two or three stretches of 0.7-2 km, each of its own span (neighbours 5 m or more apart) and, on one
 record in three, its own first dropper and interval; nothing, a mass in the longest stretch or a tension over the
@@ -132,6 +138,23 @@ def unknown(i):
     return c, made, [(0.0, span * c["n"], span, nd)]
 
 
+def varying(i):
+    r = random.Random(6000 + i)
+    span = r.choice(SPANS)
+    first = r.choice([2.5, 3.5, 4.5, 5.0, 6.0])
+    interval = r.choice([5.5, 7.0, 8.0, 9.0, 10.5])
+    spread = r.choice([0.5, 1.0, 2.0, 3.0])
+    n = int(3000 / span)
+    spans = [round(span + r.uniform(-spread, spread), 1) for _ in range(n)]
+    c = dict(seed=i, spans=spans, first=first, interval=interval, dx=r.choice([0.1, 0.25, 0.5]),
+             noise=r.choice([0.5e-3, 1e-3, 1.5e-3]), eff="none")
+    counts = [droppers(s, first, interval) for s in spans]
+    nd = max(set(counts), key=counts.count)
+    made = f"varying span {span}+-{spread} first {first} int {interval} nd {nd} dx {c['dx']} " \
+           f"noise {c['noise'] * 1e3:.1f}"
+    return c, made, [(0.0, sum(spans), sum(spans) / n, nd)]
+
+
 def uneven(i):
     c, made, stretches = one(i)
     c["jitter"] = c["dx"] * random.Random(3000 + i).choice([0.02, 0.05, 0.1])
@@ -197,13 +220,13 @@ def write(c, path):
 
 def run(kind, i, folder):
     c, made, stretches = {"one": one, "uneven": uneven, "gaps": gaps, "changes": changes,
-                         "unknown": unknown}[kind](i)
+                         "unknown": unknown, "varying": varying}[kind](i)
     path = os.path.join(folder, f"r{i}.csv")
     write(c, path)
     p = subprocess.run([binary(), "diagnose", path, "--catenary", "china350", "--no-contact-force", "--json"],
                        capture_output=True, text=True)
     if p.returncode != 0:
-        return i, made, "refused", p.stderr.strip()[:200]
+        return i, made, "REFUSED", p.stderr.strip()[:200]
     d = json.loads(p.stdout)
     lay = d["layout"]
     with open(path) as f:
@@ -224,7 +247,10 @@ def run(kind, i, folder):
     # Where the supports were made (line_record holds the wire at 0 and at each span's end) against where the
     # report puts them, inside the stretch diagnosed: the median and the largest distance to the nearest.
     made_supports, x = [0.0], 0.0
-    spans = [s["span"] for s in c["stretches"] for _ in range(s["n"])] if "stretches" in c else [c["span"]] * c["n"]
+    if "stretches" in c:
+        spans = [s["span"] for s in c["stretches"] for _ in range(s["n"])]
+    else:
+        spans = c.get("spans") or [c["span"]] * c["n"]
     for span in spans:
         x += span
         made_supports.append(x)
@@ -258,8 +284,8 @@ def answer_to_unknown(c, d, span):
 
 def main():
     kind = sys.argv[1] if len(sys.argv) > 1 else "one"
-    if kind not in ("one", "uneven", "gaps", "changes", "unknown"):
-        sys.exit("usage: sweep.py one|uneven|gaps|changes|unknown [COUNT [START]]")
+    if kind not in ("one", "uneven", "gaps", "changes", "unknown", "varying"):
+        sys.exit("usage: sweep.py one|uneven|gaps|changes|unknown|varying [COUNT [START]]")
     count = int(sys.argv[2]) if len(sys.argv) > 2 else 80
     start = int(sys.argv[3]) if len(sys.argv) > 3 else 0
     tally = {}
