@@ -85,11 +85,16 @@ test('gaps are named, marked and read by the limit the person sets', async () =>
   await d.testid('override-reread').click();
   await waitForGaps(d, /^2 filled and read as measured \(each up to 10 m, amber on the plot\)$/);
 
-  // Kept when the view is left and its tab clicked again.
+  // Kept when the view is left and its tab clicked again, the choices as the typed values.
+  await d.testid('override-decimal-comma').selectOption('no');
+  await d.testid('override-nominal').fill('5300');
+  await d.testid('override-nominal').press('Enter');
   await d.testid('nav-campaign').click();
   await d.testid('nav-data').click();
   await d.testid('nav-data').click();
   assert.equal(await d.testid('override-max-gap').inputValue(), '10');
+  assert.equal(await d.testid('override-decimal-comma').inputValue(), 'no');
+  assert.equal(await d.testid('override-nominal').inputValue(), '5300');
 
   // What makes no sense is refused, named, and the record read before stays.
   await d.page.locator('[data-testid=import-overrides] summary').click();
@@ -111,5 +116,7 @@ test('gaps are named, marked and read by the limit the person sets', async () =>
   await d.waitForReport('again.csv');
   assert.match(await gapsRow(d), /^1 filled .*; 1 not measured/);
   assert.equal(await d.testid('override-max-gap').inputValue(), '2');
+  assert.equal(await d.testid('override-decimal-comma').inputValue(), '');
+  assert.equal(await d.testid('override-nominal').inputValue(), '');
   assert.deepEqual(d.consoleErrors, []);
 });
