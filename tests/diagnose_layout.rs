@@ -537,3 +537,41 @@ fn a_span_whose_double_scans_better_is_laid_out_on_the_span_when_its_layout_cove
     }
     assert!(r.effects.is_empty(), "{}", r.summary());
 }
+
+#[test]
+fn spans_that_vary_from_one_to_the_next_are_laid_out_span_by_span() {
+    // A line on curves and near structures: 50 spans of 47-53 m, each with its droppers as designers set them
+    // (the first and last 5 m from the supports, the others evenly between: 6 a span), 1 mm of noise every
+    // 0.5 m. No one period folds eight such spans together, and the record was refused ("the kinks do not
+    // repeat span after span"). It is now scanned and laid out span by span, each span's fold aligned on its
+    // own. The Python generator's record, made by `python3 tests/sweep/line_record.py '{"seed": 1, "spans":
+    // SPANS, "first": 5.0, "interval": 8.0, "dx": 0.5, "noise": 0.001, "out":
+    // "tests/fixtures/line_record_varying_spans.csv"}'` with the spans below (drawn as
+    // `round(50 + random.Random(1).uniform(-3, 3), 1)`, 50 times), as `tests/sweep/sweep.py varying` makes them.
+    const SPANS: [f64; 50] = [
+        47.8, 52.1, 51.6, 48.5, 50.0, 49.7, 50.9, 51.7, 47.6, 47.2, 52.0, 49.6, 51.6, 47.0, 49.7, 51.3, 48.4, 52.7,
+        52.4, 47.2, 47.2, 50.2, 52.6, 49.3, 48.3, 49.5, 47.2, 48.3, 49.6, 50.0, 48.4, 48.4, 48.3, 49.8, 48.7, 47.1,
+        52.0, 50.3, 50.9, 48.1, 53.0, 52.2, 47.7, 49.0, 51.3, 51.3, 52.6, 49.5, 52.0, 51.0,
+    ];
+    let made: Vec<f64> = std::iter::once(0.0)
+        .chain(SPANS.iter().scan(0.0, |x, s| {
+            *x += s;
+            Some(*x)
+        }))
+        .collect();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/line_record_varying_spans.csv"))
+            .unwrap();
+    let d = diagnosed(&text).unwrap();
+    let r = &d.report;
+    assert_eq!(r.layout.droppers_per_span, 6, "{}", r.summary());
+    assert!((r.layout.span_m - 50.0).abs() < 0.5, "{}", r.summary());
+    assert_eq!(r.layout.support_evidence, cwi_lab::diagnose::layout::SupportEvidence::Pattern, "{}", r.summary());
+    assert!(r.layout.supports_m.len() >= 45, "{}", r.summary());
+    for &x in &r.layout.supports_m {
+        let off = made.iter().map(|m| (x - m).abs()).fold(f64::INFINITY, f64::min);
+        assert!(off < 1.0, "a support at {x:.2} m, {off:.2} m from one made");
+    }
+    assert!(r.effects.is_empty(), "{}", r.summary());
+    assert!(r.unexplained.is_empty(), "{}", r.summary());
+}

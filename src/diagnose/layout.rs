@@ -300,8 +300,19 @@ pub fn find_layout(
     sorted.sort_by(f64::total_cmp);
     let typical = sorted[sorted.len() / 2].max(f64::MIN_POSITIVE);
     if best < 3.0 * typical {
-        return Err(DiagnoseError::NoPattern {
-            what: "no dropper pattern: the record's kinks do not repeat span after span",
+        // No one span repeats: the spans may vary from one to the next (a line on curves, near structures),
+        // which smears a fold of eight spans at any one period.
+        return varying_spans(
+            (z, valid, x0, dx, length),
+            marks,
+            sag_per_m,
+            settings,
+            (&p, &ok, scan_end),
+            (sigma, noise),
+        )
+        .ok_or(DiagnoseError::NoPattern {
+            what: "no dropper pattern: the record's kinks do not repeat span after span, neither at one span nor \
+                   span by span",
         });
     }
     // Candidate spans: the folds' strongest distinct periods (the span plus or minus a dropper interval folds
@@ -413,6 +424,86 @@ pub fn find_layout(
         (None, Some(e)) => Err(e),
         (None, None) => Err(DiagnoseError::NoPattern { what: "no dropper pattern" }),
     }
+}
+
+/// The least ratio of the best period's structure to the median period's in a scan folded span by span
+/// ([`aligned_structure`]): records whose spans vary by up to 3 m either side gave 2.0-2.2, and the alignment
+/// lifts every period a little, so the bar is lower than the fixed fold's 3.
+const ALIGNED_LEAST_RATIO: f64 = 1.5;
+
+/// Periods of the span-by-span scan, m apart (each period folds the whole scanned stretch).
+const ALIGNED_PERIOD_STEP_M: f64 = 0.5;
+
+/// How far each span's fold may move against the span before it, m (spans up to 3 m either side of their
+/// typical length differ by up to 2.5 m from one to the next in most pairs).
+const ALIGNED_REACH_M: f64 = 2.5;
+
+/// The structure of `p` (samples `..end`, valid where `ok`) folded at `period` span by span, each span aligned
+/// to the sum of those before it within [`ALIGNED_REACH_M`] of where the span before it was: the folded
+/// profile's variance less what noise (`noise`, a sample's) leaves in it.
+fn aligned_structure(p: &[f64], ok: &[bool], dx: f64, period: f64, end: usize, noise: f64) -> f64 {
+    let bins = ((period / dx).round() as usize).max(1);
+    let reach = ((ALIGNED_REACH_M / dx).round() as i64).max(1);
+    let mut folded = vec![0.0; bins];
+    let (mut previous, mut spans) = (0i64, 0usize);
+    let mut start = 0;
+    while start + bins <= end {
+        let f = fold(p, ok, dx, period, start..start + bins);
+        let shift = if spans == 0 {
+            0
+        } else {
+            let score = |s: i64| {
+                let s = s.rem_euclid(bins as i64) as usize;
+                (0..bins).map(|k| folded[k] * f[(k + s) % bins]).sum::<f64>()
+            };
+            (previous - reach..=previous + reach).max_by(|a, b| score(*a).total_cmp(&score(*b))).unwrap_or(previous)
+        };
+        let s = shift.rem_euclid(bins as i64) as usize;
+        for (k, v) in folded.iter_mut().enumerate() {
+            *v += f[(k + s) % bins];
+        }
+        previous = shift;
+        spans += 1;
+        start += bins;
+    }
+    let n = spans.max(1) as f64;
+    let mean = folded.iter().sum::<f64>() / (bins as f64 * n);
+    folded.iter().map(|v| (v / n - mean).powi(2)).sum::<f64>() / bins as f64 - noise * noise / n
+}
+
+/// The layout of a record whose spans vary from one to the next, or `None`: the span from a scan folded span
+/// by span ([`aligned_structure`], standing [`ALIGNED_LEAST_RATIO`] over the median period), laid out with each
+/// span's fold aligned on its own, a support search that lets a span differ from the typical one by 2 m (one
+/// standard deviation) and move 3 m against the span before it; kept only where the supports are told from
+/// the droppers by the pattern (or marks) and the wire is held at the pattern's places. Where every gap is
+/// alike the support could be any point, and on varying spans that guess laid 35-60 m layouts with false
+/// tensions (`tests/sweep/sweep.py varying`).
+fn varying_spans(
+    (z, valid, x0, dx, length): (&[f64], &[bool], f64, f64, f64),
+    marks: Option<&[f64]>,
+    sag_per_m: f64,
+    settings: &LayoutSettings,
+    (p, ok, end): (&[f64], &[bool], usize),
+    (sigma, noise): (f64, f64),
+) -> Option<LineLayout> {
+    let periods: Vec<f64> = (0..)
+        .map(|k| settings.span_range_m.0 + ALIGNED_PERIOD_STEP_M * k as f64)
+        .take_while(|&s| s <= settings.span_range_m.1)
+        .collect();
+    let scores: Vec<f64> = periods.iter().map(|&c| aligned_structure(p, ok, dx, c, end, noise)).collect();
+    let best = (0..scores.len()).max_by(|&a, &b| scores[a].total_cmp(&scores[b]))?;
+    let mut sorted = scores.clone();
+    sorted.sort_by(f64::total_cmp);
+    let typical = sorted[sorted.len() / 2].max(f64::MIN_POSITIVE);
+    if scores[best] < ALIGNED_LEAST_RATIO * typical {
+        return None;
+    }
+    let loose = LayoutSettings { block_spans: 1, span_sigma_m: 2.0, support_search_m: 3.0, ..*settings };
+    let laid =
+        layout_at(z, valid, x0, dx, marks, sag_per_m, &loose, periods[best], p, ok, (sigma, noise), length, false);
+    let layout = laid.ok()?.layout?;
+    let told = matches!(layout.support_evidence, SupportEvidence::Pattern | SupportEvidence::Marks);
+    (told && held_significance(&layout, p, ok, x0, dx, noise) >= settings.min_held_significance).then_some(layout)
 }
 
 /// The span a scan of `scores` over `periods` (evenly spaced) points to: the best period, unless half or a
