@@ -434,8 +434,9 @@ const ALIGNED_LEAST_RATIO: f64 = 1.5;
 /// Periods of the span-by-span scan, m apart (each period folds the whole scanned stretch).
 const ALIGNED_PERIOD_STEP_M: f64 = 0.5;
 
-/// How far each span's fold may move against the span before it, m (spans up to 3 m either side of their
-/// typical length differ by up to 2.5 m from one to the next in most pairs).
+/// How far each span's fold may move against the span before it, m: the span's own departure from the period
+/// scanned (spans drawn up to 3 m either side of their typical length are within 2.5 m of it five times in
+/// six; the next span's fold takes up the rest).
 const ALIGNED_REACH_M: f64 = 2.5;
 
 /// The structure of `p` (samples `..end`, valid where `ok`) folded at `period` span by span, each span aligned
