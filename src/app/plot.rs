@@ -196,7 +196,9 @@ pub fn draw_record(
         let middle = 0.5 * (g.from_m + g.to_m);
         let half = 0.5 * (g.to_m - g.from_m).max(least);
         let colour = if g.unmeasured { grey.mix(0.35) } else { RGBColor(235, 165, 30).mix(0.45) };
-        Rectangle::new([(middle - half, y_lo), (middle + half, y_hi)], colour.filled())
+        // Plotters does not clip: a gap at the window's edge is cut to it, not drawn over the axis labels.
+        let (a, b) = ((middle - half).max(range.0), (middle + half).min(range.1));
+        Rectangle::new([(a, y_lo), (b, y_hi)], colour.filled())
     }))?;
     let marks = supports.iter().filter(|&&x| x >= range.0 && x <= range.1);
     chart.draw_series(
