@@ -538,6 +538,20 @@ fn a_span_whose_double_scans_better_is_laid_out_on_the_span_when_its_layout_cove
     assert!(r.effects.is_empty(), "{}", r.summary());
 }
 
+/// Each support found lies within a metre of one made, the made ones at the running sums of `spans` from 0 m.
+fn assert_supports_within_a_metre_of_those_made(found: &[f64], spans: &[f64]) {
+    let made: Vec<f64> = std::iter::once(0.0)
+        .chain(spans.iter().scan(0.0, |x, s| {
+            *x += s;
+            Some(*x)
+        }))
+        .collect();
+    for &x in found {
+        let off = made.iter().map(|m| (x - m).abs()).fold(f64::INFINITY, f64::min);
+        assert!(off < 1.0, "a support at {x:.2} m, {off:.2} m from one made");
+    }
+}
+
 #[test]
 fn spans_that_vary_from_one_to_the_next_are_laid_out_span_by_span() {
     // A line on curves and near structures: 50 spans of 47-53 m, each with its droppers as designers set them
@@ -553,12 +567,6 @@ fn spans_that_vary_from_one_to_the_next_are_laid_out_span_by_span() {
         52.4, 47.2, 47.2, 50.2, 52.6, 49.3, 48.3, 49.5, 47.2, 48.3, 49.6, 50.0, 48.4, 48.4, 48.3, 49.8, 48.7, 47.1,
         52.0, 50.3, 50.9, 48.1, 53.0, 52.2, 47.7, 49.0, 51.3, 51.3, 52.6, 49.5, 52.0, 51.0,
     ];
-    let made: Vec<f64> = std::iter::once(0.0)
-        .chain(SPANS.iter().scan(0.0, |x, s| {
-            *x += s;
-            Some(*x)
-        }))
-        .collect();
     let text =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/line_record_varying_spans.csv"))
             .unwrap();
@@ -568,10 +576,38 @@ fn spans_that_vary_from_one_to_the_next_are_laid_out_span_by_span() {
     assert!((r.layout.span_m - 50.0).abs() < 0.5, "{}", r.summary());
     assert_eq!(r.layout.support_evidence, cwi_lab::diagnose::layout::SupportEvidence::Pattern, "{}", r.summary());
     assert!(r.layout.supports_m.len() >= 45, "{}", r.summary());
-    for &x in &r.layout.supports_m {
-        let off = made.iter().map(|m| (x - m).abs()).fold(f64::INFINITY, f64::min);
-        assert!(off < 1.0, "a support at {x:.2} m, {off:.2} m from one made");
-    }
+    assert_supports_within_a_metre_of_those_made(&r.layout.supports_m, &SPANS);
+    assert!(r.effects.is_empty(), "{}", r.summary());
+    assert!(r.unexplained.is_empty(), "{}", r.summary());
+}
+
+#[test]
+fn a_layout_whose_supports_are_ambiguous_at_one_span_gives_way_to_one_told_span_by_span() {
+    // 42 spans of 69-71 m, 9 droppers each (the first and last 6 m from the supports), 1.5 mm of noise every
+    // 0.5 m. The one-period fold still finds a period, but smeared: it laid 55.88 m spans whose supports it could
+    // not tell from the droppers ("ambiguous"), and on them claimed a tension and platform oscillations that
+    // are not there. Laid out span by span, the supports are told by the pattern and the string fit is better
+    // by the information criterion, so that layout is taken. Made by `python3 tests/sweep/line_record.py
+    // '{"seed": 1, "spans": SPANS, "first": 6.0, "interval": 7.0, "dx": 0.5, "noise": 0.0015, "out":
+    // "tests/fixtures/line_record_varying_ambiguous.csv"}'` with the spans below (drawn as
+    // `round(70 + random.Random(1).uniform(-1, 1), 1)`, 42 times).
+    const SPANS: [f64; 42] = [
+        69.3, 70.7, 70.5, 69.5, 70.0, 69.9, 70.3, 70.6, 69.2, 69.1, 70.7, 69.9, 70.5, 69.0, 69.9, 70.4, 69.5, 70.9,
+        70.8, 69.1, 69.1, 70.1, 70.9, 69.8, 69.4, 69.8, 69.1, 69.4, 69.9, 70.0, 69.5, 69.5, 69.4, 69.9, 69.6, 69.0,
+        70.7, 70.1, 70.3, 69.4, 71.0, 70.7,
+    ];
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/line_record_varying_ambiguous.csv"
+    ))
+    .unwrap();
+    let d = diagnosed(&text).unwrap();
+    let r = &d.report;
+    assert_eq!(r.layout.droppers_per_span, 9, "{}", r.summary());
+    assert!((r.layout.span_m - 70.0).abs() < 0.5, "{}", r.summary());
+    assert_eq!(r.layout.support_evidence, cwi_lab::diagnose::layout::SupportEvidence::Pattern, "{}", r.summary());
+    assert!(r.layout.supports_m.len() >= 38, "{}", r.summary());
+    assert_supports_within_a_metre_of_those_made(&r.layout.supports_m, &SPANS);
     assert!(r.effects.is_empty(), "{}", r.summary());
     assert!(r.unexplained.is_empty(), "{}", r.summary());
 }

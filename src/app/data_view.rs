@@ -479,7 +479,7 @@ fn Overrides() -> impl IntoView {
                 <label>"decimal comma " {choice("decimal-comma", |o| &mut o.decimal_comma, &[("", "auto"), ("yes", "yes"), ("no", "no")])}</label>
                 <label>"header line " {choice("header", |o| &mut o.header, &[("", "auto"), ("yes", "yes"), ("no", "no")])}</label>
                 <label>"nominal height (mm) " {text("nominal", 7, "median", |o| &mut o.nominal_mm)}</label>
-                <label title="the grid the record is put on; auto: the file's median chainage step">"sampling (m) " {text("dx", 6, "median step", |o| &mut o.dx_m)}</label>
+                <label title="the grid the record is put on; auto: the file's median chainage step">"sampling (m) " {text("dx", 10, "median step", |o| &mut o.dx_m)}</label>
                 <label title="a gap this long or shorter is filled by linear interpolation and read as measured (a dropper interval is 5-10 m: 2 m cannot hide a dropper point)">"gaps read as measured up to (m) " {text("max-gap", 5, "2", |o| &mut o.max_gap_m)}</label>
                 <label title="a longer gap up to this length is filled too but marked not measured, and left out of the envelope and the diagnosis; a longer one splits the file into sections">"filled as not measured up to (m) " {text("max-unmeasured", 5, "200", |o| &mut o.max_unmeasured_m)}</label>
                 <button data-testid="override-reread" on:click=reread>"Read the file again"</button>

@@ -310,6 +310,7 @@ pub fn find_layout(
             (&p, &ok, scan_end),
             (sigma, noise),
         )
+        .map(|laid| laid.0)
         .ok_or(DiagnoseError::NoPattern {
             what: "no dropper pattern: the record's kinks do not repeat span after span, neither at one span nor \
                    span by span",
@@ -396,15 +397,40 @@ pub fn find_layout(
     // and 90 m spans of 15 droppers won. The shorter is laid out only to be tested against the chosen, never
     // to win on the criterion among the others (as a candidate like them, 35 m layouts of 70 m spans changed
     // which layout a record of several layouts was cut to).
-    let chosen = best_of(laid_out).map(|(layout, sse)| {
+    let chosen = best_of(laid_out).map(|(layout, criterion, sse)| {
         let shorter = divisor_of_span(&periods, &scores, layout.span_m, DIVISOR_LEAST_SHARE * best)
             .filter(|d| laid_spans.iter().all(|s| (s - d).abs() > 2.0))
             .and_then(|d| match lay(d, false) {
-                Ok(Laid { layout: Some(shorter), sse: shorter_sse, .. }) => Some((shorter, shorter_sse)),
+                Ok(Laid { layout: Some(shorter), sse: shorter_sse, knots, .. }) => {
+                    Some((shorter, bic(shorter_sse, knots), shorter_sse))
+                }
                 _ => None,
             });
         match shorter {
-            Some((shorter, shorter_sse)) if repeats(&layout, sse, &shorter, shorter_sse) => shorter,
+            Some((shorter, shorter_criterion, shorter_sse)) if repeats(&layout, sse, &shorter, shorter_sse) => {
+                (shorter, shorter_criterion)
+            }
+            _ => (layout, criterion),
+        }
+    });
+    // Supports the one-period layout could not tell from its droppers are a guess; where the spans vary from one
+    // to the next, the fold at one period smears the gaps that tell them, and the guess was wrong on every such
+    // record of `tests/sweep/sweep.py varying` (two of them with false claims on the layout). The record laid
+    // out span by span is taken instead where it tells its supports, lays out as much of the record and fits
+    // it better by the information criterion.
+    let chosen = chosen.map(|(layout, criterion)| {
+        if layout.support_evidence != SupportEvidence::Ambiguous {
+            return layout;
+        }
+        let by_span =
+            varying_spans((z, valid, x0, dx, length), marks, sag_per_m, settings, (&p, &ok, scan_end), (sigma, noise));
+        let odd_length = |l: &LineLayout| l.odd_spans_m.iter().map(|(a, b)| b - a).sum::<f64>();
+        match by_span {
+            Some((told, sse, knots))
+                if odd_length(&told) <= odd_length(&layout) + layout.span_m && bic(sse, knots) < criterion =>
+            {
+                told
+            }
             _ => layout,
         }
     });
@@ -472,13 +498,13 @@ fn aligned_structure(p: &[f64], ok: &[bool], dx: f64, period: f64, end: usize, n
     folded.iter().map(|v| (v / n - mean).powi(2)).sum::<f64>() / bins as f64 - noise * noise / n
 }
 
-/// The layout of a record whose spans vary from one to the next, or `None`: the span from a scan folded span
-/// by span ([`aligned_structure`], standing [`ALIGNED_LEAST_RATIO`] over the median period), laid out with each
-/// span's fold aligned on its own, a support search that lets a span differ from the typical one by 2 m (one
-/// standard deviation) and move 3 m against the span before it; kept only where the supports are told from
-/// the droppers by the pattern (or marks) and the wire is held at the pattern's places. Where every gap is
-/// alike the support could be any point, and on varying spans that guess laid 35-60 m layouts with false
-/// tensions (`tests/sweep/sweep.py varying`).
+/// The layout of a record whose spans vary from one to the next, with its string fit's sum of squares and number of
+/// heights, or `None`: the span from a scan folded span by span ([`aligned_structure`], standing
+/// [`ALIGNED_LEAST_RATIO`] over the median period), laid out with each span's fold aligned on its own, a support
+/// search that lets a span differ from the typical one by 2 m (one standard deviation) and move 3 m against the
+/// span before it; kept only where the supports are told from the droppers by the pattern (or marks) and the wire
+/// is held at the pattern's places. Where every gap is alike the support could be any point, and on varying spans
+/// that guess laid 35-60 m layouts with false tensions (`tests/sweep/sweep.py varying`).
 fn varying_spans(
     (z, valid, x0, dx, length): (&[f64], &[bool], f64, f64, f64),
     marks: Option<&[f64]>,
@@ -486,7 +512,7 @@ fn varying_spans(
     settings: &LayoutSettings,
     (p, ok, end): (&[f64], &[bool], usize),
     (sigma, noise): (f64, f64),
-) -> Option<LineLayout> {
+) -> Option<(LineLayout, f64, usize)> {
     let periods: Vec<f64> = (0..)
         .map(|k| settings.span_range_m.0 + ALIGNED_PERIOD_STEP_M * k as f64)
         .take_while(|&s| s <= settings.span_range_m.1)
@@ -502,9 +528,11 @@ fn varying_spans(
     let loose = LayoutSettings { block_spans: 1, span_sigma_m: 2.0, support_search_m: 3.0, ..*settings };
     let laid =
         layout_at(z, valid, x0, dx, marks, sag_per_m, &loose, periods[best], p, ok, (sigma, noise), length, false);
-    let layout = laid.ok()?.layout?;
+    let Laid { layout, sse, knots, .. } = laid.ok()?;
+    let layout = layout?;
     let told = matches!(layout.support_evidence, SupportEvidence::Pattern | SupportEvidence::Marks);
-    (told && held_significance(&layout, p, ok, x0, dx, noise) >= settings.min_held_significance).then_some(layout)
+    (told && held_significance(&layout, p, ok, x0, dx, noise) >= settings.min_held_significance)
+        .then_some((layout, sse, knots))
 }
 
 /// The span a scan of `scores` over `periods` (evenly spaced) points to: the best period, unless half or a
@@ -556,7 +584,7 @@ fn divisor_of_span(periods: &[f64], scores: &[f64], span: f64, least: f64) -> Op
 /// criterion asks of the heights it adds, and 90 m spans in which every other support merged with it won over
 /// the 45 m spans with every point; the pattern's cleaning, which judges each point by its holding and by what
 /// noise could gain, had kept it.
-fn best_of(mut laid_out: Vec<(LineLayout, f64, f64)>) -> Option<(LineLayout, f64)> {
+fn best_of(mut laid_out: Vec<(LineLayout, f64, f64)>) -> Option<(LineLayout, f64, f64)> {
     laid_out.sort_by(|a, b| a.1.total_cmp(&b.1));
     let mut best = 0;
     for (i, (shorter, _, shorter_sse)) in laid_out.iter().enumerate().skip(1) {
@@ -565,7 +593,7 @@ fn best_of(mut laid_out: Vec<(LineLayout, f64, f64)>) -> Option<(LineLayout, f64
             best = i;
         }
     }
-    laid_out.into_iter().nth(best).map(|(layout, _, sse)| (layout, sse))
+    laid_out.into_iter().nth(best)
 }
 
 /// Whether `shorter`, of a half or a third of `longer`'s span, is `longer`'s pattern repeated: a point within a
@@ -1395,6 +1423,13 @@ fn sse_after_best_line(z: &[f64], valid: &[bool], dx: f64, knots: &[f64], sag_pe
     let sag = super::line::sag_at_samples(&trace, knots);
     let y: Vec<f64> = z.iter().zip(&sag).map(|(z, s)| z + sag_per_m * s).collect();
     let (_, fitted, _) = super::line::fit_hats(&trace, knots, &y);
+    // A fit that leaves samples between its points without a height has failed: it fits nothing, and must not
+    // read as the empty sum's zero (a singular system once did, and won every comparison).
+    let (first, last) = (knots.first().copied().unwrap_or(0.0), knots.last().copied().unwrap_or(0.0));
+    let inside = |i: usize| (first..=last).contains(&(i as f64 * dx));
+    if (0..z.len()).any(|i| valid[i] && inside(i) && !fitted[i].is_finite()) {
+        return f64::INFINITY;
+    }
     let residual: Vec<f64> =
         (0..z.len()).map(|i| if valid[i] && fitted[i].is_finite() { y[i] - fitted[i] } else { f64::NAN }).collect();
     let plain: f64 = residual.iter().filter(|v| v.is_finite()).map(|v| v * v).sum();
@@ -1420,7 +1455,7 @@ fn sse_after_best_line(z: &[f64], valid: &[bool], dx: f64, knots: &[f64], sag_pe
 
 #[cfg(test)]
 mod tests {
-    use super::{divisor_of_span, evenly_between};
+    use super::{divisor_of_span, evenly_between, sse_after_best_line};
 
     #[test]
     fn the_divisor_of_a_span_is_its_half_first_then_its_third_where_it_scores() {
@@ -1467,5 +1502,20 @@ mod tests {
         assert_eq!(evenly_between(&gaps(42.2, 5.5, 7)), None);
         // Gaps uneven everywhere (a pattern misread): nothing is even between the first and the last.
         assert_eq!(evenly_between(&[6.0, 5.0, 6.5, 5.5, 7.0, 5.0, 6.0]), None);
+    }
+
+    #[test]
+    fn two_points_that_share_one_sample_still_fit() {
+        // Heights every metre over 100 m and points at 10.5 and 11.5 m with nothing held between 10 and 10.5 m
+        // nor between 11.5 and 11.9 m: the only sample the two points share (11 m) cannot fix both. The system
+        // was singular, every fitted height NaN, and that read as a sum of squares of zero: a degenerate layout
+        // won the information criterion (the best of all), and a sound one lost to it. Points added can only
+        // fit as well or better, never perfectly a wave they do not follow.
+        let z: Vec<f64> = (0..100).map(|i| 5.3 + 1e-3 * (0.3 * i as f64).sin()).collect();
+        let valid = vec![true; z.len()];
+        let fewer = sse_after_best_line(&z, &valid, 1.0, &[0.0, 10.0, 11.9, 99.0], 1e-4);
+        let more = sse_after_best_line(&z, &valid, 1.0, &[0.0, 10.0, 10.5, 11.5, 11.9, 99.0], 1e-4);
+        assert!(more.is_finite() && more > 0.0, "{more}");
+        assert!(more <= fewer * (1.0 + 1e-9), "{more} against {fewer} with two points fewer");
     }
 }
