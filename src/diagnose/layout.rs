@@ -1423,8 +1423,9 @@ fn sse_after_best_line(z: &[f64], valid: &[bool], dx: f64, knots: &[f64], sag_pe
     let sag = super::line::sag_at_samples(&trace, knots);
     let y: Vec<f64> = z.iter().zip(&sag).map(|(z, s)| z + sag_per_m * s).collect();
     let (_, fitted, _) = super::line::fit_hats(&trace, knots, &y);
-    // A fit that leaves samples between its points without a height has failed: it fits nothing, and must not
-    // read as the empty sum's zero (a singular system once did, and won every comparison).
+    // A fit that leaves samples between its points without a height has failed (two points whose only data is
+    // one sample between them make the system singular): it fits nothing, and must not read as the empty sum's
+    // zero, which won every comparison.
     let (first, last) = (knots.first().copied().unwrap_or(0.0), knots.last().copied().unwrap_or(0.0));
     let inside = |i: usize| (first..=last).contains(&(i as f64 * dx));
     if (0..z.len()).any(|i| valid[i] && inside(i) && !fitted[i].is_finite()) {
@@ -1505,17 +1506,17 @@ mod tests {
     }
 
     #[test]
-    fn two_points_that_share_one_sample_still_fit() {
+    fn a_string_fit_that_fails_fits_nothing() {
         // Heights every metre over 100 m and points at 10.5 and 11.5 m with nothing held between 10 and 10.5 m
-        // nor between 11.5 and 11.9 m: the only sample the two points share (11 m) cannot fix both. The system
-        // was singular, every fitted height NaN, and that read as a sum of squares of zero: a degenerate layout
-        // won the information criterion (the best of all), and a sound one lost to it. Points added can only
-        // fit as well or better, never perfectly a wave they do not follow.
+        // nor between 11.5 and 11.9 m: the only sample the two points share (11 m) cannot fix both, the system
+        // is singular and every fitted height is NaN. That once read as a sum of squares of zero, the best fit
+        // of all, and a degenerate layout won the information criterion over sound ones.
         let z: Vec<f64> = (0..100).map(|i| 5.3 + 1e-3 * (0.3 * i as f64).sin()).collect();
         let valid = vec![true; z.len()];
-        let fewer = sse_after_best_line(&z, &valid, 1.0, &[0.0, 10.0, 11.9, 99.0], 1e-4);
-        let more = sse_after_best_line(&z, &valid, 1.0, &[0.0, 10.0, 10.5, 11.5, 11.9, 99.0], 1e-4);
-        assert!(more.is_finite() && more > 0.0, "{more}");
-        assert!(more <= fewer * (1.0 + 1e-9), "{more} against {fewer} with two points fewer");
+        let singular = [0.0, 10.0, 10.5, 11.5, 11.9, 99.0];
+        assert_eq!(sse_after_best_line(&z, &valid, 1.0, &singular, 1e-4), f64::INFINITY);
+        // Points that each hold samples of their own fit, and leave some of the wave over.
+        let sse = sse_after_best_line(&z, &valid, 1.0, &[0.0, 10.0, 30.0, 60.0, 99.0], 1e-4);
+        assert!(sse.is_finite() && sse > 0.0, "{sse}");
     }
 }

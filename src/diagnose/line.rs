@@ -111,14 +111,12 @@ pub fn fit_hats(trace: &Trace, knots: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>,
             used += 1;
         }
     }
-    // A knot without data gets a weak tie so that the system stays solvable; it is marked NaN afterwards. Every
-    // knot gets a far weaker one (a trillionth of the strongest knot's weight: picometres on a height): two
-    // knots whose only data is one sample between them are not fixed by it, and the system was singular (every
-    // height NaN) or nearly so.
+    // A knot without data gets a weak tie so that the system stays solvable; it is marked NaN afterwards.
     let empty: Vec<bool> = diag.iter().map(|&d| d < 1e-9).collect();
-    let ridge = 1e-12 * diag.iter().copied().fold(0.0, f64::max);
     for j in 0..k {
-        diag[j] += ridge + if empty[j] { 1e-9 } else { 0.0 };
+        if empty[j] {
+            diag[j] += 1e-9;
+        }
     }
     let h = thomas(&diag, &off, &rhs);
     let h: Vec<f64> = h.iter().zip(&empty).map(|(&v, &e)| if e { f64::NAN } else { v }).collect();
