@@ -611,3 +611,38 @@ fn a_layout_whose_supports_are_ambiguous_at_one_span_gives_way_to_one_told_span_
     assert!(r.effects.is_empty(), "{}", r.summary());
     assert!(r.unexplained.is_empty(), "{}", r.summary());
 }
+
+#[test]
+fn a_tension_that_leaves_most_of_the_misfit_on_a_wrong_layout_is_named_unexplained_not_claimed() {
+    // 50 spans of 56.5-61.5 m whose droppers stand 4 m from the supports and about 6 m apart: held points every
+    // 4-6.4 m, nearly a lattice, with 1.2 mm of noise every 0.4 m. The layout search lays them out at 49.4 m
+    // with 7 droppers: the string misses a held point now and then, span after span, and a 48 kN tension (1.6
+    // times the declared) bent it enough to take the misfit from 0.35 to 0.29 mm, clear of the noise and on
+    // every span alike: it was claimed. A tension the record has takes most of its misfit (0.29 to 0.10 mm at
+    // most on the sweeps' records), so it is no longer claimed; the misfit is named, with the tension that
+    // would not account for it. Made by `python3 tests/sweep/line_record.py
+    // '{"seed": 5, "spans": SPANS, "first": 4.0, "interval": 6.0, "dx": 0.4, "noise": 0.0012, "out":
+    // "tests/fixtures/line_record_lattice.csv"}'` with the spans below (drawn as
+    // `round(59 + random.Random(505).uniform(-2.5, 2.5), 1)`, 50 times).
+    const SPANS: [f64; 50] = [
+        57.2, 60.7, 57.9, 60.0, 58.0, 60.5, 59.7, 56.8, 61.3, 60.7, 58.5, 59.2, 60.1, 60.2, 60.7, 61.3, 61.2, 57.7,
+        56.6, 57.9, 57.6, 60.3, 60.4, 61.4, 60.8, 60.4, 61.5, 60.2, 58.4, 60.5, 60.6, 58.1, 57.7, 57.4, 56.9, 60.2,
+        61.5, 60.5, 59.4, 61.0, 58.5, 58.4, 56.5, 57.4, 59.9, 58.6, 61.3, 56.6, 60.8, 60.6,
+    ];
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/line_record_lattice.csv"))
+        .unwrap();
+    let d = diagnosed(&text).unwrap();
+    let r = &d.report;
+    assert!(r.effects.is_empty(), "{}", r.summary());
+    let mean = SPANS.iter().sum::<f64>() / SPANS.len() as f64;
+    let laid_right = r.layout.droppers_per_span == 9 && (r.layout.span_m - mean).abs() < 0.5;
+    if !laid_right {
+        // The misfit over the record is named, with the tension tried on it.
+        let misfit = r.unexplained.iter().find(|u| u.shape == "misfit").unwrap_or_else(|| panic!("{}", r.summary()));
+        assert!(misfit.locations_m[1] - misfit.locations_m[0] > 0.9 * r.length_m, "{}", r.summary());
+        assert!(misfit.rms_mm > 0.15 * r.noise_mm, "{}", r.summary());
+        assert!(misfit.note.contains("a tension of"), "{}", misfit.note);
+        let tried = r.considered.iter().find(|c| c.kind == cwi_lab::diagnose::effects::Kind::Tension).unwrap();
+        assert!(!tried.claimed && tried.why.contains("most of it is something else"), "{tried:?}");
+    }
+}

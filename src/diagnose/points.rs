@@ -136,6 +136,13 @@ pub struct PointSelection {
     pub registration_m: f64,
 }
 
+/// The most of the folded points' misfit (excess RMS without the claim) a claim may leave where what is left
+/// stands out of the noise (see [`select_points`]).
+const MOST_MISFIT_LEFT: f64 = 0.5;
+
+/// The chi-square p-value under which the folded points' means stand out of their noise.
+const MISFIT_P: f64 = 1e-4;
+
 /// Chooses the pre-sag and registration offset at the dropper points. `declared`: the model's deterministic
 /// height at every point (from the design's pre-sag), m.
 pub fn select_points(
@@ -234,6 +241,45 @@ pub fn select_points(
             None => break,
         }
     }
+    // A claim must account for most of what the points show: the folded heights with every claim fitted may
+    // keep a misfit that stands out of their noise (chi-square p under 1e-4) only if it is under half of what
+    // they keep without the claim. On the sweeps' records a registration offset took the folded misfit from
+    // 2-5 mm to 0.11 mm at most; a pre-sag fitted on 35 m spans laid over 57-63 m ones took it from 1.48 to
+    // 0.80 mm and was claimed. Such a claim is withdrawn (the one that leaves the most first); what stays is
+    // reported as the span-periodic profile it is.
+    let folded_with = |set: &[usize]| -> Option<Folded> {
+        if set.is_empty() {
+            return Some(fold(points, &d));
+        }
+        let (f, _) = fit_on(set, &|_| true)?;
+        let left: Vec<f64> = (0..d.len())
+            .map(|k| d[k] - set.iter().zip(&f.params).map(|(&j, c)| c * regressors[j].1[k]).sum::<f64>())
+            .collect();
+        Some(fold(points, &left))
+    };
+    while let Some(all) = (!accepted.is_empty()).then(|| folded_with(&accepted)).flatten() {
+        if all.p_value >= MISFIT_P {
+            break;
+        }
+        let worst = (0..accepted.len())
+            .filter_map(|i| {
+                let others: Vec<usize> =
+                    accepted.iter().enumerate().filter(|(k, _)| *k != i).map(|(_, &j)| j).collect();
+                let without = folded_with(&others)?.excess_rms_m;
+                (all.excess_rms_m > MOST_MISFIT_LEFT * without).then_some((i, without))
+            })
+            .max_by(|a, b| (all.excess_rms_m / a.1).total_cmp(&(all.excess_rms_m / b.1)));
+        let Some((i, without)) = worst else { break };
+        let kind = regressors[accepted.remove(i)].0;
+        if let Some(c) = considered.iter_mut().find(|c: &&mut Considered| c.kind == kind && c.claimed) {
+            c.claimed = false;
+            c.why = format!(
+                "fitted, it takes the folded points' misfit only from {:.2} to {:.2} mm: most of it is something else",
+                1e3 * without,
+                1e3 * all.excess_rms_m
+            );
+        }
+    }
     let (mut presag_m, mut registration_m) = (0.0, 0.0);
     let mut found = Vec::new();
     let mut residual = d.clone();
@@ -265,4 +311,89 @@ pub fn select_points(
     }
     let after = fold(points, &residual);
     PointSelection { found, considered, before, after, presag_m, registration_m }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnose::effects::Kind;
+    use crate::diagnose::select::SelectSettings;
+
+    /// Forty spans of 48 m held at a support and five droppers (at sixths of the span), each point at
+    /// `profile(position)` plus 0.3 mm of seeded white noise.
+    fn line(profile: impl Fn(usize) -> f64) -> PointHeights {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let mut gauss = || (-2.0 * uniform().ln()).sqrt() * (2.0 * std::f64::consts::PI * uniform()).cos();
+        let mut p = PointHeights {
+            x: vec![],
+            h: vec![],
+            position: vec![],
+            in_span: vec![],
+            span: vec![],
+            positions: 6,
+            span_m: 48.0,
+        };
+        for s in 0..40 {
+            for q in 0..6 {
+                let u = q as f64 / 6.0;
+                p.x.push(48.0 * (s as f64 + u));
+                p.h.push(profile(q) + 0.3e-3 * gauss());
+                p.position.push(q);
+                p.in_span.push(u);
+                p.span.push(s);
+            }
+        }
+        p
+    }
+
+    fn claimed(p: &PointHeights) -> Vec<Kind> {
+        select_points(p, &vec![0.0; p.x.len()], &SelectSettings::default()).found.iter().map(|f| f.kind).collect()
+    }
+
+    #[test]
+    fn a_presag_that_is_there_is_claimed() {
+        // 8 mm at mid-span: the folded points then keep nothing but their noise.
+        let p = line(|q| {
+            let u = q as f64 / 6.0;
+            -4.0 * 8e-3 * u * (1.0 - u)
+        });
+        let s = select_points(&p, &vec![0.0; p.x.len()], &SelectSettings::default());
+        assert_eq!(
+            s.found.iter().map(|f| f.kind).collect::<Vec<_>>(),
+            vec![Kind::SpanPeriodicPresag],
+            "{:?}",
+            s.considered
+        );
+        assert!((s.presag_m - 8e-3).abs() < 0.5e-3, "{}", s.presag_m);
+        assert!(s.after.p_value > 1e-4, "{:?}", s.after);
+    }
+
+    #[test]
+    fn a_presag_that_leaves_most_of_the_points_misfit_is_not_claimed() {
+        // The same pre-sag with a zigzag of 4 mm from dropper to dropper beside it, which neither a pre-sag nor
+        // a registration offset carries (a pattern the layout has wrong): the pre-sag stands clear of the noise
+        // and predicts the spans it was not fitted on, but fitted it leaves most of the misfit.
+        let p = line(|q| {
+            let u = q as f64 / 6.0;
+            let zigzag = if q == 0 {
+                0.0
+            } else if q % 2 == 1 {
+                4e-3
+            } else {
+                -4e-3
+            };
+            -4.0 * 8e-3 * u * (1.0 - u) + zigzag
+        });
+        let s = select_points(&p, &vec![0.0; p.x.len()], &SelectSettings::default());
+        assert!(s.found.is_empty(), "{:?}", s.considered);
+        let presag = s.considered.iter().find(|c| c.kind == Kind::SpanPeriodicPresag).unwrap();
+        assert!(presag.why.contains("most of it is something else"), "{presag:?}");
+        assert_eq!(claimed(&line(|_| 0.0)), Vec::<Kind>::new());
+    }
 }

@@ -96,7 +96,8 @@ pub struct Selection {
     pub coefs: Vec<Vec<f64>>,
     pub found: Vec<Found>,
     pub considered: Vec<Considered>,
-    /// Sections whose claimed tension varies along them ([`varying_tension`]), for the report's unexplained.
+    /// For the report's unexplained: sections whose claimed tension varies along them ([`varying_tension`]),
+    /// and the misfit a claim over the record was withdrawn from (step 8 of [`select_geometry`]).
     pub varying: Vec<Unexplained>,
 }
 
@@ -373,7 +374,9 @@ fn tension_at(g: &Geometry, terms: &[Term], coefs: &[Vec<f64>], sample: usize) -
         .map_or(g.tension, |(_, c)| g.tension / (1.0 + c[0]))
 }
 
-/// Selects the geometry level's effects.
+/// Selects the geometry level's effects; claims over the record judged by the misfit they leave (step 8) only
+/// where `misfit_judged`.
+#[allow(clippy::too_many_arguments)]
 pub fn select_geometry(
     g: &Geometry,
     kinds: &[PointKind],
@@ -382,6 +385,7 @@ pub fn select_geometry(
     span_m: f64,
     systematic: &Systematic,
     settings: &SelectSettings,
+    misfit_judged: bool,
 ) -> Selection {
     let base = g.predict(&[], &[]).residual;
     let problem = Problem { g, inflation: inflation(&base), base, noise, cache: Default::default() };
@@ -433,12 +437,7 @@ pub fn select_geometry(
                 )
             }
         };
-        let where_m = match candidate.site {
-            Site::Section(_) | Site::Part(..) => g.trace.x(candidate.reach.start),
-            Site::Knot(k) => g.knots[k],
-            Site::At(x) | Site::Bump(x, _) | Site::Step(x) => x,
-            Site::Wavelength(w) => w,
-        };
+        let where_m = where_of(g, &candidate);
         // A mass must explain its stretch better than a smooth local bump (up to 3 m long, as a bent wire's)
         // does, by 25 noise variances (five standard deviations of a one-parameter chi-square), and better than a
         // step of the heights within 2 m of it (a measurement's offset that jumps: a 6 mm step 0.1 m from a
@@ -681,11 +680,113 @@ pub fn select_geometry(
         withdraw(&mut considered, g, &t, why);
     }
 
+    // 8. A claim over the record must account for the misfit it is fitted to. Where the layout's string is
+    // wrong (held points it lacks, laid at a period of the droppers' lattice), the record keeps a systematic
+    // misfit span after span, and a tension (or an oscillation) that bends the string a little takes some of
+    // it, clear of the noise and on every span alike: 44.7 kN claimed on 43 m spans laid over 58 m ones took
+    // the misfit only from 0.34 to 0.30 mm. A tension that is there takes most of it: 0.29 to 0.10 mm at
+    // 1.5 mm of noise, to nothing at all on most records of `tests/sweep/sweep.py`. So a claim over the record
+    // is withdrawn, the one that leaves the most of its misfit first, where with every claim fitted its reach
+    // keeps more than [`MOST_MISFIT_LEFT`] of the systematic RMS it has without it, and more than
+    // [`LEAST_MISFIT_NOISE`] times the noise (below, the measure's own scatter); the misfit is reported
+    // unexplained with what the withdrawn claim would have been. Only where `misfit_judged`: the diagnosis'
+    // passes before the last lay the record out again with what they claim, and a claim that does not hold
+    // may still lead the next pass to the right layout (an oscillation read on 37.5 m spans, taken out of the
+    // record, let it be laid out at its 45 m).
+    // Each withdrawn claim: what it was, how far it reached (samples), the misfit it left and had without it.
+    let mut withdrawn: Vec<(String, std::ops::Range<usize>, f64, f64)> = Vec::new();
+    while misfit_judged && accepted.iter().any(|t| !is_local(t)) {
+        let after = residual_now(&accepted);
+        let worst = accepted
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| !is_local(t))
+            .filter_map(|(k, t)| {
+                let others: Vec<Term> =
+                    accepted.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, t)| t.clone()).collect();
+                let without = systematic.rms(&residual_now(&others), t.reach.clone());
+                let with = systematic.rms(&after, t.reach.clone());
+                (with > MOST_MISFIT_LEFT * without && with > LEAST_MISFIT_NOISE * noise).then_some((k, with, without))
+            })
+            .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)));
+        let Some((k, with, without)) = worst else { break };
+        let Some(f) = problem.fit(&accepted) else { break };
+        let t = accepted.remove(k);
+        let c = &f.coefs[k];
+        let (from, to) = (g.trace.x(t.reach.start), g.trace.x(t.reach.end.saturating_sub(1)));
+        let what = match t.site {
+            Site::Wavelength(w) => {
+                format!("a platform oscillation of {:.2} mm at {w:.2} m", 1e3 * c[0].hypot(c[1]))
+            }
+            _ => format!("a tension of {:.0} N", g.tension / (1.0 + c[0])),
+        };
+        let why = format!(
+            "fitted, it takes the systematic misfit over {from:.0}-{to:.0} m only from {:.2} to {:.2} mm: most of \
+             it is something else",
+            1e3 * without,
+            1e3 * with
+        );
+        let at = where_of(g, &t);
+        if let Some(c) = considered.iter_mut().find(|c| c.kind == t.kind && c.claimed && c.where_m == at) {
+            c.claimed = false;
+            c.why = why;
+        }
+        withdrawn.push((what, t.reach.clone(), without, with));
+    }
+    // One misfit named for them all, over the stretch they reached, as the residual keeps it now.
+    let unaccounted = (!withdrawn.is_empty()).then(|| {
+        let reach = withdrawn.iter().map(|w| w.1.start).min().unwrap_or(0)
+            ..withdrawn.iter().map(|w| w.1.end).max().unwrap_or(0);
+        let left = systematic.rms(&residual_now(&accepted), reach.clone());
+        let (from, to) = (g.trace.x(reach.start), g.trace.x(reach.end.saturating_sub(1)));
+        let tried: Vec<String> = withdrawn
+            .iter()
+            .map(|(what, _, without, with)| format!("{what} took it only from {:.2} to {:.2} mm", 1e3 * without, 1e3 * with))
+            .collect();
+        Unexplained {
+            level: Level::Geometry,
+            locations_m: vec![from, to],
+            peak_mm: f64::NAN,
+            peak_at_m: f64::NAN,
+            rms_mm: 1e3 * left,
+            wavelength_m: None,
+            shape: "misfit".to_owned(),
+            note: format!(
+                "the residual keeps a systematic misfit of {:.2} mm RMS (2 m means, noise out) over {from:.0}-{to:.0} m \
+                 that no claim accounts for: fitted, {}; so none of these is claimed. The wire does not follow the model here \
+                 (a layout the record does not follow, or an effect the catalogue lacks)",
+                1e3 * left,
+                tried.join("; ")
+            ),
+        }
+    });
+
     let fitted = problem.fit(&accepted);
     let coefs = fitted.as_ref().map_or(Vec::new(), |f| f.coefs.clone());
     let found = describe(g, &problem, &accepted, fitted.as_ref(), systematic);
-    let varying = varying_tension(&problem, g, &accepted, settings.tension_margin);
+    let mut varying = varying_tension(&problem, g, &accepted, settings.tension_margin);
+    varying.extend(unaccounted);
     Selection { terms: accepted, coefs, found, considered, varying }
+}
+
+/// Of a claim over the record, the most of its reach's systematic misfit (RMS, without it) it may leave, with
+/// every claim fitted (see step 8 of [`select_geometry`]): tensions on the sweeps' right layouts left 0 to 0.4
+/// of it, those on layouts laid at the droppers' lattice 0.88 to 1.
+const MOST_MISFIT_LEFT: f64 = 0.5;
+
+/// The least misfit left (systematic RMS, in noise standard deviations) that withdraws a claim over the record:
+/// on a record of a few thousand samples the measure scatters by about a tenth of the noise.
+const LEAST_MISFIT_NOISE: f64 = 0.15;
+
+/// Where a candidate acts, as [`Considered::where_m`] gives it: a section's start, a knot's place, a mass's,
+/// an oscillation's wavelength.
+fn where_of(g: &Geometry, t: &Term) -> f64 {
+    match t.site {
+        Site::Section(_) | Site::Part(..) => g.trace.x(t.reach.start),
+        Site::Knot(k) => g.knots[k],
+        Site::At(x) | Site::Bump(x, _) | Site::Step(x) => x,
+        Site::Wavelength(w) => w,
+    }
 }
 
 /// A claimed tension is one tension over its section. Where the section's two halves, each fitted a tension

@@ -31,7 +31,8 @@ pub struct Unexplained {
     /// A wavelength, m, when it oscillates or is a spectral line.
     pub wavelength_m: Option<f64>,
     /// `bump` (the wire above the model), `dip` (below), `oscillation`, `span_periodic_profile`,
-    /// `spectral_line`.
+    /// `spectral_line`, `misfit` (a systematic misfit over a stretch that the claims over the record tried on
+    /// it do not account for).
     pub shape: String,
     pub note: String,
 }

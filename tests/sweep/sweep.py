@@ -10,7 +10,8 @@
 
 Each record is diagnosed with `cwi diagnose FILE --catenary china350 --no-contact-force --json` (the binary in
 $CWI, default target/release/cwi under $CARGO_TARGET_DIR or the repo) and one line a record is printed: what was
-made, whether the layout found is the one made, what was claimed and how much was left unexplained. The last
+made, whether the layout found is the one made, what was claimed, how much was left unexplained, the geometry
+level's systematic misfit before and after, and each claim's misfit over its reach before and after it. The last
 line counts them. Records go to a temporary folder. Standard library only; CI never runs this script.
 
 `one`: a span of 45-70 m, the first dropper 2.5-6 m from its support, 5.5-10.5 m between droppers, sampling
@@ -262,8 +263,12 @@ def run(kind, i, folder):
     verdict = "LAYOUT OK" if right and placed else f"LAYOUT BAD span {lay['span_m']:.2f} nd {lay['droppers_per_span']}"
     if kind == "unknown":
         verdict = answer_to_unknown(c, d, stretches[0][2]) + ("" if right and placed else f" ({verdict})")
+    geometry = d["geometry"]
     return i, made, verdict, (f"diagnosed {lo:.0f}-{hi:.0f} m, {lay['support_evidence']}, {supports} | "
-                              f"{'; '.join(effects) or '-'} | unexplained {len(unexplained)}")
+                              f"{'; '.join(effects) or '-'} | unexplained {len(unexplained)} | "
+                              f"geometry {geometry['before']:.3f} -> {geometry['after']:.3f} mm | "
+                              + "; ".join(f"{e['kind']} {e['local_error_before_mm']:.2f}->{e['local_error_after_mm']:.2f}"
+                                          for e in d["effects"]))
 
 
 def answer_to_unknown(c, d, span):
