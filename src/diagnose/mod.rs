@@ -177,27 +177,6 @@ struct Pass {
     held: Vec<bool>,
 }
 
-/// The geometry level's effects on `pass` of record `p` (see [`select_geometry`]).
-fn select_on(
-    g: &Geometry,
-    pass: &Pass,
-    p: &prepare::Prepared,
-    systematic: &structure::Systematic,
-    settings: &DiagnoseSettings,
-    misfit_judged: bool,
-) -> Selection {
-    select_geometry(
-        g,
-        &pass.kinds,
-        &p.sections,
-        p.noise_m,
-        pass.layout.span_m,
-        systematic,
-        &settings.select,
-        misfit_judged,
-    )
-}
-
 /// The layout of `z`, its points and which of them hold the wire; an odd span's inside is left out of `p`
 /// from here on, as an overlap's is (its droppers are not the pattern's).
 fn layout_pass(
@@ -602,7 +581,8 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
         let g =
             Geometry::new(trace, pass.knots.clone(), pass.held.clone(), w, declared_tension, &pass.layout.supports_m);
         let systematic = structure::Systematic::new(p.z.len(), p.dx, p.noise_m, |noise| g.project(noise));
-        let sel = select_on(&g, &pass, &p, &systematic, settings, false);
+        let sel =
+            select_geometry(&g, &pass.kinds, &p.sections, p.noise_m, pass.layout.span_m, &systematic, &settings.select);
         if first_base.is_none() {
             let base = g.predict(&[], &[]).residual;
             first_base = Some((
@@ -660,12 +640,8 @@ fn diagnose_part(record: &Record, design: &CatenaryDesign, settings: &DiagnoseSe
     let trace = Trace { z: &p.z, valid: &p.valid, x0: p.x0, dx: p.dx };
     let g = Geometry::new(trace, pass.knots.clone(), pass.held.clone(), w, declared_tension, &pass.layout.supports_m);
     let systematic = structure::Systematic::new(p.z.len(), p.dx, p.noise_m, |noise| g.project(noise));
-    // The last pass's claims over the record, judged by the misfit they leave (step 8 of `select_geometry`).
-    let sel = if sel.terms.iter().any(|t| matches!(t.kind, Kind::Tension | Kind::PlatformOscillation)) {
-        select_on(&g, &pass, &p, &systematic, settings, true)
-    } else {
-        sel
-    };
+    // The last pass's claims over the record, judged by the misfit they leave.
+    let sel = select::judge_misfit(&g, sel, p.noise_m, &systematic, &settings.select);
     let columns: Vec<Vec<f64>> = sel.terms.iter().flat_map(|t| t.columns.clone()).collect();
     let coefs: Vec<f64> = sel.coefs.iter().flatten().copied().collect();
     let final_prediction = g.predict(&columns, &coefs);

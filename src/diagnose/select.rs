@@ -97,7 +97,7 @@ pub struct Selection {
     pub found: Vec<Found>,
     pub considered: Vec<Considered>,
     /// For the report's unexplained: sections whose claimed tension varies along them ([`varying_tension`]),
-    /// and the misfit a claim over the record was withdrawn from (step 8 of [`select_geometry`]).
+    /// and the misfit a claim over the record was withdrawn from ([`judge_misfit`]).
     pub varying: Vec<Unexplained>,
 }
 
@@ -180,6 +180,18 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 impl Problem<'_, '_> {
+    /// What `terms`, fitted, leave of the record (the base residual where the fit fails).
+    fn residual(&self, terms: &[Term]) -> Vec<f64> {
+        match self.fit(terms) {
+            Some(f) => {
+                let columns: Vec<Vec<f64>> = terms.iter().flat_map(|t| t.columns.clone()).collect();
+                let coefs: Vec<f64> = f.coefs.iter().flatten().copied().collect();
+                self.g.predict(&columns, &coefs).residual
+            }
+            None => self.base.clone(),
+        }
+    }
+
     /// A term's projected columns with NaN rows (and rows the base leaves out) as zero.
     fn zeroed(&self, columns: &[Vec<f64>]) -> Vec<Vec<f64>> {
         columns
@@ -374,9 +386,7 @@ fn tension_at(g: &Geometry, terms: &[Term], coefs: &[Vec<f64>], sample: usize) -
         .map_or(g.tension, |(_, c)| g.tension / (1.0 + c[0]))
 }
 
-/// Selects the geometry level's effects; claims over the record judged by the misfit they leave (step 8) only
-/// where `misfit_judged`.
-#[allow(clippy::too_many_arguments)]
+/// Selects the geometry level's effects (their claims over the record judged afterwards by [`judge_misfit`]).
 pub fn select_geometry(
     g: &Geometry,
     kinds: &[PointKind],
@@ -385,7 +395,6 @@ pub fn select_geometry(
     span_m: f64,
     systematic: &Systematic,
     settings: &SelectSettings,
-    misfit_judged: bool,
 ) -> Selection {
     let base = g.predict(&[], &[]).residual;
     let problem = Problem { g, inflation: inflation(&base), base, noise, cache: Default::default() };
@@ -515,16 +524,7 @@ pub fn select_geometry(
     }
     // 3. The platform's oscillation: candidates from the record's lines and the residual's, the one that fits
     // best refined and tested.
-    let residual_now = |accepted: &[Term]| -> Vec<f64> {
-        match problem.fit(accepted) {
-            Some(f) => {
-                let columns: Vec<Vec<f64>> = accepted.iter().flat_map(|t| t.columns.clone()).collect();
-                let coefs: Vec<f64> = f.coefs.iter().flatten().copied().collect();
-                g.predict(&columns, &coefs).residual
-            }
-            None => problem.base.clone(),
-        }
-    };
+    let residual_now = |accepted: &[Term]| problem.residual(accepted);
     for _ in 0..2 {
         let r = residual_now(&accepted);
         let mut candidates =
@@ -680,22 +680,42 @@ pub fn select_geometry(
         withdraw(&mut considered, g, &t, why);
     }
 
-    // 8. A claim over the record must account for the misfit it is fitted to. Where the layout's string is
-    // wrong (held points it lacks, laid at a period of the droppers' lattice), the record keeps a systematic
-    // misfit span after span, and a tension (or an oscillation) that bends the string a little takes some of
-    // it, clear of the noise and on every span alike: 44.7 kN claimed on 43 m spans laid over 58 m ones took
-    // the misfit only from 0.34 to 0.30 mm. A tension that is there takes most of it: 0.29 to 0.10 mm at
-    // 1.5 mm of noise, to nothing at all on most records of `tests/sweep/sweep.py`. So a claim over the record
-    // is withdrawn, the one that leaves the most of its misfit first, where with every claim fitted its reach
-    // keeps more than [`MOST_MISFIT_LEFT`] of the systematic RMS it has without it, and more than
-    // [`LEAST_MISFIT_NOISE`] times the noise (below, the measure's own scatter); the misfit is reported
-    // unexplained with what the withdrawn claim would have been. Only where `misfit_judged`: the diagnosis'
-    // passes before the last lay the record out again with what they claim, and a claim that does not hold
-    // may still lead the next pass to the right layout (an oscillation read on 37.5 m spans, taken out of the
-    // record, let it be laid out at its 45 m).
+    let fitted = problem.fit(&accepted);
+    let coefs = fitted.as_ref().map_or(Vec::new(), |f| f.coefs.clone());
+    let found = describe(g, &problem, &accepted, fitted.as_ref(), systematic);
+    let varying = varying_tension(&problem, g, &accepted, settings.tension_margin);
+    Selection { terms: accepted, coefs, found, considered, varying }
+}
+
+/// `sel` (a selection on `g`, with the record's `noise` and `systematic`) with its claims over the record
+/// judged by the misfit they leave.
+///
+/// A claim over the record must account for the misfit it is fitted to. Where the layout's string is wrong
+/// (held points it lacks, laid at a period of the droppers' lattice), the record keeps a systematic misfit span
+/// after span, and a tension (or an oscillation) that bends the string a little takes some of it, clear of the
+/// noise and on every span alike: 44.7 kN claimed on 43 m spans laid over 58 m ones took the misfit only from
+/// 0.34 to 0.30 mm. A tension that is there takes most of it: 0.29 to 0.10 mm at 1.5 mm of noise, to nothing
+/// at all on most records of `tests/sweep/sweep.py`. So a claim over the record is withdrawn, the one that
+/// leaves the most of its misfit first, where with every claim fitted its reach keeps more than
+/// [`MOST_MISFIT_LEFT`] of the systematic RMS it has without it, and more than [`LEAST_MISFIT_NOISE`] times the
+/// noise (below, the measure's own scatter); the misfit is reported unexplained (in `varying`) with what each
+/// withdrawn claim would have been. The diagnosis judges its last pass only: the passes before it lay the
+/// record out again with what they claim, and a claim that does not hold may still lead the next pass to the
+/// right layout (an oscillation read on 37.5 m spans, taken out of the record, let it be laid out at its 45 m).
+pub fn judge_misfit(
+    g: &Geometry,
+    sel: Selection,
+    noise: f64,
+    systematic: &Systematic,
+    settings: &SelectSettings,
+) -> Selection {
+    let base = g.predict(&[], &[]).residual;
+    let problem = Problem { g, inflation: inflation(&base), base, noise, cache: Default::default() };
+    let Selection { terms: mut accepted, mut considered, .. } = sel.clone();
+    let residual_now = |accepted: &[Term]| problem.residual(accepted);
     // Each withdrawn claim: what it was, how far it reached (samples), the misfit it left and had without it.
     let mut withdrawn: Vec<(String, std::ops::Range<usize>, f64, f64)> = Vec::new();
-    while misfit_judged && accepted.iter().any(|t| !is_local(t)) {
+    while accepted.iter().any(|t| !is_local(t)) {
         let after = residual_now(&accepted);
         let worst = accepted
             .iter()
@@ -761,6 +781,9 @@ pub fn select_geometry(
         }
     });
 
+    if withdrawn.is_empty() {
+        return sel;
+    }
     let fitted = problem.fit(&accepted);
     let coefs = fitted.as_ref().map_or(Vec::new(), |f| f.coefs.clone());
     let found = describe(g, &problem, &accepted, fitted.as_ref(), systematic);
@@ -770,7 +793,7 @@ pub fn select_geometry(
 }
 
 /// Of a claim over the record, the most of its reach's systematic misfit (RMS, without it) it may leave, with
-/// every claim fitted (see step 8 of [`select_geometry`]): tensions on the sweeps' right layouts left 0 to 0.4
+/// every claim fitted (see [`judge_misfit`]): tensions on the sweeps' right layouts left 0 to 0.4
 /// of it, those on layouts laid at the droppers' lattice 0.88 to 1.
 const MOST_MISFIT_LEFT: f64 = 0.5;
 
