@@ -4,6 +4,7 @@ import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { useDashboard } from '../lib/fixture.mjs';
 import { samples } from '../lib/paths.mjs';
+import { waitForSaved } from '../lib/kept.mjs';
 
 const open = useDashboard();
 
@@ -34,6 +35,9 @@ async function expectRestored(d, b2) {
 test('a reload brings back the record, its cleaning and the edited band edges', async () => {
   const d = await open();
   const b2 = await cleanAndEdit(d);
+  // A person reloads once the page has kept the edit (the save runs in a task after the change is drawn; on a
+  // loaded machine a reload at once can come before it).
+  await waitForSaved(d, ['fit', 'edges'], (e) => e.join() === '0.05,0.09', 'the edited band edges');
   await d.page.reload();
   await d.testid('dropzone').waitFor();
   await expectRestored(d, b2);
