@@ -179,7 +179,13 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-impl Problem<'_, '_> {
+impl<'g, 'a> Problem<'g, 'a> {
+    /// The selection's problem on `g`, with the record's `noise` (m): the base residual and its inflation.
+    fn new(g: &'g Geometry<'a>, noise: f64) -> Self {
+        let base = g.predict(&[], &[]).residual;
+        Problem { g, inflation: inflation(&base), base, noise, cache: Default::default() }
+    }
+
     /// What `terms`, fitted, leave of the record (the base residual where the fit fails).
     fn residual(&self, terms: &[Term]) -> Vec<f64> {
         match self.fit(terms) {
@@ -396,8 +402,7 @@ pub fn select_geometry(
     systematic: &Systematic,
     settings: &SelectSettings,
 ) -> Selection {
-    let base = g.predict(&[], &[]).residual;
-    let problem = Problem { g, inflation: inflation(&base), base, noise, cache: Default::default() };
+    let problem = Problem::new(g, noise);
     let mut accepted: Vec<Term> = Vec::new();
     let mut considered = Vec::new();
 
@@ -709,8 +714,10 @@ pub fn judge_misfit(
     systematic: &Systematic,
     settings: &SelectSettings,
 ) -> Selection {
-    let base = g.predict(&[], &[]).residual;
-    let problem = Problem { g, inflation: inflation(&base), base, noise, cache: Default::default() };
+    if sel.terms.iter().all(is_local) {
+        return sel;
+    }
+    let problem = Problem::new(g, noise);
     let Selection { terms: mut accepted, mut considered, .. } = sel.clone();
     let residual_now = |accepted: &[Term]| problem.residual(accepted);
     // Each withdrawn claim: what it was, how far it reached (samples), the misfit it left and had without it.
